@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+// The initialisation boxes of the first (neutral, frontal) frame, their JSON form and auto-init.
+#pragma once
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tracker {
+
+/// Pixel rectangles on the first frame, as in section 4.1 of the paper. "left" is always the
+/// SUBJECT's left, which is the image RIGHT for a non-mirrored camera. Rectangles are in pixels
+/// of the frame given to FaceTracker (x right, y down, top-left origin).
+struct InitBoxes {
+    cv::Rect left_pupil;   ///< box around the subject's left pupil/iris (image right), sized to it
+    cv::Rect right_pupil;  ///< box around the subject's right pupil/iris (image left)
+    cv::Rect left_brow;    ///< small box around the centre of the subject's left eyebrow
+    cv::Rect right_brow;   ///< small box around the centre of the subject's right eyebrow
+    cv::Rect nose;         ///< nose mask: its texture tracks global head motion
+    cv::Rect mouth;        ///< whole mouth box: corner to corner, nose base to chin top
+    // The mouth box split into regions (section 4.1). split_mouth_box() derives them from `mouth`.
+    cv::Rect above_lip;     ///< skin between nose and upper lip (mustache region)
+    cv::Rect upper_lip;     ///< upper lip
+    cv::Rect lower_lip;     ///< lower lip
+    cv::Rect jaw;           ///< below the lower lip (chin top)
+    cv::Rect left_corner;   ///< subject's left lip corner region (image right end of the mouth)
+    cv::Rect right_corner;  ///< subject's right lip corner region (image left end of the mouth)
+    std::vector<cv::Rect> jaw_markers;  ///< optional small jaw markers (texture only, not tracked)
+};
+
+/// Fills the six mouth sub-regions of `boxes` from `boxes.mouth` with fixed proportions
+/// (above_lip 0-25 %, upper_lip 25-50 %, lower_lip 50-75 %, jaw 75-100 % of the height; corner
+/// regions the outer 20 % of the width, 25-75 % of the height). Throws InputError if mouth is
+/// empty.
+void split_mouth_box(InitBoxes& boxes);
+
+/// Checks that every required box is non-empty, the pupils are left/right of each other the right
+/// way (left_pupil.x > right_pupil.x), and all boxes lie inside `frame_size` when it is non-zero.
+/// Throws InputError naming the box and what was expected.
+void validate_init_boxes(const InitBoxes& boxes, cv::Size frame_size = {});
+
+/// Reads init boxes from JSON. Schema (version 1; every rectangle is [x, y, width, height] in
+/// pixels of the first frame):
+///   { "version": 1, "frame_size": [w, h],            // frame_size optional, checked when given
+///     "left_pupil": R, "right_pupil": R, "left_brow": R, "right_brow": R, "nose": R, "mouth": R,
+///     "above_lip": R, "upper_lip": R, "lower_lip": R, "jaw": R,        // optional: derived
+///     "left_corner": R, "right_corner": R,                              // from "mouth" if absent
+///     "jaw_markers": [R, ...] }                                         // optional
+/// Throws InputError naming the file, the key and what was expected (missing key, wrong type,
+/// negative size, malformed JSON with its byte offset).
+[[nodiscard]] InitBoxes load_init_boxes(const std::filesystem::path& path);
+/// Parses the JSON text of load_init_boxes; `source` names it in error messages.
+[[nodiscard]] InitBoxes parse_init_boxes(const std::string& json_text,
+                                         const std::string& source = "<string>");
+/// Writes `boxes` as version-1 JSON (all keys), via a temporary file renamed when complete.
+/// Throws InputError if the file cannot be written.
+void save_init_boxes(const std::filesystem::path& path, const InitBoxes& boxes,
+                     cv::Size frame_size = {});
+/// The JSON text save_init_boxes writes.
+[[nodiscard]] std::string format_init_boxes(const InitBoxes& boxes, cv::Size frame_size = {});
+
+/// Finds the face automatically on a frontal, neutral CV_8UC1 frame: OpenCV's Haar face and eye
+/// cascades (Debian opencv-data) plus face proportions, then refines the pupils to the darkest
+/// round blob. `cascade_dir` defaults to /usr/share/opencv4/haarcascades (env FAP_HAAR_DIR
+/// overrides). Returns nullopt if no face (or no plausible eye pair) is found; throws InputError if
+/// the cascades cannot be loaded or `gray` is not a non-empty CV_8UC1 image.
+[[nodiscard]] std::optional<InitBoxes> auto_init(const cv::Mat& gray,
+                                                 const std::filesystem::path& cascade_dir = {});
+
+}  // namespace tracker
