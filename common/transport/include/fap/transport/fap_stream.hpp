@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+// FapWriter / FapReader: raw fap::FapFrame samples on the FapStream topic, keyed by face id.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fap/fap_frame.hpp"
+#include "fap/transport/participant.hpp"
+#include "fap/transport/qos.hpp"
+
+namespace fap::transport {
+
+/// One received frame and the face it belongs to.
+struct FapSample {
+    std::string face_id;
+    FapFrame frame;
+};
+
+/// Publishes the frames of one face. Destroying the writer (or the process ending) tells every
+/// reader that this face is gone.
+class FapWriter {
+public:
+    /// Throws InputError for a face id that is empty, longer than kMaxFaceIdLength or not
+    /// printable ASCII; TransportError if DDS cannot create the writer.
+    FapWriter(Participant& participant, std::string face_id, WriterOptions options = {});
+    ~FapWriter();
+    FapWriter(FapWriter&&) noexcept;
+    FapWriter& operator=(FapWriter&&) noexcept;
+
+    /// Sends `frame` (all 68 mask bits, values of FAPs 3..68, FAP 1/2 fields). Returns false
+    /// when a Reliable reader held the writer back longer than kMaxBlockingTime and the frame
+    /// was dropped; throws TransportError on any other DDS failure.
+    [[nodiscard]] bool publish(const FapFrame& frame);
+
+    /// Readers currently matched with this writer.
+    [[nodiscard]] int matched_readers() const;
+    /// Blocks until at least `count` readers are matched or `timeout` passes; true if matched.
+    [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
+
+    [[nodiscard]] const std::string& face_id() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Receives frames of one face or of all faces (ReaderOptions::face_id). Use from one thread.
+class FapReader {
+public:
+    /// Throws InputError for a bad face filter, TransportError if DDS cannot create the reader.
+    explicit FapReader(Participant& participant, ReaderOptions options = {});
+    ~FapReader();
+    FapReader(FapReader&&) noexcept;
+    FapReader& operator=(FapReader&&) noexcept;
+
+    /// Blocks until frames are ready, a face went away or writer liveliness changed, or until
+    /// `timeout` passes. True when something is ready (take(), faces_gone(), liveliness()).
+    [[nodiscard]] bool wait_for(std::chrono::milliseconds timeout);
+
+    /// Removes and returns up to `max_samples` received frames, oldest first per face. Never
+    /// blocks; empty when nothing arrived. Malformed samples are dropped and counted.
+    [[nodiscard]] std::vector<FapSample> take(std::size_t max_samples = 256);
+
+    /// Faces whose every writer has gone (disposed, exited or crashed) since the previous call.
+    [[nodiscard]] std::vector<std::string> faces_gone();
+    /// Alive writers now, and those that appeared / were lost since the previous call.
+    [[nodiscard]] WriterLiveliness liveliness();
+    /// Samples dropped because they violated the wire format (e.g. mask bits beyond FAP 68).
+    [[nodiscard]] std::uint64_t malformed_samples() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fap::transport
