@@ -1,0 +1,379 @@
+// SPDX-License-Identifier: MIT
+// .fap reader (tolerant of the real-world quirks in mpeg4-fba.md §7) and canonical writer.
+#include "fap/fap_file.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <system_error>
+
+namespace fap {
+namespace {
+
+constexpr int kGretaMaskTokens = kNumFaps + 1;  // Greta writes one trailing extra 0
+constexpr int kVisemeValues = 4;
+constexpr int kExpressionValues = 6;
+
+/// Splits text into lines (LF or CRLF) and lines into blank-separated tokens, with 1-based
+/// line numbers; skips '#' comment lines and blank lines.
+class LineReader {
+public:
+    explicit LineReader(std::string_view text) : text_(text) {}
+
+    /// Next significant line's tokens; false at end of text.
+    bool next(std::vector<std::string_view>& tokens) {
+        while (pos_ < text_.size()) {
+            std::size_t end = text_.find('\n', pos_);
+            if (end == std::string_view::npos) {
+                end = text_.size();
+            }
+            std::string_view line = text_.substr(pos_, end - pos_);
+            pos_ = end + 1;
+            ++line_;
+            tokenize(line, tokens);
+            if (tokens.empty() || tokens.front().front() == '#') {
+                continue;
+            }
+            return true;
+        }
+        ++line_;  // errors at end of text point just past the last line
+        pos_ = text_.size() + 1;
+        return false;
+    }
+
+    [[nodiscard]] int line() const { return line_; }
+
+private:
+    static void tokenize(std::string_view line, std::vector<std::string_view>& tokens) {
+        tokens.clear();
+        std::size_t i = 0;
+        auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+        while (i < line.size()) {
+            while (i < line.size() && blank(line[i])) {
+                ++i;
+            }
+            const std::size_t start = i;
+            while (i < line.size() && !blank(line[i])) {
+                ++i;
+            }
+            if (i > start) {
+                tokens.push_back(line.substr(start, i - start));
+            }
+        }
+    }
+
+    std::string_view text_;
+    std::size_t pos_ = 0;
+    int line_ = 0;
+};
+
+std::string quoted(std::string_view token) {
+    constexpr std::size_t kMaxShown = 24;
+    std::string out;
+    out.reserve(kMaxShown + 5);
+    out += '\'';
+    out.append(token.substr(0, kMaxShown));
+    if (token.size() > kMaxShown) {
+        out += "...";
+    }
+    out += '\'';
+    return out;
+}
+
+std::optional<long long> parse_integer(std::string_view t) {
+    if (!t.empty() && t.front() == '+') {
+        t.remove_prefix(1);
+    }
+    long long v = 0;
+    auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc{} || p != t.data() + t.size() || t.empty()) {
+        return std::nullopt;
+    }
+    return v;
+}
+
+std::optional<double> parse_real(std::string_view t) {
+    if (!t.empty() && t.front() == '+') {
+        t.remove_prefix(1);
+    }
+    double v = 0;
+    auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc{} || p != t.data() + t.size() || t.empty() || !std::isfinite(v)) {
+        return std::nullopt;
+    }
+    return v;
+}
+
+class Parser {
+public:
+    Parser(std::string_view text, std::string source) : lines_(text), source_(std::move(source)) {}
+
+    FapAnimation run() {
+        FapAnimation anim;
+        parse_header(anim);
+        anim.frames.reserve(static_cast<std::size_t>(std::min(declared_frames_, 1'000'000LL)));
+        for (long long i = 0; i < declared_frames_; ++i) {
+            FapFrame frame = parse_mask(i);
+            parse_values(frame, i);
+            frame.timestamp_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(i) / anim.fps * 1e9));
+            anim.frames.push_back(frame);
+        }
+        if (lines_.next(tokens_)) {
+            fail("expected end of file after the " + std::to_string(declared_frames_) +
+                 " frames the header declares, found more data starting with " + quoted(tokens_[0]));
+        }
+        return anim;
+    }
+
+private:
+    [[noreturn]] void fail(const std::string& what) const {
+        throw FapParseError(source_, lines_.line(), what);
+    }
+
+    void parse_header(FapAnimation& anim) {
+        if (!lines_.next(tokens_)) {
+            fail("expected header 'version name fps nframes', found an empty file");
+        }
+        if (tokens_.size() < 4) {
+            fail("expected header 'version name fps nframes' (4 fields), found " +
+                 std::to_string(tokens_.size()) + " field(s)");
+        }
+        if (!parse_real(tokens_[0])) {
+            fail("expected a numeric version such as 2.1 as the first header field, found " +
+                 quoted(tokens_[0]));
+        }
+        anim.version = std::string(tokens_[0]);
+        // The name may contain spaces (Greta), so fps and nframes are the last two fields.
+        const std::size_t n = tokens_.size();
+        anim.name.clear();
+        for (std::size_t i = 1; i + 2 < n; ++i) {
+            if (i > 1) {
+                anim.name += ' ';
+            }
+            anim.name.append(tokens_[i]);
+        }
+        const auto fps = parse_real(tokens_[n - 2]);
+        if (!fps || *fps <= 0 || *fps > 10000) {
+            fail("expected a frame rate in (0, 10000] as the header's fps field, found " +
+                 quoted(tokens_[n - 2]));
+        }
+        anim.fps = *fps;
+        const auto frames = parse_integer(tokens_[n - 1]);
+        if (!frames || *frames < 0 || *frames > 100'000'000) {
+            fail("expected a non-negative frame count as the header's last field, found " +
+                 quoted(tokens_[n - 1]));
+        }
+        declared_frames_ = *frames;
+    }
+
+    FapFrame parse_mask(long long index) {
+        if (!lines_.next(tokens_)) {
+            fail("expected the mask line of frame " + std::to_string(index) + " (the header declares " +
+                 std::to_string(declared_frames_) + " frames), found end of file");
+        }
+        const auto count = static_cast<int>(tokens_.size());
+        if (count != kNumFaps && count != kGretaMaskTokens) {
+            fail("expected a mask line of 68 values (0 or 1) for frame " + std::to_string(index) +
+                 ", found " + std::to_string(count) + " tokens");
+        }
+        FapFrame frame;
+        for (int k = 0; k < count; ++k) {
+            const std::string_view t = tokens_[static_cast<std::size_t>(k)];
+            if (t != "0" && t != "1") {
+                fail("expected mask token " + std::to_string(k + 1) + " to be 0 or 1, found " +
+                     quoted(t));
+            }
+            if (k < kNumFaps) {
+                frame.mask.set(static_cast<std::size_t>(k), t == "1");
+            } else if (t != "0") {
+                fail("expected the 69th mask token (Greta's trailing extra) to be 0, found " +
+                     quoted(t));
+            }
+        }
+        return frame;
+    }
+
+    void parse_values(FapFrame& frame, long long index) {
+        if (!lines_.next(tokens_)) {
+            fail("expected the value line of frame " + std::to_string(index) + ", found end of file");
+        }
+        const auto number = parse_integer(tokens_[0]);
+        if (!number || *number < 0 || *number > std::numeric_limits<std::uint32_t>::max()) {
+            fail("expected a non-negative frame number as the first token of the value line, found " +
+                 quoted(tokens_[0]));
+        }
+        frame.frame_number = static_cast<std::uint32_t>(*number);
+
+        int expected = 0;
+        for (int n = 1; n <= kNumFaps; ++n) {
+            if (frame.has(n)) {
+                expected += n == 1 ? kVisemeValues : n == 2 ? kExpressionValues : 1;
+            }
+        }
+        const auto found = static_cast<int>(tokens_.size()) - 1;
+        // Greta writes a single value for a masked FAP 1 where the standard layout has four.
+        const bool short_viseme = frame.has(1) && found == expected - (kVisemeValues - 1);
+        if (found != expected && !short_viseme) {
+            fail("expected " + std::to_string(expected) + " values after the frame number (one per masked FAP, " +
+                 "4 for FAP 1, 6 for FAP 2), found " + std::to_string(found));
+        }
+        std::size_t t = 1;
+        auto next_value = [&](const std::string& what) -> std::int32_t {
+            const std::string_view token = tokens_[t++];
+            const auto v = parse_real(token);
+            if (!v) {
+                fail("expected a number for " + what + ", found " + quoted(token));
+            }
+            const double r = std::round(*v);
+            if (r < std::numeric_limits<std::int32_t>::min() || r > std::numeric_limits<std::int32_t>::max()) {
+                fail("expected " + what + " to fit a 32-bit FAP value, found " + quoted(token));
+            }
+            return static_cast<std::int32_t>(r);
+        };
+        auto next_field = [&](const char* what, int max) -> std::uint8_t {
+            const std::int32_t v = next_value(what);
+            if (v < 0 || v > max) {
+                fail(std::string("expected ") + what + " in 0.." + std::to_string(max) + ", found " +
+                     std::to_string(v));
+            }
+            return static_cast<std::uint8_t>(v);
+        };
+        if (frame.has(1)) {
+            Viseme v;
+            v.select1 = next_field("viseme_select1", kNumVisemes - 1);
+            if (!short_viseme) {
+                v.select2 = next_field("viseme_select2", kNumVisemes - 1);
+                v.blend = next_field("viseme_blend", 63);
+                v.def = next_field("viseme_def", 1) != 0;
+            }
+            frame.viseme = v;
+        }
+        if (frame.has(2)) {
+            Expression e;
+            e.select1 = next_field("expression_select1", kNumExpressions - 1);
+            e.intensity1 = next_field("expression_intensity1", 63);
+            e.select2 = next_field("expression_select2", kNumExpressions - 1);
+            e.intensity2 = next_field("expression_intensity2", 63);
+            e.init_face = next_field("init_face", 1) != 0;
+            e.def = next_field("expression_def", 1) != 0;
+            frame.expression = e;
+        }
+        for (int n = 3; n <= kNumFaps; ++n) {
+            if (frame.has(n)) {
+                frame.values[static_cast<std::size_t>(n - 1)] =
+                        next_value("FAP " + std::to_string(n) + " (" + std::string(fap_info(n).name) + ")");
+            }
+        }
+    }
+
+    LineReader lines_;
+    std::string source_;
+    std::vector<std::string_view> tokens_;
+    long long declared_frames_ = 0;
+};
+
+std::string format_number(double v) {
+    char buf[64];
+    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    return ec == std::errc{} ? std::string(buf, p) : std::to_string(v);
+}
+
+}  // namespace
+
+FapParseError::FapParseError(std::string source, int line, const std::string& what_expected)
+    : InputError(source + ":" + std::to_string(line) + ": " + what_expected),
+      source_(std::move(source)),
+      line_(line) {}
+
+FapAnimation parse_fap(std::string_view text, const std::string& source) {
+    return Parser(text, source).run();
+}
+
+FapAnimation read_fap_file(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw InputError("cannot open .fap file '" + path.string() + "': " +
+                         std::error_code(errno, std::generic_category()).message());
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) {
+        throw InputError("cannot read .fap file '" + path.string() + "'");
+    }
+    return parse_fap(ss.str(), path.string());
+}
+
+std::string format_fap(const FapAnimation& anim) {
+    std::string name = anim.name.empty() ? "fapcast" : anim.name;
+    for (char& c : name) {
+        if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
+            c = '_';
+        }
+    }
+    std::string out;
+    out.reserve(64 + anim.frames.size() * 400);
+    out += (anim.version.empty() ? "2.1" : anim.version) + " " + name + " " + format_number(anim.fps) +
+           " " + std::to_string(anim.frames.size()) + "\n";
+    for (const FapFrame& f : anim.frames) {
+        for (int n = 1; n <= kNumFaps; ++n) {
+            out += f.has(n) ? '1' : '0';
+            out += n < kNumFaps ? ' ' : '\n';
+        }
+        out += std::to_string(f.frame_number);
+        auto put = [&out](long long v) {
+            out += ' ';
+            out += std::to_string(v);
+        };
+        if (f.has(1)) {
+            put(f.viseme.select1);
+            put(f.viseme.select2);
+            put(f.viseme.blend);
+            put(f.viseme.def ? 1 : 0);
+        }
+        if (f.has(2)) {
+            put(f.expression.select1);
+            put(f.expression.intensity1);
+            put(f.expression.select2);
+            put(f.expression.intensity2);
+            put(f.expression.init_face ? 1 : 0);
+            put(f.expression.def ? 1 : 0);
+        }
+        for (int n = 3; n <= kNumFaps; ++n) {
+            if (f.has(n)) {
+                put(f.value(n));
+            }
+        }
+        out += '\n';
+    }
+    return out;
+}
+
+void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim) {
+    const std::string text = format_fap(anim);
+    std::filesystem::path tmp = path;
+    tmp += ".part";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) {
+            throw InputError("cannot write .fap file '" + path.string() + "': " +
+                             std::error_code(errno, std::generic_category()).message());
+        }
+        out << text;
+        out.flush();
+        if (!out) {
+            std::error_code ignored;
+            std::filesystem::remove(tmp, ignored);
+            throw InputError("cannot write .fap file '" + path.string() + "' (disk full?)");
+        }
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw InputError("cannot write .fap file '" + path.string() + "': " + ec.message());
+    }
+}
+
+}  // namespace fap

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+// fap_tool: inspect, convert and code MPEG-4 .fap animations from the command line.
+#include <exception>
+#include <iostream>
+
+#include "fap/error.hpp"
+#include "fap_tool_commands.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"fap_tool: inspect, convert and code MPEG-4 facial animation (.fap) files"};
+    app.require_subcommand(1);
+    fap::tool::Runner run;
+    fap::tool::add_info_command(app, run);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "fap_tool: usage error: " << e.what() << "\n(run fap_tool --help)\n";
+        return 2;
+    }
+    try {
+        return run();
+    } catch (const fap::UsageError& e) {
+        std::cerr << "fap_tool: usage error: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "fap_tool: error: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,15 @@
+// SPDX-License-Identifier: MIT
+// Subcommands of fap_tool; each registers itself on the app and sets `run` when it is chosen.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace fap::tool {
+
+using Runner = std::function<int()>;
+
+/// `fap_tool info FILE.fap`: JSON summary of an animation.
+void add_info_command(CLI::App& app, Runner& run);
+
+}  // namespace fap::tool

@@ -1,0 +1,11 @@
+# SPDX-License-Identifier: MIT
+include(GoogleTest)
+# Tests read real data from ../shared/data when it is there and skip cleanly when it is not.
+get_filename_component(FAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(FAP_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+add_subdirectory(common)
+if(FAP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
