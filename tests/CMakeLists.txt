@@ -5,6 +5,9 @@ get_filename_component(FAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" AB
 set(FAP_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(common)
+if(FAP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(FAP_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
