@@ -49,7 +49,9 @@ private:
     static void tokenize(std::string_view line, std::vector<std::string_view>& tokens) {
         tokens.clear();
         std::size_t i = 0;
-        auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+        auto blank = [](char c) {
+            return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+        };
         while (i < line.size()) {
             while (i < line.size() && blank(line[i])) {
                 ++i;
@@ -117,12 +119,14 @@ public:
         for (long long i = 0; i < declared_frames_; ++i) {
             FapFrame frame = parse_mask(i);
             parse_values(frame, i);
-            frame.timestamp_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(i) / anim.fps * 1e9));
+            frame.timestamp_ns = static_cast<std::int64_t>(
+                    std::llround(static_cast<double>(i) / anim.fps * 1e9));
             anim.frames.push_back(frame);
         }
         if (lines_.next(tokens_)) {
             fail("expected end of file after the " + std::to_string(declared_frames_) +
-                 " frames the header declares, found more data starting with " + quoted(tokens_[0]));
+                 " frames the header declares, found more data starting with " +
+                 quoted(tokens_[0]));
         }
         return anim;
     }
@@ -170,8 +174,9 @@ private:
 
     FapFrame parse_mask(long long index) {
         if (!lines_.next(tokens_)) {
-            fail("expected the mask line of frame " + std::to_string(index) + " (the header declares " +
-                 std::to_string(declared_frames_) + " frames), found end of file");
+            fail("expected the mask line of frame " + std::to_string(index) +
+                 " (the header declares " + std::to_string(declared_frames_) +
+                 " frames), found end of file");
         }
         const auto count = static_cast<int>(tokens_.size());
         if (count != kNumFaps && count != kGretaMaskTokens) {
@@ -197,11 +202,13 @@ private:
 
     void parse_values(FapFrame& frame, long long index) {
         if (!lines_.next(tokens_)) {
-            fail("expected the value line of frame " + std::to_string(index) + ", found end of file");
+            fail("expected the value line of frame " + std::to_string(index) +
+                 ", found end of file");
         }
         const auto number = parse_integer(tokens_[0]);
         if (!number || *number < 0 || *number > std::numeric_limits<std::uint32_t>::max()) {
-            fail("expected a non-negative frame number as the first token of the value line, found " +
+            fail("expected a non-negative frame number as the first token of the value line, "
+                 "found " +
                  quoted(tokens_[0]));
         }
         frame.frame_number = static_cast<std::uint32_t>(*number);
@@ -216,7 +223,8 @@ private:
         // Greta writes a single value for a masked FAP 1 where the standard layout has four.
         const bool short_viseme = frame.has(1) && found == expected - (kVisemeValues - 1);
         if (found != expected && !short_viseme) {
-            fail("expected " + std::to_string(expected) + " values after the frame number (one per masked FAP, " +
+            fail("expected " + std::to_string(expected) +
+                 " values after the frame number (one per masked FAP, " +
                  "4 for FAP 1, 6 for FAP 2), found " + std::to_string(found));
         }
         std::size_t t = 1;
@@ -227,7 +235,8 @@ private:
                 fail("expected a number for " + what + ", found " + quoted(token));
             }
             const double r = std::round(*v);
-            if (r < std::numeric_limits<std::int32_t>::min() || r > std::numeric_limits<std::int32_t>::max()) {
+            if (r < std::numeric_limits<std::int32_t>::min() ||
+                r > std::numeric_limits<std::int32_t>::max()) {
                 fail("expected " + what + " to fit a 32-bit FAP value, found " + quoted(token));
             }
             return static_cast<std::int32_t>(r);
@@ -235,8 +244,8 @@ private:
         auto next_field = [&](const char* what, int max) -> std::uint8_t {
             const std::int32_t v = next_value(what);
             if (v < 0 || v > max) {
-                fail(std::string("expected ") + what + " in 0.." + std::to_string(max) + ", found " +
-                     std::to_string(v));
+                fail(std::string("expected ") + what + " in 0.." + std::to_string(max) +
+                     ", found " + std::to_string(v));
             }
             return static_cast<std::uint8_t>(v);
         };
@@ -262,8 +271,8 @@ private:
         }
         for (int n = 3; n <= kNumFaps; ++n) {
             if (frame.has(n)) {
-                frame.values[static_cast<std::size_t>(n - 1)] =
-                        next_value("FAP " + std::to_string(n) + " (" + std::string(fap_info(n).name) + ")");
+                frame.values[static_cast<std::size_t>(n - 1)] = next_value(
+                        "FAP " + std::to_string(n) + " (" + std::string(fap_info(n).name) + ")");
             }
         }
     }
@@ -294,8 +303,8 @@ FapAnimation parse_fap(std::string_view text, const std::string& source) {
 FapAnimation read_fap_file(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        throw InputError("cannot open .fap file '" + path.string() + "': " +
-                         std::error_code(errno, std::generic_category()).message());
+        throw InputError("cannot open .fap file '" + path.string() +
+                         "': " + std::error_code(errno, std::generic_category()).message());
     }
     std::ostringstream ss;
     ss << in.rdbuf();
@@ -314,8 +323,8 @@ std::string format_fap(const FapAnimation& anim) {
     }
     std::string out;
     out.reserve(64 + anim.frames.size() * 400);
-    out += (anim.version.empty() ? "2.1" : anim.version) + " " + name + " " + format_number(anim.fps) +
-           " " + std::to_string(anim.frames.size()) + "\n";
+    out += (anim.version.empty() ? "2.1" : anim.version) + " " + name + " " +
+           format_number(anim.fps) + " " + std::to_string(anim.frames.size()) + "\n";
     for (const FapFrame& f : anim.frames) {
         for (int n = 1; n <= kNumFaps; ++n) {
             out += f.has(n) ? '1' : '0';
@@ -357,8 +366,8 @@ void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim)
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         if (!out) {
-            throw InputError("cannot write .fap file '" + path.string() + "': " +
-                             std::error_code(errno, std::generic_category()).message());
+            throw InputError("cannot write .fap file '" + path.string() +
+                             "': " + std::error_code(errno, std::generic_category()).message());
         }
         out << text;
         out.flush();

@@ -72,9 +72,9 @@ std::vector<std::string> range_violations(const FapFrame& frame) {
         const FapInfo& f = fap_info(n);
         const int v = frame.value(n);
         if (v < f.min_value() || v > f.max_abs_value()) {
-            out.push_back("FAP " + std::to_string(n) + " (" + std::string(f.name) + ") must be in " +
-                          std::to_string(f.min_value()) + ".." + std::to_string(f.max_abs_value()) +
-                          ", got " + std::to_string(v));
+            out.push_back("FAP " + std::to_string(n) + " (" + std::string(f.name) +
+                          ") must be in " + std::to_string(f.min_value()) + ".." +
+                          std::to_string(f.max_abs_value()) + ", got " + std::to_string(v));
         }
     }
     return out;

@@ -151,13 +151,20 @@ std::pair<int, int> fap_group_range(int group) {
 
 std::string_view to_string(FapuKind unit) {
     switch (unit) {
-        case FapuKind::IRISD: return "IRISD";
-        case FapuKind::ES: return "ES";
-        case FapuKind::ENS: return "ENS";
-        case FapuKind::MNS: return "MNS";
-        case FapuKind::MW: return "MW";
-        case FapuKind::AU: return "AU";
-        case FapuKind::None: return "none";
+        case FapuKind::IRISD:
+            return "IRISD";
+        case FapuKind::ES:
+            return "ES";
+        case FapuKind::ENS:
+            return "ENS";
+        case FapuKind::MNS:
+            return "MNS";
+        case FapuKind::MW:
+            return "MW";
+        case FapuKind::AU:
+            return "AU";
+        case FapuKind::None:
+            return "none";
     }
     return "?";
 }

@@ -49,13 +49,19 @@ Fapu Fapu::from_neutral(const FeaturePointSet& neutral) {
 
 double Fapu::distance(FapuKind unit) const {
     switch (unit) {
-        case FapuKind::IRISD: return irisd0;
-        case FapuKind::ES: return es0;
-        case FapuKind::ENS: return ens0;
-        case FapuKind::MNS: return mns0;
-        case FapuKind::MW: return mw0;
+        case FapuKind::IRISD:
+            return irisd0;
+        case FapuKind::ES:
+            return es0;
+        case FapuKind::ENS:
+            return ens0;
+        case FapuKind::MNS:
+            return mns0;
+        case FapuKind::MW:
+            return mw0;
         case FapuKind::AU:
-        case FapuKind::None: break;
+        case FapuKind::None:
+            break;
     }
     throw std::invalid_argument("FAPU " + std::string(to_string(unit)) +
                                 " has no neutral-face distance");

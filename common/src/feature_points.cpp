@@ -180,14 +180,17 @@ FeaturePointId fp(std::string_view text) {
 namespace {
 std::size_t checked_index(FeaturePointId id) {
     auto i = feature_point_index(id);
-    FAP_REQUIRE(i.has_value(), "feature point " << id.str() << " is not one of the 84 MPEG-4 points");
+    FAP_REQUIRE(i.has_value(),
+                "feature point " << id.str() << " is not one of the 84 MPEG-4 points");
     return static_cast<std::size_t>(*i);
 }
 }  // namespace
 
 void FeaturePointSet::set(FeaturePointId id, Vec3 p) { points_[checked_index(id)] = p; }
 void FeaturePointSet::clear(FeaturePointId id) { points_[checked_index(id)].reset(); }
-bool FeaturePointSet::has(FeaturePointId id) const { return points_[checked_index(id)].has_value(); }
+bool FeaturePointSet::has(FeaturePointId id) const {
+    return points_[checked_index(id)].has_value();
+}
 std::optional<Vec3> FeaturePointSet::get(FeaturePointId id) const {
     return points_[checked_index(id)];
 }

@@ -23,7 +23,9 @@ nlohmann::ordered_json summarize(const FapAnimation& anim) {
                 continue;
             }
             // FAP 1/2 are structured; their primary select field stands in for min/max.
-            const std::int32_t v = n == 1 ? f.viseme.select1 : n == 2 ? f.expression.select1 : f.value(n);
+            const std::int32_t v = n == 1   ? f.viseme.select1
+                                   : n == 2 ? f.expression.select1
+                                            : f.value(n);
             auto [it, fresh] = ranges.try_emplace(n, Range{v, v, 0});
             it->second.min = std::min(it->second.min, v);
             it->second.max = std::max(it->second.max, v);
@@ -45,8 +47,11 @@ nlohmann::ordered_json summarize(const FapAnimation& anim) {
     for (const auto& [n, r] : ranges) {
         const FapInfo& info = fap_info(n);
         masked.push_back(n);
-        per_fap[std::to_string(n)] = {{"name", info.name}, {"unit", to_string(info.unit)},
-                                      {"min", r.min}, {"max", r.max}, {"frames", r.frames}};
+        per_fap[std::to_string(n)] = {{"name", info.name},
+                                      {"unit", to_string(info.unit)},
+                                      {"min", r.min},
+                                      {"max", r.max},
+                                      {"frames", r.frames}};
         if (n >= 3 && (r.min < info.min_value() || r.max > info.max_abs_value())) {
             beyond.push_back(n);
         }
@@ -61,8 +66,9 @@ nlohmann::ordered_json summarize(const FapAnimation& anim) {
 
 void add_info_command(CLI::App& app, Runner& run) {
     auto* cmd = app.add_subcommand(
-            "info", "Print a JSON summary: version, name, fps, frames, the FAPs ever masked and "
-                    "each FAP's min/max. Exits non-zero with file:line: on a malformed file.");
+            "info",
+            "Print a JSON summary: version, name, fps, frames, the FAPs ever masked and "
+            "each FAP's min/max. Exits non-zero with file:line: on a malformed file.");
     auto path = std::make_shared<std::string>();
     cmd->add_option("file", *path, "the .fap file")->required();
     cmd->callback([&run, path] {

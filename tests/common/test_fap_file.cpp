@@ -173,8 +173,9 @@ TEST(FapFile, tolerates_comments_tabs_crlf_trailing_blanks_and_floats) {
     for (int i = 2; i <= 68; ++i) {
         m += i == 3 ? " 1" : " 0";
     }
-    const std::string text = "# made by hand\r\n2.1 name 25 2 \r\n" + m + "\r\n0\t1 2 3 0\t-12.4 \r\n\r\n" +
-                             m + "\n# between frames\n1 4 5 6 1 7\t\n";
+    const std::string text = "# made by hand\r\n2.1 name 25 2 \r\n" + m +
+                             "\r\n0\t1 2 3 0\t-12.4 \r\n\r\n" + m +
+                             "\n# between frames\n1 4 5 6 1 7\t\n";
     const auto anim = fap::parse_fap(text, "inline");
     ASSERT_EQ(anim.frames.size(), 2u);
     EXPECT_EQ(anim.frames[0].viseme, (fap::Viseme{1, 2, 3, false}));
@@ -219,8 +220,8 @@ TEST(FapFile, malformed_input_is_rejected_with_file_and_line) {
             {"mask of 67 tokens", "2.1 n 25 1\n" + m3.substr(2) + "\n0 1\n", 2, "found 67"},
             {"mask of 70 tokens", "2.1 n 25 1\n" + m3 + " 0 0\n0 1\n", 2, "found 70"},
             {"mask token 2", "2.1 n 25 1\n2" + m3.substr(1) + "\n0 1\n", 2, "0 or 1"},
-            {"mask token letter", "2.1 n 25 1\n" + m3.substr(0, 10) + "x" + m3.substr(11) + "\n0 1\n", 2,
-             "'x'"},
+            {"mask token letter",
+             "2.1 n 25 1\n" + m3.substr(0, 10) + "x" + m3.substr(11) + "\n0 1\n", 2, "'x'"},
             {"Greta extra token not 0", "2.1 n 25 1\n" + m3 + " 1\n0 1\n", 2, "69th"},
             {"value line cut short", "2.1 n 25 1\n" + m3_5 + "\n0 1\n", 3, "expected 2 values"},
             {"value line too long", "2.1 n 25 1\n" + m3 + "\n0 1 2\n", 3, "found 2"},
@@ -232,15 +233,18 @@ TEST(FapFile, malformed_input_is_rejected_with_file_and_line) {
              "mask line of frame 2"},
             {"more frames than declared", "2.1 n 25 1\n" + m3 + "\n0 1\n" + m3 + "\n1 1\n", 4,
              "end of file"},
-            {"viseme select out of range", "2.1 n 25 1\n" + m1 + "\n0 15 0 0 0\n", 3, "viseme_select1"},
-            {"viseme blend out of range", "2.1 n 25 1\n" + m1 + "\n0 1 2 64 0\n", 3, "viseme_blend"},
-            {"expression with 5 values", "2.1 n 25 1\n" + m2 + "\n0 1 2 3 4 0\n", 3, "expected 6 values"},
+            {"viseme select out of range", "2.1 n 25 1\n" + m1 + "\n0 15 0 0 0\n", 3,
+             "viseme_select1"},
+            {"viseme blend out of range", "2.1 n 25 1\n" + m1 + "\n0 1 2 64 0\n", 3,
+             "viseme_blend"},
+            {"expression with 5 values", "2.1 n 25 1\n" + m2 + "\n0 1 2 3 4 0\n", 3,
+             "expected 6 values"},
             {"expression select out of range", "2.1 n 25 1\n" + m2 + "\n0 7 0 0 0 0 0\n", 3,
              "expression_select1"},
             {"value beyond 32 bits", "2.1 n 25 1\n" + m3 + "\n0 99999999999\n", 3, "32-bit"},
             {"NaN value", "2.1 n 25 1\n" + m3 + "\n0 nan\n", 3, "'nan'"},
-            {"comment hides the second frame", "2.1 n 25 2\n" + m3 + "\n0 1\n#" + m3 + "\n#1 1\n", 6,
-             "mask line of frame 1"},
+            {"comment hides the second frame", "2.1 n 25 2\n" + m3 + "\n0 1\n#" + m3 + "\n#1 1\n",
+             6, "mask line of frame 1"},
     };
     EXPECT_GE(cases.size(), 20u);
     for (const auto& c : cases) {
@@ -308,7 +312,9 @@ TEST(FapTool, info_on_a_damaged_file_exits_non_zero_with_file_and_line) {
     const fs::path path = fs::temp_directory_path() / "fapcast_damaged.fap";
     {
         std::ofstream out(path);
-        out << "2.1 damaged 25 2\n" << mask_with({3, 5}) << "\n0 10 20\n" << mask_with({3, 5}) << "\n1 10\n";
+        out << "2.1 damaged 25 2\n"
+            << mask_with({3, 5}) << "\n0 10 20\n"
+            << mask_with({3, 5}) << "\n1 10\n";
     }
     const auto r = run_tool("info " + path.string());
     fs::remove(path);

@@ -16,7 +16,7 @@ TEST(FapFrame, set_masks_and_clear_unmasks) {
     f.clear(3);
     EXPECT_FALSE(f.has(3));
     EXPECT_EQ(f.value(3), 0);
-    EXPECT_THROW(f.set(1, 3), std::logic_error);   // FAP 1 is structured
+    EXPECT_THROW(f.set(1, 3), std::logic_error);  // FAP 1 is structured
     EXPECT_THROW((void)f.has(69), std::logic_error);
     f.set_viseme({4, 2, 63, false});
     EXPECT_TRUE(f.has(1));
@@ -29,9 +29,9 @@ TEST(FapFrame, range_violations_name_the_fap_and_the_limit) {
     f.set(3, 500);
     f.set(19, 1024);
     EXPECT_TRUE(fap::range_violations(f).empty());
-    f.set(3, -10);                      // open_jaw is unidirectional
-    f.set(31, 2 * 900 + 1);             // beyond i_range * QP
-    f.set_viseme({15, 0, 0, false});    // no viseme 15
+    f.set(3, -10);                    // open_jaw is unidirectional
+    f.set(31, 2 * 900 + 1);           // beyond i_range * QP
+    f.set_viseme({15, 0, 0, false});  // no viseme 15
     const auto v = fap::range_violations(f);
     ASSERT_EQ(v.size(), 3u);
     EXPECT_NE(v[0].find("viseme_select1"), std::string::npos) << v[0];

@@ -44,21 +44,21 @@ TEST(FapTable, spot_checks_units_directions_and_steps) {
     EXPECT_EQ(jaw.quant_step, 4);
     EXPECT_EQ(jaw.min_value(), 0);
 
-    EXPECT_EQ(fap::fap_info(6).unit, FapuKind::MW);                 // stretch_l_cornerlip
-    EXPECT_EQ(fap::fap_info(6).direction, (Vec3{1, 0, 0}));         // +x = the face's left
-    EXPECT_EQ(fap::fap_info(7).direction, (Vec3{-1, 0, 0}));        // stretch_r outward = -x
-    EXPECT_EQ(fap::fap_info(15).unit, FapuKind::MW);                // shift_jaw is MW, not MNS
-    EXPECT_EQ(fap::fap_info(19).unit, FapuKind::IRISD);             // close_t_l_eyelid
+    EXPECT_EQ(fap::fap_info(6).unit, FapuKind::MW);           // stretch_l_cornerlip
+    EXPECT_EQ(fap::fap_info(6).direction, (Vec3{1, 0, 0}));   // +x = the face's left
+    EXPECT_EQ(fap::fap_info(7).direction, (Vec3{-1, 0, 0}));  // stretch_r outward = -x
+    EXPECT_EQ(fap::fap_info(15).unit, FapuKind::MW);          // shift_jaw is MW, not MNS
+    EXPECT_EQ(fap::fap_info(19).unit, FapuKind::IRISD);       // close_t_l_eyelid
     EXPECT_EQ(fap::fap_info(19).direction, (Vec3{0, -1, 0}));
-    EXPECT_EQ(fap::fap_info(21).direction, (Vec3{0, 1, 0}));        // bottom lid closes upward
+    EXPECT_EQ(fap::fap_info(21).direction, (Vec3{0, 1, 0}));  // bottom lid closes upward
     EXPECT_EQ(fap::fap_info(23).unit, FapuKind::AU);
     EXPECT_EQ(fap::fap_info(23).quant_step, 128);
     EXPECT_EQ(fap::fap_info(31).unit, FapuKind::ENS);
-    EXPECT_EQ(fap::fap_info(37).direction, (Vec3{-1, 0, 0}));       // squeeze_l toward the centre
+    EXPECT_EQ(fap::fap_info(37).direction, (Vec3{-1, 0, 0}));  // squeeze_l toward the centre
     EXPECT_EQ(fap::fap_info(38).direction, (Vec3{1, 0, 0}));
     EXPECT_EQ(fap::fap_info(47).quant_step, 512);
     EXPECT_EQ(fap::fap_info(48).quant_step, 170);
-    EXPECT_EQ(fap::fap_info(48).max_abs_value(), 1860 * 170);       // about pi rad
+    EXPECT_EQ(fap::fap_info(48).max_abs_value(), 1860 * 170);  // about pi rad
     EXPECT_EQ(fap::fap_info(52).i_range, 1860);
     EXPECT_EQ(fap::fap_info(52).feature_point, "8.2");
     EXPECT_EQ(fap::fap_info(68).name, "pull_r_ear");

@@ -14,9 +14,9 @@ using fap::fp;
 
 fap::FeaturePointSet neutral_face() {
     fap::FeaturePointSet s;
-    s.set(fp("3.5"), {30, 40, 0});   // left pupil (+x = the face's left)
+    s.set(fp("3.5"), {30, 40, 0});  // left pupil (+x = the face's left)
     s.set(fp("3.6"), {-30, 40, 0});
-    s.set(fp("3.1"), {30, 46, 0});   // upper lid, 12 above the lower lid
+    s.set(fp("3.1"), {30, 46, 0});  // upper lid, 12 above the lower lid
     s.set(fp("3.3"), {30, 34, 0});
     s.set(fp("9.15"), {0, 0, 10});
     s.set(fp("2.2"), {0, -20, 8});
@@ -57,10 +57,12 @@ TEST(Fapu, degenerate_face_is_rejected_with_the_distance_named) {
         EXPECT_NE(std::string(e.what()).find("ES0"), std::string::npos) << e.what();
     }
     EXPECT_THROW((void)fap::Fapu::from_distances(1, 1, 1, 1, -2), fap::InputError);
-    EXPECT_THROW((void)fap::Fapu::from_distances(std::numeric_limits<double>::quiet_NaN(), 1, 1, 1, 1),
-                 fap::InputError);
-    EXPECT_THROW((void)fap::Fapu::from_distances(1, 1, 1, std::numeric_limits<double>::infinity(), 1),
-                 fap::InputError);
+    EXPECT_THROW(
+            (void)fap::Fapu::from_distances(std::numeric_limits<double>::quiet_NaN(), 1, 1, 1, 1),
+            fap::InputError);
+    EXPECT_THROW(
+            (void)fap::Fapu::from_distances(1, 1, 1, std::numeric_limits<double>::infinity(), 1),
+            fap::InputError);
 }
 
 TEST(Fapu, the_papers_example_mouth_edge_moves_102) {
@@ -80,11 +82,12 @@ TEST(Fapu, angles_are_in_units_of_1e_5_rad) {
 
 TEST(Fapu, conversion_round_trips_within_half_a_unit) {
     const auto u = fap::Fapu::from_neutral(neutral_face());
-    for (auto unit : {fap::FapuKind::IRISD, fap::FapuKind::ES, fap::FapuKind::ENS, fap::FapuKind::MNS,
-                      fap::FapuKind::MW}) {
+    for (auto unit : {fap::FapuKind::IRISD, fap::FapuKind::ES, fap::FapuKind::ENS,
+                      fap::FapuKind::MNS, fap::FapuKind::MW}) {
         for (double d = -7.3; d < 7.3; d += 0.37) {
             const int v = fap::to_fap_value(d, unit, u);
-            EXPECT_LE(std::abs(fap::to_displacement(v, unit, u) - d), u.distance(unit) / 1024 / 2 + 1e-12);
+            EXPECT_LE(std::abs(fap::to_displacement(v, unit, u) - d),
+                      u.distance(unit) / 1024 / 2 + 1e-12);
         }
     }
 }

@@ -34,7 +34,8 @@ TEST(FeaturePoints, parse_and_index_round_trip) {
 }
 
 TEST(FeaturePoints, rejects_ids_outside_the_standard) {
-    for (const char* bad : {"", "3", "3.", ".5", "1.1", "2.15", "7.2", "12.1", "3.5x", "a.b", "3..5", "-2.1"}) {
+    for (const char* bad :
+         {"", "3", "3.", ".5", "1.1", "2.15", "7.2", "12.1", "3.5x", "a.b", "3..5", "-2.1"}) {
         EXPECT_FALSE(fap::parse_feature_point(bad).has_value()) << bad;
     }
     EXPECT_THROW((void)fap::fp("2.0"), std::invalid_argument);

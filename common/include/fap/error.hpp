@@ -29,12 +29,13 @@ namespace detail {
 }  // namespace fap
 
 /// Contract check for bugs: throws std::logic_error naming the condition, file and line, plus a
-/// hint that says how to fix the call. `hint` may be a stream expression: FAP_REQUIRE(n > 0, "n=" << n).
-#define FAP_REQUIRE(cond, hint)                                                         \
-    do {                                                                                \
-        if (!(cond)) {                                                                  \
-            std::ostringstream fap_require_os_;                                         \
-            fap_require_os_ << hint;                                                    \
+/// hint that says how to fix the call. `hint` may be a stream expression: FAP_REQUIRE(n > 0, "n="
+/// << n).
+#define FAP_REQUIRE(cond, hint)                                                                 \
+    do {                                                                                        \
+        if (!(cond)) {                                                                          \
+            std::ostringstream fap_require_os_;                                                 \
+            fap_require_os_ << hint;                                                            \
             ::fap::detail::throw_requirement(#cond, __FILE__, __LINE__, fap_require_os_.str()); \
-        }                                                                               \
+        }                                                                                       \
     } while (false)

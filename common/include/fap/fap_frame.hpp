@@ -42,10 +42,10 @@ struct FapFrame {
     Viseme viseme;
     Expression expression;
 
-    [[nodiscard]] bool has(int fap) const;    ///< fap in 1..68
+    [[nodiscard]] bool has(int fap) const;            ///< fap in 1..68
     [[nodiscard]] std::int32_t value(int fap) const;  ///< 0 when unmasked
-    void set(int fap, std::int32_t v);        ///< masks it; FAP 1/2 use set_viseme/set_expression
-    void clear(int fap);                      ///< unmasks, zeroes
+    void set(int fap, std::int32_t v);  ///< masks it; FAP 1/2 use set_viseme/set_expression
+    void clear(int fap);                ///< unmasks, zeroes
     void set_viseme(const Viseme& v);
     void set_expression(const Expression& e);
     [[nodiscard]] int count() const { return static_cast<int>(mask.count()); }

@@ -10,7 +10,7 @@
 
 namespace fap {
 
-inline constexpr int kNumFaps = 68;     ///< FAP numbers run 1..68
+inline constexpr int kNumFaps = 68;  ///< FAP numbers run 1..68
 inline constexpr int kNumFapGroups = 10;
 
 /// Facial Animation Parameter Units. Translations are in fractions (1/1024) of neutral-face
@@ -34,10 +34,10 @@ struct Vec3 {
 
 /// One row of the FAP table.
 struct FapInfo {
-    int number;                      ///< 1..68
-    std::string_view name;           ///< e.g. "open_jaw"
+    int number;             ///< 1..68
+    std::string_view name;  ///< e.g. "open_jaw"
     FapuKind unit;
-    bool bidirectional;              ///< false: only values >= 0 are meaningful
+    bool bidirectional;  ///< false: only values >= 0 are meaningful
     FapMotion motion;
     Vec3 direction;                  ///< unit vector (translation) or axis (rotation), face axes
     int group;                       ///< 1..10, the bitstream mask groups
@@ -67,7 +67,7 @@ struct FapInfo {
 /// The 14 visemes of FAP 1 (0 = none), and the 6 expressions of FAP 2 (0 = neutral).
 inline constexpr int kNumVisemes = 15;
 inline constexpr int kNumExpressions = 7;
-[[nodiscard]] std::string_view viseme_name(int select);      ///< "PP", "FF", ... ; throws out_of_range
+[[nodiscard]] std::string_view viseme_name(int select);  ///< "PP", "FF", ... ; throws out_of_range
 [[nodiscard]] std::string_view expression_name(int select);  ///< "joy", ... ; throws out_of_range
 
 }  // namespace fap

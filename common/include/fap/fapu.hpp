@@ -19,11 +19,13 @@ struct Fapu {
     /// Distances from neutral feature points (3.1, 3.3, 3.5, 3.6, 9.15, 2.2, 8.3, 8.4).
     /// Throws InputError naming the missing point or the degenerate (zero/non-finite) distance.
     [[nodiscard]] static Fapu from_neutral(const FeaturePointSet& neutral);
-    /// Validated construction from the five distances; throws InputError if any is <= 0 or not finite.
+    /// Validated construction from the five distances; throws InputError if any is <= 0 or not
+    /// finite.
     [[nodiscard]] static Fapu from_distances(double irisd0, double es0, double ens0, double mns0,
                                              double mw0);
 
-    /// The neutral distance X0 behind a translational unit; throws std::invalid_argument for AU/None.
+    /// The neutral distance X0 behind a translational unit; throws std::invalid_argument for
+    /// AU/None.
     [[nodiscard]] double distance(FapuKind unit) const;
 };
 
