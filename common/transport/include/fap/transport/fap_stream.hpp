@@ -57,8 +57,9 @@ public:
     FapReader(FapReader&&) noexcept;
     FapReader& operator=(FapReader&&) noexcept;
 
-    /// Blocks until frames are ready, a face went away or writer liveliness changed, or until
-    /// `timeout` passes. True when something is ready (take(), faces_gone(), liveliness()).
+    /// Blocks until frames are ready, or a face went away or writer liveliness changed since
+    /// the previous wait_for (each such event wakes it once; read it with faces_gone() /
+    /// liveliness()), or until `timeout` passes. False on timeout.
     [[nodiscard]] bool wait_for(std::chrono::milliseconds timeout);
 
     /// Removes and returns up to `max_samples` received frames, oldest first per face. Never

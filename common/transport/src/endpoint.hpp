@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: MIT
+// The DDS plumbing shared by every fapcast writer and reader (topic, entity, waitset, liveliness).
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dds_util.hpp"
+
+namespace fap::transport::detail {
+
+/// A topic plus one writer on it.
+struct WriterCore {
+    WriterCore(Participant& participant, const dds_topic_descriptor_t& type, const char* topic_name,
+               const Qos& qos);
+
+    std::shared_ptr<ParticipantState> state;
+    Entity topic;
+    Entity writer;  // declared last: deleted before the topic
+
+    /// dds_write; false on DDS_RETCODE_TIMEOUT (a reliable reader held us back), throws otherwise.
+    [[nodiscard]] bool write(const void* sample, const char* what) const;
+};
+
+/// A topic plus one reader on it, a waitset for blocking waits and a liveliness listener.
+/// take() drains DDS into the caller's queue, so wait_for() can answer exactly even when the
+/// face filter drops most samples.
+class ReaderCore {
+public:
+    /// Called once per valid sample of a matching face.
+    using OnSample = std::function<void(const void* sample)>;
+    /// The face id (key) of a sample of this topic.
+    using FaceIdOf = std::string_view (*)(const void* sample);
+
+    ReaderCore(Participant& participant, const dds_topic_descriptor_t& type, const char* topic_name,
+               const Qos& qos, ReaderOptions options, FaceIdOf face_id_of);
+    ~ReaderCore();
+    ReaderCore(const ReaderCore&) = delete;
+    ReaderCore& operator=(const ReaderCore&) = delete;
+
+    /// Takes everything DDS holds: valid samples of matching faces go to `on_sample`,
+    /// instances that became not-alive go to the faces_gone() list.
+    void pump(const OnSample& on_sample);
+    /// Pumps until `ready()`, a new event (face gone, liveliness change) or the timeout.
+    [[nodiscard]] bool wait_for(std::chrono::milliseconds timeout, const OnSample& on_sample,
+                                const std::function<bool()>& ready);
+
+    [[nodiscard]] std::vector<std::string> faces_gone();
+    [[nodiscard]] WriterLiveliness liveliness();
+
+private:
+    static void on_liveliness_changed(dds_entity_t reader, dds_liveliness_changed_status_t status,
+                                      void* self);
+    [[nodiscard]] bool take_new_events();
+
+    std::shared_ptr<ParticipantState> state_;
+    ReaderOptions options_;
+    FaceIdOf face_id_of_;
+    std::mutex mutex_;  // guards liveliness_ / liveliness_dirty_ (written by Cyclone's thread)
+    WriterLiveliness liveliness_;
+    bool liveliness_dirty_ = false;  // changed since wait_for() last reported it
+    std::vector<std::string> gone_;
+    bool gone_unreported_ = false;  // gone_ grew since wait_for() last reported it
+    Entity topic_;
+    Entity guard_;
+    Entity waitset_;
+    Entity reader_;  // declared last: deleted first, which also stops the listener
+};
+
+/// Moves up to `max` elements off the front of `queue`.
+template <class T>
+[[nodiscard]] std::vector<T> take_front(std::deque<T>& queue, std::size_t max) {
+    const auto n = static_cast<std::ptrdiff_t>(std::min(max, queue.size()));
+    std::vector<T> out(std::make_move_iterator(queue.begin()),
+                       std::make_move_iterator(queue.begin() + n));
+    queue.erase(queue.begin(), queue.begin() + n);
+    return out;
+}
+
+}  // namespace fap::transport::detail

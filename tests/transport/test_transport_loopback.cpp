@@ -1,0 +1,284 @@
+// SPDX-License-Identifier: MIT
+// Integration tests: real publisher/subscriber processes on loopback through fap_transport.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <thread>
+
+#include "child_process.hpp"
+#include "fap/transport/transport.hpp"
+#include "frame_pattern.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace ft = fap::transport;
+using ft::testing::ChildProcess;
+using ft::testing::pattern_description;
+using ft::testing::pattern_frame;
+using Clock = std::chrono::steady_clock;
+
+// A domain per test process (ctest runs each test in its own process) keeps concurrent runs
+// apart; 1..99 keeps Cyclone's ports (7400 + 250 * domain + ...) below the ephemeral range.
+std::uint32_t test_domain() { return 1 + static_cast<std::uint32_t>(getpid()) % 99; }
+
+std::string unique_face(const char* what) {
+    static std::atomic<int> counter{0};
+    return std::string(what) + "-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+}
+
+std::vector<std::string> peer_args(const std::string& mode, const std::string& face,
+                                   std::vector<std::string> extra) {
+    std::vector<std::string> args{mode, "--domain", std::to_string(test_domain()), "--face", face};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+}
+
+class TransportLoopback : public ::testing::Test {
+protected:
+    void SetUp() override {
+        // Tests always use the built-in loopback config, whatever the developer's shell says.
+        unsetenv("CYCLONEDDS_URI");
+    }
+};
+
+TEST_F(TransportLoopback, eight_subscribers_get_all_500_frames_in_order) {
+    constexpr int kSubscribers = 8;
+    constexpr std::uint32_t kFrames = 500;
+    const std::string face = unique_face("fanout");
+    std::vector<std::unique_ptr<ChildProcess>> subscribers;
+    for (int i = 0; i < kSubscribers; ++i) {
+        subscribers.push_back(std::make_unique<ChildProcess>(
+                FAP_TRANSPORT_PEER,
+                peer_args("subscribe", face,
+                          {"--frames", std::to_string(kFrames), "--timeout-ms", "15000"})));
+    }
+    for (auto& s : subscribers) {
+        ASSERT_EQ(s->read_line(10s), "ready");
+    }
+    ft::Participant participant(test_domain());
+    ft::FapWriter writer(participant, face);
+    ASSERT_TRUE(writer.wait_for_readers(kSubscribers, 10s)) << writer.matched_readers();
+    for (std::uint32_t n = 0; n < kFrames; ++n) {
+        ASSERT_TRUE(writer.publish(pattern_frame(n))) << "frame " << n;
+    }
+    for (auto& s : subscribers) {
+        EXPECT_EQ(s->read_line(15s), "received=500 in_order=1 exact=1");
+        EXPECT_EQ(s->wait(5s), 0);
+    }
+}
+
+TEST_F(TransportLoopback, frames_from_another_process_round_trip_exactly) {
+    const std::string face = unique_face("exact");
+    ft::Participant participant(test_domain());
+    ft::FapReader reader(participant, {ft::Delivery::Reliable, face});
+    ChildProcess publisher(FAP_TRANSPORT_PEER,
+                           peer_args("publish", face,
+                                     {"--frames", "60", "--period-ms", "0", "--wait-readers", "1",
+                                      "--hold-ms", "3000"}));
+    ASSERT_EQ(publisher.read_line(10s), "ready");
+    std::vector<ft::FapSample> got;
+    const auto deadline = Clock::now() + 10s;
+    while (got.size() < 60 && Clock::now() < deadline) {
+        if (reader.wait_for(100ms)) {
+            for (auto& s : reader.take()) {
+                got.push_back(std::move(s));
+            }
+        }
+    }
+    ASSERT_EQ(got.size(), 60U);
+    for (std::uint32_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].face_id, face);
+        EXPECT_EQ(got[i].frame, pattern_frame(i)) << "frame " << i;
+    }
+    EXPECT_EQ(reader.malformed_samples(), 0U);
+}
+
+TEST_F(TransportLoopback, late_joiner_gets_the_face_description_within_100ms) {
+    const std::string face = unique_face("late");
+    ChildProcess publisher(FAP_TRANSPORT_PEER,
+                           peer_args("publish", face, {"--describe", "--period-ms", "20"}));
+    ASSERT_EQ(publisher.read_line(10s), "ready");
+    std::this_thread::sleep_for(200ms);  // the description is old news by now
+
+    ft::Participant participant(test_domain());
+    const auto start = Clock::now();
+    ft::FaceDescriptionReader reader(participant, {ft::Delivery::Reliable, face});
+    std::vector<ft::FaceDescription> got;
+    while (got.empty() && Clock::now() - start < 2s) {
+        if (reader.wait_for(10ms)) {
+            got = reader.take();
+        }
+    }
+    const auto elapsed =
+            std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start);
+    RecordProperty("received_after_ms", static_cast<int>(elapsed.count()));
+    ASSERT_EQ(got.size(), 1U);
+    EXPECT_LT(elapsed, 100ms);
+    const auto want = pattern_description(face);
+    EXPECT_EQ(got[0].face_id, want.face_id);
+    EXPECT_EQ(got[0].display_name, want.display_name);
+    EXPECT_EQ(got[0].fps, want.fps);
+    EXPECT_EQ(got[0].fapu.mw0, want.fapu.mw0);
+    EXPECT_EQ(got[0].neutral.count(), want.neutral.count());
+    EXPECT_EQ(got[0].neutral.get(fap::fp("11.6")), want.neutral.get(fap::fp("11.6")));
+}
+
+TEST_F(TransportLoopback, killed_publisher_is_noticed_within_1s) {
+    const std::string face = unique_face("killed");
+    ft::Participant participant(test_domain());
+    ft::FapReader reader(participant, {ft::Delivery::Reliable, face});
+    ft::FaceDescriptionReader descriptions(participant, {ft::Delivery::Reliable, face});
+    ChildProcess publisher(FAP_TRANSPORT_PEER,
+                           peer_args("publish", face, {"--describe", "--period-ms", "10"}));
+    ASSERT_EQ(publisher.read_line(10s), "ready");
+    // Wait until frames flow and the writer is known alive.
+    int alive = 0;
+    std::size_t frames = 0;
+    const auto deadline = Clock::now() + 5s;
+    while ((frames < 5 || alive < 1) && Clock::now() < deadline) {
+        if (reader.wait_for(100ms)) {
+            frames += reader.take().size();
+            alive = reader.liveliness().alive;
+        }
+    }
+    ASSERT_GE(frames, 5U);
+    ASSERT_EQ(alive, 1);
+
+    publisher.kill(SIGKILL);
+    const auto killed = Clock::now();
+    ASSERT_TRUE(publisher.wait(2s).has_value());
+    bool lost = false;
+    bool gone = false;
+    while (!(lost && gone) && Clock::now() - killed < 3s) {
+        if (reader.wait_for(50ms)) {
+            (void)reader.take();
+            const auto live = reader.liveliness();
+            lost = lost || live.lost >= 1;
+            for (const auto& f : reader.faces_gone()) {
+                gone = gone || f == face;
+            }
+        }
+    }
+    const auto elapsed =
+            std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed);
+    RecordProperty("noticed_after_ms", static_cast<int>(elapsed.count()));
+    EXPECT_TRUE(lost);
+    EXPECT_TRUE(gone);
+    EXPECT_LT(elapsed, 1000ms);
+    EXPECT_EQ(reader.liveliness().alive, 0);
+}
+
+TEST_F(TransportLoopback, clean_writer_exit_reports_face_gone) {
+    const std::string face = unique_face("exit");
+    ft::Participant participant(test_domain());
+    ft::FapReader reader(participant, {ft::Delivery::Reliable, face});
+    ChildProcess publisher(FAP_TRANSPORT_PEER,
+                           peer_args("publish", face, {"--frames", "20", "--period-ms", "10"}));
+    ASSERT_EQ(publisher.read_line(10s), "ready");
+    EXPECT_EQ(publisher.wait(5s), 0);
+    bool gone = false;
+    const auto deadline = Clock::now() + 2s;
+    while (!gone && Clock::now() < deadline) {
+        if (reader.wait_for(50ms)) {
+            (void)reader.take();
+            for (const auto& f : reader.faces_gone()) {
+                gone = gone || f == face;
+            }
+        }
+    }
+    EXPECT_TRUE(gone);
+}
+
+TEST_F(TransportLoopback, face_filter_and_all_faces_readers) {
+    const std::string a = unique_face("filter-a");
+    const std::string b = unique_face("filter-b");
+    ft::Participant participant(test_domain());
+    ft::FapReader only_a(participant, {ft::Delivery::Reliable, a});
+    ft::FapReader all(participant, {});
+    ft::FapWriter writer_a(participant, a);
+    ft::FapWriter writer_b(participant, b);
+    ASSERT_TRUE(writer_a.wait_for_readers(2, 5s));
+    ASSERT_TRUE(writer_b.wait_for_readers(2, 5s));
+    for (std::uint32_t n = 0; n < 10; ++n) {
+        ASSERT_TRUE(writer_a.publish(pattern_frame(n)));
+        ASSERT_TRUE(writer_b.publish(pattern_frame(100 + n)));
+    }
+    std::vector<ft::FapSample> got_a;
+    std::vector<ft::FapSample> got_all;
+    const auto deadline = Clock::now() + 5s;
+    while ((got_a.size() < 10 || got_all.size() < 20) && Clock::now() < deadline) {
+        if (only_a.wait_for(20ms)) {
+            for (auto& s : only_a.take()) {
+                got_a.push_back(std::move(s));
+            }
+        }
+        if (all.wait_for(20ms)) {
+            for (auto& s : all.take()) {
+                got_all.push_back(std::move(s));
+            }
+        }
+    }
+    ASSERT_EQ(got_a.size(), 10U);
+    for (const auto& s : got_a) {
+        EXPECT_EQ(s.face_id, a);
+    }
+    std::size_t from_b = 0;
+    for (const auto& s : got_all) {
+        from_b += s.face_id == b ? 1U : 0U;
+    }
+    EXPECT_EQ(got_all.size(), 20U);
+    EXPECT_EQ(from_b, 10U);
+    EXPECT_FALSE(only_a.wait_for(50ms)) << "b's frames must not wake a reader filtered on a";
+}
+
+TEST_F(TransportLoopback, coded_payloads_arrive_with_sequence_numbers) {
+    const std::string face = unique_face("coded");
+    ft::Participant participant(test_domain());
+    ft::CodedReader reader(participant, {ft::Delivery::Reliable, face});
+    ft::CodedWriter writer(participant, face);
+    ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+    std::vector<std::vector<std::uint8_t>> sent;
+    for (std::uint8_t n = 0; n < 30; ++n) {
+        std::vector<std::uint8_t> payload(static_cast<std::size_t>(n) * 7U);
+        for (std::size_t i = 0; i < payload.size(); ++i) {
+            payload[i] = static_cast<std::uint8_t>(n * 31U + i);
+        }
+        ASSERT_TRUE(writer.publish(payload));
+        sent.push_back(std::move(payload));
+    }
+    std::vector<ft::CodedSample> got;
+    const auto deadline = Clock::now() + 5s;
+    while (got.size() < sent.size() && Clock::now() < deadline) {
+        if (reader.wait_for(50ms)) {
+            for (auto& s : reader.take()) {
+                got.push_back(std::move(s));
+            }
+        }
+    }
+    ASSERT_EQ(got.size(), sent.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].face_id, face);
+        EXPECT_EQ(got[i].sequence, i);
+        EXPECT_EQ(got[i].payload, sent[i]);
+    }
+}
+
+TEST_F(TransportLoopback, config_file_and_conflicting_config_in_one_process) {
+    // A second domain, configured from the checked-in loopback file.
+    const std::uint32_t domain = test_domain() + 100;
+    ft::Participant from_file(domain,
+                              std::filesystem::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml");
+    EXPECT_EQ(from_file.config_source(), ft::ConfigSource::ConfigFile);
+    ft::Participant same_file(domain,
+                              std::filesystem::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml");
+    EXPECT_THROW(ft::Participant{domain}, ft::TransportError);  // built-in differs from the file
+    ft::Participant builtin(test_domain());
+    EXPECT_EQ(builtin.config_source(), ft::ConfigSource::BuiltinLoopback);
+}
+
+}  // namespace
