@@ -139,7 +139,8 @@ private:
 
 /// Converts one TrackResult to MPEG-4 FAPs (section 4.4): each point's displacement from its
 /// neutral position, after removing head translation/roll/scale, in FAPU: value = d / X0 * 1024.
-/// Image y down -> face +y up; image x right = subject's right -> face -x. Emits open_jaw (3),
+/// Image y down -> face +y up; image x right -> face +x (a non-mirrored camera shows the subject's
+/// left on the image right, and MPEG-4 +x is the subject's left). Emits open_jaw (3),
 /// inner lip 4, 5, 8..13 (from 2.2/2.3 and the corners), outer lip 51..60, eyelids 19..22, eyeball
 /// yaw/pitch 23..26 (from the pupil against the eye), eyebrows 31..38, head roll 50 (and pitch 48
 /// / yaw 49 are not estimated: left unmasked). Values are clamped to each FAP's legal range

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: MIT
+// Developer harness: tracks franck.webm and prints per-feature errors against the FG-NET GT.
+// Usage: eval_franck <shared_data_dir> [gt|auto] [first last ...ranges]
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "franck_gt.hpp"
+
+using namespace tracker;
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: eval_franck <shared_data_dir> [gt|auto] [dump.csv]\n");
+        return 2;
+    }
+    const std::string data = argv[1];
+    const std::string mode = argc > 2 ? argv[2] : "gt";
+    const auto gt = test::load_franck_gt(data + "/talking_face_gt/franck_gt68_webm360.txt");
+    cv::VideoCapture cap(data + "/video/franck.webm");
+    if (gt.empty() || !cap.isOpened()) {
+        std::fprintf(stderr, "cannot read data\n");
+        return 1;
+    }
+    FILE* dump = argc > 3 ? std::fopen(argv[3], "w") : nullptr;
+    cv::Mat bgr;
+    cv::Mat gray;
+    cap >> bgr;
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    InitBoxes boxes;
+    if (mode == "auto") {
+        auto b = auto_init(gray);
+        if (!b) {
+            std::fprintf(stderr, "auto_init found no face\n");
+            return 1;
+        }
+        boxes = *b;
+    } else {
+        boxes = test::boxes_from_gt(gt[0]);
+    }
+    FaceTracker t(boxes, gray);
+    for (int i = 0; i < kNumTrackedPoints; ++i) {
+        const auto p = static_cast<TrackedPoint>(i);
+        const auto n = *t.neutral().point(p);
+        const auto gp = test::gt_point(gt[0], p);
+        std::printf("neutral %s: %.1f %.1f  gt %.1f %.1f\n", feature_point_of(p).str().c_str(), n.x,
+                    n.y, gp->x, gp->y);
+    }
+    // errors[range][point] (px) and normalised
+    std::map<int, std::vector<std::vector<float>>> err_px, err_iod;
+    for (int r = 0; r < 2; ++r) {
+        err_px[r].assign(kNumTrackedPoints, {});
+        err_iod[r].assign(kNumTrackedPoints, {});
+    }
+    int lost_run = 0, max_lost_run = 0, lost_total = 0, closed = 0;
+    int frame = 0;
+    std::map<std::string, int> shapes;
+    while (true) {
+        if (frame > 0) {
+            cap >> bgr;
+            if (bgr.empty())
+                break;
+            cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        }
+        const TrackResult r = t.track(gray);
+        if (frame >= static_cast<int>(gt.size()))
+            break;
+        const auto& g = gt[static_cast<std::size_t>(frame)];
+        if (r.state == TrackState::Lost) {
+            ++lost_total;
+            max_lost_run = std::max(max_lost_run, ++lost_run);
+        } else {
+            lost_run = 0;
+        }
+        if (r.state == TrackState::EyeClosed)
+            ++closed;
+        shapes[std::string(r.mouth_shape)]++;
+        const float iod = static_cast<float>(cv::norm(g[31] - g[36]));
+        const int range = frame < 2500 ? 0 : 1;
+        if (dump)
+            std::fprintf(dump, "%d,%d", frame, static_cast<int>(r.state));
+        for (int i = 0; i < kNumTrackedPoints; ++i) {
+            const auto p = static_cast<TrackedPoint>(i);
+            const auto& tp = r.point(p);
+            const auto gp = test::gt_point(g, p);
+            if (dump)
+                std::fprintf(dump, ",%.2f,%.2f", tp ? tp->x : -1.f, tp ? tp->y : -1.f);
+            if (frame == 3977 || !gp)
+                continue;
+            // Lost or undefined points count at the neutral position's error (held neutral).
+            cv::Point2f q = tp ? *tp : *t.neutral().point(p);
+            float e = static_cast<float>(cv::norm(q - *gp));
+            if (p == TrackedPoint::LeftUpperLid || p == TrackedPoint::RightUpperLid ||
+                p == TrackedPoint::LeftLowerLid || p == TrackedPoint::RightLowerLid)
+                e = std::abs(q.y - gp->y);
+            err_px[range][static_cast<std::size_t>(i)].push_back(e);
+            err_iod[range][static_cast<std::size_t>(i)].push_back(100.f * e / iod);
+        }
+        if (dump)
+            std::fprintf(dump, "\n");
+        ++frame;
+    }
+    const auto q = [](std::vector<float> v, float f) {
+        if (v.empty())
+            return -1.f;
+        std::sort(v.begin(), v.end());
+        return v[static_cast<std::size_t>(f * static_cast<float>(v.size() - 1))];
+    };
+    std::printf("frames %d lost %d max_lost_run %d eye_closed %d\n", frame, lost_total,
+                max_lost_run, closed);
+    for (auto& [k, v] : shapes) std::printf("  shape %s %d\n", k.c_str(), v);
+    std::printf("%-6s %-22s | %8s %8s %8s %8s | %8s %8s %8s %8s\n", "fp", "point", "med0px",
+                "p90px", "med0%", "p90%", "med1px", "p90px", "med1%", "p90%");
+    for (int i = 0; i < kNumTrackedPoints; ++i) {
+        const auto p = static_cast<TrackedPoint>(i);
+        std::printf("%-6s %-22d |", feature_point_of(p).str().c_str(), i);
+        for (int r = 0; r < 2; ++r) {
+            auto& a = err_px[r][static_cast<std::size_t>(i)];
+            auto& b = err_iod[r][static_cast<std::size_t>(i)];
+            std::printf(" %8.2f %8.2f %8.2f %8.2f |", q(a, 0.5f), q(a, 0.9f), q(b, 0.5f),
+                        q(b, 0.9f));
+        }
+        std::printf("\n");
+    }
+    if (dump)
+        std::fclose(dump);
+    return 0;
+}

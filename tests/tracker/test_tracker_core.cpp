@@ -1,0 +1,438 @@
+// SPDX-License-Identifier: MIT
+// Unit tests of tracker_core: synthetic faces, FAP conversion signs, init-box JSON, real franck
+// frames.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "fap/error.hpp"
+#include "franck_gt.hpp"
+#include "tracker/face_tracker.hpp"
+#include "tracker/init_boxes.hpp"
+#include "tracker/stages.hpp"
+
+using namespace tracker;
+using P = TrackedPoint;
+
+namespace {
+
+struct FaceSpec {
+    cv::Point2f offset{0, 0};
+    bool eyes_closed = false;
+    float mouth_open = 0;  // cavity height in px
+};
+
+// A synthetic frontal face on 320x240: skin texture, eyes with dark irises, brows, a textured
+// nose and a mouth. Subject's left eye at image x = 190.
+cv::Mat draw_face(const FaceSpec& f) {
+    cv::Mat skin(240, 320, CV_8UC1);
+    cv::RNG rng(7);
+    rng.fill(skin, cv::RNG::NORMAL, 0, 18);
+    cv::GaussianBlur(skin, skin, cv::Size(0, 0), 2.0);
+    cv::Mat img(240, 320, CV_8UC1, cv::Scalar(80));
+    const auto P2 = [&](float x, float y) {
+        return cv::Point(static_cast<int>(std::lround((x + f.offset.x) * 16)),
+                         static_cast<int>(std::lround((y + f.offset.y) * 16)));
+    };
+    constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
+    const auto axes = [](float a, float b) {
+        return cv::Size(static_cast<int>(a * 16), static_cast<int>(b * 16));
+    };
+    cv::ellipse(img, P2(160, 125), axes(75, 100), 0, 0, 360, cv::Scalar(170), -1, cv::LINE_AA,
+                kShift);
+    for (const float ex : {130.0f, 190.0f}) {
+        if (f.eyes_closed) {
+            cv::line(img, P2(ex - 12, 100), P2(ex + 12, 100), cv::Scalar(70), 2, cv::LINE_AA,
+                     kShift);
+        } else {
+            cv::ellipse(img, P2(ex, 100), axes(13, 7), 0, 0, 360, cv::Scalar(225), -1, cv::LINE_AA,
+                        kShift);
+            cv::circle(img, P2(ex, 100), 5 * 16, cv::Scalar(45), -1, cv::LINE_AA, kShift);
+            cv::ellipse(img, P2(ex, 100), axes(13, 7), 0, 0, 360, cv::Scalar(110), 1, cv::LINE_AA,
+                        kShift);
+        }
+        cv::ellipse(img, P2(ex, 84), axes(16, 3), 0, 0, 360, cv::Scalar(65), -1, cv::LINE_AA,
+                    kShift);
+    }
+    // Nose: shading and nostrils give the template something to lock onto.
+    cv::line(img, P2(155, 105), P2(150, 135), cv::Scalar(140), 3, cv::LINE_AA, kShift);
+    cv::ellipse(img, P2(152, 141), axes(4, 2.5f), 20, 0, 360, cv::Scalar(60), -1, cv::LINE_AA,
+                kShift);
+    cv::ellipse(img, P2(168, 141), axes(4, 2.5f), -20, 0, 360, cv::Scalar(60), -1, cv::LINE_AA,
+                kShift);
+    cv::ellipse(img, P2(160, 145), axes(9, 2), 0, 0, 360, cv::Scalar(120), -1, cv::LINE_AA, kShift);
+    // Mouth: lips, lip line; open mouth adds a dark cavity and moves the lower lip down.
+    const float o = f.mouth_open;
+    cv::ellipse(img, P2(160, 167), axes(24, 5), 0, 180, 360, cv::Scalar(115), -1, cv::LINE_AA,
+                kShift);
+    cv::ellipse(img, P2(160, 171 + o), axes(22, 6), 0, 0, 180, cv::Scalar(125), -1, cv::LINE_AA,
+                kShift);
+    if (o > 0) {
+        cv::rectangle(img, P2(138, 169), P2(182, 170 + o), cv::Scalar(35), -1, cv::LINE_AA, kShift);
+    }
+    cv::line(img, P2(136, 169), P2(184, 169), cv::Scalar(50), 2, cv::LINE_AA, kShift);
+    cv::Mat out;
+    cv::add(img, skin, out, cv::noArray(), CV_8U);
+    return out;
+}
+
+InitBoxes synthetic_boxes() {
+    InitBoxes b;
+    b.left_pupil = {184, 94, 12, 12};
+    b.right_pupil = {124, 94, 12, 12};
+    b.left_brow = {182, 79, 16, 10};
+    b.right_brow = {122, 79, 16, 10};
+    b.nose = {144, 128, 32, 24};
+    b.mouth = {128, 152, 64, 40};
+    split_mouth_box(b);
+    return b;
+}
+
+std::string data_dir() { return FAP_SHARED_DATA; }
+
+}  // namespace
+
+TEST(Stages, pupil_energy_peaks_on_the_iris) {
+    const cv::Mat img = draw_face({});
+    PupilModel m;
+    m.radius = 5;
+    const PupilFit fit = find_pupil(img, {193, 103}, 6, m);
+    EXPECT_NEAR(fit.center.x, 190, 0.7);
+    EXPECT_NEAR(fit.center.y, 100, 0.7);
+}
+
+TEST(Stages, edges_along_a_step_profile) {
+    std::vector<float> p(20, 100.0f);
+    for (std::size_t i = 10; i < 20; ++i) {
+        p[i] = 40;
+    }
+    std::vector<Edge> edges;
+    extract_edges(p, 2, edges);
+    ASSERT_EQ(edges.size(), 1u);
+    EXPECT_LT(edges[0].strength, 0);
+    EXPECT_NEAR(edges[0].pos, 9.5, 0.6);
+}
+
+TEST(Stages, plausible_rejects_jumps) {
+    const MotionLimits lim{-0.2f, 0.2f, -0.1f, 0.1f, 0.05f};
+    EXPECT_TRUE(plausible({0.1f, 0.0f}, {0.01f, 0}, lim));
+    EXPECT_FALSE(plausible({0.3f, 0.0f}, {0.01f, 0}, lim));
+    EXPECT_FALSE(plausible({0.1f, 0.0f}, {0.1f, 0}, lim));
+}
+
+TEST(FaceTracker, follows_known_shifts) {
+    const cv::Mat first = draw_face({});
+    FaceTracker t(synthetic_boxes(), first);
+    const auto n_left = *t.neutral().point(P::LeftPupil);
+    const auto n_corner = *t.neutral().point(P::LeftLipCorner);
+    EXPECT_NEAR(n_left.x, 190, 1.0);
+    EXPECT_NEAR(n_left.y, 100, 1.0);
+    const std::vector<cv::Point2f> shifts = {{1, 0}, {2, 1}, {4, 2}, {6, 3},
+                                             {8, 4}, {6, 5}, {3, 2}};
+    for (const auto& s : shifts) {
+        const TrackResult r = t.track(draw_face({s}));
+        ASSERT_EQ(r.state, TrackState::Tracking) << "shift " << s;
+        EXPECT_NEAR(r.head_translation.x, s.x, 0.5) << "shift " << s;
+        EXPECT_NEAR(r.head_translation.y, s.y, 0.5) << "shift " << s;
+        ASSERT_TRUE(r.point(P::LeftPupil));
+        ASSERT_TRUE(r.point(P::RightPupil));
+        EXPECT_NEAR(r.point(P::LeftPupil)->x, n_left.x + s.x, 0.75);
+        EXPECT_NEAR(r.point(P::LeftPupil)->y, n_left.y + s.y, 0.75);
+        ASSERT_TRUE(r.point(P::LeftLipCorner));
+        EXPECT_NEAR(r.point(P::LeftLipCorner)->x, n_corner.x + s.x, 1.0);
+        EXPECT_NEAR(r.point(P::LeftLipCorner)->y, n_corner.y + s.y, 1.0);
+        // A pure translation is no expression: the FAPs stay near neutral.
+        const fap::FapFrame f = to_faps(r, t.neutral_points(), t.fapu());
+        EXPECT_LE(std::abs(f.value(53)), 40) << "shift " << s;
+        EXPECT_LE(std::abs(f.value(19)), 80) << "shift " << s;
+    }
+}
+
+TEST(FaceTracker, closed_eyes_leave_pupils_undefined) {
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    (void)t.track(draw_face({}));
+    FaceSpec closed;
+    closed.eyes_closed = true;
+    const TrackResult r = t.track(draw_face(closed));
+    EXPECT_EQ(r.state, TrackState::EyeClosed);
+    EXPECT_EQ(r.left_eye, EyeState::Closed);
+    EXPECT_EQ(r.right_eye, EyeState::Closed);
+    EXPECT_FALSE(r.point(P::LeftPupil));
+    EXPECT_FALSE(r.point(P::RightPupil));
+    const fap::FapFrame f = to_faps(r, t.neutral_points(), t.fapu());
+    EXPECT_FALSE(f.has(23));  // eyeball yaw undefined without a pupil
+    ASSERT_TRUE(f.has(19));
+    EXPECT_GT(f.value(19), 200);  // the upper lid came down
+    // And the eyes open again.
+    const TrackResult r2 = t.track(draw_face({}));
+    EXPECT_EQ(r2.left_eye, EyeState::Open);
+    EXPECT_TRUE(r2.point(P::LeftPupil));
+}
+
+TEST(FaceTracker, open_mouth_gives_open_jaw) {
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    const TrackResult closed = t.track(draw_face({}));
+    EXPECT_EQ(closed.mouth_shape, "closed");
+    FaceSpec open;
+    open.mouth_open = 8;
+    TrackResult r;
+    for (float o : {3.0f, 6.0f, 8.0f}) {
+        open.mouth_open = o;
+        r = t.track(draw_face(open));
+    }
+    EXPECT_NE(r.mouth_shape, "closed");
+    const fap::FapFrame f = to_faps(r, t.neutral_points(), t.fapu());
+    ASSERT_TRUE(f.has(3));
+    EXPECT_GT(f.value(3), 0);
+    ASSERT_TRUE(f.has(5));
+    EXPECT_LT(f.value(5), 0);  // raise_b_midlip: the lower lip went down
+    ASSERT_TRUE(r.point(P::LowerLipInner));
+    // The dark band spans the 2 px lip line plus the 8 px cavity.
+    EXPECT_NEAR(r.point(P::LowerLipInner)->y - r.point(P::UpperLipInner)->y, 10, 2);
+}
+
+TEST(FaceTracker, rejects_bad_frames) {
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    EXPECT_THROW((void)t.track(cv::Mat()), fap::InputError);
+    EXPECT_THROW((void)t.track(cv::Mat(240, 320, CV_8UC3)), fap::InputError);
+    EXPECT_THROW((void)t.track(cv::Mat(100, 100, CV_8UC1)), fap::InputError);
+    EXPECT_THROW(FaceTracker(synthetic_boxes(), cv::Mat(50, 50, CV_8UC1)), fap::InputError);
+}
+
+TEST(FaceTracker, lost_face_holds_neutral_and_recovers) {
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    const cv::Mat empty(240, 320, CV_8UC1, cv::Scalar(80));
+    TrackResult r;
+    for (int i = 0; i < 5; ++i) {
+        r = t.track(empty);
+    }
+    EXPECT_EQ(r.state, TrackState::Lost);
+    const fap::FapFrame f = to_faps(r, t.neutral_points(), t.fapu());
+    EXPECT_TRUE(f.has(3));
+    EXPECT_EQ(f.value(3), 0);
+    EXPECT_EQ(f.value(53), 0);
+    r = t.track(draw_face({{20, 10}}));
+    r = t.track(draw_face({{20, 10}}));
+    EXPECT_NE(r.state, TrackState::Lost);
+    EXPECT_NEAR(r.head_translation.x, 20, 1.0);
+    EXPECT_NEAR(r.head_translation.y, 10, 1.0);
+}
+
+// ---- FAP conversion: units and signs -------------------------------------------------------
+
+namespace {
+struct Fixture {
+    fap::FeaturePointSet neutral;
+    TrackResult r;
+    fap::Fapu fapu = fap::Fapu::from_distances(10, 100, 50, 40, 80);
+    Fixture() {
+        r.state = TrackState::Tracking;
+        for (const TrackedPoint p : tracked_points()) {
+            const float x = 100.0f + 3.0f * static_cast<float>(p);
+            const float y = 50.0f + 5.0f * static_cast<float>(p);
+            neutral.set(feature_point_of(p), {x, y, 0});
+            r.point(p) = cv::Point2f(x, y);
+        }
+    }
+};
+}  // namespace
+
+TEST(ToFaps, neutral_gives_zeros) {
+    Fixture fx;
+    const fap::FapFrame f = to_faps(fx.r, fx.neutral, fx.fapu);
+    for (int n : {3, 4, 5, 19, 23, 31, 50, 51, 53, 60}) {
+        ASSERT_TRUE(f.has(n)) << n;
+        EXPECT_EQ(f.value(n), 0) << n;
+    }
+    EXPECT_FALSE(f.has(48));  // pitch and yaw of the head are not estimated
+    EXPECT_FALSE(f.has(49));
+}
+
+TEST(ToFaps, displacement_in_fapu_with_mpeg4_signs) {
+    Fixture fx;
+    // Subject's left corner (8.3) moves 8 px to the image right = outward = +x: stretch_l > 0.
+    *fx.r.point(P::LeftLipCorner) += cv::Point2f(8, 0);
+    // Subject's right corner (8.4) moves 8 px to the image left = outward: stretch_r > 0.
+    *fx.r.point(P::RightLipCorner) += cv::Point2f(-8, 0);
+    // Upper outer lip 4 px down in the image: lower_t_midlip_o > 0 (its direction is down).
+    *fx.r.point(P::UpperLipOuter) += cv::Point2f(0, 4);
+    // Left brow middle 5 px up in the image: raise_l_m_eyebrow > 0 (ENS).
+    *fx.r.point(P::LeftBrowMiddle) += cv::Point2f(0, -5);
+    // Left upper lid 5 px down: close_t_l_eyelid = 5 / IRISD0 * 1024 = 512.
+    *fx.r.point(P::LeftUpperLid) += cv::Point2f(0, 5);
+    const fap::FapFrame f = to_faps(fx.r, fx.neutral, fx.fapu);
+    EXPECT_EQ(f.value(53), 102);  // 8 / 80 * 1024
+    EXPECT_EQ(f.value(54), 102);
+    EXPECT_EQ(f.value(51), 102);  // 4 / 40 * 1024
+    EXPECT_EQ(f.value(33), 102);  // 5 / 50 * 1024
+    EXPECT_EQ(f.value(19), 512);
+    EXPECT_EQ(f.value(59), 0);  // corners did not move vertically
+    // The interpolated midpoint 8.5 (FAP 55) moves half as much as 8.1.
+    EXPECT_EQ(f.value(55), 51);  // mean of 8.1 (4 px down) and 8.3 (none): 2 / 40 * 1024
+}
+
+TEST(ToFaps, head_motion_is_removed_and_roll_reported) {
+    Fixture fx;
+    // Translate and roll the whole face about the nose base: no expression, only FAP 50.
+    const cv::Point2f nb = *fx.r.point(P::NoseBase);
+    const float a = 0.1f;  // counter-clockwise on screen (image axes: rotate by -a)
+    for (const TrackedPoint p : tracked_points()) {
+        const cv::Point2f v = *fx.r.point(p) - nb;
+        const cv::Point2f rv(std::cos(-a) * v.x - std::sin(-a) * v.y,
+                             std::sin(-a) * v.x + std::cos(-a) * v.y);
+        fx.r.point(p) = nb + rv + cv::Point2f(7, -3);
+    }
+    fx.r.head_roll_rad = a;
+    fx.r.head_translation = {7, -3};
+    const fap::FapFrame f = to_faps(fx.r, fx.neutral, fx.fapu);
+    EXPECT_EQ(f.value(50), 10000);  // 0.1 rad in AU (1e-5 rad)
+    for (int n : {3, 4, 5, 19, 31, 51, 53, 54}) {
+        EXPECT_LE(std::abs(f.value(n)), 1) << n;
+    }
+}
+
+TEST(ToFaps, clamps_to_the_legal_range) {
+    Fixture fx;
+    *fx.r.point(P::LeftUpperLid) += cv::Point2f(0, 500);  // absurd: 50 IRISD0
+    *fx.r.point(P::Chin) += cv::Point2f(0, -100);         // jaw up: open_jaw is unidirectional
+    const fap::FapFrame f = to_faps(fx.r, fx.neutral, fx.fapu);
+    EXPECT_EQ(f.value(19), fap::fap_info(19).max_abs_value());
+    EXPECT_EQ(f.value(3), 0);
+    EXPECT_TRUE(fap::range_violations(f).empty());
+}
+
+TEST(ToFaps, lost_frame_is_neutral) {
+    Fixture fx;
+    fx.r.state = TrackState::Lost;
+    *fx.r.point(P::LeftLipCorner) += cv::Point2f(8, 0);
+    const fap::FapFrame f = to_faps(fx.r, fx.neutral, fx.fapu);
+    EXPECT_TRUE(f.has(53));
+    EXPECT_EQ(f.value(53), 0);
+}
+
+// ---- Init boxes JSON ----------------------------------------------------------------------
+
+TEST(InitBoxes, json_round_trip) {
+    InitBoxes b = synthetic_boxes();
+    b.jaw_markers = {{150, 195, 4, 4}, {166, 195, 4, 4}};
+    const std::string text = format_init_boxes(b, {320, 240});
+    const InitBoxes c = parse_init_boxes(text, "mem");
+    EXPECT_EQ(c.left_pupil, b.left_pupil);
+    EXPECT_EQ(c.mouth, b.mouth);
+    EXPECT_EQ(c.left_corner, b.left_corner);
+    EXPECT_EQ(c.jaw_markers, b.jaw_markers);
+    const auto path = std::filesystem::temp_directory_path() / "tracker_boxes_test.json";
+    save_init_boxes(path, b, {320, 240});
+    const InitBoxes d = load_init_boxes(path);
+    EXPECT_EQ(d.right_brow, b.right_brow);
+    EXPECT_EQ(d.upper_lip, b.upper_lip);
+    std::filesystem::remove(path);
+}
+
+TEST(InitBoxes, minimal_json_derives_mouth_regions) {
+    const InitBoxes b =
+            parse_init_boxes(R"({"left_pupil":[184,94,12,12],"right_pupil":[124,94,12,12],
+        "left_brow":[182,79,16,10],"right_brow":[122,79,16,10],"nose":[144,128,32,24],
+        "mouth":[128,152,64,40]})");
+    EXPECT_FALSE(b.upper_lip.empty());
+    EXPECT_GT(b.left_corner.x, b.right_corner.x);
+}
+
+TEST(InitBoxes, clear_errors_for_bad_json) {
+    const auto message = [](const std::string& text) {
+        try {
+            (void)parse_init_boxes(text, "boxes.json");
+        } catch (const fap::InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(message("{ not json").find("malformed JSON"), std::string::npos);
+    EXPECT_NE(message("[1,2]").find("expected a JSON object"), std::string::npos);
+    EXPECT_NE(message(R"({"left_pupil":[1,2,3,4]})").find("missing key 'right_pupil'"),
+              std::string::npos);
+    const std::string bad_rect = R"({"left_pupil":[1,2,-3,4],"right_pupil":[1,2,3,4],
+        "left_brow":[1,2,3,4],"right_brow":[1,2,3,4],"nose":[1,2,3,4],"mouth":[1,2,3,4]})";
+    EXPECT_NE(message(bad_rect).find("'left_pupil'"), std::string::npos);
+    EXPECT_NE(message(bad_rect).find("non-positive size"), std::string::npos);
+    const std::string swapped = R"({"left_pupil":[124,94,12,12],"right_pupil":[184,94,12,12],
+        "left_brow":[182,79,16,10],"right_brow":[122,79,16,10],"nose":[144,128,32,24],
+        "mouth":[128,152,64,40]})";
+    EXPECT_NE(message(swapped).find("left_pupil must be right of right_pupil"), std::string::npos);
+    EXPECT_NE(message(R"({"version":2})").find("unsupported version"), std::string::npos);
+    EXPECT_THROW((void)load_init_boxes("/nonexistent/boxes.json"), fap::InputError);
+}
+
+// ---- Real data (skipped when /work/shared/data is absent) ---------------------------------
+
+namespace {
+bool read_franck(int frames, std::vector<cv::Mat>& out) {
+    cv::VideoCapture cap(data_dir() + "/video/franck.webm");
+    if (!cap.isOpened()) {
+        return false;
+    }
+    cv::Mat bgr;
+    for (int i = 0; i < frames && cap.read(bgr); ++i) {
+        cv::Mat g;
+        cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+        out.push_back(g);
+    }
+    return static_cast<int>(out.size()) == frames;
+}
+}  // namespace
+
+TEST(RealFranck, auto_init_finds_the_face) {
+    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
+    std::vector<cv::Mat> frames;
+    if (gt.empty() || !read_franck(1, frames)) {
+        GTEST_SKIP() << "franck data not found under " << data_dir();
+    }
+    const auto b = auto_init(frames[0]);
+    ASSERT_TRUE(b.has_value());
+    const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
+    const auto c = [](const cv::Rect& r) {
+        return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
+                           static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
+    };
+    EXPECT_LT(cv::norm(c(b->left_pupil) - gt[0][36]), 0.1 * iod);
+    EXPECT_LT(cv::norm(c(b->right_pupil) - gt[0][31]), 0.1 * iod);
+    EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][51])));
+    EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][57])));
+}
+
+TEST(RealFranck, short_run_stays_near_ground_truth) {
+    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
+    std::vector<cv::Mat> frames;
+    if (gt.empty() || !read_franck(300, frames)) {
+        GTEST_SKIP() << "franck data not found under " << data_dir();
+    }
+    FaceTracker t(test::boxes_from_gt(gt[0]), frames[0]);
+    std::vector<float> pupil, corner;
+    int lost = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const TrackResult r = t.track(frames[i]);
+        lost += r.state == TrackState::Lost ? 1 : 0;
+        const float iod = static_cast<float>(cv::norm(gt[i][31] - gt[i][36]));
+        for (P p : {P::LeftPupil, P::RightPupil}) {
+            if (r.point(p)) {
+                pupil.push_back(
+                        static_cast<float>(cv::norm(*r.point(p) - *test::gt_point(gt[i], p))) /
+                        iod);
+            }
+        }
+        for (P p : {P::LeftLipCorner, P::RightLipCorner}) {
+            corner.push_back(static_cast<float>(cv::norm(*r.point(p) - *test::gt_point(gt[i], p))) /
+                             iod);
+        }
+    }
+    const auto median = [](std::vector<float> v) {
+        std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+        return v[v.size() / 2];
+    };
+    EXPECT_EQ(lost, 0);
+    EXPECT_LT(median(pupil), 0.05f);
+    EXPECT_LT(median(corner), 0.20f);
+}

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: MIT
+// The tracking stages of FaceTracker as free functions (nose, pupils, brows, lids, mouth, check).
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace tracker {
+
+// ---- Global motion (4.1: the nose mask tracks the whole face) --------------------------------
+
+/// Result of a template search: top-left corner of the best match (sub-pixel) and its score.
+struct TemplateMatch {
+    cv::Point2f top_left{0, 0};
+    float score = -1;  ///< normalised correlation (TM_CCOEFF_NORMED), -1..1; -1 if not searched
+};
+
+/// Searches `templ` in `gray` with its top-left within +-radius px of `predicted_top_left`,
+/// normalised cross-correlation, parabolic sub-pixel peak. `score_buf` is caller-owned scratch.
+/// The window is clipped to the image; returns score -1 when nothing fits.
+[[nodiscard]] TemplateMatch match_template_near(const cv::Mat& gray, const cv::Mat& templ,
+                                                cv::Point2f predicted_top_left, int radius,
+                                                cv::Mat& score_buf);
+
+// ---- Pupils (4.3.1) ---------------------------------------------------------------------------
+
+/// What initialisation learned about one pupil/iris.
+struct PupilModel {
+    float radius = 4;          ///< iris radius in pixels
+    float dark_weight = 0.5f;  ///< weight of darkness against the lateral edge term
+    float open_energy = 1;     ///< energy on the neutral (open) eye
+};
+
+/// Energy of a dark round pupil/iris centred on integer pixel `c`: the mean brightness step across
+/// the left and right arcs of the circle (the parts an eyelid rarely covers, so the value hardly
+/// changes when the lid half covers the pupil) plus dark_weight * (local mean - disc mean).
+/// Returns a large negative value when the circle leaves the image.
+[[nodiscard]] float pupil_energy(const cv::Mat& gray, cv::Point c, const PupilModel& m);
+
+struct PupilFit {
+    cv::Point2f center{0, 0};
+    float energy = 0;
+    float ratio = 0;  ///< energy / open_energy: ~1 open, small when closed
+};
+/// Highest pupil energy within +-radius px of `predicted` (integer grid + parabolic sub-pixel).
+[[nodiscard]] PupilFit find_pupil(const cv::Mat& gray, cv::Point2f predicted, int radius,
+                                  const PupilModel& m);
+/// Learns radius and weights from a pupil box on the neutral frame (4.1): the radius with the
+/// best normalised energy near the box centre, the weight from the pupil/skin contrast.
+[[nodiscard]] PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, cv::Point2f* center_out);
+
+// ---- Eyebrows (4.3.2) -------------------------------------------------------------------------
+
+struct BrowFit {
+    cv::Point2f inner{0, 0}, middle{0, 0}, outer{0, 0};
+    float depth = 0;  ///< darkness of the brow against the skin above and below it (gray levels)
+    bool valid = false;
+};
+/// Vertical search down a column at `x` from `y_top` to `y_bottom` for the brow (the first strong
+/// dark band, energy = edge + pixel value), then follows the dark ridge towards the nose
+/// (`inner_dir` = +1 or -1 in x) and away, up to max_inner/max_outer px, until its depth drops
+/// below `end_fraction` of the centre depth.
+[[nodiscard]] BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom,
+                                int inner_dir, float max_inner, float max_outer,
+                                float end_fraction = 0.25f);
+
+// ---- Eyelids (4.3.3) --------------------------------------------------------------------------
+
+struct LidFit {
+    float upper_y = 0, lower_y = 0;
+    float upper_strength = 0, lower_strength = 0;  ///< edge strength, gray levels per pixel
+};
+/// Strongest bright-above/dark-below edge between `upper_min_y` and `upper_max_y` (the upper lid)
+/// and strongest dark-above/bright-below edge between `lower_min_y` and `lower_max_y`, on a
+/// 3-column profile at `x`. The caller narrows the ranges from the pupil energy and brow position.
+[[nodiscard]] LidFit find_eyelids(const cv::Mat& gray, float x, float upper_min_y,
+                                  float upper_max_y, float lower_min_y, float lower_max_y);
+/// Darkest row (the lash line of a closed eye) between y0 and y1 at column x.
+[[nodiscard]] float find_lash_line(const cv::Mat& gray, float x, float y0, float y1);
+
+// ---- Mouth (4.2) ------------------------------------------------------------------------------
+
+/// Mean gray level along the vertical line at `x` (averaged over 2*half_width+1 columns) from y0 to
+/// y1 inclusive, into caller-owned `profile` (index 0 = y0). Rows outside the image repeat the
+/// edge.
+void vertical_profile(const cv::Mat& gray, float x, int y0, int y1, int half_width,
+                      std::vector<float>& profile);
+
+/// An edge crossing the vertical line: position (profile index, sub-pixel) and signed strength
+/// (positive = brighter below).
+struct Edge {
+    float pos = 0;
+    float strength = 0;
+};
+/// All local extrema of the smoothed derivative with |strength| >= min_strength.
+void extract_edges(const std::vector<float>& profile, float min_strength, std::vector<Edge>& edges);
+
+/// Mouth shapes of the generic database (Figure 4 of the paper).
+enum class MouthShape : std::uint8_t { Closed, Open, OpenTeeth };
+[[nodiscard]] std::string_view to_string(MouthShape s);
+
+/// Edge appearance of the neutral (closed) mouth along the line, learned at initialisation.
+struct MouthModel {
+    float upper_outer = 0;  ///< profile index of the upper outer lip contour (8.1)
+    float lip_line = 0;     ///< index of the closed lip line (2.2 = 2.3)
+    float lower_outer = 0;  ///< index of the lower outer contour (8.2)
+    float upper_sign = -1;  ///< sign of the edge at the upper contour
+    float lower_sign = 1;   ///< sign at the lower contour
+    float upper_strength = 1, lower_strength = 1, line_depth = 1;
+};
+/// Learns the model from a neutral profile: the deepest valley between the given index range is
+/// the lip line, the strongest edges above/below it within `max_lip` are the outer contours.
+[[nodiscard]] MouthModel learn_mouth(const std::vector<float>& profile, int line_min, int line_max,
+                                     int max_lip);
+
+struct MouthFit {
+    MouthShape shape = MouthShape::Closed;
+    float upper_outer = 0, upper_inner = 0, lower_inner = 0, lower_outer = 0;  ///< profile index
+    float energy = 0;
+};
+/// Energy of every combination of edges against the shape database; the highest wins. `shift` is
+/// the predicted displacement (profile indices) of the neutral lip line this frame, `prev` the
+/// last fit (temporal prior), `max_open` the largest plausible opening in indices.
+[[nodiscard]] MouthFit fit_mouth(const std::vector<float>& profile, const MouthModel& m,
+                                 float shift, const MouthFit* prev, float max_open);
+
+/// Follows the dark lip line from `start` in direction `dir` (+1/-1 in x) until its depth falls
+/// below `end_fraction` of the depth at the start for two columns; returns the lip corner (at
+/// most max_len px). `slope` is the expected dy/dx of the line (head roll), in image axes.
+[[nodiscard]] cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir,
+                                          float max_len, float end_fraction = 0.35f,
+                                          float slope = 0.0f);
+
+// ---- Data check (4.3.4) -----------------------------------------------------------------------
+
+/// Plausible movement of a feature against its neutral position, in units of the neutral
+/// inter-ocular distance, in the head's frame: x and y ranges, and the largest jump per frame.
+struct MotionLimits {
+    float min_dx, max_dx, min_dy, max_dy, max_step;
+};
+/// True when displacement `d` (neutral-relative) and the step from the last accepted value `step`
+/// (both in IOD units) are within `lim`.
+[[nodiscard]] bool plausible(cv::Point2f d, cv::Point2f step, const MotionLimits& lim);
+
+}  // namespace tracker

@@ -1,0 +1,583 @@
+// SPDX-License-Identifier: MIT
+// FaceTracker: learns the neutral face from the init boxes, then runs the stages on each frame.
+#include "tracker/face_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "fap/error.hpp"
+#include "stage_util.hpp"
+#include "tracker/stages.hpp"
+
+namespace tracker {
+
+std::string_view to_string(TrackState s) {
+    switch (s) {
+        case TrackState::Tracking:
+            return "tracking";
+        case TrackState::EyeClosed:
+            return "eye_closed";
+        case TrackState::Held:
+            return "held";
+        case TrackState::Lost:
+            return "lost";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(EyeState s) {
+    switch (s) {
+        case EyeState::Open:
+            return "open";
+        case EyeState::Closed:
+            return "closed";
+        case EyeState::Unknown:
+            return "unknown";
+    }
+    return "unknown";
+}
+
+fap::FeaturePointId feature_point_of(TrackedPoint p) {
+    static constexpr std::array<fap::FeaturePointId, kNumTrackedPoints> kIds = {
+            {{3, 5}, {3, 6}, {3, 1}, {3, 2}, {3, 3}, {3, 4}, {4, 1}, {4, 2}, {4, 3},  {4, 4},
+             {4, 5}, {4, 6}, {8, 1}, {8, 2}, {8, 3}, {8, 4}, {2, 2}, {2, 3}, {9, 15}, {2, 1}}};
+    return kIds[static_cast<std::size_t>(p)];
+}
+
+const std::array<TrackedPoint, kNumTrackedPoints>& tracked_points() {
+    static const auto kAll = [] {
+        std::array<TrackedPoint, kNumTrackedPoints> a{};
+        for (int i = 0; i < kNumTrackedPoints; ++i) {
+            a[static_cast<std::size_t>(i)] = static_cast<TrackedPoint>(i);
+        }
+        return a;
+    }();
+    return kAll;
+}
+
+namespace {
+
+using P = TrackedPoint;
+constexpr std::size_t idx(P p) { return static_cast<std::size_t>(p); }
+
+cv::Point2f center(const cv::Rect& r) {
+    return {static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width - 1),
+            static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height - 1)};
+}
+
+cv::Point2f rotate(cv::Point2f v, float a) {
+    const float c = std::cos(a);
+    const float s = std::sin(a);
+    return {c * v.x - s * v.y, s * v.x + c * v.y};
+}
+
+float norm(cv::Point2f v) { return std::hypot(v.x, v.y); }
+
+void require_gray(const cv::Mat& g, const char* what) {
+    if (g.empty() || g.type() != CV_8UC1) {
+        throw fap::InputError(
+                std::string("tracker: ") + what +
+                " must be a non-empty 8-bit single-channel (CV_8UC1) image, got " +
+                (g.empty() ? std::string("an empty image") : "type " + std::to_string(g.type())));
+    }
+}
+
+}  // namespace
+
+struct FaceTracker::Impl {
+    InitBoxes boxes;
+    TrackerOptions opt;
+    cv::Size frame_size;
+    float k = 1;  // image pixels per work pixel
+    cv::Mat work;
+
+    // Neutral face, work coordinates.
+    cv::Mat nose_templ;
+    cv::Point2f nose_tl0;
+    cv::Point2f anchor_off;  // anchor (nose centre) relative to the template's top-left
+    float iod0 = 1;
+    float eye_angle0 = 0;
+    PupilModel pupil_model[2];  // 0 = left (image right), 1 = right
+    float brow_len_inner[2] = {0, 0}, brow_len_outer[2] = {0, 0};
+    MouthModel mouth_model;
+    float mouth_y0_off = 0;  // profile start relative to the nose base, head frame
+    int mouth_len = 0;
+    cv::Mat corner_templ[2];  // 0 = left corner (image right)
+    cv::Point2f corner_templ_off[2];
+    std::array<cv::Point2f, kNumTrackedPoints> rel0{};  // neutral offsets from the anchor
+    TrackResult neutral_result;
+    fap::Fapu fapu;
+
+    // Running state.
+    cv::Point2f nose_tl;
+    cv::Point2f nose_vel{0, 0};
+    float theta = 0;  // image-axes rotation (clockwise on screen positive)
+    float scale = 1;
+    std::array<cv::Point2f, kNumTrackedPoints> rel{};
+    MouthFit last_mouth;
+    bool have_mouth = false;
+    int fail_count = 0;
+    bool lost = false;
+    std::uint32_t frame = 0;
+    cv::Mat score_buf;
+    std::vector<float> profile;
+
+    cv::Point2f anchor() const { return nose_tl + anchor_off; }
+    cv::Point2f to_rel(cv::Point2f p) const { return rotate(p - anchor(), -theta) / scale; }
+    cv::Point2f from_rel(cv::Point2f r) const { return anchor() + rotate(r * scale, theta); }
+    cv::Point2f out(cv::Point2f w) const {  // work -> image pixel (pixel-centre convention)
+        return {(w.x + 0.5f) * k - 0.5f, (w.y + 0.5f) * k - 0.5f};
+    }
+    cv::Rect to_work(const cv::Rect& r) const {
+        if (k == 1.0f) {
+            return r;
+        }
+        return {static_cast<int>(std::lround(static_cast<float>(r.x) / k)),
+                static_cast<int>(std::lround(static_cast<float>(r.y) / k)),
+                std::max(1, static_cast<int>(std::lround(static_cast<float>(r.width) / k))),
+                std::max(1, static_cast<int>(std::lround(static_cast<float>(r.height) / k)))};
+    }
+
+    void make_work(const cv::Mat& gray) {
+        if (k == 1.0f) {
+            work = gray;
+        } else {
+            cv::resize(gray, work, cv::Size(), 1.0 / k, 1.0 / k, cv::INTER_AREA);
+        }
+    }
+
+    void learn(const cv::Mat& gray);
+    TrackResult step(const cv::Mat& gray);
+    void measure(TrackResult& r);
+    TrackResult lost_result();
+    TrackResult to_output(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& pts,
+                          TrackResult r) const;
+};
+
+void FaceTracker::Impl::learn(const cv::Mat& gray) {
+    frame_size = gray.size();
+    validate_init_boxes(boxes, frame_size);
+    const float iod_img = norm(center(boxes.left_pupil) - center(boxes.right_pupil));
+    // The stages are tuned for faces with about 55 px between the pupils; bigger faces are
+    // processed on a reduced copy so the per-frame cost stays bounded.
+    k = iod_img > 80.0f ? iod_img / 55.0f : 1.0f;
+    make_work(gray);
+    const cv::Mat& g = work;
+
+    const cv::Rect nose = to_work(boxes.nose) & cv::Rect(0, 0, g.cols, g.rows);
+    nose_templ = g(nose).clone();
+    nose_tl0 = nose_tl = {static_cast<float>(nose.x), static_cast<float>(nose.y)};
+    anchor_off = center(cv::Rect(0, 0, nose.width, nose.height));
+
+    cv::Point2f pl;
+    cv::Point2f pr;
+    pupil_model[0] = learn_pupil(g, to_work(boxes.left_pupil), &pl);
+    pupil_model[1] = learn_pupil(g, to_work(boxes.right_pupil), &pr);
+    iod0 = std::max(8.0f, norm(pl - pr));
+    eye_angle0 = std::atan2(pl.y - pr.y, pl.x - pr.x);
+    const cv::Point2f a0 = anchor();
+    std::array<std::optional<cv::Point2f>, kNumTrackedPoints> pts{};
+    pts[idx(P::LeftPupil)] = pl;
+    pts[idx(P::RightPupil)] = pr;
+
+    // Brows: inner end points towards the nose (image left for the subject's left brow).
+    for (int side = 0; side < 2; ++side) {
+        const cv::Rect bb = to_work(side == 0 ? boxes.left_brow : boxes.right_brow);
+        const cv::Point2f pupil = side == 0 ? pl : pr;
+        const float r = pupil_model[side].radius;
+        const int inner_dir = side == 0 ? -1 : 1;
+        const float top = static_cast<float>(bb.y) - 0.15f * iod0;
+        const float bottom =
+                std::min(static_cast<float>(bb.br().y) + 0.1f * iod0, pupil.y - 1.6f * r);
+        BrowFit bf = find_brow(g, center(bb).x, top, bottom, inner_dir, 0.45f * iod0, 0.5f * iod0);
+        if (!bf.valid) {
+            const cv::Point2f c = center(bb);
+            bf.middle = c;
+            bf.inner = c + cv::Point2f(static_cast<float>(inner_dir) * 0.2f * iod0, 0);
+            bf.outer = c - cv::Point2f(static_cast<float>(inner_dir) * 0.25f * iod0, 0);
+        }
+        brow_len_inner[side] = std::abs(bf.inner.x - bf.middle.x);
+        brow_len_outer[side] = std::abs(bf.outer.x - bf.middle.x);
+        pts[idx(side == 0 ? P::LeftBrowInner : P::RightBrowInner)] = bf.inner;
+        pts[idx(side == 0 ? P::LeftBrowMiddle : P::RightBrowMiddle)] = bf.middle;
+        pts[idx(side == 0 ? P::LeftBrowOuter : P::RightBrowOuter)] = bf.outer;
+        const LidFit lf = find_eyelids(g, pupil.x, std::max(bf.middle.y + 2, pupil.y - 2.2f * r),
+                                       pupil.y - 0.2f * r, pupil.y + 0.3f * r, pupil.y + 2.0f * r);
+        pts[idx(side == 0 ? P::LeftUpperLid : P::RightUpperLid)] = cv::Point2f(pupil.x, lf.upper_y);
+        pts[idx(side == 0 ? P::LeftLowerLid : P::RightLowerLid)] = cv::Point2f(pupil.x, lf.lower_y);
+    }
+
+    // Nose base 9.15: the shadow under the nose tip, the darkest row of the nose's centre column.
+    {
+        const cv::Point2f nc = center(nose);
+        const float y = find_lash_line(
+                g, nc.x, nc.y,
+                static_cast<float>(nose.br().y) + 0.2f * static_cast<float>(nose.height));
+        pts[idx(P::NoseBase)] = cv::Point2f(nc.x, y);
+    }
+    const cv::Point2f nose_base = *pts[idx(P::NoseBase)];
+
+    // Mouth: profile from just under the nose base to below the mouth box.
+    const cv::Rect mb = to_work(boxes.mouth);
+    const float mcx = center(mb).x;
+    mouth_y0_off = 2.0f;
+    const int y0 = static_cast<int>(std::lround(nose_base.y + mouth_y0_off));
+    const int y1 = std::max(
+            y0 + 10, static_cast<int>(std::lround(static_cast<float>(mb.br().y) + 0.15f * iod0)));
+    mouth_len = y1 - y0;
+    vertical_profile(g, mcx, y0, y1, 2, profile);
+    const cv::Rect ul = to_work(boxes.upper_lip);
+    const cv::Rect ll = to_work(boxes.lower_lip);
+    const int line_min = std::max(3, ul.y + ul.height / 3 - y0);
+    const int line_max = std::min(mouth_len - 3, ll.y + 2 * ll.height / 3 - y0);
+    mouth_model = learn_mouth(profile, line_min, std::max(line_min, line_max),
+                              std::max(4, static_cast<int>(std::lround(0.2f * iod0))));
+    const float line_y = static_cast<float>(y0) + mouth_model.lip_line;
+    const cv::Point2f start(mcx, line_y);
+    const float slope = std::tan(eye_angle0);
+    cv::Point2f cl =
+            follow_lip_line(g, start, +1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
+    cv::Point2f cr =
+            follow_lip_line(g, start, -1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
+    const auto clamp_to = [](cv::Point2f p, const cv::Rect& r, float pad) {
+        return cv::Point2f(
+                std::clamp(p.x, static_cast<float>(r.x) - pad, static_cast<float>(r.br().x) + pad),
+                std::clamp(p.y, static_cast<float>(r.y) - pad, static_cast<float>(r.br().y) + pad));
+    };
+    cl = clamp_to(cl, to_work(boxes.left_corner), 0.05f * iod0);
+    cr = clamp_to(cr, to_work(boxes.right_corner), 0.05f * iod0);
+    pts[idx(P::LeftLipCorner)] = cl;
+    pts[idx(P::RightLipCorner)] = cr;
+    const float mx = 0.5f * (cl.x + cr.x);
+    pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.upper_outer);
+    pts[idx(P::LowerLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.lower_outer);
+    pts[idx(P::UpperLipInner)] = cv::Point2f(mx, line_y);
+    pts[idx(P::LowerLipInner)] = cv::Point2f(mx, line_y);
+    pts[idx(P::Chin)] =
+            cv::Point2f(mx, static_cast<float>(y0) + mouth_model.lower_outer + 0.85f * iod0);
+    MouthFit mf;
+    mf.upper_outer = mouth_model.upper_outer;
+    mf.upper_inner = mf.lower_inner = mouth_model.lip_line;
+    mf.lower_outer = mouth_model.lower_outer;
+    last_mouth = mf;
+    have_mouth = true;
+
+    const int cw = std::max(7, static_cast<int>(std::lround(0.32f * iod0))) | 1;
+    const int ch = std::max(5, static_cast<int>(std::lround(0.22f * iod0))) | 1;
+    for (int side = 0; side < 2; ++side) {
+        const cv::Point2f c = side == 0 ? cl : cr;
+        // The patch sits mostly inside the mouth so the corner's own texture dominates.
+        const int dx = side == 0 ? -cw * 2 / 3 : -cw / 3;
+        cv::Rect pr_rect(static_cast<int>(std::lround(c.x)) + dx,
+                         static_cast<int>(std::lround(c.y)) - ch / 2, cw, ch);
+        pr_rect &= cv::Rect(0, 0, g.cols, g.rows);
+        corner_templ[side] = g(pr_rect).clone();
+        corner_templ_off[side] =
+                c - cv::Point2f(static_cast<float>(pr_rect.x), static_cast<float>(pr_rect.y));
+    }
+
+    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
+        rel0[i] = *pts[i] - a0;
+    }
+    rel = rel0;
+
+    // FAPU in image pixels.
+    const auto o = [&](P p) { return out(*pts[idx(p)]); };
+    const double es0 = std::abs(o(P::LeftPupil).x - o(P::RightPupil).x);
+    const double irisd0 = 0.5 * (std::abs(o(P::LeftUpperLid).y - o(P::LeftLowerLid).y) +
+                                 std::abs(o(P::RightUpperLid).y - o(P::RightLowerLid).y));
+    const double ens0 = std::abs(0.5 * (o(P::LeftPupil).y + o(P::RightPupil).y) - o(P::NoseBase).y);
+    const double mns0 = std::abs(o(P::NoseBase).y - o(P::UpperLipInner).y);
+    const double mw0 = std::abs(o(P::LeftLipCorner).x - o(P::RightLipCorner).x);
+    fapu = fap::Fapu::from_distances(std::max(1.0, irisd0), std::max(1.0, es0), std::max(1.0, ens0),
+                                     std::max(1.0, mns0), std::max(1.0, mw0));
+    TrackResult n;
+    n.state = TrackState::Tracking;
+    n.left_eye = n.right_eye = EyeState::Open;
+    n.confidence = 1;
+    n.mouth_shape = "closed";
+    neutral_result = to_output(pts, n);
+}
+
+TrackResult FaceTracker::Impl::to_output(
+        const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& pts, TrackResult r) const {
+    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
+        r.points[i] = pts[i] ? std::optional<cv::Point2f>(out(*pts[i])) : std::nullopt;
+    }
+    r.head_translation = (anchor() - (nose_tl0 + anchor_off)) * k;
+    r.head_roll_rad = -theta;
+    r.head_scale = scale;
+    return r;
+}
+
+TrackResult FaceTracker::Impl::lost_result() {
+    TrackResult r;
+    r.frame_index = frame;
+    r.state = TrackState::Lost;
+    r.confidence = 0;
+    return r;
+}
+
+TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
+    make_work(gray);
+    const cv::Mat& g = work;
+    if (lost) {
+        // Recovery: search the whole frame for the nose texture; the face returns at its size.
+        cv::matchTemplate(g, nose_templ, score_buf, cv::TM_CCOEFF_NORMED);
+        double mv = 0;
+        cv::Point mp;
+        cv::minMaxLoc(score_buf, nullptr, &mv, nullptr, &mp);
+        if (mv < opt.min_nose_score + 0.15) {
+            return lost_result();
+        }
+        lost = false;
+        fail_count = 0;
+        nose_tl = {static_cast<float>(mp.x), static_cast<float>(mp.y)};
+        nose_vel = {0, 0};
+        theta = 0;
+        scale = 1;
+        rel = rel0;
+        have_mouth = false;
+    }
+    const int rn = std::max(5, static_cast<int>(std::lround(0.3f * iod0 * opt.search_scale)));
+    const TemplateMatch nm = match_template_near(g, nose_templ, nose_tl + nose_vel, rn, score_buf);
+    if (nm.score < opt.min_nose_score) {
+        if (++fail_count >= opt.lost_frames_to_reset) {
+            lost = true;
+            return lost_result();
+        }
+    } else {
+        fail_count = 0;
+        nose_vel = 0.5f * (nm.top_left - nose_tl);
+        nose_tl = nm.top_left;
+    }
+    TrackResult r;
+    r.frame_index = frame;
+    r.confidence = std::clamp(nm.score, 0.0f, 1.0f);
+    measure(r);
+    return r;
+}
+
+void FaceTracker::Impl::measure(TrackResult& r) {
+    const cv::Mat& g = work;
+    std::array<std::optional<cv::Point2f>, kNumTrackedPoints> pts{};
+    // Predictions lean on the neutral face so that a wrong measurement cannot drag the search
+    // away for good (no drift): pupils and brows from the neutral offsets, the mouth half-way.
+    const auto pred = [&](P p) { return from_rel(rel[idx(p)]); };
+    const auto pred0 = [&](P p) { return from_rel(0.7f * rel0[idx(p)] + 0.3f * rel[idx(p)]); };
+    const float iod = iod0 * scale;
+
+    // Pupils (4.3.1) and the eye data check (4.3.4).
+    PupilFit pf[2];
+    bool open[2] = {false, false};
+    const P pupil_id[2] = {P::LeftPupil, P::RightPupil};
+    const int rp = std::max(3, static_cast<int>(std::lround(0.14f * iod * opt.search_scale)));
+    for (int s = 0; s < 2; ++s) {
+        pf[s] = find_pupil(g, pred0(pupil_id[s]), rp, pupil_model[s]);
+        open[s] = pf[s].ratio > 0.35f;
+    }
+    const MotionLimits pupil_lim{-0.2f, 0.2f, -0.15f, 0.15f, 0.12f};
+    bool held[2] = {false, false};
+    cv::Point2f d[2];
+    for (int s = 0; s < 2; ++s) {
+        const cv::Point2f rp_new = to_rel(pf[s].center);
+        d[s] = (rp_new - rel0[idx(pupil_id[s])]) / iod0;
+        const cv::Point2f st = (rp_new - rel[idx(pupil_id[s])]) / iod0;
+        if (open[s] && !plausible(d[s], st, pupil_lim)) {
+            held[s] = true;
+        }
+    }
+    // Both eyes move together: if they moved apart by a lot, recompute the weaker one near the
+    // position the stronger one implies (4.3.4: "if the eyes moved to the opposite direction").
+    if (open[0] && open[1] && !held[0] && !held[1] && norm(d[0] - d[1]) > 0.1f) {
+        const int weak = pf[0].ratio < pf[1].ratio ? 0 : 1;
+        const int strong = 1 - weak;
+        const cv::Point2f guess = from_rel(rel0[idx(pupil_id[weak])] + d[strong] * iod0);
+        pf[weak] = find_pupil(g, guess, std::max(2, rp / 3), pupil_model[weak]);
+        open[weak] = pf[weak].ratio > 0.35f;
+    }
+    for (int s = 0; s < 2; ++s) {
+        if (open[s] && !held[s]) {
+            pts[idx(pupil_id[s])] = pf[s].center;
+        }
+    }
+    // Roll and scale from the pupil line (the nose patch alone cannot see rotation well).
+    if (pts[idx(P::LeftPupil)] && pts[idx(P::RightPupil)]) {
+        const cv::Point2f v = *pts[idx(P::LeftPupil)] - *pts[idx(P::RightPupil)];
+        const float th = std::atan2(v.y, v.x) - eye_angle0;
+        const float sc = norm(v) / iod0;
+        if (std::abs(th) < 0.5f && sc > 0.7f && sc < 1.4f) {
+            theta = 0.5f * theta + 0.5f * th;
+            scale = 0.8f * scale + 0.2f * sc;
+        }
+    }
+    for (int s = 0; s < 2; ++s) {
+        if (pts[idx(pupil_id[s])]) {
+            rel[idx(pupil_id[s])] = to_rel(*pts[idx(pupil_id[s])]);
+        }
+    }
+    r.left_eye = open[0] ? EyeState::Open : EyeState::Closed;
+    r.right_eye = open[1] ? EyeState::Open : EyeState::Closed;
+    r.held_left_eye = held[0];
+    r.held_right_eye = held[1];
+
+    // Brows (4.3.2) and lids (4.3.3).
+    const MotionLimits brow_lim{-0.15f, 0.15f, -0.2f, 0.3f, 0.12f};
+    for (int s = 0; s < 2; ++s) {
+        const P mid = s == 0 ? P::LeftBrowMiddle : P::RightBrowMiddle;
+        const P inner = s == 0 ? P::LeftBrowInner : P::RightBrowInner;
+        const P outer = s == 0 ? P::LeftBrowOuter : P::RightBrowOuter;
+        const cv::Point2f pm = pred0(mid);
+        const cv::Point2f eye = pts[idx(pupil_id[s])] ? *pts[idx(pupil_id[s])] : pred(pupil_id[s]);
+        const float pr = pupil_model[s].radius * scale;
+        const BrowFit bf = find_brow(g, pm.x, pm.y - 0.18f * iod,
+                                     std::min(pm.y + 0.15f * iod, eye.y - 1.6f * pr),
+                                     s == 0 ? -1 : 1, 1.3f * brow_len_inner[s] * scale + 2,
+                                     1.3f * brow_len_outer[s] * scale + 2);
+        bool ok = bf.valid;
+        if (ok) {
+            const cv::Point2f dm = (to_rel(bf.middle) - rel0[idx(mid)]) / iod0;
+            ok = plausible(dm, (to_rel(bf.middle) - rel[idx(mid)]) / iod0, brow_lim);
+        }
+        if (ok) {
+            pts[idx(mid)] = bf.middle;
+            pts[idx(inner)] = bf.inner;
+            pts[idx(outer)] = bf.outer;
+            for (P p : {mid, inner, outer}) {
+                rel[idx(p)] = to_rel(*pts[idx(p)]);
+            }
+        } else {
+            r.held_brows = true;
+            for (P p : {mid, inner, outer}) {
+                pts[idx(p)] = pred(p);
+            }
+        }
+        const P up = s == 0 ? P::LeftUpperLid : P::RightUpperLid;
+        const P lo = s == 0 ? P::LeftLowerLid : P::RightLowerLid;
+        const float brow_y = pts[idx(mid)]->y;
+        if (open[s]) {
+            // Pupil energy near its open value: the upper lid lies in the upper half of the iris
+            // band; a lowered brow or a weak pupil lets the search reach further down.
+            const float low_reach = pf[s].ratio > 0.8f ? 0.2f : 0.6f;
+            const LidFit lf = find_eyelids(
+                    g, eye.x, std::max(brow_y + 0.08f * iod, eye.y - 2.2f * pr),
+                    eye.y + low_reach * pr - 0.4f * pr, eye.y + 0.3f * pr, eye.y + 2.0f * pr);
+            pts[idx(up)] = cv::Point2f(eye.x, lf.upper_y);
+            pts[idx(lo)] = cv::Point2f(eye.x, lf.lower_y);
+        } else {
+            const float y = find_lash_line(g, eye.x, eye.y - pr, eye.y + pr);
+            pts[idx(up)] = cv::Point2f(eye.x, y);
+            pts[idx(lo)] = cv::Point2f(eye.x, y);
+        }
+        rel[idx(up)] = to_rel(*pts[idx(up)]);
+        rel[idx(lo)] = to_rel(*pts[idx(lo)]);
+    }
+
+    // Mouth (4.2): corners by their texture, then the vertical edge line between them.
+    const P corner_id[2] = {P::LeftLipCorner, P::RightLipCorner};
+    const int rc = std::max(3, static_cast<int>(std::lround(0.15f * iod * opt.search_scale)));
+    float corner_score = 0;
+    cv::Point2f corner[2];
+    for (int s = 0; s < 2; ++s) {
+        const cv::Point2f pc = from_rel(0.5f * (rel0[idx(corner_id[s])] + rel[idx(corner_id[s])]));
+        const TemplateMatch cm =
+                match_template_near(g, corner_templ[s], pc - corner_templ_off[s], rc, score_buf);
+        corner[s] = cm.score > 0.4f ? cm.top_left + corner_templ_off[s] : pc;
+        corner_score += 0.5f * std::max(0.0f, cm.score);
+    }
+    const float width = norm(to_rel(corner[0]) - to_rel(corner[1]));
+    const float width0 = norm(rel0[idx(P::LeftLipCorner)] - rel0[idx(P::RightLipCorner)]);
+    if (width < 0.6f * width0 || width > 1.6f * width0) {
+        r.held_mouth = true;
+        corner[0] = pred(corner_id[0]);
+        corner[1] = pred(corner_id[1]);
+    }
+    const float mx = 0.5f * (corner[0].x + corner[1].x);
+    const cv::Point2f nose_base = pred(P::NoseBase);
+    pts[idx(P::NoseBase)] = nose_base;
+    const int y0 = static_cast<int>(std::lround(nose_base.y + mouth_y0_off * scale));
+    const int len =
+            static_cast<int>(std::lround(static_cast<float>(mouth_len) * scale + 0.4f * iod));
+    vertical_profile(g, mx, y0, y0 + len, 2, profile);
+    // Where the neutral lip line would be now, as a profile index.
+    const float line_pred = from_rel(rel0[idx(P::UpperLipInner)]).y - static_cast<float>(y0);
+    const float shift = line_pred - mouth_model.lip_line;
+    MouthFit mf =
+            fit_mouth(profile, mouth_model, shift, have_mouth ? &last_mouth : nullptr, 0.5f * iod);
+    last_mouth = mf;
+    have_mouth = true;
+    const float fy = static_cast<float>(y0);
+    pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, fy + mf.upper_outer);
+    pts[idx(P::UpperLipInner)] = cv::Point2f(mx, fy + mf.upper_inner);
+    pts[idx(P::LowerLipInner)] = cv::Point2f(mx, fy + mf.lower_inner);
+    pts[idx(P::LowerLipOuter)] = cv::Point2f(mx, fy + mf.lower_outer);
+    pts[idx(corner_id[0])] = corner[0];
+    pts[idx(corner_id[1])] = corner[1];
+    // The chin follows the lower lip's outer contour (the jaw carries the lower lip).
+    const cv::Point2f lower_d = to_rel(*pts[idx(P::LowerLipOuter)]) - rel0[idx(P::LowerLipOuter)];
+    pts[idx(P::Chin)] = from_rel(rel0[idx(P::Chin)] + cv::Point2f(0, std::max(0.0f, lower_d.y)));
+    for (P p : {P::UpperLipOuter, P::UpperLipInner, P::LowerLipInner, P::LowerLipOuter,
+                P::LeftLipCorner, P::RightLipCorner}) {
+        rel[idx(p)] = to_rel(*pts[idx(p)]);
+    }
+    r.mouth_shape = to_string(mf.shape);
+
+    const float eye_conf = 0.5f * (std::min(1.0f, std::max(0.0f, pf[0].ratio)) +
+                                   std::min(1.0f, std::max(0.0f, pf[1].ratio)));
+    r.confidence =
+            std::clamp(r.confidence * (0.4f + 0.3f * eye_conf + 0.3f * corner_score), 0.0f, 1.0f);
+    if (!open[0] || !open[1]) {
+        r.state = TrackState::EyeClosed;
+    } else if (held[0] || held[1] || r.held_brows || r.held_mouth) {
+        r.state = TrackState::Held;
+    } else {
+        r.state = TrackState::Tracking;
+    }
+    r = to_output(pts, r);
+}
+
+FaceTracker::FaceTracker(const InitBoxes& boxes, const cv::Mat& first_gray,
+                         const TrackerOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+    require_gray(first_gray, "the first frame");
+    impl_->boxes = boxes;
+    if (impl_->boxes.above_lip.empty() || impl_->boxes.left_corner.empty()) {
+        split_mouth_box(impl_->boxes);
+    }
+    impl_->opt = options;
+    impl_->learn(first_gray);
+}
+
+FaceTracker::~FaceTracker() = default;
+FaceTracker::FaceTracker(FaceTracker&&) noexcept = default;
+FaceTracker& FaceTracker::operator=(FaceTracker&&) noexcept = default;
+
+TrackResult FaceTracker::track(const cv::Mat& gray) {
+    require_gray(gray, "a frame");
+    if (gray.size() != impl_->frame_size) {
+        throw fap::InputError("tracker: frame size " + std::to_string(gray.cols) + "x" +
+                              std::to_string(gray.rows) + " differs from the first frame's " +
+                              std::to_string(impl_->frame_size.width) + "x" +
+                              std::to_string(impl_->frame_size.height));
+    }
+    TrackResult r = impl_->step(gray);
+    ++impl_->frame;
+    return r;
+}
+
+const fap::Fapu& FaceTracker::fapu() const { return impl_->fapu; }
+
+fap::FeaturePointSet FaceTracker::neutral_points() const {
+    fap::FeaturePointSet s;
+    for (const TrackedPoint p : tracked_points()) {
+        const auto& v = impl_->neutral_result.point(p);
+        s.set(feature_point_of(p), fap::Vec3{v->x, v->y, 0});
+    }
+    return s;
+}
+
+const TrackResult& FaceTracker::neutral() const { return impl_->neutral_result; }
+const InitBoxes& FaceTracker::boxes() const { return impl_->boxes; }
+
+}  // namespace tracker

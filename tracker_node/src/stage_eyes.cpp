@@ -1,0 +1,265 @@
+// SPDX-License-Identifier: MIT
+// Eye stages: pupil energy search (4.3.1), eyebrow search and trace (4.3.2), eyelid edges (4.3.3).
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "stage_util.hpp"
+#include "tracker/stages.hpp"
+
+namespace tracker {
+namespace {
+
+// Lateral arc directions: +-50 degrees around horizontal, both sides. Lids cover the top and
+// bottom of the iris, so only these arcs keep their edge when the eye is half closed (Fig. 6).
+constexpr int kArcSamples = 5;
+constexpr std::array<float, kArcSamples> kArcAngles = {-0.87f, -0.44f, 0.0f, 0.44f, 0.87f};
+
+}  // namespace
+
+float pupil_energy(const cv::Mat& gray, cv::Point c, const PupilModel& m) {
+    const float r = m.radius;
+    const int reach = static_cast<int>(std::ceil(r + 2.5f));
+    if (c.x - reach < 0 || c.y - reach < 0 || c.x + reach >= gray.cols ||
+        c.y + reach >= gray.rows) {
+        return -1e6f;
+    }
+    float edge = 0;
+    for (const float a : kArcAngles) {
+        const float ca = std::cos(a);
+        const float sa = std::sin(a);
+        for (const float side : {-1.0f, 1.0f}) {
+            const float ux = side * ca;
+            const float uy = sa;
+            const float outer = detail::pixel(gray, static_cast<float>(c.x) + ux * (r + 1.5f),
+                                              static_cast<float>(c.y) + uy * (r + 1.5f));
+            const float inner = detail::pixel(gray, static_cast<float>(c.x) + ux * (r - 1.5f),
+                                              static_cast<float>(c.y) + uy * (r - 1.5f));
+            edge += outer - inner;
+        }
+    }
+    edge /= static_cast<float>(2 * kArcSamples);
+    // Disc and surround means from small squares: the half-size 0.6 r square lies inside the iris.
+    const int h = std::max(1, static_cast<int>(std::lround(0.6f * r)));
+    const float disc = detail::box_mean(gray, cv::Rect(c.x - h, c.y - h, 2 * h + 1, 2 * h + 1));
+    const int hs = reach;
+    const float surround =
+            detail::box_mean(gray, cv::Rect(c.x - hs, c.y - h, 2 * hs + 1, 2 * h + 1));
+    return edge + m.dark_weight * (surround - disc) * 2.0f;
+}
+
+PupilFit find_pupil(const cv::Mat& gray, cv::Point2f predicted, int radius, const PupilModel& m) {
+    const cv::Point p0(static_cast<int>(std::lround(predicted.x)),
+                       static_cast<int>(std::lround(predicted.y)));
+    const int side = 2 * radius + 1;
+    // Stack scratch: radius is small (search boxes are local), so a fixed upper bound suffices.
+    constexpr int kMaxSide = 81;
+    std::array<float, kMaxSide * kMaxSide> e{};
+    const int s = std::min(side, kMaxSide);
+    const int rr = s / 2;
+    float best = -1e9f;
+    int bx = 0;
+    int by = 0;
+    for (int dy = -rr; dy <= rr; ++dy) {
+        for (int dx = -rr; dx <= rr; ++dx) {
+            // A weak distance prior keeps the search on the eye when two dark spots compete.
+            const float prior = 0.04f * static_cast<float>(dx * dx + dy * dy) /
+                                static_cast<float>(std::max(1, rr));
+            const float v = pupil_energy(gray, p0 + cv::Point(dx, dy), m) - prior;
+            e[static_cast<std::size_t>((dy + rr) * s + dx + rr)] = v;
+            if (v > best) {
+                best = v;
+                bx = dx;
+                by = dy;
+            }
+        }
+    }
+    const auto at = [&](int dx, int dy) {
+        return e[static_cast<std::size_t>((dy + rr) * s + dx + rr)];
+    };
+    float sx = 0;
+    float sy = 0;
+    if (bx > -rr && bx < rr) {
+        sx = detail::parabola_peak(at(bx - 1, by), best, at(bx + 1, by));
+    }
+    if (by > -rr && by < rr) {
+        sy = detail::parabola_peak(at(bx, by - 1), best, at(bx, by + 1));
+    }
+    PupilFit fit;
+    fit.center =
+            cv::Point2f(static_cast<float>(p0.x + bx) + sx, static_cast<float>(p0.y + by) + sy);
+    fit.energy = best;
+    fit.ratio = m.open_energy > 0 ? best / m.open_energy : 0;
+    return fit;
+}
+
+PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, cv::Point2f* center_out) {
+    PupilModel best_model;
+    float best_norm = -1e9f;
+    cv::Point2f best_center(static_cast<float>(box.x) + static_cast<float>(box.width) / 2.0f,
+                            static_cast<float>(box.y) + static_cast<float>(box.height) / 2.0f);
+    const float r0 = 0.5f * static_cast<float>(std::min(box.width, box.height));
+    const int search = std::max(2, static_cast<int>(std::lround(0.5f * r0)));
+    const cv::Point2f c0 = best_center;
+    for (float f = 0.6f; f <= 1.31f; f += 0.1f) {
+        PupilModel m;
+        m.radius = std::max(2.0f, r0 * f);
+        const PupilFit fit = find_pupil(gray, c0, search, m);
+        // Larger circles see more contrast; normalise so the radius is not biased upward.
+        const float norm = fit.energy * std::sqrt(m.radius);
+        if (norm > best_norm) {
+            best_norm = norm;
+            best_model = m;
+            best_center = fit.center;
+        }
+    }
+    const cv::Point ci(static_cast<int>(std::lround(best_center.x)),
+                       static_cast<int>(std::lround(best_center.y)));
+    best_model.open_energy = std::max(1.0f, pupil_energy(gray, ci, best_model));
+    if (center_out != nullptr) {
+        *center_out = best_center;
+    }
+    return best_model;
+}
+
+BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int inner_dir,
+                  float max_inner, float max_outer, float end_fraction) {
+    BrowFit fit;
+    const int y0 = std::max(3, static_cast<int>(std::floor(y_top)));
+    const int y1 = std::min(gray.rows - 4, static_cast<int>(std::ceil(y_bottom)));
+    if (y1 - y0 < 3 || x < 6 || x > static_cast<float>(gray.cols - 7)) {
+        return fit;
+    }
+    // Energy per row: darkness against the skin 3 rows above and below (pixel value and edges).
+    constexpr int kD = 3;
+    float best = 0;
+    int best_y = -1;
+    std::array<float, 256> depth{};
+    const int n = std::min(y1 - y0 + 1, 256);
+    for (int i = 0; i < n; ++i) {
+        const float yy = static_cast<float>(y0 + i);
+        const float c = detail::column_mean(gray, x, yy, 3);
+        const float up = detail::column_mean(gray, x, yy - kD, 3);
+        const float down = detail::column_mean(gray, x, yy + kD, 3);
+        depth[static_cast<std::size_t>(i)] = 0.6f * (up - c) + 0.4f * (down - c);
+        best = std::max(best, depth[static_cast<std::size_t>(i)]);
+    }
+    if (best <= 2.0f) {
+        return fit;
+    }
+    // Coming down from the forehead, the first local maximum that is strong enough is the brow
+    // (lower, darker bands belong to the eye).
+    for (int i = 1; i + 1 < n; ++i) {
+        const float d = depth[static_cast<std::size_t>(i)];
+        if (d >= 0.7f * best && d >= depth[static_cast<std::size_t>(i - 1)] &&
+            d >= depth[static_cast<std::size_t>(i + 1)]) {
+            best_y = i;
+            break;
+        }
+    }
+    if (best_y < 0) {
+        return fit;
+    }
+    const float sub = detail::parabola_peak(depth[static_cast<std::size_t>(best_y - 1)],
+                                            depth[static_cast<std::size_t>(best_y)],
+                                            depth[static_cast<std::size_t>(best_y + 1)]);
+    const float cy = static_cast<float>(y0 + best_y) + sub;
+    const float centre_depth = depth[static_cast<std::size_t>(best_y)];
+    fit.middle = {x, cy};
+    fit.depth = centre_depth;
+    // Trace the ridge both ways (Fig. 9), one column at a time, allowing 1 px of slope per column.
+    const auto trace = [&](int dir, float max_len) {
+        float yy = cy;
+        float xx = x;
+        int weak = 0;
+        for (int step = 1; static_cast<float>(step) <= max_len; ++step) {
+            const float nx = x + static_cast<float>(dir * step);
+            if (nx < 4 || nx > static_cast<float>(gray.cols - 5) || yy < 5 ||
+                yy > static_cast<float>(gray.rows - 6)) {
+                break;
+            }
+            float bd = -1e9f;
+            float by = yy;
+            for (float dy = -1; dy <= 1; dy += 1) {
+                const float c = detail::column_mean(gray, nx, yy + dy, 0);
+                const float d = 0.5f * (detail::column_mean(gray, nx, yy + dy - kD, 0) +
+                                        detail::column_mean(gray, nx, yy + dy + kD, 0)) -
+                                c;
+                if (d > bd) {
+                    bd = d;
+                    by = yy + dy;
+                }
+            }
+            // Thin brow ends fade: tolerate two weak columns before ending the trace.
+            if (bd < end_fraction * centre_depth) {
+                if (++weak > 2) {
+                    break;
+                }
+                yy = by;
+                continue;
+            }
+            weak = 0;
+            yy = by;
+            xx = nx;
+        }
+        return cv::Point2f(xx, yy);
+    };
+    fit.inner = trace(inner_dir, max_inner);
+    fit.outer = trace(-inner_dir, max_outer);
+    fit.valid = true;
+    return fit;
+}
+
+LidFit find_eyelids(const cv::Mat& gray, float x, float upper_min_y, float upper_max_y,
+                    float lower_min_y, float lower_max_y) {
+    LidFit fit;
+    const auto strongest = [&](float a, float b, float sign, float& strength) {
+        float best = -1e9f;
+        float best_y = 0.5f * (a + b);
+        std::array<float, 128> g{};
+        const int ia = static_cast<int>(std::floor(a));
+        const int n = std::clamp(static_cast<int>(std::ceil(b)) - ia + 1, 0, 128);
+        for (int i = 0; i < n; ++i) {
+            const float yy = static_cast<float>(ia + i);
+            g[static_cast<std::size_t>(i)] = sign * (detail::column_mean(gray, x, yy + 1, 1) -
+                                                     detail::column_mean(gray, x, yy - 1, 1));
+        }
+        int bi = -1;
+        for (int i = 0; i < n; ++i) {
+            if (g[static_cast<std::size_t>(i)] > best) {
+                best = g[static_cast<std::size_t>(i)];
+                bi = i;
+            }
+        }
+        if (bi >= 0) {
+            const float sub =
+                    (bi > 0 && bi + 1 < n)
+                            ? detail::parabola_peak(g[static_cast<std::size_t>(bi - 1)], best,
+                                                    g[static_cast<std::size_t>(bi + 1)])
+                            : 0.0f;
+            best_y = static_cast<float>(ia + bi) + sub;
+        }
+        strength = best;
+        return best_y;
+    };
+    // Upper lid: lid skin above (bright) over the iris/sclera shadow below.
+    fit.upper_y = strongest(upper_min_y, upper_max_y, -1.0f, fit.upper_strength);
+    // Lower lid: dark iris above, brighter lower lid skin below.
+    fit.lower_y = strongest(lower_min_y, lower_max_y, 1.0f, fit.lower_strength);
+    return fit;
+}
+
+float find_lash_line(const cv::Mat& gray, float x, float y0, float y1) {
+    float best = 1e9f;
+    float best_y = 0.5f * (y0 + y1);
+    for (float y = std::floor(y0); y <= y1; y += 1) {
+        const float v = detail::column_mean(gray, x, y, 2);
+        if (v < best) {
+            best = v;
+            best_y = y;
+        }
+    }
+    return best_y;
+}
+
+}  // namespace tracker

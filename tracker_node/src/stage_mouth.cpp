@@ -1,0 +1,286 @@
+// SPDX-License-Identifier: MIT
+// Mouth stage (4.2): edges along the nose-to-jaw line, energy of edge combinations per mouth shape.
+#include <algorithm>
+#include <cmath>
+
+#include "stage_util.hpp"
+#include "tracker/stages.hpp"
+
+namespace tracker {
+namespace {
+
+float at(const std::vector<float>& p, int i) {
+    return p[static_cast<std::size_t>(std::clamp(i, 0, static_cast<int>(p.size()) - 1))];
+}
+
+// Valley depth at i: how much darker row i is than BOTH rows 3 above and below (the lip line);
+// an open cavity is dark on one side too, so it does not count as a valley.
+float valley(const std::vector<float>& p, int i) {
+    return std::min(at(p, i - 3), at(p, i + 3)) - at(p, i);
+}
+
+float mean_range(const std::vector<float>& p, float a, float b) {
+    const int ia = static_cast<int>(std::lround(std::min(a, b)));
+    const int ib = static_cast<int>(std::lround(std::max(a, b)));
+    float s = 0;
+    for (int i = ia; i <= ib; ++i) {
+        s += at(p, i);
+    }
+    return s / static_cast<float>(ib - ia + 1);
+}
+
+float sq(float v) { return v * v; }
+
+}  // namespace
+
+std::string_view to_string(MouthShape s) {
+    switch (s) {
+        case MouthShape::Closed:
+            return "closed";
+        case MouthShape::Open:
+            return "open";
+        case MouthShape::OpenTeeth:
+            return "open_teeth";
+    }
+    return "unknown";
+}
+
+void vertical_profile(const cv::Mat& gray, float x, int y0, int y1, int half_width,
+                      std::vector<float>& profile) {
+    profile.resize(static_cast<std::size_t>(std::max(0, y1 - y0 + 1)));
+    for (int y = y0; y <= y1; ++y) {
+        profile[static_cast<std::size_t>(y - y0)] =
+                detail::column_mean(gray, x, static_cast<float>(y), half_width);
+    }
+}
+
+void extract_edges(const std::vector<float>& p, float min_strength, std::vector<Edge>& edges) {
+    edges.clear();
+    const int n = static_cast<int>(p.size());
+    if (n < 5) {
+        return;
+    }
+    // Smoothed central difference: [1 2 1] of (p[i+1] - p[i-1]) / 2.
+    const auto g = [&](int i) {
+        const auto d = [&](int k) { return 0.5f * (at(p, k + 1) - at(p, k - 1)); };
+        return 0.25f * d(i - 1) + 0.5f * d(i) + 0.25f * d(i + 1);
+    };
+    for (int i = 1; i + 1 < n; ++i) {
+        const float c = g(i);
+        if (std::abs(c) < min_strength) {
+            continue;
+        }
+        const float a = g(i - 1);
+        const float b = g(i + 1);
+        const bool is_max = c > 0 && c >= a && c > b;
+        const bool is_min = c < 0 && c <= a && c < b;
+        if (is_max || is_min) {
+            edges.push_back({static_cast<float>(i) + detail::parabola_peak(a, c, b), c});
+        }
+    }
+}
+
+MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, int max_lip) {
+    MouthModel m;
+    float best = -1e9f;
+    int bi = line_min;
+    for (int i = line_min; i <= line_max; ++i) {
+        const float v = valley(p, i);
+        if (v > best) {
+            best = v;
+            bi = i;
+        }
+    }
+    m.lip_line = static_cast<float>(bi) +
+                 detail::parabola_peak(valley(p, bi - 1), best, valley(p, bi + 1));
+    m.line_depth = std::max(3.0f, best);
+    std::vector<Edge> edges;
+    extract_edges(p, 0.5f, edges);
+    float bu = 0;
+    float bl = 0;
+    m.upper_outer = m.lip_line - 0.5f * static_cast<float>(max_lip);
+    m.lower_outer = m.lip_line + 0.6f * static_cast<float>(max_lip);
+    for (const Edge& e : edges) {
+        const float d = e.pos - m.lip_line;
+        if (d <= -2.5f && d >= -static_cast<float>(max_lip) && std::abs(e.strength) > bu) {
+            bu = std::abs(e.strength);
+            m.upper_outer = e.pos;
+            m.upper_sign = e.strength > 0 ? 1.0f : -1.0f;
+        }
+        if (d >= 3.5f && d <= static_cast<float>(max_lip) * 1.3f && std::abs(e.strength) > bl) {
+            bl = std::abs(e.strength);
+            m.lower_outer = e.pos;
+            m.lower_sign = e.strength > 0 ? 1.0f : -1.0f;
+        }
+    }
+    m.upper_strength = std::max(1.0f, bu);
+    m.lower_strength = std::max(1.0f, bl);
+    return m;
+}
+
+MouthFit fit_mouth(const std::vector<float>& p, const MouthModel& m, float shift,
+                   const MouthFit* prev, float max_open) {
+    std::vector<Edge> edges;
+    extract_edges(p, 0.8f, edges);
+    const float line = m.lip_line + shift;
+    const float tu0 = m.lip_line - m.upper_outer;  // neutral upper lip thickness
+    const float tl0 = m.lower_outer - m.lip_line;  // neutral lower lip thickness
+    const float lip_level = 0.5f * (mean_range(p, m.upper_outer + shift, line - 1.5f) +
+                                    mean_range(p, line + 1.5f, m.lower_outer + shift));
+
+    // Best outer contour for a given inner edge: strongest edge of the learned sign whose lip
+    // thickness stays close to the neutral one (lips keep their thickness as the mouth opens).
+    const auto best_outer = [&](float inner, float t0, float sign, float strength, int dir,
+                                float& pos) {
+        float best = -1.0f - 0.0f;
+        pos = inner + static_cast<float>(dir) * t0;
+        for (const Edge& e : edges) {
+            if (e.strength * sign <= 0) {
+                continue;
+            }
+            const float t = (e.pos - inner) * static_cast<float>(dir);
+            if (t < 1.5f) {
+                continue;
+            }
+            const float v = std::abs(e.strength) / strength - sq(t - t0) / (0.3f * t0 * t0 + 2);
+            if (v > best) {
+                best = v;
+                pos = e.pos;
+            }
+        }
+        return best;
+    };
+    const auto temporal = [&](float ui, float li) {
+        if (prev == nullptr) {
+            return 0.0f;
+        }
+        return 0.01f * (sq(ui - prev->upper_inner) + sq(li - prev->lower_inner));
+    };
+
+    MouthFit best;
+    best.energy = -1e9f;
+    const auto consider = [&](MouthShape shape, float a, float b, float inner_energy) {
+        float u = 0;
+        float l = 0;
+        const float eu = best_outer(a, tu0, m.upper_sign, m.upper_strength, -1, u);
+        const float el = best_outer(b, tl0, m.lower_sign, m.lower_strength, +1, l);
+        const float e = inner_energy + 0.5f * (eu + el) - temporal(a, b);
+        if (e > best.energy) {
+            best = {shape, u, a, b, l, e};
+        }
+    };
+
+    // Closed: one dark lip line near its predicted place.
+    const int c0 = static_cast<int>(std::floor(line - 4));
+    const int c1 = static_cast<int>(std::ceil(line + 5));
+    for (int i = c0; i <= c1; ++i) {
+        const float v = valley(p, i);
+        if (v < valley(p, i - 1) || v < valley(p, i + 1) || v <= 0) {
+            continue;
+        }
+        const float c = static_cast<float>(i) +
+                        detail::parabola_peak(valley(p, i - 1), v, valley(p, i + 1));
+        consider(MouthShape::Closed, c, c, v / m.line_depth + 0.15f);
+    }
+    // Open: an upper inner edge `a` and a lower inner edge `b` enclosing a cavity that is darker
+    // than the lips (Open), or brighter teeth with a dark band (OpenTeeth).
+    for (const Edge& ea : edges) {
+        if (ea.pos < line - 5 || ea.pos > line + 4) {
+            continue;
+        }
+        for (const Edge& eb : edges) {
+            const float gap = eb.pos - ea.pos;
+            if (gap < 4 || gap > max_open || eb.strength <= 0) {
+                continue;
+            }
+            const float cavity = mean_range(p, ea.pos + 1, eb.pos - 1);
+            const float edge_e = (std::abs(ea.strength) + std::abs(eb.strength)) / m.line_depth;
+            if (ea.strength < 0 && cavity < lip_level) {
+                consider(MouthShape::Open, ea.pos, eb.pos,
+                         0.5f * edge_e + (lip_level - cavity) / m.line_depth);
+            } else if (ea.strength > 0) {
+                // Teeth: bright just under the upper lip; the lower inner edge still goes up.
+                const float teeth = mean_range(p, ea.pos + 1, ea.pos + 2);
+                if (teeth > lip_level) {
+                    consider(MouthShape::OpenTeeth, ea.pos, eb.pos,
+                             0.5f * edge_e + 0.5f * (teeth - lip_level) / m.line_depth);
+                }
+            }
+        }
+    }
+    if (best.energy < -1e8f) {
+        best = {MouthShape::Closed, m.upper_outer + shift, line, line, m.lower_outer + shift, 0};
+    }
+    return best;
+}
+
+cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir, float max_len,
+                            float end_fraction, float slope) {
+    const auto depth_at = [&](float x, float y) {
+        const float c = detail::column_mean(gray, x, y, 0);
+        return 0.5f * (detail::column_mean(gray, x, y - 3, 0) +
+                       detail::column_mean(gray, x, y + 3, 0)) -
+               c;
+    };
+    // Settle on the darkest row near the start and take the depth over the first few columns.
+    float y = start.y;
+    float d0 = 0;
+    const float dy_step = static_cast<float>(dir) * slope;
+    for (int k = 0; k < 4; ++k) {
+        const float x = start.x + static_cast<float>(dir * k);
+        y += k > 0 ? dy_step : 0.0f;
+        float bd = -1e9f;
+        float by = y;
+        for (float dy = -2; dy <= 2; dy += 1) {
+            const float d = depth_at(x, y + dy);
+            if (d > bd) {
+                bd = d;
+                by = y + dy;
+            }
+        }
+        y = by;
+        d0 += bd / 4.0f;
+    }
+    if (d0 <= 1.0f) {
+        return {start.x + static_cast<float>(dir) * 0.5f * max_len, start.y};
+    }
+    float last_x = start.x;
+    float last_y = y;
+    float last_d = d0;
+    int weak = 0;
+    for (int k = 1; static_cast<float>(k) <= max_len; ++k) {
+        const float x = start.x + static_cast<float>(dir * k);
+        if (x < 2 || x > static_cast<float>(gray.cols - 3)) {
+            break;
+        }
+        y += dy_step;
+        float bd = -1e9f;
+        float by = y;
+        for (float dy = -1; dy <= 1; dy += 1) {
+            const float d = depth_at(x, y + dy);
+            if (d > bd) {
+                bd = d;
+                by = y + dy;
+            }
+        }
+        // One weak column is noise; two in a row end the line.
+        if (bd < end_fraction * d0 && ++weak < 2) {
+            y = by;
+            continue;
+        }
+        if (bd < end_fraction * d0) {
+            // Interpolate where the depth crosses the threshold between the last two columns.
+            const float thr = end_fraction * d0;
+            const float f = (last_d - bd) > 1e-3f ? (last_d - thr) / (last_d - bd) : 0.5f;
+            return {last_x + static_cast<float>(dir) * std::clamp(f, 0.0f, 1.0f), last_y};
+        }
+        weak = 0;
+        y = by;
+        last_x = x;
+        last_y = y;
+        last_d = bd;
+    }
+    return {last_x, last_y};
+}
+
+}  // namespace tracker
