@@ -7,6 +7,8 @@ add_library(fap_core STATIC
   src/fapu.cpp
   src/fap_frame.cpp
   src/fap_file.cpp
+  src/arithmetic_coder.cpp
+  src/fap_codec.cpp
 )
 add_library(fap::core ALIAS fap_core)
 target_include_directories(fap_core PUBLIC include PRIVATE src)

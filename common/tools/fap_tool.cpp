@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     fap::tool::Runner run;
     fap::tool::add_info_command(app, run);
+    fap::tool::add_codec_commands(app, run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,886 @@
+// SPDX-License-Identifier: MIT
+// FAP frame coder: quantisation, intra/predicted packets, context modelling and stream framing.
+#include "fap/fap_codec.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <utility>
+
+#include "fap/arithmetic_coder.hpp"
+#include "fap/error.hpp"
+#include "fap/fap_table.hpp"
+
+namespace fap {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] Constants and the FAP partner table
+
+constexpr int kPacketVersion = 1;         // 4 bits in every intra packet
+constexpr int kStreamVersion = 1;         // 1 byte in the stream header
+constexpr std::uint32_t kIntraP1 = 4096;  // fixed P(intra) = 1/16: a P packet pays 0.09 bit
+constexpr int kUnaryBins = 3;             // magnitudes 1..3 get their own adaptive bins
+constexpr int kEgContexts = 24;           // adaptive Exp-Golomb prefix bins (escape for the rest)
+constexpr int kFirstLowLevel = 2;         // index of FAP 3
+constexpr std::int64_t kPartnerBias = 2;  // a non-anatomical partner must prove itself by this
+constexpr std::int64_t kMaxResidual = std::int64_t{1} << 40;  // far beyond any int32 difference
+constexpr int kMaxFapQuant = 31;
+constexpr std::array<char, 4> kMagic{'F', 'A', 'P', 'C'};
+
+// The FAP whose value (intra) or prediction error (predicted frames) is the best a-priori
+// predictor of FAP i+1: its mirror on the other side of the face, or for the outer lip its inner
+// lip twin. Always a lower FAP, so it is coded first. -1: none.
+constexpr std::array<std::int8_t, kNumFaps> make_partners() {
+    std::array<std::int8_t, kNumFaps> p{};
+    for (auto& x : p) {
+        x = -1;
+    }
+    constexpr std::array<std::pair<int, int>, 19> kMirrors{{{6, 7},
+                                                            {8, 9},
+                                                            {10, 11},
+                                                            {12, 13},
+                                                            {19, 20},
+                                                            {21, 22},
+                                                            {23, 24},
+                                                            {25, 26},
+                                                            {27, 28},
+                                                            {29, 30},
+                                                            {31, 32},
+                                                            {33, 34},
+                                                            {35, 36},
+                                                            {37, 38},
+                                                            {39, 40},
+                                                            {41, 42},
+                                                            {61, 62},
+                                                            {65, 66},
+                                                            {67, 68}}};
+    for (const auto& [a, b] : kMirrors) {
+        p[static_cast<std::size_t>(b - 1)] = static_cast<std::int8_t>(a - 1);
+    }
+    for (int fap = 51; fap <= 60; ++fap) {  // outer lip 51..60 <-> inner lip 4..13
+        p[static_cast<std::size_t>(fap - 1)] = static_cast<std::int8_t>(fap - 47 - 1);
+    }
+    return p;
+}
+constexpr std::array<std::int8_t, kNumFaps> kPartner = make_partners();
+
+std::size_t idx(int i) { return static_cast<std::size_t>(i); }
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] Models and coding state
+
+struct MagnitudeModel {
+    AdaptiveBit sign;
+    std::array<AdaptiveBit, kUnaryBins> unary;
+    std::array<AdaptiveBit, kEgContexts> eg;
+};
+
+struct ByteModel {
+    std::array<AdaptiveBit, 255> node;
+};
+
+// Viseme select1/select2/blend, expression select1/intensity1/select2/intensity2.
+constexpr int kNumFields = 7;
+// viseme_def, init_face, expression_def.
+constexpr int kNumFlags = 3;
+
+// Every adaptive model of a packet stream. All of them restart at each intra packet, which is
+// what lets a decoder join there.
+struct Models {
+    std::array<AdaptiveBit, kNumFapGroups> group_any;
+    std::array<AdaptiveBit, kNumFapGroups> group_all;
+    std::array<AdaptiveBit, kNumFapGroups> group_changed;
+    std::array<AdaptiveBit, kNumFaps> mask_bit;
+    AdaptiveBit mask_changed;
+
+    AdaptiveBit header_zero;
+    MagnitudeModel header_mag;
+    AdaptiveBit frame_step_zero;
+    MagnitudeModel frame_step_mag;
+    AdaptiveBit time_step_zero;
+    MagnitudeModel time_step_mag;
+
+    std::array<ByteModel, kNumFields> field;
+    std::array<AdaptiveBit, kNumFields> field_changed;
+    std::array<AdaptiveBit, kNumFlags> flag;
+
+    AdaptiveBit intra_zero;
+    MagnitudeModel intra_mag;
+    // Predicted frames: zero flag per FAP and per "was the previous difference zero", one
+    // shared magnitude model (it learns from all FAPs, which matters between intra resets).
+    std::array<std::array<AdaptiveBit, 2>, kNumFaps> p_zero;
+    std::array<MagnitudeModel, 3> p_mag;  // by the size of the FAP's previous difference
+};
+
+// What one packet carries, in the quantised domain.
+struct Symbols {
+    bool intra = false;
+    int fap_quant = 0;
+    std::uint32_t frame_number = 0;
+    std::int64_t timestamp_ns = 0;
+    std::bitset<kNumFaps> mask;
+    std::array<std::int64_t, kNumFaps> q{};  // quantised values; 0 where unmasked
+    Viseme viseme;
+    Expression expression;
+};
+
+// The state encoder and decoder keep in lockstep.
+struct CodingState {
+    bool have_reference = false;
+    int fap_quant = 0;
+    std::uint32_t frame_number = 0;
+    std::int64_t timestamp_ns = 0;
+    std::int64_t interval_ns = 0;  // timestamp step of the last frame
+    std::bitset<kNumFaps> mask;
+    std::array<std::int64_t, kNumFaps> q{};  // the last reconstruction, quantised
+    Viseme viseme;
+    Expression expression;
+
+    Models models;
+    std::array<std::uint8_t, kNumFaps> last_zero{};
+    std::array<std::uint8_t, kNumFaps> last_size{};  // 0: |d| <= 1, 1: <= 8, 2: larger
+    // Backward-adaptive choice of the FAP whose prediction error predicts FAP k's: the summed
+    // |error| alone and against each earlier FAP j since the last intra packet.
+    std::array<std::int64_t, kNumFaps> cost_alone{};
+    std::array<std::array<std::int64_t, kNumFaps>, kNumFaps> cost_pair{};
+
+    void restart_models() {
+        models = Models{};
+        last_zero.fill(1);
+        last_size.fill(0);
+        cost_alone.fill(0);
+        for (auto& row : cost_pair) {
+            row.fill(0);
+        }
+    }
+};
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] Symmetric coding: the same code encodes (Io reads the values) and decodes (Io writes
+// them), so the two sides cannot drift apart.
+
+class EncodeIo {
+public:
+    static constexpr bool kDecoding = false;
+    void bit(bool& b, AdaptiveBit& m) { enc_.encode(b, m); }
+    void fixed(bool& b, std::uint32_t p1) { enc_.encode(b, p1); }
+    void bits(std::uint64_t& v, int count) { enc_.encode_bits(v, count); }
+    [[nodiscard]] std::vector<std::uint8_t> finish() { return enc_.finish(); }
+
+private:
+    BinaryEncoder enc_;
+};
+
+class DecodeIo {
+public:
+    static constexpr bool kDecoding = true;
+    explicit DecodeIo(std::span<const std::uint8_t> bytes) : dec_(bytes) {}
+    void bit(bool& b, AdaptiveBit& m) { b = dec_.decode(m); }
+    void fixed(bool& b, std::uint32_t p1) { b = dec_.decode(p1); }
+    void bits(std::uint64_t& v, int count) { v = dec_.decode_bits(count); }
+    [[nodiscard]] std::size_t finish() const { return dec_.finish(); }
+
+private:
+    BinaryDecoder dec_;
+};
+
+[[noreturn]] void corrupt(const std::string& what) {
+    throw InputError("corrupt FAP packet: " + what);
+}
+
+std::uint64_t magnitude(std::int64_t v) {
+    const auto u = static_cast<std::uint64_t>(v);
+    return v < 0 ? 0 - u : u;
+}
+
+// A magnitude >= 1: adaptive unary bins for 1..kUnaryBins, then an Exp-Golomb escape with
+// adaptive prefix bins, which reaches any 64-bit value (no range limit, no failure).
+template <class Io>
+void code_magnitude(Io& io, MagnitudeModel& mm, std::uint64_t& mag) {
+    for (int i = 0; i < kUnaryBins; ++i) {
+        bool more = mag > static_cast<std::uint64_t>(i + 1);
+        io.bit(more, mm.unary[idx(i)]);
+        if (!more) {
+            mag = static_cast<std::uint64_t>(i + 1);
+            return;
+        }
+    }
+    std::uint64_t m1 = mag - kUnaryBins;  // >= 1; m1 = 2^e + mantissa
+    int e = 0;
+    if constexpr (!Io::kDecoding) {
+        e = static_cast<int>(std::bit_width(m1)) - 1;
+    }
+    for (int i = 0;; ++i) {
+        bool one = i < e;
+        io.bit(one, mm.eg[idx(std::min(i, kEgContexts - 1))]);
+        if (!one) {
+            e = i;
+            break;
+        }
+        if constexpr (Io::kDecoding) {
+            if (i >= 62) {
+                corrupt("escape code longer than 62 bits");
+            }
+        }
+    }
+    std::uint64_t mantissa = m1 - (std::uint64_t{1} << e);
+    io.bits(mantissa, e);
+    if constexpr (Io::kDecoding) {
+        mag = (std::uint64_t{1} << e) + mantissa + kUnaryBins;
+    }
+}
+
+// The zero flag in front of every integer; false (and v = 0) when the value is zero.
+template <class Io, class Int>
+bool code_nonzero(Io& io, AdaptiveBit& zero, Int& v) {
+    bool nonzero = v != 0;
+    io.bit(nonzero, zero);
+    if (!nonzero) {
+        v = 0;
+    }
+    return nonzero;
+}
+
+template <class Io>
+void code_unsigned(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::uint64_t& v) {
+    if (code_nonzero(io, zero, v)) {
+        code_magnitude(io, mm, v);
+    }
+}
+
+template <class Io>
+void code_signed(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::int64_t& v) {
+    if (!code_nonzero(io, zero, v)) {
+        return;
+    }
+    bool negative = v < 0;
+    io.bit(negative, mm.sign);
+    std::uint64_t mag = magnitude(v);
+    code_magnitude(io, mm, mag);
+    if constexpr (Io::kDecoding) {
+        constexpr std::uint64_t kMin = std::uint64_t{1} << 63;
+        if (mag > kMin || (!negative && mag == kMin)) {
+            corrupt("integer beyond 64 bits");
+        }
+        v = static_cast<std::int64_t>(negative ? 0 - mag : mag);
+    }
+}
+
+// Timestamps in ns are often round decimal numbers (40 000 000 at 25 fps): code the count of
+// trailing decimal zeros, then the rest.
+template <class Io>
+void code_decimal(Io& io, Models& m, std::int64_t& v) {
+    std::uint64_t zeros = 0;
+    std::int64_t rest = v;
+    if constexpr (!Io::kDecoding) {
+        while (rest != 0 && zeros < 18 && rest % 10 == 0) {
+            rest /= 10;
+            ++zeros;
+        }
+    }
+    code_unsigned(io, m.header_zero, m.header_mag, zeros);
+    code_signed(io, m.header_zero, m.header_mag, rest);
+    if constexpr (Io::kDecoding) {
+        if (zeros > 18) {
+            corrupt("decimal exponent " + std::to_string(zeros) + " > 18");
+        }
+        std::int64_t scaled = rest;
+        for (std::uint64_t i = 0; i < zeros; ++i) {
+            if (__builtin_mul_overflow(scaled, std::int64_t{10}, &scaled)) {
+                corrupt("timestamp beyond 64 bits");
+            }
+        }
+        v = scaled;
+    }
+}
+
+template <class Io>
+void code_byte(Io& io, ByteModel& bm, std::uint8_t& v) {
+    unsigned node = 1;
+    for (int i = 7; i >= 0; --i) {
+        bool b = ((v >> i) & 1U) != 0;
+        io.bit(b, bm.node[node - 1]);
+        node = node * 2 + (b ? 1U : 0U);
+    }
+    v = static_cast<std::uint8_t>(node - 256);
+}
+
+// A field of FAP 1/2: in an intra packet coded outright, otherwise as "changed?" then the value.
+template <class Io>
+void code_field(Io& io, Models& m, bool intra, int f, std::uint8_t ref, std::uint8_t& v) {
+    if (!intra) {
+        bool changed = v != ref;
+        io.bit(changed, m.field_changed[idx(f)]);
+        if (!changed) {
+            v = ref;
+            return;
+        }
+    }
+    code_byte(io, m.field[idx(f)], v);
+}
+
+template <class Io>
+void code_flag(Io& io, Models& m, int f, bool& v) {
+    io.bit(v, m.flag[idx(f)]);
+}
+
+// One mask group, as MPEG-4 does it: none / all / explicit bits.
+template <class Io>
+void code_group_mask(Io& io, Models& m, int group, std::bitset<kNumFaps>& mask) {
+    const auto [first, last] = fap_group_range(group + 1);
+    bool any = false;
+    bool all = true;
+    for (int f = first; f <= last; ++f) {
+        any = any || mask[idx(f - 1)];
+        all = all && mask[idx(f - 1)];
+    }
+    io.bit(any, m.group_any[idx(group)]);
+    if (any) {
+        io.bit(all, m.group_all[idx(group)]);
+    }
+    for (int f = first; f <= last; ++f) {
+        bool b = any && (all || mask[idx(f - 1)]);
+        if (any && !all) {
+            io.bit(b, m.mask_bit[idx(f - 1)]);
+        }
+        mask[idx(f - 1)] = b;
+    }
+}
+
+template <class Io>
+void check_value(std::int64_t q, int fap_index, int fap_quant) {
+    if constexpr (Io::kDecoding) {
+        const std::int64_t v = q * fap_step(fap_index + 1, fap_quant);
+        if (v < std::numeric_limits<std::int32_t>::min() ||
+            v > std::numeric_limits<std::int32_t>::max()) {
+            corrupt("FAP " + std::to_string(fap_index + 1) + " decodes to " + std::to_string(v) +
+                    ", beyond int32");
+        }
+    }
+}
+
+template <class Io>
+void code_intra_values(Io& io, CodingState& st, Symbols& s) {
+    Models& m = st.models;
+    for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
+        if (!s.mask[idx(k)]) {
+            continue;
+        }
+        const int p = kPartner[idx(k)];
+        const std::int64_t pred = (p >= 0 && s.mask[idx(p)]) ? s.q[idx(p)] : 0;
+        std::int64_t d = s.q[idx(k)] - pred;
+        code_signed(io, m.intra_zero, m.intra_mag, d);
+        if constexpr (Io::kDecoding) {
+            if (d > kMaxResidual || d < -kMaxResidual) {
+                corrupt("intra value of FAP " + std::to_string(k + 1) + " out of range");
+            }
+            s.q[idx(k)] = pred + d;
+            check_value<Io>(s.q[idx(k)], k, s.fap_quant);
+        }
+    }
+}
+
+template <class Io>
+void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
+    Models& m = st.models;
+    std::array<int, kNumFaps> coded{};
+    int n_coded = 0;
+    std::array<std::int64_t, kNumFaps> err{};  // prediction error of each coded FAP
+    for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
+        if (!s.mask[idx(k)]) {
+            continue;
+        }
+        const std::int64_t pred = st.mask[idx(k)] ? st.q[idx(k)] : 0;
+        int best = -1;
+        std::int64_t best_cost = st.cost_alone[idx(k)];
+        const auto& row = st.cost_pair[idx(k)];
+        for (int i = 0; i < n_coded; ++i) {
+            const int j = coded[idx(i)];
+            // The anatomical partner wins ties, so it is used from the first predicted frame on.
+            const bool anatomical = j == kPartner[idx(k)];
+            const std::int64_t c = row[idx(j)] + (anatomical ? 0 : kPartnerBias);
+            if (c < best_cost || (anatomical && c == best_cost)) {
+                best_cost = c;
+                best = j;
+            }
+        }
+        const std::int64_t guess = best >= 0 ? err[idx(best)] : 0;
+        std::int64_t d = s.q[idx(k)] - pred - guess;
+        code_signed(io, m.p_zero[idx(k)][st.last_zero[idx(k)]], m.p_mag[st.last_size[idx(k)]], d);
+        if constexpr (Io::kDecoding) {
+            if (d > kMaxResidual || d < -kMaxResidual) {
+                corrupt("difference of FAP " + std::to_string(k + 1) + " out of range");
+            }
+            s.q[idx(k)] = pred + guess + d;
+            check_value<Io>(s.q[idx(k)], k, s.fap_quant);
+        }
+        const std::int64_t e = s.q[idx(k)] - pred;
+        st.cost_alone[idx(k)] += e < 0 ? -e : e;
+        auto& row_w = st.cost_pair[idx(k)];
+        for (int i = 0; i < n_coded; ++i) {
+            const int j = coded[idx(i)];
+            const std::int64_t diff = e - err[idx(j)];
+            row_w[idx(j)] += diff < 0 ? -diff : diff;
+        }
+        err[idx(k)] = e;
+        coded[idx(n_coded++)] = k;
+        st.last_zero[idx(k)] = d == 0 ? 1 : 0;
+        const std::uint64_t size = magnitude(d);
+        st.last_size[idx(k)] = size <= 1 ? 0 : size <= 8 ? 1 : 2;
+    }
+}
+
+// Intra frames are evidence too: FAPs with equal non-zero values (mirrored or coupled by the
+// animation) probably move together, so their pairing starts as cheap as the anatomical one.
+void seed_partners(CodingState& st, const Symbols& s) {
+    for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
+        if (!s.mask[idx(k)] || s.q[idx(k)] == 0) {
+            continue;
+        }
+        for (int j = kFirstLowLevel; j < k; ++j) {
+            if (s.mask[idx(j)] && s.q[idx(j)] == s.q[idx(k)] && j != kPartner[idx(k)]) {
+                st.cost_pair[idx(k)][idx(j)] = -kPartnerBias;
+                st.cost_alone[idx(k)] = 1;
+            }
+        }
+    }
+}
+
+template <class Io>
+void code_high_level(Io& io, CodingState& st, Symbols& s) {
+    Models& m = st.models;
+    const bool intra = s.intra;
+    if (s.mask[0]) {
+        const Viseme ref = (!intra && st.mask[0]) ? st.viseme : Viseme{};
+        code_field(io, m, intra, 0, ref.select1, s.viseme.select1);
+        code_field(io, m, intra, 1, ref.select2, s.viseme.select2);
+        code_field(io, m, intra, 2, ref.blend, s.viseme.blend);
+        code_flag(io, m, 0, s.viseme.def);
+    }
+    if (s.mask[1]) {
+        const Expression ref = (!intra && st.mask[1]) ? st.expression : Expression{};
+        code_field(io, m, intra, 3, ref.select1, s.expression.select1);
+        code_field(io, m, intra, 4, ref.intensity1, s.expression.intensity1);
+        code_field(io, m, intra, 5, ref.select2, s.expression.select2);
+        code_field(io, m, intra, 6, ref.intensity2, s.expression.intensity2);
+        code_flag(io, m, 1, s.expression.init_face);
+        code_flag(io, m, 2, s.expression.def);
+    }
+}
+
+template <class Io>
+void code_packet(Io& io, CodingState& st, Symbols& s) {
+    io.fixed(s.intra, kIntraP1);
+    Models& m = st.models;
+    std::int64_t interval = 0;
+    if (s.intra) {
+        st.restart_models();
+        std::uint64_t version = kPacketVersion;
+        io.bits(version, 4);
+        if constexpr (Io::kDecoding) {
+            if (version != kPacketVersion) {
+                corrupt("packet version " + std::to_string(version) + ", expected " +
+                        std::to_string(kPacketVersion));
+            }
+        }
+        auto quant = static_cast<std::uint64_t>(s.fap_quant);
+        io.bits(quant, 5);
+        s.fap_quant = static_cast<int>(quant);
+        std::uint64_t frame_number = s.frame_number;
+        code_unsigned(io, m.header_zero, m.header_mag, frame_number);
+        if constexpr (Io::kDecoding) {
+            if (frame_number > std::numeric_limits<std::uint32_t>::max()) {
+                corrupt("frame number beyond 32 bits");
+            }
+        }
+        s.frame_number = static_cast<std::uint32_t>(frame_number);
+        code_decimal(io, m, s.timestamp_ns);
+        if constexpr (!Io::kDecoding) {
+            interval =
+                    st.have_reference
+                            ? static_cast<std::int64_t>(static_cast<std::uint64_t>(s.timestamp_ns) -
+                                                        static_cast<std::uint64_t>(st.timestamp_ns))
+                            : 0;
+        }
+        code_decimal(io, m, interval);
+        for (int g = 0; g < kNumFapGroups; ++g) {
+            code_group_mask(io, m, g, s.mask);
+        }
+        code_high_level(io, st, s);
+        code_intra_values(io, st, s);
+        seed_partners(st, s);
+    } else {
+        if constexpr (Io::kDecoding) {
+            if (!st.have_reference) {
+                throw InputError(
+                        "FAP packet is a predicted frame but no intra frame came before it "
+                        "(a late joiner must wait for an intra packet)");
+            }
+        }
+        s.fap_quant = st.fap_quant;
+        std::int64_t frame_step = static_cast<std::int32_t>(s.frame_number - st.frame_number - 1U);
+        code_signed(io, m.frame_step_zero, m.frame_step_mag, frame_step);
+        if constexpr (Io::kDecoding) {
+            if (frame_step < std::numeric_limits<std::int32_t>::min() ||
+                frame_step > std::numeric_limits<std::int32_t>::max()) {
+                corrupt("frame number step beyond 32 bits");
+            }
+            s.frame_number = st.frame_number + 1U + static_cast<std::uint32_t>(frame_step);
+        }
+        // Second difference of the timestamps, modulo 2^64 so any int64 sequence round-trips.
+        const std::uint64_t expected = static_cast<std::uint64_t>(st.timestamp_ns) +
+                                       static_cast<std::uint64_t>(st.interval_ns);
+        auto time_step =
+                static_cast<std::int64_t>(static_cast<std::uint64_t>(s.timestamp_ns) - expected);
+        code_signed(io, m.time_step_zero, m.time_step_mag, time_step);
+        s.timestamp_ns =
+                static_cast<std::int64_t>(expected + static_cast<std::uint64_t>(time_step));
+        interval = static_cast<std::int64_t>(static_cast<std::uint64_t>(s.timestamp_ns) -
+                                             static_cast<std::uint64_t>(st.timestamp_ns));
+
+        bool mask_changed = s.mask != st.mask;
+        io.bit(mask_changed, m.mask_changed);
+        if (!mask_changed) {
+            s.mask = st.mask;
+        } else {
+            for (int g = 0; g < kNumFapGroups; ++g) {
+                const auto [first, last] = fap_group_range(g + 1);
+                bool changed = false;
+                for (int f = first; f <= last; ++f) {
+                    changed = changed || s.mask[idx(f - 1)] != st.mask[idx(f - 1)];
+                }
+                io.bit(changed, m.group_changed[idx(g)]);
+                if (changed) {
+                    code_group_mask(io, m, g, s.mask);
+                } else {
+                    for (int f = first; f <= last; ++f) {
+                        s.mask[idx(f - 1)] = st.mask[idx(f - 1)];
+                    }
+                }
+            }
+        }
+        code_high_level(io, st, s);
+        code_predicted_values(io, st, s);
+    }
+
+    st.have_reference = true;
+    st.fap_quant = s.fap_quant;
+    st.frame_number = s.frame_number;
+    st.timestamp_ns = s.timestamp_ns;
+    st.interval_ns = interval;
+    st.mask = s.mask;
+    st.q = s.q;
+    st.viseme = s.mask[0] ? s.viseme : Viseme{};
+    st.expression = s.mask[1] ? s.expression : Expression{};
+}
+
+// Nearest multiple of `step` (halves away from zero), kept inside int32 after dequantisation.
+std::int64_t quantise(std::int32_t v, int step) {
+    const std::int64_t s = step;
+    const std::int64_t a = v < 0 ? -std::int64_t{v} : std::int64_t{v};
+    std::int64_t q = (a + s / 2) / s;
+    if (v < 0) {
+        q = -q;
+    }
+    if (q * s > std::numeric_limits<std::int32_t>::max()) {
+        --q;
+    } else if (q * s < std::numeric_limits<std::int32_t>::min()) {
+        ++q;
+    }
+    return q;
+}
+
+FapFrame to_frame(const Symbols& s) {
+    FapFrame f;
+    f.frame_number = s.frame_number;
+    f.timestamp_ns = s.timestamp_ns;
+    f.mask = s.mask;
+    for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
+        if (s.mask[idx(k)]) {
+            f.values[idx(k)] =
+                    static_cast<std::int32_t>(s.q[idx(k)] * fap_step(k + 1, s.fap_quant));
+        }
+    }
+    if (s.mask[0]) {
+        f.viseme = s.viseme;
+    }
+    if (s.mask[1]) {
+        f.expression = s.expression;
+    }
+    return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] Little-endian stream header helpers
+
+void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) {
+        out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    }
+}
+
+void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+        out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    }
+}
+
+class Reader {
+public:
+    Reader(std::span<const std::uint8_t> bytes, const std::string& source)
+        : bytes_(bytes), source_(source) {}
+
+    std::uint64_t uint(int n, const char* what) {
+        need(static_cast<std::size_t>(n), what);
+        std::uint64_t v = 0;
+        for (int i = 0; i < n; ++i) {
+            v |= std::uint64_t{bytes_[pos_ + idx(i)]} << (8 * i);
+        }
+        pos_ += static_cast<std::size_t>(n);
+        return v;
+    }
+    std::string text(std::size_t n, const char* what) {
+        need(n, what);
+        std::string s(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
+        pos_ += n;
+        return s;
+    }
+    void need(std::size_t n, const char* what) const {
+        if (bytes_.size() - pos_ < n) {
+            throw InputError(source_ + ": truncated header: " + what + " needs " +
+                             std::to_string(n) + " bytes at offset " + std::to_string(pos_) +
+                             ", the stream has " + std::to_string(bytes_.size()));
+        }
+    }
+    [[nodiscard]] std::size_t pos() const { return pos_; }
+
+private:
+    std::span<const std::uint8_t> bytes_;
+    const std::string& source_;
+    std::size_t pos_ = 0;
+};
+
+struct Header {
+    StreamInfo info;
+    std::string version;
+    std::string name;
+};
+
+Header read_header(std::span<const std::uint8_t> bytes, const std::string& source) {
+    Reader r(bytes, source);
+    Header h;
+    r.need(kMagic.size(), "magic");
+    if (!std::equal(kMagic.begin(), kMagic.end(), bytes.begin())) {
+        throw InputError(source + ": not a FAP stream (expected the magic 'FAPC' at offset 0)");
+    }
+    (void)r.uint(4, "magic");
+    h.info.format_version = static_cast<int>(r.uint(1, "version"));
+    if (h.info.format_version != kStreamVersion) {
+        throw InputError(source + ": FAP stream version " + std::to_string(h.info.format_version) +
+                         " is not supported (expected " + std::to_string(kStreamVersion) + ")");
+    }
+    h.info.fap_quant = static_cast<int>(r.uint(1, "fap_quant"));
+    if (h.info.fap_quant > kMaxFapQuant) {
+        throw InputError(source + ": fap_quant " + std::to_string(h.info.fap_quant) +
+                         " in the header, expected 0..31");
+    }
+    const std::uint64_t period = r.uint(4, "intra period");
+    if (period > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+        throw InputError(source + ": intra period " + std::to_string(period) + " too large");
+    }
+    h.info.intra_period = static_cast<int>(period);
+    h.info.fps = std::bit_cast<double>(r.uint(8, "fps"));
+    if (!std::isfinite(h.info.fps) || h.info.fps <= 0) {
+        throw InputError(source + ": fps " + std::to_string(h.info.fps) +
+                         " in the header, expected a positive number");
+    }
+    h.info.frame_count = static_cast<std::uint32_t>(r.uint(4, "frame count"));
+    const auto version_len = static_cast<std::size_t>(r.uint(1, "version length"));
+    h.version = r.text(version_len, "version text");
+    const auto name_len = static_cast<std::size_t>(r.uint(2, "name length"));
+    h.name = r.text(name_len, "name");
+    h.info.header_bytes = r.pos();
+    return h;
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------------------
+// [SECTION] Public API
+
+int fap_step(int fap, int fap_quant) {
+    FAP_REQUIRE(fap >= 1 && fap <= kNumFaps, "fap=" << fap << " must be in 1..68");
+    FAP_REQUIRE(fap_quant >= 0 && fap_quant <= kMaxFapQuant,
+                "fap_quant=" << fap_quant << " must be in 0..31");
+    return fap_quant == 0 ? 1 : fap_info(fap).quant_step * fap_quant;
+}
+
+struct FapEncoder::State {
+    CodecConfig config;
+    CodingState coding;
+    FapFrame reconstruction;
+    int since_intra = 0;
+    bool force_intra = true;
+};
+
+FapEncoder::FapEncoder(CodecConfig config) : state_(std::make_unique<State>()) {
+    FAP_REQUIRE(config.fap_quant >= 0 && config.fap_quant <= kMaxFapQuant,
+                "CodecConfig::fap_quant=" << config.fap_quant << " must be in 0..31");
+    FAP_REQUIRE(config.intra_period >= 0,
+                "CodecConfig::intra_period=" << config.intra_period << " must be >= 0");
+    state_->config = config;
+}
+FapEncoder::~FapEncoder() = default;
+FapEncoder::FapEncoder(FapEncoder&&) noexcept = default;
+FapEncoder& FapEncoder::operator=(FapEncoder&&) noexcept = default;
+
+std::vector<std::uint8_t> FapEncoder::encode(const FapFrame& frame) {
+    State& st = *state_;
+    Symbols s;
+    s.intra = st.force_intra ||
+              (st.config.intra_period > 0 && st.since_intra >= st.config.intra_period);
+    s.fap_quant = st.config.fap_quant;
+    s.frame_number = frame.frame_number;
+    s.timestamp_ns = frame.timestamp_ns;
+    s.mask = frame.mask;
+    if (s.mask[0]) {
+        s.viseme = frame.viseme;
+    }
+    if (s.mask[1]) {
+        s.expression = frame.expression;
+    }
+    for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
+        if (s.mask[idx(k)]) {
+            s.q[idx(k)] = quantise(frame.values[idx(k)], fap_step(k + 1, s.fap_quant));
+        }
+    }
+    EncodeIo io;
+    code_packet(io, st.coding, s);
+    st.reconstruction = to_frame(s);
+    st.since_intra = s.intra ? 1 : st.since_intra + 1;
+    st.force_intra = false;
+    return io.finish();
+}
+
+void FapEncoder::force_intra() { state_->force_intra = true; }
+const FapFrame& FapEncoder::last_reconstruction() const { return state_->reconstruction; }
+const CodecConfig& FapEncoder::config() const { return state_->config; }
+
+struct FapDecoder::State {
+    CodingState coding;
+};
+
+FapDecoder::FapDecoder() : state_(std::make_unique<State>()) {}
+FapDecoder::~FapDecoder() = default;
+FapDecoder::FapDecoder(FapDecoder&&) noexcept = default;
+FapDecoder& FapDecoder::operator=(FapDecoder&&) noexcept = default;
+
+FapFrame FapDecoder::decode_prefix(std::span<const std::uint8_t> bytes, std::size_t& consumed) {
+    CodingState& st = state_->coding;
+    Symbols s;
+    DecodeIo io(bytes);
+    try {
+        code_packet(io, st, s);
+    } catch (const InputError&) {
+        st.have_reference = false;
+        throw;
+    }
+    consumed = io.finish();
+    if (consumed > bytes.size()) {
+        st.have_reference = false;
+        throw InputError("truncated FAP packet: the frame needs " + std::to_string(consumed) +
+                         " bytes, only " + std::to_string(bytes.size()) + " are there");
+    }
+    return to_frame(s);
+}
+
+FapFrame FapDecoder::decode(std::span<const std::uint8_t> packet) {
+    std::size_t consumed = 0;
+    FapFrame f = decode_prefix(packet, consumed);
+    if (consumed != packet.size()) {
+        state_->coding.have_reference = false;
+        throw InputError("corrupt FAP packet: the frame ends after " + std::to_string(consumed) +
+                         " bytes but the packet has " + std::to_string(packet.size()));
+    }
+    return f;
+}
+
+bool FapDecoder::has_reference() const { return state_->coding.have_reference; }
+void FapDecoder::reset() { state_->coding.have_reference = false; }
+
+bool FapDecoder::is_intra_packet(std::span<const std::uint8_t> packet) {
+    if (packet.empty()) {
+        return false;
+    }
+    BinaryDecoder dec(packet);
+    return dec.decode(kIntraP1);
+}
+
+std::vector<std::uint8_t> encode_animation(const FapAnimation& anim, CodecConfig config) {
+    FAP_REQUIRE(anim.frames.size() <= std::numeric_limits<std::uint32_t>::max(),
+                "an animation of " << anim.frames.size() << " frames is too long for one stream");
+    FAP_REQUIRE(anim.version.size() <= 255,
+                "version text of " << anim.version.size() << " bytes (max 255)");
+    FAP_REQUIRE(anim.name.size() <= 65535, "name of " << anim.name.size() << " bytes (max 65535)");
+    FapEncoder enc(config);
+    std::vector<std::uint8_t> out(kMagic.begin(), kMagic.end());
+    out.push_back(static_cast<std::uint8_t>(kStreamVersion));
+    out.push_back(static_cast<std::uint8_t>(config.fap_quant));
+    put_u32(out, static_cast<std::uint32_t>(config.intra_period));
+    put_u64(out, std::bit_cast<std::uint64_t>(anim.fps));
+    put_u32(out, static_cast<std::uint32_t>(anim.frames.size()));
+    out.push_back(static_cast<std::uint8_t>(anim.version.size()));
+    out.insert(out.end(), anim.version.begin(), anim.version.end());
+    out.push_back(static_cast<std::uint8_t>(anim.name.size() & 0xFFU));
+    out.push_back(static_cast<std::uint8_t>(anim.name.size() >> 8));
+    out.insert(out.end(), anim.name.begin(), anim.name.end());
+    for (const FapFrame& f : anim.frames) {
+        const std::vector<std::uint8_t> packet = enc.encode(f);
+        out.insert(out.end(), packet.begin(), packet.end());
+    }
+    return out;
+}
+
+StreamInfo read_stream_info(std::span<const std::uint8_t> bytes, const std::string& source) {
+    return read_header(bytes, source).info;
+}
+
+FapAnimation decode_animation(std::span<const std::uint8_t> bytes, const std::string& source) {
+    const Header h = read_header(bytes, source);
+    FapAnimation anim;
+    anim.version = h.version;
+    anim.name = h.name;
+    anim.fps = h.info.fps;
+    std::size_t pos = h.info.header_bytes;
+    // Every packet has at least one byte, so the count cannot ask for more than that.
+    anim.frames.reserve(std::min<std::size_t>(h.info.frame_count, bytes.size() - pos));
+    FapDecoder dec;
+    for (std::uint32_t i = 0; i < h.info.frame_count; ++i) {
+        if (pos >= bytes.size()) {
+            throw InputError(source + ": truncated: the header announces " +
+                             std::to_string(h.info.frame_count) +
+                             " frames, the stream ends after " + std::to_string(i));
+        }
+        std::size_t consumed = 0;
+        try {
+            anim.frames.push_back(dec.decode_prefix(bytes.subspan(pos), consumed));
+        } catch (const InputError& e) {
+            throw InputError(source + ": frame " + std::to_string(i) + " (byte " +
+                             std::to_string(pos) + "): " + e.what());
+        }
+        pos += consumed;
+    }
+    if (pos != bytes.size()) {
+        throw InputError(source + ": " + std::to_string(bytes.size() - pos) +
+                         " trailing bytes after the last of " + std::to_string(h.info.frame_count) +
+                         " frames");
+    }
+    return anim;
+}
+
+}  // namespace fap

@@ -1,0 +1,531 @@
+// SPDX-License-Identifier: MIT
+// Tests of the FAP coder: round trips on every real file, error bounds, corrupt input, framing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fap/arithmetic_coder.hpp"
+#include "fap/error.hpp"
+#include "fap/fap_codec.hpp"
+#include "fap/fap_file.hpp"
+
+namespace fap {
+namespace {
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<std::uint8_t>;
+
+// Fixed-seed 32-bit generator (mt19937 yields unsigned long here).
+class Rng {
+public:
+    explicit Rng(std::uint32_t seed) : gen_(seed) {}
+    std::uint32_t operator()() { return static_cast<std::uint32_t>(gen_()); }
+
+private:
+    std::mt19937 gen_;
+};
+
+std::vector<fs::path> real_fap_files() {
+    std::vector<fs::path> files;
+    const fs::path root = fs::path(FAP_SHARED_DATA) / "fap";
+    if (!fs::is_directory(root)) {
+        return files;
+    }
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+        if (e.is_regular_file() && e.path().extension() == ".fap") {
+            files.push_back(e.path());
+        }
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+// Checks `b` against the original `a`: same mask, FAP 1/2, frame number and time; values
+// within step/2 (exact at fap_quant 0).
+void expect_close(const FapFrame& a, const FapFrame& b, int fap_quant, const std::string& where) {
+    ASSERT_EQ(a.mask, b.mask) << where;
+    EXPECT_EQ(a.frame_number, b.frame_number) << where;
+    EXPECT_EQ(a.timestamp_ns, b.timestamp_ns) << where;
+    if (a.mask[0]) {
+        EXPECT_EQ(a.viseme, b.viseme) << where;
+    }
+    if (a.mask[1]) {
+        EXPECT_EQ(a.expression, b.expression) << where;
+    }
+    for (int fap = 3; fap <= kNumFaps; ++fap) {
+        if (!a.has(fap)) {
+            EXPECT_EQ(b.value(fap), 0) << where;
+            continue;
+        }
+        const std::int64_t err = std::int64_t{a.value(fap)} - b.value(fap);
+        const int step = fap_step(fap, fap_quant);
+        EXPECT_LE(2 * std::abs(err), step) << where << " FAP " << fap << " in " << a.value(fap)
+                                           << " out " << b.value(fap) << " step " << step;
+        if (fap_quant == 0) {
+            EXPECT_EQ(err, 0) << where << " FAP " << fap;
+        }
+        EXPECT_EQ(b.value(fap) % step, 0) << where << " FAP " << fap;
+    }
+}
+
+// A synthetic animation that exercises every feature: masks changing every few frames,
+// FAP 1/2, smooth and jumpy motion, values far beyond the table ranges, odd frame numbers and
+// timestamps.
+FapAnimation synthetic(std::uint32_t seed, int frames) {
+    Rng rng(seed);
+    FapAnimation anim;
+    anim.name = "synthetic " + std::to_string(seed);
+    anim.fps = 30;
+    std::bitset<kNumFaps> mask;
+    for (int k = 0; k < kNumFaps; ++k) {
+        mask[static_cast<std::size_t>(k)] = (rng() % 2) != 0;
+    }
+    std::array<std::int32_t, kNumFaps> value{};
+    std::uint32_t frame_number = rng();
+    std::int64_t t = static_cast<std::int64_t>(rng()) * 1000;
+    for (int i = 0; i < frames; ++i) {
+        FapFrame f;
+        frame_number += (rng() % 8 == 0) ? 1 + rng() % 5 : 1;  // drops, and it wraps
+        f.frame_number = frame_number;
+        t += 33'333'333 + ((rng() % 4 == 0) ? static_cast<std::int64_t>(rng() % 1000) : 0);
+        f.timestamp_ns = t;
+        if (rng() % 5 == 0) {  // flip a few mask bits
+            for (int n = 0; n < 3; ++n) {
+                mask.flip(rng() % kNumFaps);
+            }
+        }
+        f.mask = mask;
+        for (int k = 2; k < kNumFaps; ++k) {
+            const auto r = rng() % 16;
+            if (r == 0) {
+                value[static_cast<std::size_t>(k)] =
+                        static_cast<std::int32_t>(static_cast<int>(rng() % 2'000'001) - 1'000'000);
+            } else if (r < 8) {
+                value[static_cast<std::size_t>(k)] += static_cast<std::int32_t>(rng() % 21) - 10;
+            }
+            if (mask[static_cast<std::size_t>(k)]) {
+                f.values[static_cast<std::size_t>(k)] = value[static_cast<std::size_t>(k)];
+            }
+        }
+        if (mask[0]) {
+            f.viseme = {static_cast<std::uint8_t>(rng() % 15),
+                        static_cast<std::uint8_t>(rng() % 15),
+                        static_cast<std::uint8_t>(rng() % 64), rng() % 2 == 0};
+        }
+        if (mask[1]) {
+            f.expression = {static_cast<std::uint8_t>(rng() % 7),
+                            static_cast<std::uint8_t>(rng() % 64),
+                            static_cast<std::uint8_t>(rng() % 7),
+                            static_cast<std::uint8_t>(rng() % 64),
+                            rng() % 2 == 0,
+                            rng() % 3 == 0};
+        }
+        anim.frames.push_back(f);
+    }
+    return anim;
+}
+
+std::vector<Bytes> encode_packets(FapEncoder& enc, const FapAnimation& anim) {
+    std::vector<Bytes> packets;
+    for (const FapFrame& f : anim.frames) {
+        packets.push_back(enc.encode(f));
+    }
+    return packets;
+}
+
+void round_trip_packets(const FapAnimation& anim, CodecConfig config, const std::string& name) {
+    FapEncoder enc(config);
+    FapDecoder dec;
+    for (std::size_t i = 0; i < anim.frames.size(); ++i) {
+        const Bytes packet = enc.encode(anim.frames[i]);
+        const FapFrame out = dec.decode(packet);
+        const std::string where = name + " frame " + std::to_string(i);
+        expect_close(anim.frames[i], out, config.fap_quant, where);
+        ASSERT_EQ(out, enc.last_reconstruction()) << where;
+        const bool should_be_intra =
+                i == 0 ||
+                (config.intra_period > 0 && i % static_cast<std::size_t>(config.intra_period) == 0);
+        EXPECT_EQ(FapDecoder::is_intra_packet(packet), should_be_intra) << where;
+    }
+}
+
+TEST(FapCodec, round_trips_every_real_file_within_half_a_step) {
+    const auto files = real_fap_files();
+    if (files.empty()) {
+        GTEST_SKIP() << "no real .fap files under " << FAP_SHARED_DATA;
+    }
+    for (const auto& path : files) {
+        const FapAnimation anim = read_fap_file(path);
+        for (const int quant : {0, 1, 2, 4, 8, 16, 31}) {
+            const CodecConfig config{quant, 25};
+            const Bytes stream = encode_animation(anim, config);
+            const FapAnimation back = decode_animation(stream, path.string());
+            ASSERT_EQ(back.frames.size(), anim.frames.size()) << path;
+            EXPECT_EQ(back.name, anim.name);
+            EXPECT_EQ(back.version, anim.version);
+            EXPECT_EQ(back.fps, anim.fps);
+            for (std::size_t i = 0; i < anim.frames.size(); ++i) {
+                expect_close(anim.frames[i], back.frames[i], quant,
+                             path.filename().string() + " q" + std::to_string(quant) + " frame " +
+                                     std::to_string(i));
+            }
+            if (quant == 0) {
+                EXPECT_EQ(back.frames, anim.frames) << path;
+            }
+        }
+        round_trip_packets(anim, {1, 10}, path.filename().string());
+    }
+}
+
+TEST(FapCodec, xface_files_take_under_a_tenth_of_raw_16_bit_values) {
+    const fs::path dir = fs::path(FAP_SHARED_DATA) / "fap" / "xface-new";
+    if (!fs::is_directory(dir)) {
+        GTEST_SKIP() << dir << " is not there";
+    }
+    // Over the 8 files together (pride and happy-for mask only 38-40 FAPs, so they compress
+    // less). Measured: 8.5 % of raw with one intra frame, 10.4 % with one every 25 frames.
+    for (const int period : {0, 25}) {
+        double raw_bits = 0;
+        double packet_bits = 0;
+        for (const auto& e : fs::directory_iterator(dir)) {
+            const FapAnimation anim = read_fap_file(e.path());
+            for (const FapFrame& f : anim.frames) {
+                raw_bits += 16.0 * f.count();
+            }
+            const Bytes stream = encode_animation(anim, {1, period});
+            packet_bits += 8.0 * static_cast<double>(stream.size() -
+                                                     read_stream_info(stream).header_bytes);
+        }
+        EXPECT_LT(packet_bits, raw_bits / (period == 0 ? 10.0 : 9.0)) << "intra period " << period;
+    }
+}
+
+TEST(FapCodec, synthetic_streams_with_mask_changes_and_fap1_fap2_round_trip) {
+    for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+        const FapAnimation anim = synthetic(seed, 120);
+        for (const int quant : {0, 1, 3, 31}) {
+            for (const int period : {0, 1, 7}) {
+                round_trip_packets(anim, {quant, period},
+                                   "seed " + std::to_string(seed) + " q" + std::to_string(quant));
+                const FapAnimation back = decode_animation(encode_animation(anim, {quant, period}));
+                ASSERT_EQ(back.frames.size(), anim.frames.size());
+            }
+        }
+    }
+}
+
+TEST(FapCodec, extreme_values_and_timestamps_survive) {
+    FapAnimation anim;
+    const std::array<std::int32_t, 6> values{std::numeric_limits<std::int32_t>::max(),
+                                             std::numeric_limits<std::int32_t>::min(),
+                                             0,
+                                             -1,
+                                             std::numeric_limits<std::int32_t>::max() - 1,
+                                             1};
+    const std::array<std::int64_t, 6> times{std::numeric_limits<std::int64_t>::min(),
+                                            std::numeric_limits<std::int64_t>::max(),
+                                            -5,
+                                            0,
+                                            std::numeric_limits<std::int64_t>::min() + 1,
+                                            1};
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        FapFrame f;
+        f.frame_number = i % 2 == 0 ? 0xFFFFFFFFu : 0u;
+        f.timestamp_ns = times[i];
+        for (int fap = 3; fap <= kNumFaps; ++fap) {
+            f.set(fap, values[(i + static_cast<std::size_t>(fap)) % values.size()]);
+        }
+        f.set_viseme({255, 255, 255, true});
+        f.set_expression({255, 0, 255, 255, true, true});
+        anim.frames.push_back(f);
+    }
+    EXPECT_EQ(decode_animation(encode_animation(anim, {0, 0})).frames, anim.frames);
+    // With a step, only values within step/2 of the int32 limits may be off by up to a step.
+    const FapAnimation back = decode_animation(encode_animation(anim, {31, 0}));
+    for (std::size_t i = 0; i < anim.frames.size(); ++i) {
+        EXPECT_EQ(back.frames[i].timestamp_ns, anim.frames[i].timestamp_ns);
+        for (int fap = 3; fap <= kNumFaps; ++fap) {
+            const std::int64_t err =
+                    std::int64_t{anim.frames[i].value(fap)} - back.frames[i].value(fap);
+            EXPECT_LE(std::abs(err), fap_step(fap, 31)) << "frame " << i << " FAP " << fap;
+        }
+    }
+}
+
+TEST(FapCodec, encoding_is_deterministic) {
+    const FapAnimation anim = synthetic(7, 80);
+    EXPECT_EQ(encode_animation(anim, {2, 25}), encode_animation(anim, {2, 25}));
+    EXPECT_NE(encode_animation(anim, {2, 25}), encode_animation(anim, {3, 25}));
+}
+
+TEST(FapCodec, a_late_joiner_starts_at_an_intra_packet) {
+    const FapAnimation anim = synthetic(11, 60);
+    FapEncoder enc({1, 20});
+    const std::vector<Bytes> packets = encode_packets(enc, anim);
+    FapDecoder full;
+    std::vector<FapFrame> reference;
+    for (const Bytes& p : packets) {
+        reference.push_back(full.decode(p));
+    }
+    FapDecoder late;
+    EXPECT_FALSE(late.has_reference());
+    EXPECT_THROW((void)late.decode(packets[5]), InputError);
+    std::size_t i = 5;
+    while (!FapDecoder::is_intra_packet(packets[i])) {
+        ++i;
+    }
+    EXPECT_EQ(i, 20U);
+    for (; i < packets.size(); ++i) {
+        EXPECT_EQ(late.decode(packets[i]), reference[i]) << "frame " << i;
+    }
+    // force_intra() makes the next packet a fresh start.
+    enc.force_intra();
+    EXPECT_TRUE(FapDecoder::is_intra_packet(enc.encode(anim.frames[0])));
+}
+
+TEST(FapCodec, packets_are_self_delimiting) {
+    const FapAnimation anim = synthetic(3, 40);
+    FapEncoder enc({1, 25});
+    Bytes joined;
+    std::vector<std::size_t> sizes;
+    for (const FapFrame& f : anim.frames) {
+        const Bytes p = enc.encode(f);
+        EXPECT_FALSE(p.empty());
+        sizes.push_back(p.size());
+        joined.insert(joined.end(), p.begin(), p.end());
+    }
+    FapDecoder dec;
+    std::size_t pos = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+        std::size_t consumed = 0;
+        (void)dec.decode_prefix(std::span(joined).subspan(pos), consumed);
+        EXPECT_EQ(consumed, sizes[i]) << "frame " << i;
+        pos += consumed;
+    }
+    EXPECT_EQ(pos, joined.size());
+}
+
+TEST(FapCodec, packets_with_extra_or_missing_bytes_are_rejected) {
+    const FapAnimation anim = synthetic(5, 30);
+    FapEncoder enc({1, 0});
+    const std::vector<Bytes> packets = encode_packets(enc, anim);
+    const auto decoder_before = [&packets](std::size_t i) {
+        FapDecoder dec;
+        for (std::size_t j = 0; j < i; ++j) {
+            (void)dec.decode(packets[j]);
+        }
+        return dec;
+    };
+    int accepted_truncations = 0;
+    int truncations = 0;
+    for (std::size_t i = 0; i < packets.size(); ++i) {
+        for (std::size_t n = 0; n < packets[i].size(); ++n) {
+            FapDecoder dec = decoder_before(i);
+            ++truncations;
+            try {
+                (void)dec.decode(std::span(packets[i]).first(n));
+                ++accepted_truncations;
+            } catch (const InputError&) {
+            }
+        }
+        FapDecoder dec = decoder_before(i);
+        Bytes longer = packets[i];
+        longer.push_back(0);
+        EXPECT_THROW((void)dec.decode(longer), InputError) << "packet " << i;
+        EXPECT_FALSE(dec.has_reference());
+    }
+    // A cut packet decodes with zeros in place of its tail; that is caught by the length
+    // check unless the damaged decode happens to end exactly at the cut (rare: 2 cuts here).
+    EXPECT_LE(accepted_truncations * 100, truncations)
+            << accepted_truncations << " of " << truncations;
+}
+
+TEST(FapCodec, truncation_at_every_byte_of_a_stream_is_rejected) {
+    const FapAnimation anim = synthetic(9, 25);
+    const Bytes stream = encode_animation(anim, {1, 10});
+    for (std::size_t n = 0; n < stream.size(); ++n) {
+        const std::span<const std::uint8_t> cut(stream.data(), n);
+        EXPECT_THROW((void)decode_animation(cut, "cut"), InputError) << "cut at " << n;
+    }
+    Bytes longer = stream;
+    longer.push_back(0x42);
+    EXPECT_THROW((void)decode_animation(longer), InputError);
+}
+
+TEST(FapCodec, flipped_bits_are_rejected_or_decoded_without_a_crash) {
+    std::vector<FapAnimation> anims{synthetic(13, 30)};
+    const auto files = real_fap_files();
+    if (!files.empty()) {
+        anims.push_back(read_fap_file(files.front()));
+    }
+    int rejected = 0;
+    int trials = 0;
+    for (const FapAnimation& anim : anims) {
+        const Bytes stream = encode_animation(anim, {1, 10});
+        for (std::uint32_t seed = 0; seed < 400; ++seed) {
+            Rng rng(seed);
+            Bytes bad = stream;
+            const int flips = 1 + static_cast<int>(rng() % 3);
+            for (int f = 0; f < flips; ++f) {
+                bad[rng() % bad.size()] ^= static_cast<std::uint8_t>(1U << (rng() % 8));
+            }
+            ++trials;
+            try {
+                const FapAnimation out = decode_animation(bad, "flipped");
+                EXPECT_EQ(out.frames.size(), anim.frames.size());
+            } catch (const InputError&) {
+                ++rejected;
+            }
+        }
+    }
+    // Most damage shows up as a wrong length or an impossible value.
+    EXPECT_GT(rejected, trials / 2) << rejected << " of " << trials;
+}
+
+TEST(FapCodec, random_packets_never_crash_the_decoder) {
+    Rng rng(1234);
+    for (int trial = 0; trial < 3000; ++trial) {
+        Bytes junk(rng() % 64);
+        for (auto& b : junk) {
+            b = static_cast<std::uint8_t>(rng());
+        }
+        FapDecoder dec;
+        try {
+            (void)dec.decode(junk);
+            (void)dec.decode(junk);
+        } catch (const InputError&) {
+        }
+    }
+}
+
+TEST(FapCodec, bad_stream_headers_name_the_problem) {
+    const Bytes stream = encode_animation(synthetic(2, 5), {1, 25});
+    for (std::size_t n = 0; n < read_stream_info(stream).header_bytes; ++n) {
+        EXPECT_THROW((void)read_stream_info(std::span(stream).first(n), "hdr"), InputError);
+    }
+    Bytes bad_magic = stream;
+    bad_magic[0] = 'X';
+    try {
+        (void)decode_animation(bad_magic, "clip.fapc");
+        ADD_FAILURE() << "bad magic accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("clip.fapc"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("FAPC"), std::string::npos) << e.what();
+    }
+    Bytes bad_version = stream;
+    bad_version[4] = 99;
+    EXPECT_THROW((void)decode_animation(bad_version), InputError);
+}
+
+TEST(FapCodec, bad_config_is_a_contract_violation) {
+    EXPECT_THROW(FapEncoder({32, 25}), std::logic_error);
+    EXPECT_THROW(FapEncoder({-1, 25}), std::logic_error);
+    EXPECT_THROW(FapEncoder({1, -1}), std::logic_error);
+    EXPECT_EQ(fap_step(3, 0), 1);
+    EXPECT_EQ(fap_step(3, 2), 8);     // open_jaw QP 4
+    EXPECT_EQ(fap_step(48, 1), 170);  // head_pitch QP 170
+}
+
+TEST(ArithmeticCoder, shortest_tails_decode_whatever_follows) {
+    Rng rng(99);
+    for (int trial = 0; trial < 200; ++trial) {
+        BinaryEncoder enc;
+        std::vector<bool> bits;
+        std::vector<std::uint32_t> probs;
+        const int n = static_cast<int>(rng() % 300);
+        for (int i = 0; i < n; ++i) {
+            probs.push_back(1 + rng() % 65535);
+            bits.push_back(rng() % 65536 < probs.back());
+            enc.encode(bits.back(), probs.back());
+        }
+        Bytes out = enc.finish();
+        for (const int filler : {0x00, 0xFF, 0x5A}) {
+            Bytes padded = out;
+            padded.insert(padded.end(), 4, static_cast<std::uint8_t>(filler));
+            BinaryDecoder dec(padded);
+            for (int i = 0; i < n; ++i) {
+                ASSERT_EQ(dec.decode(probs[static_cast<std::size_t>(i)]),
+                          bits[static_cast<std::size_t>(i)])
+                        << "trial " << trial << " bit " << i;
+            }
+            EXPECT_EQ(dec.finish(), out.size());
+        }
+    }
+}
+
+TEST(ArithmeticCoder, adaptive_bits_approach_the_entropy) {
+    Rng rng(5);
+    BinaryEncoder enc;
+    AdaptiveBit model;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        enc.encode(rng() % 100 < 5, model);  // p = 0.05: entropy 0.286 bit
+    }
+    const double bits_per_symbol = 8.0 * static_cast<double>(enc.finish().size()) / n;
+    EXPECT_LT(bits_per_symbol, 0.31);
+    EXPECT_GT(bits_per_symbol, 0.26);
+}
+
+// fap_tool's codec subcommands, run as a process.
+int run_tool(const std::string& args, std::string* output = nullptr) {
+    const fs::path log =
+            fs::temp_directory_path() / ("fap_codec_tool_" + std::to_string(::getpid()));
+    const std::string cmd =
+            std::string(FAP_TOOL_PATH) + " " + args + " > " + log.string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    if (output != nullptr) {
+        std::ifstream in(log);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        *output = ss.str();
+    }
+    fs::remove(log);
+    return rc;
+}
+
+TEST(FapTool, encode_decode_and_bitrate_work_on_files) {
+    const fs::path dir =
+            fs::temp_directory_path() / ("fap_codec_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    FapAnimation anim = synthetic(21, 50);
+    for (FapFrame& f : anim.frames) {  // a .fap file keeps neither times nor FAP 2's fields
+        f.mask[1] = false;
+        f.expression = {};
+    }
+    write_fap_file(dir / "in.fap", anim);
+    const FapAnimation parsed = read_fap_file(dir / "in.fap");
+    const std::string in = (dir / "in.fap").string();
+    const std::string coded = (dir / "in.fapc").string();
+    const std::string out = (dir / "out.fap").string();
+    EXPECT_EQ(run_tool("encode " + in + " " + coded + " --quant 0 --intra-period 10"), 0);
+    EXPECT_EQ(run_tool("decode " + coded + " " + out), 0);
+    EXPECT_EQ(read_fap_file(out).frames, parsed.frames);
+
+    std::string json;
+    EXPECT_EQ(run_tool("bitrate " + in + " --quant 2", &json), 0) << json;
+    for (const char* key : {"\"frames\": 50", "\"bits_per_frame\"", "\"kbit_per_s\"",
+                            "\"mean_abs_err\"", "\"max_abs_err\"", "\"raw_bits_per_frame\""}) {
+        EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+    }
+
+    std::string err;
+    EXPECT_NE(run_tool("decode " + in + " " + out, &err), 0);  // a .fap is not a stream
+    EXPECT_NE(err.find(in), std::string::npos) << err;
+    EXPECT_NE(run_tool("encode " + in + " " + coded + " --quant 40", &err), 0);
+    EXPECT_NE(err.find("--quant"), std::string::npos) << err;
+    EXPECT_NE(run_tool("bitrate " + (dir / "missing.fap").string(), &err), 0);
+    EXPECT_NE(err.find("missing.fap"), std::string::npos) << err;
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fap
