@@ -240,13 +240,17 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
             follow_lip_line(g, start, +1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
     cv::Point2f cr =
             follow_lip_line(g, start, -1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
-    const auto clamp_to = [](cv::Point2f p, const cv::Rect& r, float pad) {
-        return cv::Point2f(
-                std::clamp(p.x, static_cast<float>(r.x) - pad, static_cast<float>(r.br().x) + pad),
-                std::clamp(p.y, static_cast<float>(r.y) - pad, static_cast<float>(r.br().y) + pad));
+    // The corner boxes are placed on the corners: a lip line that fades early or runs on into a
+    // crease is held to the central half of its box (in x; roll moves the corners in y).
+    const auto clamp_to = [](cv::Point2f p, const cv::Rect& r) {
+        const cv::Point2f c = center(r);
+        const float hx = 0.25f * static_cast<float>(r.width);
+        const float hy = 0.5f * static_cast<float>(r.height);
+        return cv::Point2f(std::clamp(p.x, c.x - hx, c.x + hx),
+                           std::clamp(p.y, c.y - hy, c.y + hy));
     };
-    cl = clamp_to(cl, to_work(boxes.left_corner), 0.05f * iod0);
-    cr = clamp_to(cr, to_work(boxes.right_corner), 0.05f * iod0);
+    cl = clamp_to(cl, to_work(boxes.left_corner));
+    cr = clamp_to(cr, to_work(boxes.right_corner));
     pts[idx(P::LeftLipCorner)] = cl;
     pts[idx(P::RightLipCorner)] = cr;
     const float mx = 0.5f * (cl.x + cr.x);
@@ -377,7 +381,7 @@ void FaceTracker::Impl::measure(TrackResult& r) {
         pf[s] = find_pupil(g, pred0(pupil_id[s]), rp, pupil_model[s]);
         open[s] = pf[s].ratio > 0.35f;
     }
-    const MotionLimits pupil_lim{-0.2f, 0.2f, -0.15f, 0.15f, 0.12f};
+    const MotionLimits pupil_lim{-0.25f, 0.25f, -0.25f, 0.25f, 0.15f};
     bool held[2] = {false, false};
     cv::Point2f d[2];
     for (int s = 0; s < 2; ++s) {
@@ -400,10 +404,12 @@ void FaceTracker::Impl::measure(TrackResult& r) {
     for (int s = 0; s < 2; ++s) {
         if (open[s] && !held[s]) {
             pts[idx(pupil_id[s])] = pf[s].center;
+        } else if (open[s]) {
+            pts[idx(pupil_id[s])] = pred(pupil_id[s]);  // held: keep the last accepted offset
         }
     }
     // Roll and scale from the pupil line (the nose patch alone cannot see rotation well).
-    if (pts[idx(P::LeftPupil)] && pts[idx(P::RightPupil)]) {
+    if (pts[idx(P::LeftPupil)] && pts[idx(P::RightPupil)] && !held[0] && !held[1]) {
         const cv::Point2f v = *pts[idx(P::LeftPupil)] - *pts[idx(P::RightPupil)];
         const float th = std::atan2(v.y, v.x) - eye_angle0;
         const float sc = norm(v) / iod0;

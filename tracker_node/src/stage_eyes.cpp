@@ -192,7 +192,7 @@ BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int
             }
             // Thin brow ends fade: tolerate two weak columns before ending the trace.
             if (bd < end_fraction * centre_depth) {
-                if (++weak > 2) {
+                if (++weak > 4) {
                     break;
                 }
                 yy = by;
