@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: MIT
+// compare_fap: per FAP and per FAP group, correlation and mean abs error (FAPU) of two .fap files.
+//
+// Frames are paired by record order (reference frame i + offset with candidate frame i). Only
+// FAPs masked in both frames of a pair count. --baseline-first subtracts each file's first-frame
+// value, for a candidate whose neutral is the reference's first frame (a tracker run on a render).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "fap/fap_file.hpp"
+#include "fap/fap_table.hpp"
+#include "tool_json.hpp"
+
+namespace {
+
+struct Pairs {
+    std::vector<double> a, b;
+};
+
+struct Figures {
+    std::size_t n = 0;
+    double corr = NAN;  // Pearson; NaN when either side is constant
+    double mae = NAN;
+    double mean_a = NAN, mean_b = NAN;
+};
+
+Figures figures(const Pairs& p) {
+    Figures f;
+    f.n = p.a.size();
+    if (f.n == 0) {
+        return f;
+    }
+    double sa = 0, sb = 0, se = 0;
+    for (std::size_t i = 0; i < f.n; ++i) {
+        sa += p.a[i];
+        sb += p.b[i];
+        se += std::abs(p.a[i] - p.b[i]);
+    }
+    const double n = static_cast<double>(f.n);
+    f.mean_a = sa / n;
+    f.mean_b = sb / n;
+    f.mae = se / n;
+    double cov = 0, va = 0, vb = 0;
+    for (std::size_t i = 0; i < f.n; ++i) {
+        cov += (p.a[i] - f.mean_a) * (p.b[i] - f.mean_b);
+        va += (p.a[i] - f.mean_a) * (p.a[i] - f.mean_a);
+        vb += (p.b[i] - f.mean_b) * (p.b[i] - f.mean_b);
+    }
+    if (va > 0 && vb > 0) {
+        f.corr = cov / std::sqrt(va * vb);
+    }
+    return f;
+}
+
+nlohmann::ordered_json to_json(const Figures& f) {
+    const auto num = fap::tools::number_or_null;
+    return {{"n", f.n},
+            {"corr", num(f.corr)},
+            {"mae_fapu", num(f.mae)},
+            {"mean_ref", num(f.mean_a)},
+            {"mean_cand", num(f.mean_b)}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"compare_fap: compares a candidate .fap with a reference .fap"};
+    std::string ref_path, cand_path, json_path;
+    int offset = 0;
+    bool baseline_first = false;
+    bool per_fap = false;
+    app.add_option("reference", ref_path, "Reference .fap (e.g. the file the avatar played)")
+            ->required();
+    app.add_option("candidate", cand_path, "Candidate .fap (e.g. the tracker's output)")
+            ->required();
+    app.add_option("--offset", offset, "Reference frame index paired with candidate frame 0")
+            ->capture_default_str();
+    app.add_flag("--baseline-first", baseline_first,
+                 "Subtract each file's first-frame value (candidate neutral = reference frame 0)");
+    app.add_flag("--per-fap", per_fap, "Also print one row per FAP");
+    app.add_option("--json", json_path, "Also write the figures as JSON");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        const fap::FapAnimation ref = fap::read_fap_file(ref_path);
+        const fap::FapAnimation cand = fap::read_fap_file(cand_path);
+        if (offset < 0 || static_cast<std::size_t>(offset) >= ref.frames.size()) {
+            throw fap::InputError("--offset " + std::to_string(offset) + " is outside the " +
+                                  std::to_string(ref.frames.size()) + " reference frames");
+        }
+        const std::size_t n =
+                std::min(ref.frames.size() - static_cast<std::size_t>(offset), cand.frames.size());
+        std::array<double, fap::kNumFaps + 1> base_ref{}, base_cand{};
+        if (baseline_first) {
+            for (int k = 3; k <= fap::kNumFaps; ++k) {
+                base_ref[static_cast<std::size_t>(k)] =
+                        ref.frames[static_cast<std::size_t>(offset)].value(k);
+                base_cand[static_cast<std::size_t>(k)] =
+                        cand.frames.empty() ? 0 : cand.frames[0].value(k);
+            }
+        }
+        std::array<Pairs, fap::kNumFaps + 1> per;
+        for (std::size_t i = 0; i < n; ++i) {
+            const fap::FapFrame& a = ref.frames[i + static_cast<std::size_t>(offset)];
+            const fap::FapFrame& b = cand.frames[i];
+            for (int k = 3; k <= fap::kNumFaps; ++k) {
+                if (a.has(k) && b.has(k)) {
+                    const auto ku = static_cast<std::size_t>(k);
+                    per[ku].a.push_back(a.value(k) - base_ref[ku]);
+                    per[ku].b.push_back(b.value(k) - base_cand[ku]);
+                }
+            }
+        }
+        nlohmann::ordered_json out;
+        out["reference"] = ref_path;
+        out["candidate"] = cand_path;
+        out["frames_paired"] = n;
+        out["offset"] = offset;
+        out["baseline_first"] = baseline_first;
+        std::printf("%zu frames paired (reference %zu, candidate %zu, offset %d%s)\n", n,
+                    ref.frames.size(), cand.frames.size(), offset,
+                    baseline_first ? ", first-frame baseline removed" : "");
+        std::printf("%-6s %-8s %8s %7s %9s %9s %9s\n", "group", "faps", "pairs", "corr", "mae_fapu",
+                    "mean_ref", "mean_cand");
+        for (int g = 2; g <= fap::kNumFapGroups; ++g) {
+            const auto [lo, hi] = fap::fap_group_range(g);
+            Pairs pooled;
+            std::vector<double> corrs;
+            for (int k = lo; k <= hi; ++k) {
+                const Pairs& p = per[static_cast<std::size_t>(k)];
+                pooled.a.insert(pooled.a.end(), p.a.begin(), p.a.end());
+                pooled.b.insert(pooled.b.end(), p.b.begin(), p.b.end());
+            }
+            const Figures f = figures(pooled);
+            auto j = to_json(f);
+            j["faps"] = {lo, hi};
+            out["groups"][std::to_string(g)] = j;
+            if (f.n == 0) {
+                continue;
+            }
+            std::printf("%-6d %3d-%-4d %8zu %7.3f %9.1f %9.1f %9.1f\n", g, lo, hi, f.n, f.corr,
+                        f.mae, f.mean_a, f.mean_b);
+        }
+        for (int k = 3; k <= fap::kNumFaps; ++k) {
+            const Figures f = figures(per[static_cast<std::size_t>(k)]);
+            if (f.n == 0) {
+                continue;
+            }
+            auto j = to_json(f);
+            j["name"] = std::string(fap::fap_info(k).name);
+            out["faps"][std::to_string(k)] = j;
+            if (per_fap) {
+                std::printf("  fap %2d %-22s %6zu %7.3f %9.1f %9.1f %9.1f\n", k,
+                            std::string(fap::fap_info(k).name).c_str(), f.n, f.corr, f.mae,
+                            f.mean_a, f.mean_b);
+            }
+        }
+        if (!json_path.empty()) {
+            fap::tools::write_json_atomic(json_path, out);
+        }
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "compare_fap: error: " << e.what() << '\n';
+        return 1;
+    }
+}

@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+// tracker_node: video of a face -> MPEG-4 FAPs (.fap file, CSV track, overlay, loopback DDS).
+#include <exception>
+#include <iostream>
+
+#include "fap/error.hpp"
+#include "node/log.hpp"
+#include "node/run_tracker.hpp"
+#include "node/tracker_options.hpp"
+
+int main(int argc, char** argv) {
+    try {
+        const tracker::node::TrackerNodeOptions options =
+                tracker::node::parse_tracker_options(argc, argv);
+        if (options.help) {
+            std::cout << *options.help;
+            return 0;
+        }
+        tracker::node::run_tracker(options, tracker::node::Log(options.log_level));
+        return 0;
+    } catch (const fap::UsageError& e) {
+        std::cerr << "tracker_node: error: " << e.what() << '\n';
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "tracker_node: error: " << e.what() << '\n';
+        return 1;
+    }
+}

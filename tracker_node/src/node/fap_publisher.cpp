@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+// FapPublisher on top of fap_transport; no dds_* type appears here.
+#include "node/fap_publisher.hpp"
+
+#include <chrono>
+#include <optional>
+
+#include "fap/transport/transport.hpp"
+
+namespace tracker::node {
+
+struct FapPublisher::Impl {
+    fap::transport::Participant participant;
+    fap::transport::FaceDescriptionWriter description;
+    fap::transport::FapWriter frames;
+
+    Impl(std::uint32_t domain, const std::optional<std::filesystem::path>& config,
+         const std::string& face_id)
+        : participant(domain, config), description(participant), frames(participant, face_id) {}
+};
+
+FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
+                           const std::string& face_id, const fap::Fapu& fapu,
+                           const fap::FeaturePointSet& neutral, double fps, int wait_readers,
+                           const Log& log) {
+    std::optional<std::filesystem::path> config;
+    if (!dds_config.empty()) {
+        config = dds_config;
+    }
+    impl_ = std::make_unique<Impl>(domain, config, face_id);
+    const auto source = impl_->participant.config_source();
+    FAP_NODE_LOG(log, Info,
+                 "DDS domain " << domain << ", config "
+                               << (source == fap::transport::ConfigSource::BuiltinLoopback
+                                           ? "built-in loopback-only"
+                                   : source == fap::transport::ConfigSource::ConfigFile
+                                           ? "file '" + dds_config.string() + "'"
+                                           : std::string("CYCLONEDDS_URI")));
+    fap::transport::FaceDescription d;
+    d.face_id = face_id;
+    d.display_name = "tracker_node " + face_id;
+    d.fapu = fapu;
+    d.neutral = neutral;
+    d.fps = fps;
+    impl_->description.publish(d);
+    if (wait_readers > 0) {
+        FAP_NODE_LOG(log, Info, "waiting up to 10 s for " << wait_readers << " FAP reader(s)");
+        if (!impl_->frames.wait_for_readers(wait_readers, std::chrono::seconds(10))) {
+            FAP_NODE_LOG(log, Warn,
+                         "only " << impl_->frames.matched_readers() << " of " << wait_readers
+                                 << " FAP readers matched after 10 s; going on");
+        }
+    }
+}
+
+FapPublisher::~FapPublisher() = default;
+
+bool FapPublisher::publish(const fap::FapFrame& frame) { return impl_->frames.publish(frame); }
+
+int FapPublisher::matched_readers() const { return impl_->frames.matched_readers(); }
+
+}  // namespace tracker::node

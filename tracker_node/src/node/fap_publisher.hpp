@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// --publish: the face description once, then one FapFrame per tracked frame, over loopback DDS.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "fap/fap_frame.hpp"
+#include "fap/fapu.hpp"
+#include "fap/feature_points.hpp"
+#include "node/log.hpp"
+
+namespace tracker::node {
+
+/// Owns the DDS participant and writers of one tracked face (fap_transport; the built-in
+/// loopback-only config unless `dds_config` is given).
+class FapPublisher {
+public:
+    /// Joins `domain`, publishes the face description (transient-local, so late players get it)
+    /// and creates the reliable FAP writer. Then waits up to 10 s for `wait_readers` FAP readers.
+    /// Throws fap::InputError / fap::transport::TransportError when DDS refuses.
+    FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
+                 const std::string& face_id, const fap::Fapu& fapu,
+                 const fap::FeaturePointSet& neutral, double fps, int wait_readers, const Log& log);
+    ~FapPublisher();
+    FapPublisher(const FapPublisher&) = delete;
+    FapPublisher& operator=(const FapPublisher&) = delete;
+
+    /// Sends one frame; false when a reliable reader held it back too long and it was dropped.
+    bool publish(const fap::FapFrame& frame);
+    [[nodiscard]] int matched_readers() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tracker::node

@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: MIT
+// Overlay drawing and its video writer.
+#include "node/overlay.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "fap/error.hpp"
+#include "node/atomic_output.hpp"
+
+namespace tracker::node {
+namespace {
+
+using P = TrackedPoint;
+const cv::Scalar kBox{200, 200, 200};
+const cv::Scalar kPupil{0, 255, 255};
+const cv::Scalar kBrow{255, 160, 0};
+const cv::Scalar kLid{0, 255, 0};
+const cv::Scalar kLip{0, 0, 255};
+const cv::Scalar kNose{255, 0, 255};
+const cv::Scalar kHeld{0, 140, 255};
+
+cv::Point px(const cv::Point2f& p) { return {cvRound(p.x), cvRound(p.y)}; }
+
+void draw_box(cv::Mat& img, const cv::Rect& r, cv::Point2f shift) {
+    if (r.area() <= 0) {
+        return;
+    }
+    const cv::Rect moved(r.x + cvRound(shift.x), r.y + cvRound(shift.y), r.width, r.height);
+    cv::rectangle(img, moved, kBox, 1, cv::LINE_AA);
+}
+
+void polyline(cv::Mat& img, const TrackResult& r, std::initializer_list<P> pts,
+              const cv::Scalar& color, bool closed) {
+    std::vector<cv::Point> v;
+    for (const P p : pts) {
+        if (const auto& pt = r.point(p)) {
+            v.push_back(px(*pt));
+        }
+    }
+    if (v.size() >= 2) {
+        cv::polylines(img, v, closed && v.size() > 2, color, 1, cv::LINE_AA);
+    }
+}
+
+void dots(cv::Mat& img, const TrackResult& r, std::initializer_list<P> pts, const cv::Scalar& c) {
+    for (const P p : pts) {
+        if (const auto& pt = r.point(p)) {
+            cv::circle(img, px(*pt), 2, c, cv::FILLED, cv::LINE_AA);
+        }
+    }
+}
+
+// A lid line spans the eye's width (taken from the pupil box) through the lid's centre point.
+void lid_line(cv::Mat& img, const std::optional<cv::Point2f>& lid, float half_width,
+              const cv::Scalar& c) {
+    if (lid) {
+        cv::line(img, px({lid->x - half_width, lid->y}), px({lid->x + half_width, lid->y}), c, 1,
+                 cv::LINE_AA);
+    }
+}
+
+void pupil(cv::Mat& img, const std::optional<cv::Point2f>& p,
+           const std::optional<cv::Point2f>& upper, const std::optional<cv::Point2f>& lower,
+           EyeState eye, float radius, const cv::Scalar& c) {
+    if (p && eye != EyeState::Closed) {
+        cv::circle(img, px(*p), std::max(2, cvRound(radius)), c, 1, cv::LINE_AA);
+        cv::drawMarker(img, px(*p), c, cv::MARKER_CROSS, 5, 1);
+    } else if (upper && lower) {
+        // Closed eye: a bar where the lids meet.
+        const cv::Point2f mid = (*upper + *lower) * 0.5f;
+        cv::line(img, px({mid.x - radius, mid.y}), px({mid.x + radius, mid.y}), c, 2);
+    }
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    return s;
+}
+
+}  // namespace
+
+void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, std::uint32_t frame) {
+    const cv::Point2f shift = r.head_translation;
+    for (const cv::Rect& b : {boxes.left_pupil, boxes.right_pupil, boxes.left_brow,
+                              boxes.right_brow, boxes.nose, boxes.mouth}) {
+        draw_box(bgr, b, shift);
+    }
+    const float eye_half =
+            1.6f * static_cast<float>(std::max(boxes.left_pupil.width, boxes.right_pupil.width));
+    const float iris_r =
+            0.35f * static_cast<float>(std::max(boxes.left_pupil.width, boxes.right_pupil.width));
+    const cv::Scalar left_eye_c = r.held_left_eye ? kHeld : kLid;
+    const cv::Scalar right_eye_c = r.held_right_eye ? kHeld : kLid;
+    lid_line(bgr, r.point(P::LeftUpperLid), eye_half * 0.5f, left_eye_c);
+    lid_line(bgr, r.point(P::LeftLowerLid), eye_half * 0.5f, left_eye_c);
+    lid_line(bgr, r.point(P::RightUpperLid), eye_half * 0.5f, right_eye_c);
+    lid_line(bgr, r.point(P::RightLowerLid), eye_half * 0.5f, right_eye_c);
+    pupil(bgr, r.point(P::LeftPupil), r.point(P::LeftUpperLid), r.point(P::LeftLowerLid),
+          r.left_eye, iris_r, r.held_left_eye ? kHeld : kPupil);
+    pupil(bgr, r.point(P::RightPupil), r.point(P::RightUpperLid), r.point(P::RightLowerLid),
+          r.right_eye, iris_r, r.held_right_eye ? kHeld : kPupil);
+
+    const cv::Scalar brow_c = r.held_brows ? kHeld : kBrow;
+    polyline(bgr, r, {P::LeftBrowInner, P::LeftBrowMiddle, P::LeftBrowOuter}, brow_c, false);
+    polyline(bgr, r, {P::RightBrowInner, P::RightBrowMiddle, P::RightBrowOuter}, brow_c, false);
+    dots(bgr, r,
+         {P::LeftBrowInner, P::LeftBrowMiddle, P::LeftBrowOuter, P::RightBrowInner,
+          P::RightBrowMiddle, P::RightBrowOuter},
+         brow_c);
+
+    const cv::Scalar lip_c = r.held_mouth ? kHeld : kLip;
+    polyline(bgr, r, {P::LeftLipCorner, P::UpperLipOuter, P::RightLipCorner, P::LowerLipOuter},
+             lip_c, true);
+    polyline(bgr, r, {P::LeftLipCorner, P::UpperLipInner, P::RightLipCorner, P::LowerLipInner},
+             lip_c, true);
+    dots(bgr, r,
+         {P::UpperLipOuter, P::LowerLipOuter, P::LeftLipCorner, P::RightLipCorner, P::UpperLipInner,
+          P::LowerLipInner},
+         lip_c);
+    dots(bgr, r, {P::NoseBase, P::Chin}, kNose);
+
+    char text[160];
+    std::snprintf(
+            text, sizeof text, "#%u %s %.2f mouth:%s%s%s", frame,
+            std::string(to_string(r.state)).c_str(), static_cast<double>(r.confidence),
+            std::string(r.mouth_shape).c_str(),
+            (r.held_mouth || r.held_brows || r.held_left_eye || r.held_right_eye) ? " held" : "",
+            r.state == TrackState::Lost ? " LOST" : "");
+    const double scale = std::max(0.35, bgr.cols / 900.0);
+    const cv::Point org(4, 4 + cvRound(22 * scale));
+    cv::putText(bgr, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, {0, 0, 0}, 3, cv::LINE_AA);
+    cv::putText(bgr, text, org, cv::FONT_HERSHEY_SIMPLEX, scale,
+                r.state == TrackState::Lost ? cv::Scalar{0, 0, 255} : cv::Scalar{255, 255, 255}, 1,
+                cv::LINE_AA);
+}
+
+OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, double fps)
+    : file_(std::make_unique<AtomicOutput>(path)) {
+    const std::string ext = lower(path.extension().string());
+    std::vector<int> fourccs;
+    if (ext == ".mp4" || ext == ".mkv" || ext == ".mov") {
+        fourccs = {cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
+                   cv::VideoWriter::fourcc('m', 'p', '4', 'v')};
+    } else if (ext == ".webm") {
+        fourccs = {cv::VideoWriter::fourcc('V', 'P', '8', '0')};
+    } else if (ext == ".avi") {
+        fourccs = {cv::VideoWriter::fourcc('M', 'J', 'P', 'G')};
+    } else {
+        throw fap::InputError("--overlay '" + path.string() + "': unknown video extension '" + ext +
+                              "', expected .mp4, .mkv, .mov, .webm or .avi");
+    }
+    for (const int cc : fourccs) {
+        try {
+            if (writer_.open(file_->temp_path().string(), cv::CAP_FFMPEG, cc, fps, size, true)) {
+                return;
+            }
+        } catch (const cv::Exception&) {
+            // Try the next codec; the error below names the file if none opens.
+        }
+    }
+    throw fap::InputError("cannot write overlay video '" + path.string() +
+                          "': no encoder for it could be opened (FFmpeg)");
+}
+
+OverlayWriter::~OverlayWriter() = default;
+
+void OverlayWriter::write(const cv::Mat& bgr) { writer_.write(bgr); }
+
+void OverlayWriter::commit() {
+    writer_.release();
+    file_->commit();
+}
+
+}  // namespace tracker::node

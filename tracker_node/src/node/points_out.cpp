@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT
+// --points-out through the player's own texture-points writer, so the schema cannot drift.
+#include "node/points_out.hpp"
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+
+#include "fap/error.hpp"
+#include "node/atomic_output.hpp"
+#include "player/texture_points.hpp"
+
+namespace tracker::node {
+
+std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size size,
+                               const std::string& image_name) {
+    player::TexturePoints tp;
+    tp.image = image_name;
+    tp.width = size.width;
+    tp.height = size.height;
+    for (const auto& info : fap::feature_points()) {
+        const auto p = neutral.get(info.id);
+        // The player rejects points outside the image.
+        if (!p || p->x < 0 || p->y < 0 || p->x > size.width - 1 || p->y > size.height - 1) {
+            continue;
+        }
+        // Two decimals: sub-pixel is meaningful, more is noise.
+        tp.points.set(info.id, {std::round(p->x * 100) / 100, std::round(p->y * 100) / 100, 0});
+    }
+    return player::format_texture_points(tp);
+}
+
+std::filesystem::path neutral_image_path(const std::filesystem::path& points_json) {
+    std::filesystem::path img = points_json;
+    img.replace_filename(points_json.stem().string() + "_neutral.png");
+    return img;
+}
+
+void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
+                      const cv::Mat& neutral_bgr) {
+    const std::filesystem::path img = neutral_image_path(points_json);
+    AtomicOutput img_out(img);
+    bool ok = false;
+    try {
+        ok = cv::imwrite(img_out.temp_path().string(), neutral_bgr);
+    } catch (const cv::Exception& e) {
+        throw fap::InputError("cannot write '" + img.string() + "': " + e.what());
+    }
+    if (!ok) {
+        throw fap::InputError("cannot write '" + img.string() + "': PNG encoding failed");
+    }
+    img_out.commit();
+    write_text_file_atomic(
+            points_json, format_points_json(neutral, neutral_bgr.size(), img.filename().string()));
+}
+
+}  // namespace tracker::node

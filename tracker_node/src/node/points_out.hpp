@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: MIT
+// --points-out: the neutral face's feature points in the player's texture-points JSON schema.
+#pragma once
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "fap/feature_points.hpp"
+
+namespace tracker::node {
+
+/// The texture-points JSON (player/texture_points.hpp schema: image, width, height,
+/// points {"3.5": [x, y], ...} in image pixels) for `neutral` on an image of `size`.
+/// Points outside the image are left out (the player rejects them).
+[[nodiscard]] std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size size,
+                                             const std::string& image_name);
+
+/// The neutral frame's file name next to `points_json`: "pts.json" -> "pts_neutral.png".
+[[nodiscard]] std::filesystem::path neutral_image_path(const std::filesystem::path& points_json);
+
+/// Writes the neutral frame image (PNG, next to the JSON) and then the JSON referencing it,
+/// both atomically. Throws fap::InputError naming the file that could not be written.
+void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
+                      const cv::Mat& neutral_bgr);
+
+}  // namespace tracker::node

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: MIT
+// run_tracker: the node's loop; all algorithm work is tracker_core's, all I/O is the adapters'.
+#include "node/run_tracker.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "fap/error.hpp"
+#include "fap/fap_file.hpp"
+#include "node/atomic_output.hpp"
+#include "node/fap_publisher.hpp"
+#include "node/overlay.hpp"
+#include "node/points_out.hpp"
+#include "node/track_csv.hpp"
+#include "node/video_source.hpp"
+#include "tracker/face_tracker.hpp"
+#include "tracker/init_boxes.hpp"
+
+namespace tracker::node {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::int64_t frame) {
+    if (!o.auto_init) {
+        InitBoxes b = load_init_boxes(o.init_path);
+        validate_init_boxes(b, gray.size());
+        return b;
+    }
+    std::optional<InitBoxes> b = auto_init(gray);
+    if (!b) {
+        throw fap::InputError("--auto-init found no frontal face with two eyes on frame " +
+                              std::to_string(frame) + " of '" + o.input +
+                              "' (try --start-frame or --init boxes.json)");
+    }
+    return *b;
+}
+
+}  // namespace
+
+double RunStats::fps_tracking() const {
+    return track_seconds > 0 ? static_cast<double>(frames) / track_seconds : 0;
+}
+
+double RunStats::fps_end_to_end() const {
+    return wall_seconds > 0 ? static_cast<double>(frames) / wall_seconds : 0;
+}
+
+std::string format_stats_json(const RunStats& s, const std::string& input) {
+    nlohmann::ordered_json j;
+    j["input"] = input;
+    j["width"] = s.width;
+    j["height"] = s.height;
+    j["fps_stream"] = s.fps;
+    j["frames"] = s.frames;
+    j["frames_lost"] = s.frames_lost;
+    j["frames_eye_closed"] = s.frames_eye_closed;
+    j["frames_held"] = s.frames_held;
+    j["frames_published"] = s.frames_published;
+    j["frames_dropped"] = s.frames_dropped;
+    j["track_seconds"] = s.track_seconds;
+    j["wall_seconds"] = s.wall_seconds;
+    j["fps_tracking"] = s.fps_tracking();
+    j["fps_end_to_end"] = s.fps_end_to_end();
+    return j.dump(2) + "\n";
+}
+
+RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
+    const Clock::time_point t_start = Clock::now();
+    std::unique_ptr<VideoSource> source = open_video_source(o.input);
+    FAP_NODE_LOG(log, Info, "input " << source->describe());
+
+    cv::Mat bgr;
+    cv::Mat gray;
+    for (std::int64_t i = 0; i < o.start_frame; ++i) {
+        if (!source->read(bgr)) {
+            throw fap::InputError("--start-frame " + std::to_string(o.start_frame) + ": '" +
+                                  o.input + "' has only " + std::to_string(i) + " frames");
+        }
+    }
+    if (!source->read(bgr)) {
+        throw fap::InputError("'" + o.input + "' has no frame " + std::to_string(o.start_frame));
+    }
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+
+    RunStats stats;
+    stats.width = bgr.cols;
+    stats.height = bgr.rows;
+    stats.fps = o.fps > 0 ? o.fps : (source->fps() > 0 ? source->fps() : 25.0);
+
+    const InitBoxes boxes = obtain_boxes(o, gray, o.start_frame);
+    FaceTracker tracker(boxes, gray);
+    if (!o.init_out.empty()) {
+        save_init_boxes(o.init_out, tracker.boxes(), gray.size());
+    }
+    const fap::FeaturePointSet neutral = tracker.neutral_points();
+    const fap::Fapu& fapu = tracker.fapu();
+    FAP_NODE_LOG(log, Info,
+                 "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
+                                              << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
+                                              << fapu.mw0);
+    if (!o.points_out.empty()) {
+        write_points_out(o.points_out, neutral, bgr);
+    }
+
+    std::unique_ptr<TrackCsvWriter> csv;
+    if (!o.track_out.empty()) {
+        csv = std::make_unique<TrackCsvWriter>(o.track_out);
+    }
+    std::unique_ptr<OverlayWriter> overlay;
+    if (!o.overlay.empty()) {
+        overlay = std::make_unique<OverlayWriter>(o.overlay, bgr.size(), stats.fps);
+    }
+    // The stats file is claimed up front so an unwritable name fails before the long run.
+    std::unique_ptr<AtomicTextFile> stats_file;
+    if (!o.stats_json.empty()) {
+        stats_file = std::make_unique<AtomicTextFile>(o.stats_json);
+    }
+    std::unique_ptr<FapPublisher> publisher;
+    if (o.publish) {
+        publisher = std::make_unique<FapPublisher>(static_cast<std::uint32_t>(o.domain),
+                                                   o.dds_config, o.face_id, fapu, neutral,
+                                                   stats.fps, o.wait_readers, log);
+    }
+    fap::FapAnimation anim;
+    anim.name = o.face_id;
+    anim.fps = stats.fps;
+
+    const Clock::time_point t_loop = Clock::now();
+    Clock::time_point t_report = t_loop;
+    do {
+        if (o.max_frames > 0 && stats.frames >= o.max_frames) {
+            break;
+        }
+        if (stats.frames > 0) {
+            cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        }
+        const auto frame = static_cast<std::uint32_t>(stats.frames);
+        const Clock::time_point t0 = Clock::now();
+        const TrackResult r = tracker.track(gray);
+        fap::FapFrame faps = to_faps(r, neutral, fapu);
+        stats.track_seconds += seconds_since(t0);
+        faps.frame_number = frame;
+        faps.timestamp_ns = std::llround(static_cast<double>(frame) / stats.fps * 1e9);
+
+        switch (r.state) {
+            case TrackState::Lost:
+                ++stats.frames_lost;
+                break;
+            case TrackState::EyeClosed:
+                ++stats.frames_eye_closed;
+                break;
+            case TrackState::Held:
+                ++stats.frames_held;
+                break;
+            case TrackState::Tracking:
+                break;
+        }
+        // CSV and overlay count input frames, so they line up with ground truth and the video.
+        const auto input_frame = static_cast<std::uint32_t>(o.start_frame) + frame;
+        if (csv) {
+            csv->write(input_frame, r);
+        }
+        if (overlay) {
+            draw_overlay(bgr, r, tracker.boxes(), input_frame);
+            overlay->write(bgr);
+        }
+        if (publisher) {
+            if (publisher->publish(faps)) {
+                ++stats.frames_published;
+            } else {
+                ++stats.frames_dropped;
+            }
+        }
+        if (!o.fap_out.empty()) {
+            anim.frames.push_back(faps);
+        }
+        ++stats.frames;
+        if (seconds_since(t_report) >= 5.0) {
+            t_report = Clock::now();
+            FAP_NODE_LOG(log, Info,
+                         "frame " << stats.frames << ": tracking " << stats.fps_tracking()
+                                  << " fps, end to end "
+                                  << static_cast<double>(stats.frames) / seconds_since(t_loop)
+                                  << " fps, lost " << stats.frames_lost);
+        }
+    } while (source->read(bgr));
+
+    if (csv) {
+        csv->commit();
+    }
+    if (overlay) {
+        overlay->commit();
+    }
+    if (!o.fap_out.empty()) {
+        fap::write_fap_file(o.fap_out, anim);
+    }
+    stats.wall_seconds = seconds_since(t_start);
+    if (stats_file) {
+        stats_file->stream() << format_stats_json(stats, o.input);
+        stats_file->commit();
+    }
+    FAP_NODE_LOG(log, Info,
+                 "done: " << stats.frames << " frames, lost " << stats.frames_lost
+                          << ", eye closed " << stats.frames_eye_closed << ", held "
+                          << stats.frames_held << "; tracking " << stats.fps_tracking()
+                          << " fps, end to end " << stats.fps_end_to_end() << " fps");
+    return stats;
+}
+
+}  // namespace tracker::node

@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: MIT
+// The tracker_node pipeline: source -> FaceTracker -> FAPs -> files / DDS, with run statistics.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "node/log.hpp"
+#include "node/tracker_options.hpp"
+
+namespace tracker::node {
+
+/// What a run did; also the --stats-json content.
+struct RunStats {
+    std::int64_t frames = 0;             ///< frames tracked
+    std::int64_t frames_lost = 0;        ///< state Lost
+    std::int64_t frames_eye_closed = 0;  ///< state EyeClosed
+    std::int64_t frames_held = 0;        ///< state Held
+    std::int64_t frames_published = 0;
+    std::int64_t frames_dropped = 0;  ///< publish() gave up (slow reliable reader)
+    double track_seconds = 0;         ///< time inside FaceTracker::track + to_faps
+    double wall_seconds = 0;          ///< first decoded frame to last output written
+    double fps = 0;                   ///< frame rate of the FAP stream
+    int width = 0;
+    int height = 0;
+    [[nodiscard]] double fps_tracking() const;    ///< frames / track_seconds
+    [[nodiscard]] double fps_end_to_end() const;  ///< frames / wall_seconds
+};
+
+/// Runs the whole pipeline for `options` (validated by parse_tracker_options). Outputs appear
+/// under their final names only when complete. Throws fap::InputError for bad input (unreadable
+/// source, init boxes that do not fit, auto-init finding no face, unwritable outputs).
+RunStats run_tracker(const TrackerNodeOptions& options, const Log& log);
+
+/// The --stats-json text for `stats` of a run over `input`.
+[[nodiscard]] std::string format_stats_json(const RunStats& stats, const std::string& input);
+
+}  // namespace tracker::node

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: MIT
+// track.csv formatting; column names follow the MPEG-4 ids so tools can find points by name.
+#include "node/track_csv.hpp"
+
+#include <cstdio>
+
+#include "node/atomic_output.hpp"
+
+namespace tracker::node {
+
+const std::array<TrackedPoint, kNumCsvPoints>& csv_points() {
+    using P = TrackedPoint;
+    static const std::array<TrackedPoint, kNumCsvPoints> kPoints{
+            P::LeftPupil,      P::RightPupil,      P::LeftUpperLid,  P::RightUpperLid,
+            P::LeftLowerLid,   P::RightLowerLid,   P::LeftBrowInner, P::RightBrowInner,
+            P::LeftBrowMiddle, P::RightBrowMiddle, P::LeftBrowOuter, P::RightBrowOuter,
+            P::UpperLipOuter,  P::LowerLipOuter,   P::LeftLipCorner, P::RightLipCorner,
+            P::UpperLipInner,  P::LowerLipInner,   P::NoseBase};
+    return kPoints;
+}
+
+std::string track_csv_header() {
+    std::string h = "frame,state,confidence";
+    for (const TrackedPoint p : csv_points()) {
+        const fap::FeaturePointId id = feature_point_of(p);
+        const std::string name = "fp" + std::to_string(id.group) + "_" + std::to_string(id.index);
+        h += "," + name + "_x," + name + "_y";
+    }
+    return h;
+}
+
+std::string track_csv_row(std::uint32_t frame, const TrackResult& r) {
+    std::string row = std::to_string(frame) + "," + std::string(to_string(r.state)) + ",";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.3f", static_cast<double>(r.confidence));
+    row += buf;
+    for (const TrackedPoint p : csv_points()) {
+        const auto& pt = r.point(p);
+        if (pt) {
+            std::snprintf(buf, sizeof buf, ",%.2f,%.2f", static_cast<double>(pt->x),
+                          static_cast<double>(pt->y));
+            row += buf;
+        } else {
+            row += ",,";
+        }
+    }
+    return row;
+}
+
+TrackCsvWriter::TrackCsvWriter(const std::filesystem::path& path)
+    : file_(std::make_unique<AtomicTextFile>(path)) {
+    file_->stream() << track_csv_header() << '\n';
+}
+
+TrackCsvWriter::~TrackCsvWriter() = default;
+
+void TrackCsvWriter::write(std::uint32_t frame, const TrackResult& r) {
+    file_->stream() << track_csv_row(frame, r) << '\n';
+}
+
+void TrackCsvWriter::commit() { file_->commit(); }
+
+}  // namespace tracker::node

@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: MIT
+// parse_tracker_options: CLI11 definitions plus the range and consistency checks CLI11 cannot do.
+#include "node/tracker_options.hpp"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "fap/error.hpp"
+
+namespace tracker::node {
+namespace {
+
+// CLI11 says "Could not convert: --x = abc"; say what was expected as well.
+std::string conversion_hint(const std::string& what,
+                            const std::map<std::string, std::string>& kinds) {
+    for (const auto& [flag, kind] : kinds) {
+        if (what.find(flag + " ") != std::string::npos ||
+            what.find(flag + "=") != std::string::npos) {
+            return what + " (expected " + kind + ")";
+        }
+    }
+    return what;
+}
+
+}  // namespace
+
+const char* to_string(LogLevel level) {
+    switch (level) {
+        case LogLevel::Error:
+            return "error";
+        case LogLevel::Warn:
+            return "warn";
+        case LogLevel::Info:
+            return "info";
+        case LogLevel::Debug:
+            return "debug";
+    }
+    return "info";
+}
+
+TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
+    TrackerNodeOptions o;
+    CLI::App app{
+            "tracker_node: tracks the features of one face in a video and turns them into MPEG-4 "
+            "FAPs (file and/or Cyclone DDS on loopback).",
+            "tracker_node"};
+    app.set_help_flag("-h,--help", "Print this help and exit");
+    std::string init_path, init_out, fap_out, track_out, overlay, stats_json, points_out,
+            dds_config;
+    std::string log_level = "info";
+    app.add_option(
+               "-i,--input", o.input,
+               "Video file (mp4, webm, avi, ...), folder of images (sorted by name) or camera:N")
+            ->required();
+    auto* init = app.add_option("--init", init_path, "Init boxes JSON (see docs/tracker-node.md)");
+    auto* autoi = app.add_flag("--auto-init", o.auto_init,
+                               "Find the init boxes on the first frame (Haar face + eye search)");
+    init->excludes(autoi);
+    app.add_option("--init-out", init_out, "Write the init boxes used to this JSON file");
+    app.add_option("--face-id", o.face_id,
+                   "Face id: DDS key and .fap name (1..64 printable ASCII, no spaces)")
+            ->capture_default_str();
+    app.add_option("--fap-out", fap_out, "Write the FAPs as an ASCII .fap file");
+    app.add_option("--track-out", track_out, "Write per-frame pixel positions as CSV");
+    app.add_option("--overlay", overlay, "Write the input video with the tracked features drawn");
+    app.add_option("--stats-json", stats_json, "Write run statistics (frames, fps, lost) as JSON");
+    app.add_option("--points-out", points_out,
+                   "Write the neutral face's feature points (player texture-points JSON, plus the "
+                   "neutral frame image next to it)");
+    app.add_option("--max-frames", o.max_frames, "Stop after this many frames (0 = all)")
+            ->capture_default_str();
+    app.add_option("--start-frame", o.start_frame, "Skip this many input frames first")
+            ->capture_default_str();
+    app.add_option("--fps", o.fps, "Frame rate to assume (0 = the input's own, else 25)")
+            ->capture_default_str();
+    app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
+    app.add_option("--dds-config", dds_config,
+                   "Cyclone DDS XML file used instead of the built-in loopback-only config "
+                   "(keep it on loopback)");
+    app.add_option("--domain", o.domain, "DDS domain id (0..230)")->capture_default_str();
+    app.add_option("--wait-readers", o.wait_readers,
+                   "Before tracking, wait up to 10 s for this many FAP readers (players)")
+            ->capture_default_str();
+    app.add_option("--log-level", log_level, "error, warn, info or debug")->capture_default_str();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        o.help = app.help();
+        return o;
+    } catch (const CLI::ParseError& e) {
+        throw fap::UsageError(conversion_hint(e.what(), {{"--max-frames", "an integer >= 0"},
+                                                         {"--start-frame", "an integer >= 0"},
+                                                         {"--fps", "a number"},
+                                                         {"--domain", "an integer 0..230"},
+                                                         {"--wait-readers", "an integer >= 0"}}) +
+                              " (see --help)");
+    }
+
+    auto usage = [](const std::string& msg) { throw fap::UsageError(msg); };
+    if (o.input.empty()) {
+        usage("--input must not be empty");
+    }
+    if (init_path.empty() && !o.auto_init) {
+        usage("need --init FILE or --auto-init to know where the face is");
+    }
+    if (o.max_frames < 0) {
+        usage("--max-frames must be >= 0 (0 = all), got " + std::to_string(o.max_frames));
+    }
+    if (o.start_frame < 0) {
+        usage("--start-frame must be >= 0, got " + std::to_string(o.start_frame));
+    }
+    if (!(o.fps == 0 || (o.fps >= 1 && o.fps <= 240))) {
+        std::ostringstream os;
+        os << "--fps must be 0 (input's rate) or in [1,240], got " << o.fps;
+        usage(os.str());
+    }
+    if (o.domain < 0 || o.domain > 230) {
+        usage("--domain must be in [0,230], got " + std::to_string(o.domain));
+    }
+    if (o.wait_readers < 0 || o.wait_readers > 100) {
+        usage("--wait-readers must be in [0,100], got " + std::to_string(o.wait_readers));
+    }
+    if (o.wait_readers > 0 && !o.publish) {
+        usage("--wait-readers " + std::to_string(o.wait_readers) + " needs --publish");
+    }
+    const bool printable = std::all_of(o.face_id.begin(), o.face_id.end(),
+                                       [](char ch) { return ch > ' ' && ch < 127; });
+    if (o.face_id.empty() || o.face_id.size() > 64 || !printable) {
+        usage("--face-id must be 1..64 printable ASCII characters without spaces, got '" +
+              o.face_id + "'");
+    }
+    static const std::map<std::string, LogLevel> kLevels{{"error", LogLevel::Error},
+                                                         {"warn", LogLevel::Warn},
+                                                         {"info", LogLevel::Info},
+                                                         {"debug", LogLevel::Debug}};
+    const auto level = kLevels.find(log_level);
+    if (level == kLevels.end()) {
+        usage("--log-level must be error, warn, info or debug, got '" + log_level + "'");
+    }
+    o.log_level = level->second;
+    if (!dds_config.empty() && !o.publish) {
+        usage("--dds-config '" + dds_config + "' needs --publish");
+    }
+
+    // Empty values ("--fap-out ''") would silently mean "not requested": reject them.
+    const std::vector<std::pair<const char*, std::string*>> paths{
+            {"--init", &init_path},        {"--init-out", &init_out},
+            {"--fap-out", &fap_out},       {"--track-out", &track_out},
+            {"--overlay", &overlay},       {"--stats-json", &stats_json},
+            {"--points-out", &points_out}, {"--dds-config", &dds_config}};
+    for (const auto& [flag, value] : paths) {
+        if (app.count(flag) > 0 && value->empty()) {
+            usage(std::string(flag) + " needs a file name, got ''");
+        }
+    }
+    o.init_path = init_path;
+    o.init_out = init_out;
+    o.fap_out = fap_out;
+    o.track_out = track_out;
+    o.overlay = overlay;
+    o.stats_json = stats_json;
+    o.points_out = points_out;
+    o.dds_config = dds_config;
+
+    // Two outputs on one name would overwrite each other at the final rename.
+    const std::vector<std::pair<const char*, std::filesystem::path>> outs{
+            {"--init-out", o.init_out},     {"--fap-out", o.fap_out},
+            {"--track-out", o.track_out},   {"--overlay", o.overlay},
+            {"--stats-json", o.stats_json}, {"--points-out", o.points_out}};
+    bool any_output = o.publish;
+    for (std::size_t i = 0; i < outs.size(); ++i) {
+        if (outs[i].second.empty()) {
+            continue;
+        }
+        any_output = true;
+        for (std::size_t j = i + 1; j < outs.size(); ++j) {
+            if (outs[j].second == outs[i].second) {
+                usage(std::string(outs[i].first) + " and " + outs[j].first + " both name '" +
+                      outs[i].second.string() + "'");
+            }
+        }
+        if (outs[i].second == std::filesystem::path(o.input)) {
+            usage(std::string(outs[i].first) + " '" + outs[i].second.string() +
+                  "' would overwrite the --input");
+        }
+    }
+    if (!any_output) {
+        usage("nothing to do: give at least one of --fap-out, --track-out, --overlay, "
+              "--stats-json, --points-out, --init-out or --publish");
+    }
+    return o;
+}
+
+}  // namespace tracker::node

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+// tracker_node's command line: a plain options struct and the pure parser that fills it.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace tracker::node {
+
+enum class LogLevel { Error, Warn, Info, Debug };
+
+/// Everything tracker_node was asked to do. Paths that are empty mean "not requested".
+struct TrackerNodeOptions {
+    std::string input;                 ///< video file, image folder, or "camera:N"
+    std::filesystem::path init_path;   ///< --init boxes.json (empty with --auto-init)
+    bool auto_init = false;            ///< find the boxes on the first frame
+    std::filesystem::path init_out;    ///< where to save the boxes used
+    std::string face_id = "face0";     ///< the face's DDS key and .fap name
+    std::filesystem::path fap_out;     ///< .fap file
+    std::filesystem::path track_out;   ///< per-frame pixel track, CSV
+    std::filesystem::path overlay;     ///< input video with the tracked features drawn
+    std::filesystem::path stats_json;  ///< run statistics
+    std::filesystem::path points_out;  ///< neutral feature points, player texture-points JSON
+    std::int64_t max_frames = 0;       ///< 0 = until the input ends
+    std::int64_t start_frame = 0;      ///< input frames skipped before tracking starts
+    double fps = 0;                    ///< 0 = the input's own rate (25 when it has none)
+    bool publish = false;              ///< send over DDS (loopback only)
+    std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
+    std::int32_t domain = 0;           ///< DDS domain id, 0..230
+    int wait_readers = 0;              ///< wait (up to 10 s) for this many FAP readers
+    LogLevel log_level = LogLevel::Info;
+    std::optional<std::string> help;  ///< set when --help was given: print it, exit 0
+};
+
+/// Parses and validates the command line. Returns the options (with `help` set for --help).
+/// Throws fap::UsageError naming the flag and the offending value for anything malformed:
+/// unknown flags, non-numbers, out-of-range values, --init with --auto-init, no output at all.
+[[nodiscard]] TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv);
+
+/// "error", "warn", "info", "debug".
+[[nodiscard]] const char* to_string(LogLevel level);
+
+}  // namespace tracker::node
