@@ -5,3 +5,13 @@
 add_executable(bench_codec bench_codec.cpp)
 target_link_libraries(bench_codec PRIVATE fap::core benchmark::benchmark fap_warnings)
 target_compile_definitions(bench_codec PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+
+# --- transport: ping-pong latency (p50/p99) and throughput between two processes on lo ---
+add_executable(bench_transport_peer bench_transport_peer.cpp)
+target_link_libraries(bench_transport_peer PRIVATE fap::transport fap_warnings)
+add_executable(bench_transport bench_transport.cpp)
+target_include_directories(bench_transport PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
+target_link_libraries(bench_transport PRIVATE fap::transport benchmark::benchmark fap_warnings)
+target_compile_definitions(bench_transport PRIVATE
+  BENCH_TRANSPORT_PEER="$<TARGET_FILE:bench_transport_peer>")
+add_dependencies(bench_transport bench_transport_peer)

@@ -34,6 +34,7 @@ public:
     /// Sends `payload` (any size, typically 10..200 bytes). Same outcome rules as
     /// FapWriter::publish: false when a Reliable reader blocked longer than kMaxBlockingTime.
     [[nodiscard]] bool publish(std::span<const std::uint8_t> payload);
+    /// Readers matched now: every reader of the topic (all faces, this process included).
     [[nodiscard]] int matched_readers() const;
     [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
     [[nodiscard]] const std::string& face_id() const;

@@ -36,7 +36,8 @@ public:
     /// was dropped; throws TransportError on any other DDS failure.
     [[nodiscard]] bool publish(const FapFrame& frame);
 
-    /// Readers currently matched with this writer.
+    /// Readers currently matched with this writer: every reader of the topic (all faces,
+    /// this process included), since face filters act on samples.
     [[nodiscard]] int matched_readers() const;
     /// Blocks until at least `count` readers are matched or `timeout` passes; true if matched.
     [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;

@@ -79,7 +79,9 @@ struct ReaderOptions {
     std::optional<std::string> face_id;
 };
 
-/// What the LIVELINESS_CHANGED status of one reader says about the writers it is matched with.
+/// What the LIVELINESS_CHANGED status of one reader says about the writers it is matched with:
+/// every writer on the topic, of any face and in any process (this one included), because the
+/// face filter applies to samples, not to matching. Per face, use faces_gone().
 struct WriterLiveliness {
     int alive = 0;     ///< matched writers alive now
     int appeared = 0;  ///< writers that became alive since the previous liveliness() call
