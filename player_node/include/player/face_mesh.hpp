@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: MIT
-// FaceMesh: the plain-data face model shared by the model generator, glTF I/O, deformer and renderer.
+// FaceMesh: the plain-data face model shared by the model generator, glTF I/O, deformer and
+// renderer.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "fap/feature_points.hpp"
 #include "fap/fapu.hpp"
+#include "fap/feature_points.hpp"
 
 namespace player {
 
@@ -20,9 +24,9 @@ enum class Part : std::uint8_t {
     UpperTeeth,
     LowerTeeth,
     Tongue,
-    LeftEyeWhite,   ///< subject's left eyeball (sclera)
+    LeftEyeWhite,  ///< subject's left eyeball (sclera)
     RightEyeWhite,
-    LeftIris,       ///< iris and pupil are part of the eyeball for rotation
+    LeftIris,  ///< iris and pupil are part of the eyeball for rotation
     RightIris,
     LeftPupil,
     RightPupil,
@@ -44,11 +48,11 @@ struct MorphTarget {
 /// A triangle mesh in MPEG-4 face axes (+x = the face's own left, +y up, +z toward the viewer),
 /// metres. positions/normals/uvs are interleaved per vertex; indices are triangles.
 struct FaceMesh {
-    std::vector<float> positions;       ///< 3 per vertex
-    std::vector<float> normals;         ///< 3 per vertex (recomputed after deformation)
-    std::vector<float> uvs;             ///< 2 per vertex, or empty (clone texture coordinates)
-    std::vector<std::uint32_t> indices; ///< 3 per triangle
-    std::vector<Part> parts;            ///< 1 per vertex
+    std::vector<float> positions;        ///< 3 per vertex
+    std::vector<float> normals;          ///< 3 per vertex (recomputed after deformation)
+    std::vector<float> uvs;              ///< 2 per vertex, or empty (clone texture coordinates)
+    std::vector<std::uint32_t> indices;  ///< 3 per triangle
+    std::vector<Part> parts;             ///< 1 per vertex
     /// Vertex index of each of the 84 feature points (fap::feature_point_index order), -1 if none.
     std::array<std::int32_t, fap::kNumFeaturePoints> feature_vertex{};
     std::vector<MorphTarget> morph_targets;
@@ -57,6 +61,18 @@ struct FaceMesh {
     [[nodiscard]] std::size_t triangle_count() const { return indices.size() / 3; }
     /// The neutral positions of the mapped feature points (for FAPU and clone texturing).
     [[nodiscard]] fap::FeaturePointSet feature_points() const;
+    /// Vertex index of feature point `id`, or -1 when it is not mapped.
+    [[nodiscard]] std::int32_t vertex_of(fap::FeaturePointId id) const;
 };
+
+/// Name of a part ("Skin", "LeftIris", ...), as used in glTF extras and messages.
+[[nodiscard]] std::string_view part_name(Part part);
+/// Part for a name written by part_name(); nullopt when the name is unknown.
+[[nodiscard]] std::optional<Part> parse_part(std::string_view name);
+
+/// Area-weighted vertex normals of a triangle mesh: `normals` (3 per vertex, same size as
+/// `positions`) is overwritten. Allocation-free; vertices in no triangle get (0, 0, 1).
+void compute_normals(std::span<const float> positions, std::span<const std::uint32_t> indices,
+                     std::span<float> normals);
 
 }  // namespace player
