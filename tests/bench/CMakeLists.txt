@@ -15,3 +15,7 @@ target_link_libraries(bench_transport PRIVATE fap::transport benchmark::benchmar
 target_compile_definitions(bench_transport PRIVATE
   BENCH_TRANSPORT_PEER="$<TARGET_FILE:bench_transport_peer>")
 add_dependencies(bench_transport bench_transport_peer)
+
+# --- player deform: Deformer::apply per frame on the default head (with / without normals) ---
+add_executable(bench_deform bench_deform.cpp)
+target_link_libraries(bench_deform PRIVATE player::deform benchmark::benchmark fap_warnings)
