@@ -268,6 +268,24 @@ TEST_F(TransportLoopback, coded_payloads_arrive_with_sequence_numbers) {
     }
 }
 
+TEST_F(TransportLoopback, best_effort_reader_matches_reliable_writer) {
+    const std::string face = unique_face("besteffort");
+    ft::Participant participant(test_domain());
+    ft::FapReader reader(participant, {ft::Delivery::BestEffort, face});
+    ft::FapWriter writer(participant, face);  // Reliable by default
+    ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+    ASSERT_TRUE(writer.publish(pattern_frame(5)));
+    std::vector<ft::FapSample> got;
+    const auto deadline = Clock::now() + 5s;
+    while (got.empty() && Clock::now() < deadline) {
+        if (reader.wait_for(50ms)) {
+            got = reader.take();
+        }
+    }
+    ASSERT_EQ(got.size(), 1U);
+    EXPECT_EQ(got[0].frame, pattern_frame(5));
+}
+
 TEST_F(TransportLoopback, config_file_and_conflicting_config_in_one_process) {
     // A second domain, configured from the checked-in loopback file.
     const std::uint32_t domain = test_domain() + 100;

@@ -79,7 +79,8 @@ Qos description_qos() {
     dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, to_dds(kMaxBlockingTime));
     dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
-    // Ignored by readers; on the writer it makes a crashed tracker's face disappear quickly.
+    // On the writer: a crashed tracker's face disappears within a lease. On the reader it is the
+    // requested lease, which our writers' equal offer satisfies.
     dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds(kLivelinessLease));
     return qos;
 }
