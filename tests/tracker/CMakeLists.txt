@@ -3,7 +3,7 @@
 
 # --- test_tracker_node: tracker_node options, adapters, the built binary, eval/compare tools ---
 add_executable(test_tracker_node test_tracker_node.cpp)
-target_link_libraries(test_tracker_node PRIVATE tracker_node_app tracker::core fap::core
+target_link_libraries(test_tracker_node PRIVATE tracker_node_app tracker::core fap::core fap::transport
                       opencv_imgcodecs opencv_imgproc opencv_videoio nlohmann_json::nlohmann_json
                       GTest::gtest_main fap_warnings)
 target_compile_definitions(test_tracker_node PRIVATE
@@ -22,5 +22,5 @@ target_compile_definitions(test_tracker_core PRIVATE FAP_SHARED_DATA="${FAP_SHAR
 gtest_discover_tests(test_tracker_core PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
 # eval_franck: developer harness, per-feature errors against the FG-NET GT (not run by ctest).
 add_executable(eval_franck eval_franck.cpp)
-target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgproc opencv_videoio
+target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcodecs opencv_imgproc opencv_videoio
                       fap_warnings)

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,7 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/transport/transport.hpp"
 #include "node/atomic_output.hpp"
 #include "node/points_out.hpp"
 #include "node/track_csv.hpp"
@@ -530,6 +532,56 @@ TEST(TrackerNodeBinary, usage_errors_exit_2) {
     const auto h = run(TRACKER_NODE_PATH, {"--help"});
     EXPECT_EQ(h.code, 0);
     EXPECT_NE(h.output.find("--auto-init"), std::string::npos);
+}
+
+TEST(TrackerNodeBinary, publish_sends_description_and_every_frame_over_loopback) {
+    TempDir dir;
+    const int n = 8;
+    const fs::path video = write_synthetic_video(dir.path(), n);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    const std::string face = "tn_test_" + std::to_string(::getpid());
+    // Built-in loopback-only config (no CYCLONEDDS_URI in tests); a domain of its own.
+    const std::uint32_t domain = 150 + static_cast<std::uint32_t>(::getpid() % 50);
+    fap::transport::Participant participant(domain);
+    fap::transport::ReaderOptions ro;
+    ro.face_id = face;
+    fap::transport::FapReader frames(participant, ro);
+    fap::transport::FaceDescriptionReader descriptions(participant, ro);
+    const auto r =
+            run(TRACKER_NODE_PATH,
+                {"--input", video.string(), "--init", (dir / "boxes.json").string(), "--publish",
+                 "--domain", std::to_string(domain), "--face-id", face, "--wait-readers", "1",
+                 "--fap-out", (dir / "t.fap").string(), "--log-level", "warn"});
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::vector<fap::transport::FapSample> got;
+    for (int i = 0; i < 50 && got.size() < static_cast<std::size_t>(n); ++i) {
+        (void)frames.wait_for(std::chrono::milliseconds(100));
+        for (auto& s : frames.take()) {
+            got.push_back(std::move(s));
+        }
+    }
+    ASSERT_EQ(got.size(), static_cast<std::size_t>(n));
+    const fap::FapAnimation file = fap::read_fap_file(dir / "t.fap");
+    for (int i = 0; i < n; ++i) {
+        EXPECT_EQ(got[static_cast<std::size_t>(i)].face_id, face);
+        EXPECT_EQ(got[static_cast<std::size_t>(i)].frame.frame_number,
+                  static_cast<std::uint32_t>(i));
+        // What goes over DDS is what goes into the file.
+        EXPECT_EQ(got[static_cast<std::size_t>(i)].frame.mask,
+                  file.frames[static_cast<std::size_t>(i)].mask);
+        EXPECT_EQ(got[static_cast<std::size_t>(i)].frame.values,
+                  file.frames[static_cast<std::size_t>(i)].values);
+    }
+    std::vector<fap::transport::FaceDescription> desc;
+    for (int i = 0; i < 20 && desc.empty(); ++i) {
+        (void)descriptions.wait_for(std::chrono::milliseconds(100));
+        desc = descriptions.take();
+    }
+    ASSERT_EQ(desc.size(), 1u);
+    EXPECT_EQ(desc[0].face_id, face);
+    EXPECT_DOUBLE_EQ(desc[0].fps, 25);
+    EXPECT_GT(desc[0].fapu.es0, 0);
+    EXPECT_TRUE(desc[0].neutral.has(fap::fp("3.5")));
 }
 
 // ---------------------------------------------------------------------------------------------

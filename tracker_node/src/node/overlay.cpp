@@ -3,7 +3,9 @@
 #include "node/overlay.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -26,12 +28,32 @@ const cv::Scalar kHeld{0, 140, 255};
 
 cv::Point px(const cv::Point2f& p) { return {cvRound(p.x), cvRound(p.y)}; }
 
-void draw_box(cv::Mat& img, const cv::Rect& r, cv::Point2f shift) {
+// The init boxes move with the head: translated with the nose, rotated by the roll and scaled
+// about it, so the overlay shows where the tracker believes the regions are now.
+void draw_box(cv::Mat& img, const cv::Rect& r, const cv::Point2f& pivot, const TrackResult& t) {
     if (r.area() <= 0) {
         return;
     }
-    const cv::Rect moved(r.x + cvRound(shift.x), r.y + cvRound(shift.y), r.width, r.height);
-    cv::rectangle(img, moved, kBox, 1, cv::LINE_AA);
+    const float c = std::cos(t.head_roll_rad);
+    const float s = std::sin(t.head_roll_rad);
+    const cv::Point2f d = (cv::Point2f(static_cast<float>(r.x) + static_cast<float>(r.width) / 2,
+                                       static_cast<float>(r.y) + static_cast<float>(r.height) / 2) -
+                           pivot) *
+                          t.head_scale;
+    // Counter-clockwise on screen (y down): x' = x c + y s, y' = -x s + y c.
+    const cv::Point2f centre =
+            pivot + t.head_translation + cv::Point2f(d.x * c + d.y * s, -d.x * s + d.y * c);
+    const cv::RotatedRect box(
+            centre,
+            cv::Size2f(static_cast<float>(r.width), static_cast<float>(r.height)) * t.head_scale,
+            -t.head_roll_rad * 180.0f / static_cast<float>(CV_PI));
+    std::array<cv::Point2f, 4> corners;
+    box.points(corners.data());
+    std::vector<cv::Point> poly;
+    for (const auto& p : corners) {
+        poly.push_back(px(p));
+    }
+    cv::polylines(img, poly, true, kBox, 1, cv::LINE_AA);
 }
 
 void polyline(cv::Mat& img, const TrackResult& r, std::initializer_list<P> pts,
@@ -86,10 +108,12 @@ std::string lower(std::string s) {
 }  // namespace
 
 void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, std::uint32_t frame) {
-    const cv::Point2f shift = r.head_translation;
+    const cv::Point2f pivot(
+            static_cast<float>(boxes.nose.x) + static_cast<float>(boxes.nose.width) / 2,
+            static_cast<float>(boxes.nose.y) + static_cast<float>(boxes.nose.height) / 2);
     for (const cv::Rect& b : {boxes.left_pupil, boxes.right_pupil, boxes.left_brow,
                               boxes.right_brow, boxes.nose, boxes.mouth}) {
-        draw_box(bgr, b, shift);
+        draw_box(bgr, b, pivot, r);
     }
     const float eye_half =
             1.6f * static_cast<float>(std::max(boxes.left_pupil.width, boxes.right_pupil.width));
