@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 // Developer harness: tracks franck.webm and prints per-feature errors against the FG-NET GT.
-// Usage: eval_franck <shared_data_dir> [gt|auto] [first last ...ranges]
+// Usage: eval_franck <shared_data_dir> [gt|auto] [tune|report] [dump.csv]
+// "tune" (the default) tracks and prints frames 0-2499 only, the half the defaults are tuned on;
+// "report" adds the held-out half 2500-4997. With a snapshot folder as the fifth argument, every
+// 125th frame (of the printed half) is written as a 3x face crop: GT green, tracked red.
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -13,18 +17,27 @@ using namespace tracker;
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: eval_franck <shared_data_dir> [gt|auto] [dump.csv]\n");
+        std::fprintf(stderr,
+                     "usage: eval_franck <shared_data_dir> [gt|auto] [tune|report] [dump.csv]\n");
         return 2;
     }
     const std::string data = argv[1];
     const std::string mode = argc > 2 ? argv[2] : "gt";
+    const std::string half = argc > 3 ? argv[3] : "tune";
+    if (half != "tune" && half != "report") {
+        std::fprintf(stderr, "eval_franck: third argument must be tune or report, got '%s'\n",
+                     half.c_str());
+        return 2;
+    }
+    const bool report = half == "report";
     const auto gt = test::load_franck_gt(data + "/talking_face_gt/franck_gt68_webm360.txt");
     cv::VideoCapture cap(data + "/video/franck.webm");
     if (gt.empty() || !cap.isOpened()) {
         std::fprintf(stderr, "cannot read data\n");
         return 1;
     }
-    FILE* dump = argc > 3 ? std::fopen(argv[3], "w") : nullptr;
+    FILE* dump = argc > 4 ? std::fopen(argv[4], "w") : nullptr;
+    const std::string snap_dir = argc > 5 ? argv[5] : "";
     cv::Mat bgr;
     cv::Mat gray;
     cap >> bgr;
@@ -54,7 +67,7 @@ int main(int argc, char** argv) {
         err_px[r].assign(kNumTrackedPoints, {});
         err_iod[r].assign(kNumTrackedPoints, {});
     }
-    int lost_run = 0, max_lost_run = 0, lost_total = 0, closed = 0;
+    int lost_run = 0, max_lost_run = 0, lost_total = 0, closed = 0, held = 0;
     int frame = 0;
     std::map<std::string, int> shapes;
     while (true) {
@@ -65,7 +78,7 @@ int main(int argc, char** argv) {
             cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
         }
         const TrackResult r = t.track(gray);
-        if (frame >= static_cast<int>(gt.size()))
+        if (frame >= static_cast<int>(gt.size()) || (!report && frame >= 2500))
             break;
         const auto& g = gt[static_cast<std::size_t>(frame)];
         if (r.state == TrackState::Lost) {
@@ -76,6 +89,8 @@ int main(int argc, char** argv) {
         }
         if (r.state == TrackState::EyeClosed)
             ++closed;
+        if (r.state == TrackState::Held)
+            ++held;
         shapes[std::string(r.mouth_shape)]++;
         const float iod = static_cast<float>(cv::norm(g[31] - g[36]));
         const int range = frame < 2500 ? 0 : 1;
@@ -100,6 +115,37 @@ int main(int argc, char** argv) {
         }
         if (dump)
             std::fprintf(dump, "\n");
+        if (!snap_dir.empty() && frame % 125 == 0) {
+            // Face at 3x, and the mouth at 6x (the corners are a few pixels wide).
+            const cv::Point2f fc = 0.5f * (g[36] + g[31]) + cv::Point2f(0, 0.6f * iod);
+            const cv::Point2f mc = 0.5f * (g[48] + g[54]);
+            const auto snap = [&](cv::Point2f c, float hw, float hh, float zoom, const char* tag) {
+                const cv::Rect roi =
+                        cv::Rect(static_cast<int>(c.x - hw * iod), static_cast<int>(c.y - hh * iod),
+                                 static_cast<int>(2 * hw * iod), static_cast<int>(2 * hh * iod)) &
+                        cv::Rect(0, 0, gray.cols, gray.rows);
+                cv::Mat big;
+                cv::resize(bgr(roi), big, cv::Size(), zoom, zoom, cv::INTER_CUBIC);
+                const auto mark = [&](cv::Point2f q, cv::Scalar col) {
+                    const cv::Point2f o =
+                            (q - cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y)) +
+                             cv::Point2f(0.5f, 0.5f)) *
+                            zoom;
+                    cv::circle(big, cv::Point(static_cast<int>(o.x), static_cast<int>(o.y)), 2, col,
+                               -1);
+                };
+                for (int i = 0; i < kNumTrackedPoints; ++i) {
+                    const auto p = static_cast<TrackedPoint>(i);
+                    if (const auto gp = test::gt_point(g, p))
+                        mark(*gp, {0, 255, 0});
+                    if (const auto& tp = r.point(p))
+                        mark(*tp, {0, 0, 255});
+                }
+                cv::imwrite(snap_dir + "/" + tag + std::to_string(frame) + ".png", big);
+            };
+            snap(fc, 1.1f, 1.2f, 3, "f");
+            snap(mc, 0.6f, 0.35f, 6, "m");
+        }
         ++frame;
     }
     const auto q = [](std::vector<float> v, float f) {
@@ -108,15 +154,15 @@ int main(int argc, char** argv) {
         std::sort(v.begin(), v.end());
         return v[static_cast<std::size_t>(f * static_cast<float>(v.size() - 1))];
     };
-    std::printf("frames %d lost %d max_lost_run %d eye_closed %d\n", frame, lost_total,
-                max_lost_run, closed);
+    std::printf("frames %d lost %d max_lost_run %d eye_closed %d held %d\n", frame, lost_total,
+                max_lost_run, closed, held);
     for (auto& [k, v] : shapes) std::printf("  shape %s %d\n", k.c_str(), v);
     std::printf("%-6s %-22s | %8s %8s %8s %8s | %8s %8s %8s %8s\n", "fp", "point", "med0px",
                 "p90px", "med0%", "p90%", "med1px", "p90px", "med1%", "p90%");
     for (int i = 0; i < kNumTrackedPoints; ++i) {
         const auto p = static_cast<TrackedPoint>(i);
         std::printf("%-6s %-22d |", feature_point_of(p).str().c_str(), i);
-        for (int r = 0; r < 2; ++r) {
+        for (int r = 0; r < (report ? 2 : 1); ++r) {
             auto& a = err_px[r][static_cast<std::size_t>(i)];
             auto& b = err_iod[r][static_cast<std::size_t>(i)];
             std::printf(" %8.2f %8.2f %8.2f %8.2f |", q(a, 0.5f), q(a, 0.9f), q(b, 0.5f),

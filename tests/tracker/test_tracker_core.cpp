@@ -116,6 +116,37 @@ TEST(Stages, edges_along_a_step_profile) {
     EXPECT_NEAR(edges[0].pos, 9.5, 0.6);
 }
 
+// A lip line on noisy skin that curves up near its end (a smile) and runs on as a faint crease:
+// the corner is the end of the dark line, not the end of the crease.
+TEST(Stages, lip_corner_is_the_end_of_the_dark_line) {
+    cv::Mat img(80, 160, CV_8UC1, cv::Scalar(160));
+    cv::Mat noise(img.size(), CV_8UC1);
+    cv::RNG rng(3);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 6);
+    cv::add(img, noise, img, cv::noArray(), CV_8U);
+    const auto pt = [](float x, float y) {
+        return cv::Point(static_cast<int>(std::lround(x * 16)),
+                         static_cast<int>(std::lround(y * 16)));
+    };
+    // Straight from x = 40 to 100, then rising 4 px to the corner at (120, 36).
+    cv::line(img, pt(40, 40), pt(100, 40), cv::Scalar(70), 2, cv::LINE_AA, 4);
+    cv::line(img, pt(100, 40), pt(120, 36), cv::Scalar(80), 2, cv::LINE_AA, 4);
+    cv::line(img, pt(120, 36), pt(135, 48), cv::Scalar(145), 1, cv::LINE_AA, 4);  // crease
+    const LipCornerFit f = find_lip_corner(img, {70, 40}, +1, 75, 0, 118, 8, 60);
+    ASSERT_TRUE(f.valid);
+    EXPECT_NEAR(f.corner.x, 121, 1.5);
+    EXPECT_NEAR(f.corner.y, 36, 1.0);
+    EXPECT_GT(f.line_depth, 30);
+    // The other way: the line end at x = 40.
+    const LipCornerFit g = find_lip_corner(img, {70, 40}, -1, 60, 0, 45, 8, 60);
+    ASSERT_TRUE(g.valid);
+    EXPECT_NEAR(g.corner.x, 39, 1.5);  // the round line cap ends 1 px out
+    EXPECT_NEAR(g.corner.y, 40, 1.0);
+    // No line: nothing valid near a flat patch.
+    const LipCornerFit h = find_lip_corner(img, {70, 15}, +1, 40, 0, 90, 8, 60);
+    EXPECT_FALSE(h.valid && h.line_depth > 15);
+}
+
 TEST(Stages, plausible_rejects_jumps) {
     const MotionLimits lim{-0.2f, 0.2f, -0.1f, 0.1f, 0.05f};
     EXPECT_TRUE(plausible({0.1f, 0.0f}, {0.01f, 0}, lim));
@@ -434,5 +465,5 @@ TEST(RealFranck, short_run_stays_near_ground_truth) {
     };
     EXPECT_EQ(lost, 0);
     EXPECT_LT(median(pupil), 0.05f);
-    EXPECT_LT(median(corner), 0.20f);
+    EXPECT_LT(median(corner), 0.06f);
 }

@@ -59,6 +59,9 @@ const std::array<TrackedPoint, kNumTrackedPoints>& tracked_points() {
 namespace {
 
 using P = TrackedPoint;
+// Lip-corner prior widths in IOD units: init trusts the corner boxes, tracking the prediction.
+constexpr float kCornerPriorInit = 0.08f;
+constexpr float kCornerPriorTrack = 0.12f;
 constexpr std::size_t idx(P p) { return static_cast<std::size_t>(p); }
 
 cv::Point2f center(const cv::Rect& r) {
@@ -103,7 +106,8 @@ struct FaceTracker::Impl {
     MouthModel mouth_model;
     float mouth_y0_off = 0;  // profile start relative to the nose base, head frame
     int mouth_len = 0;
-    cv::Mat corner_templ[2];  // 0 = left corner (image right)
+    cv::Mat corner_templ[2];         // 0 = left corner (image right)
+    float corner_depth[2] = {4, 4};  // depth of the lip line just inside each neutral corner
     cv::Point2f corner_templ_off[2];
     std::array<cv::Point2f, kNumTrackedPoints> rel0{};  // neutral offsets from the anchor
     TrackResult neutral_result;
@@ -236,21 +240,26 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     const float line_y = static_cast<float>(y0) + mouth_model.lip_line;
     const cv::Point2f start(mcx, line_y);
     const float slope = std::tan(eye_angle0);
+    // Corners: the end of the dark line between the lips, pulled towards the corner boxes (which
+    // the user places on the corners); the old line walk is the fallback.
+    const int corner_len = static_cast<int>(std::lround(0.75f * static_cast<float>(mb.width)));
     cv::Point2f cl =
             follow_lip_line(g, start, +1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
     cv::Point2f cr =
             follow_lip_line(g, start, -1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
+    for (int side = 0; side < 2; ++side) {
+        const cv::Rect cb = to_work(side == 0 ? boxes.left_corner : boxes.right_corner);
+        const LipCornerFit cf =
+                find_lip_corner(g, start, side == 0 ? 1 : -1, corner_len, slope, center(cb).x,
+                                kCornerPriorInit * iod0, mouth_model.line_depth);
+        cv::Point2f& c = side == 0 ? cl : cr;
+        if (cf.valid) {
+            c = cf.corner;
+        }
+        corner_depth[side] = cf.valid ? std::max(2.0f, cf.line_depth) : mouth_model.line_depth;
+    }
     // The corner boxes are placed on the corners: a lip line that fades early or runs on into a
     // crease is held to the central half of its box (in x; roll moves the corners in y).
-    const auto clamp_to = [](cv::Point2f p, const cv::Rect& r) {
-        const cv::Point2f c = center(r);
-        const float hx = 0.25f * static_cast<float>(r.width);
-        const float hy = 0.5f * static_cast<float>(r.height);
-        return cv::Point2f(std::clamp(p.x, c.x - hx, c.x + hx),
-                           std::clamp(p.y, c.y - hy, c.y + hy));
-    };
-    cl = clamp_to(cl, to_work(boxes.left_corner));
-    cr = clamp_to(cr, to_work(boxes.right_corner));
     pts[idx(P::LeftLipCorner)] = cl;
     pts[idx(P::RightLipCorner)] = cr;
     const float mx = 0.5f * (cl.x + cr.x);
@@ -480,26 +489,14 @@ void FaceTracker::Impl::measure(TrackResult& r) {
         rel[idx(lo)] = to_rel(*pts[idx(lo)]);
     }
 
-    // Mouth (4.2): corners by their texture, then the vertical edge line between them.
+    // Mouth (4.2): the vertical edge line at the predicted mouth centre gives the lip line, the
+    // corners are the ends of the dark line traced from there; corner texture is the fallback.
     const P corner_id[2] = {P::LeftLipCorner, P::RightLipCorner};
-    const int rc = std::max(3, static_cast<int>(std::lround(0.15f * iod * opt.search_scale)));
-    float corner_score = 0;
-    cv::Point2f corner[2];
+    cv::Point2f corner_pred[2];
     for (int s = 0; s < 2; ++s) {
-        const cv::Point2f pc = from_rel(0.5f * (rel0[idx(corner_id[s])] + rel[idx(corner_id[s])]));
-        const TemplateMatch cm =
-                match_template_near(g, corner_templ[s], pc - corner_templ_off[s], rc, score_buf);
-        corner[s] = cm.score > 0.4f ? cm.top_left + corner_templ_off[s] : pc;
-        corner_score += 0.5f * std::max(0.0f, cm.score);
+        corner_pred[s] = from_rel(0.5f * (rel0[idx(corner_id[s])] + rel[idx(corner_id[s])]));
     }
-    const float width = norm(to_rel(corner[0]) - to_rel(corner[1]));
-    const float width0 = norm(rel0[idx(P::LeftLipCorner)] - rel0[idx(P::RightLipCorner)]);
-    if (width < 0.6f * width0 || width > 1.6f * width0) {
-        r.held_mouth = true;
-        corner[0] = pred(corner_id[0]);
-        corner[1] = pred(corner_id[1]);
-    }
-    const float mx = 0.5f * (corner[0].x + corner[1].x);
+    const float mx = 0.5f * (corner_pred[0].x + corner_pred[1].x);
     const cv::Point2f nose_base = pred(P::NoseBase);
     pts[idx(P::NoseBase)] = nose_base;
     const int y0 = static_cast<int>(std::lround(nose_base.y + mouth_y0_off * scale));
@@ -513,6 +510,36 @@ void FaceTracker::Impl::measure(TrackResult& r) {
             fit_mouth(profile, mouth_model, shift, have_mouth ? &last_mouth : nullptr, 0.5f * iod);
     last_mouth = mf;
     have_mouth = true;
+
+    const int rc = std::max(3, static_cast<int>(std::lround(0.15f * iod * opt.search_scale)));
+    float corner_score = 0;
+    cv::Point2f corner[2];
+    const cv::Point2f line_start(mx,
+                                 static_cast<float>(y0) + 0.5f * (mf.upper_inner + mf.lower_inner));
+    const float slope = std::tan(eye_angle0 + theta);
+    for (int s = 0; s < 2; ++s) {
+        const int dir = s == 0 ? 1 : -1;
+        const float reach = std::abs(corner_pred[s].x - mx) + 0.3f * iod;
+        const LipCornerFit cf =
+                find_lip_corner(g, line_start, dir, static_cast<int>(std::lround(reach)), slope,
+                                corner_pred[s].x, kCornerPriorTrack * iod, corner_depth[s]);
+        if (cf.valid && cf.line_depth > 0.3f * corner_depth[s]) {
+            corner[s] = cf.corner;
+            corner_score += 0.5f * std::min(1.0f, cf.line_depth / corner_depth[s]);
+            continue;
+        }
+        const TemplateMatch cm = match_template_near(
+                g, corner_templ[s], corner_pred[s] - corner_templ_off[s], rc, score_buf);
+        corner[s] = cm.score > 0.4f ? cm.top_left + corner_templ_off[s] : corner_pred[s];
+        corner_score += 0.5f * std::max(0.0f, cm.score);
+    }
+    const float width = norm(to_rel(corner[0]) - to_rel(corner[1]));
+    const float width0 = norm(rel0[idx(P::LeftLipCorner)] - rel0[idx(P::RightLipCorner)]);
+    if (width < 0.6f * width0 || width > 1.6f * width0) {
+        r.held_mouth = true;
+        corner[0] = pred(corner_id[0]);
+        corner[1] = pred(corner_id[1]);
+    }
     const float fy = static_cast<float>(y0);
     pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, fy + mf.upper_outer);
     pts[idx(P::UpperLipInner)] = cv::Point2f(mx, fy + mf.upper_inner);

@@ -134,6 +134,27 @@ struct MouthFit {
                                           float max_len, float end_fraction = 0.35f,
                                           float slope = 0.0f);
 
+/// A lip corner found as the end of the dark line between the lips.
+struct LipCornerFit {
+    cv::Point2f corner{0, 0};
+    float line_depth = 0;  ///< mean valley depth of the line just inside the corner (gray levels)
+    float step = 0;        ///< depth inside minus depth outside the corner (gray levels)
+    bool valid = false;    ///< false when no dark line leads to a corner in the search range
+};
+/// Finds one lip corner (4.2) in two steps. First the darkest path of the inter-lip line is traced
+/// from `start` (a point on the line, usually the mouth centre) in x direction `dir` (+1/-1) for
+/// `max_len` columns, by dynamic programming over rows (valley depth = darker than the rows
+/// `half_gap` px above and below; 1 px of y per column at most, a cost per y change; `slope` is the
+/// expected dy/dx of a straight line, from head roll). Then along that path the corner is the
+/// column where the depth steps down most sharply, over windows of `window` columns, with a
+/// quadratic prior that pulls towards `predicted_x` (`prior_px` = distance at which the prior
+/// costs as much as the neutral line's depth, `ref_depth`). Invalid when the path is too short
+/// or the step is not positive.
+[[nodiscard]] LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir,
+                                           int max_len, float slope, float predicted_x,
+                                           float prior_px, float ref_depth, int window = 5,
+                                           int half_gap = 3);
+
 // ---- Data check (4.3.4) -----------------------------------------------------------------------
 
 /// Plausible movement of a feature against its neutral position, in units of the neutral
