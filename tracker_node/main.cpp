@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
             std::cout << *options.help;
             return 0;
         }
+        tracker::node::stop_on_signals();
         tracker::node::run_tracker(options, tracker::node::Log(options.log_level));
         return 0;
     } catch (const fap::UsageError& e) {

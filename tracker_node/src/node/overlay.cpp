@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "fap/error.hpp"
@@ -198,6 +199,11 @@ void OverlayWriter::write(const cv::Mat& bgr) { writer_.write(bgr); }
 
 void OverlayWriter::commit() {
     writer_.release();
+    std::error_code ec;
+    if (std::filesystem::file_size(file_->temp_path(), ec) == 0 || ec) {
+        throw fap::InputError("cannot write overlay video '" + file_->final_path().string() +
+                              "': the encoder wrote nothing");
+    }
     file_->commit();
 }
 

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -25,6 +26,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+volatile std::sig_atomic_t g_stop = 0;
+
+void on_stop_signal(int sig) {
+    g_stop = 1;
+    std::signal(sig, SIG_DFL);
+}
+
 double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -45,6 +53,11 @@ InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::in
 }
 
 }  // namespace
+
+void stop_on_signals() {
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+}
 
 double RunStats::fps_tracking() const {
     return track_seconds > 0 ? static_cast<double>(frames) / track_seconds : 0;
@@ -138,6 +151,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
     Clock::time_point t_report = t_loop;
     do {
         if (o.max_frames > 0 && stats.frames >= o.max_frames) {
+            break;
+        }
+        if (g_stop != 0) {
+            FAP_NODE_LOG(log, Warn, "stopped by a signal after " << stats.frames << " frames");
             break;
         }
         if (stats.frames > 0) {

@@ -32,6 +32,10 @@ struct RunStats {
 /// source, init boxes that do not fit, auto-init finding no face, unwritable outputs).
 RunStats run_tracker(const TrackerNodeOptions& options, const Log& log);
 
+/// Makes SIGINT and SIGTERM end the run after the current frame, with every output completed
+/// (a camera has no end otherwise). A second signal kills the process as usual.
+void stop_on_signals();
+
 /// The --stats-json text for `stats` of a run over `input`.
 [[nodiscard]] std::string format_stats_json(const RunStats& stats, const std::string& input);
 
