@@ -212,39 +212,13 @@ TEST(TrackerNodeOptions, minimal_run_gets_defaults) {
 }
 
 TEST(TrackerNodeOptions, all_flags_are_read) {
-    const auto o = parse({"--input",
-                          "camera:1",
-                          "--init",
-                          "b.json",
-                          "--init-out",
-                          "b2.json",
-                          "--face-id",
-                          "alice",
-                          "--fap-out",
-                          "o.fap",
-                          "--track-out",
-                          "t.csv",
-                          "--overlay",
-                          "o.mp4",
-                          "--stats-json",
-                          "s.json",
-                          "--points-out",
-                          "p.json",
-                          "--max-frames",
-                          "10",
-                          "--start-frame",
-                          "5",
-                          "--fps",
-                          "30",
-                          "--publish",
-                          "--dds-config",
-                          "lo.xml",
-                          "--domain",
-                          "7",
-                          "--wait-readers",
-                          "1",
-                          "--log-level",
-                          "debug"});
+    const auto o = parse(
+            {"--input",        "camera:1",   "--init",        "b.json", "--init-out",   "b2.json",
+             "--face-id",      "alice",      "--fap-out",     "o.fap",  "--track-out",  "t.csv",
+             "--overlay",      "o.mp4",      "--stats-json",  "s.json", "--points-out", "p.json",
+             "--max-frames",   "10",         "--start-frame", "5",      "--fps",        "30",
+             "--publish",      "--realtime", "--dds-config",  "lo.xml", "--domain",     "7",
+             "--wait-readers", "1",          "--log-level",   "debug"});
     EXPECT_EQ(o.init_path, fs::path("b.json"));
     EXPECT_FALSE(o.auto_init);
     EXPECT_EQ(o.init_out, fs::path("b2.json"));
@@ -257,6 +231,7 @@ TEST(TrackerNodeOptions, all_flags_are_read) {
     EXPECT_EQ(o.start_frame, 5);
     EXPECT_DOUBLE_EQ(o.fps, 30);
     EXPECT_TRUE(o.publish);
+    EXPECT_TRUE(o.realtime);
     EXPECT_EQ(o.dds_config, fs::path("lo.xml"));
     EXPECT_EQ(o.domain, 7);
     EXPECT_EQ(o.wait_readers, 1);
@@ -269,7 +244,7 @@ TEST(TrackerNodeOptions, help_lists_every_flag) {
     for (const char* flag :
          {"--input", "--init", "--auto-init", "--init-out", "--face-id", "--fap-out", "--track-out",
           "--overlay", "--max-frames", "--start-frame", "--stats-json", "--points-out", "--publish",
-          "--dds-config", "--domain", "--log-level", "--fps"}) {
+          "--dds-config", "--domain", "--log-level", "--fps", "--realtime", "--wait-readers"}) {
         EXPECT_NE(o.help->find(flag), std::string::npos) << flag;
     }
 }

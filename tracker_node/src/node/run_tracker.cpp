@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <thread>
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
@@ -161,6 +162,11 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
             cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
         }
         const auto frame = static_cast<std::uint32_t>(stats.frames);
+        if (o.realtime) {
+            std::this_thread::sleep_until(
+                    t_loop + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(frame / stats.fps)));
+        }
         const Clock::time_point t0 = Clock::now();
         const TrackResult r = tracker.track(gray);
         fap::FapFrame faps = to_faps(r, neutral, fapu);

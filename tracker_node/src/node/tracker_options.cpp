@@ -76,6 +76,8 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             ->capture_default_str();
     app.add_option("--fps", o.fps, "Frame rate to assume (0 = the input's own, else 25)")
             ->capture_default_str();
+    app.add_flag("--realtime", o.realtime,
+                 "Pace the frames at the frame rate, as a camera would (for a file or folder)");
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
     app.add_option("--dds-config", dds_config,
                    "Cyclone DDS XML file used instead of the built-in loopback-only config "
