@@ -25,6 +25,7 @@
 #include "node/track_csv.hpp"
 #include "node/tracker_options.hpp"
 #include "node/video_source.hpp"
+#include "player/texture_points.hpp"
 #include "tracker/init_boxes.hpp"
 
 namespace fs = std::filesystem;
@@ -354,6 +355,11 @@ TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {
     EXPECT_EQ(j["points"].size(), 2u);
     EXPECT_DOUBLE_EQ(j["points"]["3.5"][0].get<double>(), 150.5);
     EXPECT_DOUBLE_EQ(j["points"]["3.5"][1].get<double>(), 80.25);
+    // The player's own reader accepts it.
+    const player::TexturePoints tp = player::read_texture_points(dir / "pts.json");
+    EXPECT_EQ(tp.image, "pts_neutral.png");
+    EXPECT_EQ(tp.points.count(), 2);
+    EXPECT_DOUBLE_EQ(tp.points.at(fap::fp("8.4")).x, 100);
     const cv::Mat back = cv::imread((dir / "pts_neutral.png").string());
     ASSERT_FALSE(back.empty());
     EXPECT_EQ(back.size(), img.size());
@@ -497,6 +503,29 @@ TEST(TrackerNodeBinary, bad_init_file_fails_and_leaves_no_output) {
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_NE(r.output.find("boxes.json"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "t.fap"));
+}
+
+TEST(TrackerNodeBinary, bad_output_name_fails_before_writing_anything) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 3);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    for (const std::vector<std::string>& bad :
+         {std::vector<std::string>{"--overlay", (dir / "o.xyz").string()},
+          std::vector<std::string>{"--fap-out", (dir / "nodir" / "t.fap").string()}}) {
+        std::vector<std::string> args{"--input",      video.string(),
+                                      "--init",       (dir / "boxes.json").string(),
+                                      "--points-out", (dir / "p.json").string(),
+                                      "--init-out",   (dir / "b2.json").string(),
+                                      "--track-out",  (dir / "t.csv").string()};
+        args.insert(args.end(), bad.begin(), bad.end());
+        const auto r = run(TRACKER_NODE_PATH, args);
+        EXPECT_EQ(r.code, 1) << r.output;
+        EXPECT_NE(r.output.find(bad[1]), std::string::npos) << r.output;
+        for (const char* f : {"p.json", "p_neutral.png", "b2.json", "t.csv"}) {
+            EXPECT_FALSE(fs::exists(dir / f)) << bad[0] << " left " << f;
+        }
+        EXPECT_TRUE(partial_files(dir.path()).empty());
+    }
 }
 
 TEST(TrackerNodeBinary, usage_errors_exit_2) {

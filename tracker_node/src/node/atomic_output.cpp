@@ -11,13 +11,17 @@
 namespace tracker::node {
 namespace fs = std::filesystem;
 
-AtomicOutput::AtomicOutput(fs::path final_path) : final_(std::move(final_path)) {
-    const fs::path parent = final_.parent_path();
+void require_output_folder(const fs::path& path) {
+    const fs::path parent = path.parent_path();
     std::error_code ec;
     if (!parent.empty() && !fs::is_directory(parent, ec)) {
-        throw fap::InputError("cannot write '" + final_.string() + "': folder '" + parent.string() +
+        throw fap::InputError("cannot write '" + path.string() + "': folder '" + parent.string() +
                               "' does not exist");
     }
+}
+
+AtomicOutput::AtomicOutput(fs::path final_path) : final_(std::move(final_path)) {
+    require_output_folder(final_);
     temp_ = final_;
     temp_.replace_filename(final_.stem().string() + ".partial-" + std::to_string(::getpid()) +
                            final_.extension().string());

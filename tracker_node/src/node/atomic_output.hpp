@@ -43,6 +43,9 @@ private:
     std::ofstream out_;
 };
 
+/// Throws fap::InputError naming `path` when its folder does not exist (checked before a long run).
+void require_output_folder(const std::filesystem::path& path);
+
 /// Writes `text` to `path` atomically (temp file, then rename).
 void write_text_file_atomic(const std::filesystem::path& path, const std::string& text);
 

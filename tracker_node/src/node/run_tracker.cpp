@@ -112,19 +112,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
 
     const InitBoxes boxes = obtain_boxes(o, gray, o.start_frame);
     FaceTracker tracker(boxes, gray);
-    if (!o.init_out.empty()) {
-        save_init_boxes(o.init_out, tracker.boxes(), gray.size());
+    // Every streamed output is opened first, so a bad name fails before anything is written.
+    if (!o.fap_out.empty()) {
+        require_output_folder(o.fap_out);
     }
-    const fap::FeaturePointSet neutral = tracker.neutral_points();
-    const fap::Fapu& fapu = tracker.fapu();
-    FAP_NODE_LOG(log, Info,
-                 "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
-                                              << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
-                                              << fapu.mw0);
-    if (!o.points_out.empty()) {
-        write_points_out(o.points_out, neutral, bgr);
-    }
-
     std::unique_ptr<TrackCsvWriter> csv;
     if (!o.track_out.empty()) {
         csv = std::make_unique<TrackCsvWriter>(o.track_out);
@@ -138,6 +129,19 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
     if (!o.stats_json.empty()) {
         stats_file = std::make_unique<AtomicTextFile>(o.stats_json);
     }
+    if (!o.init_out.empty()) {
+        save_init_boxes(o.init_out, tracker.boxes(), gray.size());
+    }
+    const fap::FeaturePointSet neutral = tracker.neutral_points();
+    const fap::Fapu& fapu = tracker.fapu();
+    FAP_NODE_LOG(log, Info,
+                 "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
+                                              << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
+                                              << fapu.mw0);
+    if (!o.points_out.empty()) {
+        write_points_out(o.points_out, neutral, bgr);
+    }
+
     std::unique_ptr<FapPublisher> publisher;
     if (o.publish) {
         publisher = std::make_unique<FapPublisher>(static_cast<std::uint32_t>(o.domain),
