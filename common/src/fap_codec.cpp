@@ -21,8 +21,8 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // [SECTION] Constants and the FAP partner table
 
-constexpr int kPacketVersion = 1;         // 4 bits in every intra packet
-constexpr int kStreamVersion = 1;         // 1 byte in the stream header
+constexpr int kPacketVersion = 2;         // 4 bits in every intra packet
+constexpr int kStreamVersion = 2;         // 1 byte in the stream header
 constexpr std::uint32_t kIntraP1 = 4096;  // fixed P(intra) = 1/16: a P packet pays 0.09 bit
 constexpr int kUnaryBins = 3;             // magnitudes 1..3 get their own adaptive bins
 constexpr int kEgContexts = 24;           // adaptive Exp-Golomb prefix bins (escape for the rest)
@@ -32,44 +32,73 @@ constexpr std::int64_t kMaxResidual = std::int64_t{1} << 40;  // far beyond any 
 constexpr int kMaxFapQuant = 31;
 constexpr std::array<char, 4> kMagic{'F', 'A', 'P', 'C'};
 
-// The FAP whose value (intra) or prediction error (predicted frames) is the best a-priori
-// predictor of FAP i+1: its mirror on the other side of the face, or for the outer lip its inner
-// lip twin. Always a lower FAP, so it is coded first. -1: none.
-constexpr std::array<std::int8_t, kNumFaps> make_partners() {
-    std::array<std::int8_t, kNumFaps> p{};
+// FAP pairs (a, b), 1-based, a < b: b is predicted from a, which is coded first.
+using FapTable = std::array<std::int8_t, kNumFaps>;
+template <std::size_t N>
+constexpr FapTable table_of(const std::array<std::pair<int, int>, N>& pairs) {
+    FapTable p{};
     for (auto& x : p) {
         x = -1;
     }
-    constexpr std::array<std::pair<int, int>, 19> kMirrors{{{6, 7},
-                                                            {8, 9},
-                                                            {10, 11},
-                                                            {12, 13},
-                                                            {19, 20},
-                                                            {21, 22},
-                                                            {23, 24},
-                                                            {25, 26},
-                                                            {27, 28},
-                                                            {29, 30},
-                                                            {31, 32},
-                                                            {33, 34},
-                                                            {35, 36},
-                                                            {37, 38},
-                                                            {39, 40},
-                                                            {41, 42},
-                                                            {61, 62},
-                                                            {65, 66},
-                                                            {67, 68}}};
-    for (const auto& [a, b] : kMirrors) {
+    for (const auto& [a, b] : pairs) {
         p[static_cast<std::size_t>(b - 1)] = static_cast<std::int8_t>(a - 1);
     }
+    return p;
+}
+
+// The FAP whose value (intra) or prediction error (predicted frames) is the best a-priori
+// predictor of FAP i+1: its mirror on the other side of the face, or for the outer lip its inner
+// lip twin. Always a lower FAP, so it is coded first. -1: none.
+constexpr FapTable make_partners() {
+    FapTable p = table_of(std::array<std::pair<int, int>, 19>{{{6, 7},
+                                                               {8, 9},
+                                                               {10, 11},
+                                                               {12, 13},
+                                                               {19, 20},
+                                                               {21, 22},
+                                                               {23, 24},
+                                                               {25, 26},
+                                                               {27, 28},
+                                                               {29, 30},
+                                                               {31, 32},
+                                                               {33, 34},
+                                                               {35, 36},
+                                                               {37, 38},
+                                                               {39, 40},
+                                                               {41, 42},
+                                                               {61, 62},
+                                                               {65, 66},
+                                                               {67, 68}}});
     for (int fap = 51; fap <= 60; ++fap) {  // outer lip 51..60 <-> inner lip 4..13
         p[static_cast<std::size_t>(fap - 1)] = static_cast<std::int8_t>(fap - 47 - 1);
     }
     return p;
 }
-constexpr std::array<std::int8_t, kNumFaps> kPartner = make_partners();
+constexpr FapTable kPartner = make_partners();
+
+// Intra frames also try a neighbour on the same side when a FAP has no masked partner: the
+// middle of a lip for its left point, the top eyelid for the bottom one, the inner brow for
+// the middle one and the middle for the outer one.
+constexpr FapTable kNeighbour = table_of(std::array<std::pair<int, int>, 10>{{{4, 8},
+                                                                              {5, 10},
+                                                                              {19, 21},
+                                                                              {20, 22},
+                                                                              {31, 33},
+                                                                              {32, 34},
+                                                                              {33, 35},
+                                                                              {34, 36},
+                                                                              {51, 55},
+                                                                              {52, 57}}});
 
 std::size_t idx(int i) { return static_cast<std::size_t>(i); }
+
+// A fixed prior for an adaptive bit: P(1) = p1 with the weight of `weight` observations.
+constexpr AdaptiveBit prior(double p1, double weight) {
+    const double n1 = p1 * weight * 10 + 0.5;
+    const double n0 = (1 - p1) * weight * 10 + 0.5;
+    return {static_cast<std::uint16_t>(n0 < 1 ? 1 : n0),
+            static_cast<std::uint16_t>(n1 < 1 ? 1 : n1)};
+}
 
 // ---------------------------------------------------------------------------------------------
 // [SECTION] Models and coding state
@@ -95,7 +124,7 @@ struct Models {
     std::array<AdaptiveBit, kNumFapGroups> group_any;
     std::array<AdaptiveBit, kNumFapGroups> group_all;
     std::array<AdaptiveBit, kNumFapGroups> group_changed;
-    std::array<AdaptiveBit, kNumFaps> mask_bit;
+    std::array<AdaptiveBit, 2> mask_bit;  // by the previous bit of the group: masks come in runs
     AdaptiveBit mask_changed;
 
     AdaptiveBit header_zero;
@@ -109,13 +138,43 @@ struct Models {
     std::array<AdaptiveBit, kNumFields> field_changed;
     std::array<AdaptiveBit, kNumFlags> flag;
 
-    AdaptiveBit intra_zero;
-    MagnitudeModel intra_mag;
+    // Intra values: by whether a partner or neighbour predicts the FAP.
+    std::array<AdaptiveBit, 2> intra_zero;
+    std::array<MagnitudeModel, 2> intra_mag;
     // Predicted frames: zero flag per FAP and per "was the previous difference zero", one
     // shared magnitude model (it learns from all FAPs, which matters between intra resets).
     std::array<std::array<AdaptiveBit, 2>, kNumFaps> p_zero;
     std::array<MagnitudeModel, 3> p_mag;  // by the size of the FAP's previous difference
 };
+
+// The state every packet stream restarts from at an intra packet: fixed priors shaped like
+// typical FAP streams (mostly unchanged masks, regular frames, many zero differences), so the
+// first frames after a restart cost less than with flat priors.
+Models initial_models() {
+    Models m;
+    m.group_all.fill(prior(0.8, 2));
+    m.group_changed.fill(prior(0.2, 2));
+    m.mask_bit[0] = prior(0.2, 2);
+    m.mask_bit[1] = prior(0.8, 2);
+    m.mask_changed = prior(0.05, 4);
+    m.frame_step_zero = prior(0.05, 4);
+    m.time_step_zero = prior(0.1, 4);
+    m.field_changed.fill(prior(0.2, 2));
+    for (auto& z : m.p_zero) {
+        z[0] = prior(0.6, 2);
+        z[1] = prior(0.25, 2);
+    }
+    m.intra_zero[1] = prior(0.3, 2);
+    for (auto& mm : m.p_mag) {
+        mm.unary.fill(prior(0.6, 2));
+        mm.eg.fill(prior(0.6, 2));
+    }
+    for (auto& mm : m.intra_mag) {
+        mm.unary.fill(prior(0.7, 2));
+        mm.eg.fill(prior(0.7, 2));
+    }
+    return m;
+}
 
 // What one packet carries, in the quantised domain.
 struct Symbols {
@@ -147,13 +206,18 @@ struct CodingState {
     // Backward-adaptive choice of the FAP whose prediction error predicts FAP k's: the summed
     // |error| alone and against each earlier FAP j since the last intra packet.
     std::array<std::int64_t, kNumFaps> cost_alone{};
+    // Temporal alternative: the FAP's own previous error (constant velocity), and its cost.
+    std::array<std::int64_t, kNumFaps> last_err{};
+    std::array<std::int64_t, kNumFaps> cost_vel{};
     std::array<std::array<std::int64_t, kNumFaps>, kNumFaps> cost_pair{};
 
     void restart_models() {
-        models = Models{};
+        models = initial_models();
         last_zero.fill(1);
         last_size.fill(0);
         cost_alone.fill(0);
+        last_err.fill(0);
+        cost_vel.fill(0);
         for (auto& row : cost_pair) {
             row.fill(0);
         }
@@ -254,10 +318,18 @@ void code_unsigned(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::uint64_t&
 }
 
 template <class Io>
+void code_signed_rest(Io& io, MagnitudeModel& mm, std::int64_t& v);
+
+template <class Io>
 void code_signed(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::int64_t& v) {
-    if (!code_nonzero(io, zero, v)) {
-        return;
+    if (code_nonzero(io, zero, v)) {
+        code_signed_rest(io, mm, v);
     }
+}
+
+// Sign and magnitude of a non-zero value.
+template <class Io>
+void code_signed_rest(Io& io, MagnitudeModel& mm, std::int64_t& v) {
     bool negative = v < 0;
     io.bit(negative, mm.sign);
     std::uint64_t mag = magnitude(v);
@@ -271,25 +343,35 @@ void code_signed(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::int64_t& v)
     }
 }
 
-// Timestamps in ns are often round decimal numbers (40 000 000 at 25 fps): code the count of
-// trailing decimal zeros, then the rest.
+// Timestamps in ns are often round decimal numbers (40 000 000 at 25 fps): code whether the
+// value is zero, the count of its trailing decimal zeros (5 bits), then the rest.
 template <class Io>
 void code_decimal(Io& io, Models& m, std::int64_t& v) {
+    if (!code_nonzero(io, m.header_zero, v)) {
+        return;
+    }
     std::uint64_t zeros = 0;
     std::int64_t rest = v;
     if constexpr (!Io::kDecoding) {
-        while (rest != 0 && zeros < 18 && rest % 10 == 0) {
+        while (zeros < 18 && rest % 10 == 0) {
             rest /= 10;
             ++zeros;
         }
     }
-    code_unsigned(io, m.header_zero, m.header_mag, zeros);
-    code_signed(io, m.header_zero, m.header_mag, rest);
+    io.bits(zeros, 5);
+    bool negative = rest < 0;
+    io.bit(negative, m.header_mag.sign);
+    std::uint64_t mag = magnitude(rest);
+    code_magnitude(io, m.header_mag, mag);
     if constexpr (Io::kDecoding) {
         if (zeros > 18) {
             corrupt("decimal exponent " + std::to_string(zeros) + " > 18");
         }
-        std::int64_t scaled = rest;
+        constexpr std::uint64_t kMin = std::uint64_t{1} << 63;
+        if (mag > kMin || (!negative && mag == kMin)) {
+            corrupt("integer beyond 64 bits");
+        }
+        std::int64_t scaled = static_cast<std::int64_t>(negative ? 0 - mag : mag);
         for (std::uint64_t i = 0; i < zeros; ++i) {
             if (__builtin_mul_overflow(scaled, std::int64_t{10}, &scaled)) {
                 corrupt("timestamp beyond 64 bits");
@@ -343,12 +425,14 @@ void code_group_mask(Io& io, Models& m, int group, std::bitset<kNumFaps>& mask) 
     if (any) {
         io.bit(all, m.group_all[idx(group)]);
     }
+    bool prev = true;
     for (int f = first; f <= last; ++f) {
         bool b = any && (all || mask[idx(f - 1)]);
         if (any && !all) {
-            io.bit(b, m.mask_bit[idx(f - 1)]);
+            io.bit(b, m.mask_bit[prev ? 1 : 0]);
         }
         mask[idx(f - 1)] = b;
+        prev = b;
     }
 }
 
@@ -371,10 +455,14 @@ void code_intra_values(Io& io, CodingState& st, Symbols& s) {
         if (!s.mask[idx(k)]) {
             continue;
         }
-        const int p = kPartner[idx(k)];
-        const std::int64_t pred = (p >= 0 && s.mask[idx(p)]) ? s.q[idx(p)] : 0;
+        int p = kPartner[idx(k)];
+        if (p < 0 || !s.mask[idx(p)]) {
+            p = kNeighbour[idx(k)];
+        }
+        const bool predicted = p >= 0 && s.mask[idx(p)];
+        const std::int64_t pred = predicted ? s.q[idx(p)] : 0;
         std::int64_t d = s.q[idx(k)] - pred;
-        code_signed(io, m.intra_zero, m.intra_mag, d);
+        code_signed(io, m.intra_zero[predicted ? 1 : 0], m.intra_mag[predicted ? 1 : 0], d);
         if constexpr (Io::kDecoding) {
             if (d > kMaxResidual || d < -kMaxResidual) {
                 corrupt("intra value of FAP " + std::to_string(k + 1) + " out of range");
@@ -409,7 +497,10 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
                 best = j;
             }
         }
-        const std::int64_t guess = best >= 0 ? err[idx(best)] : 0;
+        std::int64_t guess = best >= 0 ? err[idx(best)] : 0;
+        if (st.cost_vel[idx(k)] < best_cost) {
+            guess = st.last_err[idx(k)];
+        }
         std::int64_t d = s.q[idx(k)] - pred - guess;
         code_signed(io, m.p_zero[idx(k)][st.last_zero[idx(k)]], m.p_mag[st.last_size[idx(k)]], d);
         if constexpr (Io::kDecoding) {
@@ -421,6 +512,10 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
         }
         const std::int64_t e = s.q[idx(k)] - pred;
         st.cost_alone[idx(k)] += e < 0 ? -e : e;
+        const std::int64_t dv = e - st.last_err[idx(k)];
+        st.cost_vel[idx(k)] += dv < 0 ? -dv : dv;
+        // A FAP that reappears jumps from 0: that is no velocity.
+        st.last_err[idx(k)] = st.mask[idx(k)] ? e : 0;
         auto& row_w = st.cost_pair[idx(k)];
         for (int i = 0; i < n_coded; ++i) {
             const int j = coded[idx(i)];
@@ -432,6 +527,11 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
         st.last_zero[idx(k)] = d == 0 ? 1 : 0;
         const std::uint64_t size = magnitude(d);
         st.last_size[idx(k)] = size <= 1 ? 0 : size <= 8 ? 1 : 2;
+    }
+    for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
+        if (!s.mask[idx(k)]) {
+            st.last_err[idx(k)] = 0;
+        }
     }
 }
 
@@ -491,15 +591,6 @@ void code_packet(Io& io, CodingState& st, Symbols& s) {
         auto quant = static_cast<std::uint64_t>(s.fap_quant);
         io.bits(quant, 5);
         s.fap_quant = static_cast<int>(quant);
-        std::uint64_t frame_number = s.frame_number;
-        code_unsigned(io, m.header_zero, m.header_mag, frame_number);
-        if constexpr (Io::kDecoding) {
-            if (frame_number > std::numeric_limits<std::uint32_t>::max()) {
-                corrupt("frame number beyond 32 bits");
-            }
-        }
-        s.frame_number = static_cast<std::uint32_t>(frame_number);
-        code_decimal(io, m, s.timestamp_ns);
         if constexpr (!Io::kDecoding) {
             interval =
                     st.have_reference
@@ -508,6 +599,31 @@ void code_packet(Io& io, CodingState& st, Symbols& s) {
                             : 0;
         }
         code_decimal(io, m, interval);
+        // The frame number as its bit width (6 bits) and the bits below the leading one: about
+        // half the bits of an Exp-Golomb code for the large numbers of a long live stream.
+        std::uint64_t width = std::bit_width(s.frame_number);
+        io.bits(width, 6);
+        if constexpr (Io::kDecoding) {
+            if (width > 32) {
+                corrupt("frame number of " + std::to_string(width) + " bits, expected <= 32");
+            }
+        }
+        std::uint64_t low = width == 0 ? 0 : s.frame_number - (std::uint64_t{1} << (width - 1));
+        io.bits(low, width == 0 ? 0 : static_cast<int>(width) - 1);
+        if constexpr (Io::kDecoding) {
+            s.frame_number =
+                    width == 0
+                            ? 0U
+                            : static_cast<std::uint32_t>((std::uint64_t{1} << (width - 1)) + low);
+        }
+        // Regular streams have timestamp = frame number x interval: code what differs from
+        // that (mod 2^64, so any int64 round-trips), usually 0.
+        const std::uint64_t regular =
+                std::uint64_t{s.frame_number} * static_cast<std::uint64_t>(interval);
+        auto residual =
+                static_cast<std::int64_t>(static_cast<std::uint64_t>(s.timestamp_ns) - regular);
+        code_decimal(io, m, residual);
+        s.timestamp_ns = static_cast<std::int64_t>(regular + static_cast<std::uint64_t>(residual));
         for (int g = 0; g < kNumFapGroups; ++g) {
             code_group_mask(io, m, g, s.mask);
         }
@@ -618,15 +734,31 @@ FapFrame to_frame(const Symbols& s) {
 // ---------------------------------------------------------------------------------------------
 // [SECTION] Little-endian stream header helpers
 
-void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) {
+void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
         out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
     }
 }
 
-void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) {
-        out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+// LEB128: 7 bits a byte, low first; small header numbers take one or two bytes.
+void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
+    while (v >= 0x80) {
+        out.push_back(static_cast<std::uint8_t>(v | 0x80U));
+        v >>= 7;
+    }
+    out.push_back(static_cast<std::uint8_t>(v));
+}
+
+// fps as a varint of 2 x millihertz when that is exact (25 fps: 3 bytes), else 1 and the
+// IEEE double (9+ bytes).
+void put_fps(std::vector<std::uint8_t>& out, double fps) {
+    const double mhz = fps * 1000.0;
+    if (mhz >= 1 && mhz < 4e9 && std::floor(mhz) == mhz &&
+        static_cast<double>(static_cast<std::uint64_t>(mhz)) / 1000.0 == fps) {
+        put_varint(out, static_cast<std::uint64_t>(mhz) << 1);
+    } else {
+        put_varint(out, 1);
+        put_u64(out, std::bit_cast<std::uint64_t>(fps));
     }
 }
 
@@ -643,6 +775,20 @@ public:
         }
         pos_ += static_cast<std::size_t>(n);
         return v;
+    }
+    std::uint64_t varint(const char* what) {
+        std::uint64_t v = 0;
+        for (int shift = 0;; shift += 7) {
+            if (shift > 63) {
+                throw InputError(source_ + ": bad header: " + what + " at offset " +
+                                 std::to_string(pos_) + " is a varint longer than 10 bytes");
+            }
+            const std::uint64_t b = uint(1, what);
+            v |= (b & 0x7FU) << shift;
+            if ((b & 0x80U) == 0) {
+                return v;
+            }
+        }
     }
     std::string text(std::size_t n, const char* what) {
         need(n, what);
@@ -689,20 +835,29 @@ Header read_header(std::span<const std::uint8_t> bytes, const std::string& sourc
         throw InputError(source + ": fap_quant " + std::to_string(h.info.fap_quant) +
                          " in the header, expected 0..31");
     }
-    const std::uint64_t period = r.uint(4, "intra period");
+    const std::uint64_t period = r.varint("intra period");
     if (period > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
         throw InputError(source + ": intra period " + std::to_string(period) + " too large");
     }
     h.info.intra_period = static_cast<int>(period);
-    h.info.fps = std::bit_cast<double>(r.uint(8, "fps"));
+    const std::uint64_t fps_code = r.varint("fps");
+    h.info.fps = fps_code == 1 ? std::bit_cast<double>(r.uint(8, "fps"))
+                               : static_cast<double>(fps_code >> 1) / 1000.0;
+    if (fps_code != 1 && (fps_code & 1U) != 0) {
+        throw InputError(source + ": bad fps code " + std::to_string(fps_code) + " in the header");
+    }
     if (!std::isfinite(h.info.fps) || h.info.fps <= 0) {
         throw InputError(source + ": fps " + std::to_string(h.info.fps) +
                          " in the header, expected a positive number");
     }
-    h.info.frame_count = static_cast<std::uint32_t>(r.uint(4, "frame count"));
-    const auto version_len = static_cast<std::size_t>(r.uint(1, "version length"));
+    const std::uint64_t count = r.varint("frame count");
+    if (count > std::numeric_limits<std::uint32_t>::max()) {
+        throw InputError(source + ": frame count " + std::to_string(count) + " too large");
+    }
+    h.info.frame_count = static_cast<std::uint32_t>(count);
+    const auto version_len = static_cast<std::size_t>(r.varint("version length"));
     h.version = r.text(version_len, "version text");
-    const auto name_len = static_cast<std::size_t>(r.uint(2, "name length"));
+    const auto name_len = static_cast<std::size_t>(r.varint("name length"));
     h.name = r.text(name_len, "name");
     h.info.header_bytes = r.pos();
     return h;
@@ -831,13 +986,12 @@ std::vector<std::uint8_t> encode_animation(const FapAnimation& anim, CodecConfig
     std::vector<std::uint8_t> out(kMagic.begin(), kMagic.end());
     out.push_back(static_cast<std::uint8_t>(kStreamVersion));
     out.push_back(static_cast<std::uint8_t>(config.fap_quant));
-    put_u32(out, static_cast<std::uint32_t>(config.intra_period));
-    put_u64(out, std::bit_cast<std::uint64_t>(anim.fps));
-    put_u32(out, static_cast<std::uint32_t>(anim.frames.size()));
-    out.push_back(static_cast<std::uint8_t>(anim.version.size()));
+    put_varint(out, static_cast<std::uint64_t>(config.intra_period));
+    put_fps(out, anim.fps);
+    put_varint(out, anim.frames.size());
+    put_varint(out, anim.version.size());
     out.insert(out.end(), anim.version.begin(), anim.version.end());
-    out.push_back(static_cast<std::uint8_t>(anim.name.size() & 0xFFU));
-    out.push_back(static_cast<std::uint8_t>(anim.name.size() >> 8));
+    put_varint(out, anim.name.size());
     out.insert(out.end(), anim.name.begin(), anim.name.end());
     for (const FapFrame& f : anim.frames) {
         const std::vector<std::uint8_t> packet = enc.encode(f);

@@ -18,6 +18,11 @@ inline constexpr std::uint32_t kProbHalf = kProbOne / 2;
 /// reset their models at every intra frame) and still follows drifting statistics.
 class AdaptiveBit {
 public:
+    /// P(1) = 1/2 with the weight of 0.8 observations.
+    constexpr AdaptiveBit() = default;
+    /// Starts at P(1) = n1 / (n0 + n1) with the weight of (n0 + n1) / 10 observations, so a
+    /// fixed, well-shaped prior can replace the flat one (n0, n1 >= 1, n0 + n1 <= 600).
+    constexpr AdaptiveBit(std::uint16_t n0, std::uint16_t n1) : n0_(n0), n1_(n1) {}
     /// P(1) * 65536, clamped to [1, 65535].
     [[nodiscard]] std::uint32_t p1() const;
     void update(bool bit);
