@@ -147,6 +147,37 @@ TEST(Stages, lip_corner_is_the_end_of_the_dark_line) {
     EXPECT_FALSE(h.valid && h.line_depth > 15);
 }
 
+// A brow that hooks down at its outer end: the traced ridge follows the hook to its end, and the
+// inner end is where the band fades, even with a faint fold running on towards the nose.
+TEST(Stages, brow_ends_follow_the_ridge) {
+    cv::Mat img(90, 160, CV_8UC1, cv::Scalar(170));
+    cv::Mat noise(img.size(), CV_8UC1);
+    cv::RNG rng(5);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 5);
+    cv::add(img, noise, img, cv::noArray(), CV_8U);
+    const auto pt = [](float x, float y) {
+        return cv::Point(static_cast<int>(std::lround(x * 16)),
+                         static_cast<int>(std::lround(y * 16)));
+    };
+    // Inner end at x = 50 (towards the nose, dir -1), outer end hooking down to (120, 48).
+    cv::line(img, pt(50, 40), pt(105, 40), cv::Scalar(80), 4, cv::LINE_AA, 4);
+    cv::line(img, pt(105, 40), pt(120, 48), cv::Scalar(85), 4, cv::LINE_AA, 4);
+    cv::line(img, pt(30, 44), pt(50, 41), cv::Scalar(160), 1, cv::LINE_AA, 4);  // faint fold
+    const BrowFit f = find_brow(img, 80, 25, 60, -1, 35, 45);
+    ASSERT_TRUE(f.valid);
+    EXPECT_NEAR(f.middle.y, 40, 1.0);
+    EXPECT_NEAR(f.inner.x, 48, 2.0);  // the round cap reaches 2 px past the end
+    EXPECT_NEAR(f.inner.y, 40, 1.5);
+    EXPECT_NEAR(f.outer.x, 122, 2.0);
+    EXPECT_NEAR(f.outer.y, 48, 1.5);
+    // A prior at the true ends keeps them; the search stays within reach (+6 px).
+    const BrowPrior bp{48, 122, 10};
+    const BrowFit g = find_brow(img, 80, 25, 60, -1, 35, 45, 0.5f, &bp);
+    ASSERT_TRUE(g.valid);
+    EXPECT_NEAR(g.inner.x, 48, 2.0);
+    EXPECT_NEAR(g.outer.x, 122, 2.0);
+}
+
 TEST(Stages, plausible_rejects_jumps) {
     const MotionLimits lim{-0.2f, 0.2f, -0.1f, 0.1f, 0.05f};
     EXPECT_TRUE(plausible({0.1f, 0.0f}, {0.01f, 0}, lim));

@@ -62,6 +62,13 @@ using P = TrackedPoint;
 // Lip-corner prior widths in IOD units: init trusts the corner boxes, tracking the prediction.
 constexpr float kCornerPriorInit = 0.08f;
 constexpr float kCornerPriorTrack = 0.12f;
+// Share of the corners' vertical motion (head frame) that moves the predicted lip line.
+constexpr float kMouthFromCorners = 0.6f;
+// Brow ends: prior width (IOD) towards the predicted ends, and the fading-ridge fraction.
+constexpr float kBrowPrior = 0.35f;
+constexpr float kBrowEndFraction = 0.5f;
+constexpr float kBrowMidFromEnds = 0.5f;  // share of the brow centre's x taken from the ends
+constexpr float kBrowReach = 1.2f;        // search reach against the neutral brow half-lengths
 constexpr std::size_t idx(P p) { return static_cast<std::size_t>(p); }
 
 cv::Point2f center(const cv::Rect& r) {
@@ -103,6 +110,7 @@ struct FaceTracker::Impl {
     float eye_angle0 = 0;
     PupilModel pupil_model[2];  // 0 = left (image right), 1 = right
     float brow_len_inner[2] = {0, 0}, brow_len_outer[2] = {0, 0};
+    float brow_mid_off[2] = {0, 0};  // neutral brow centre x minus the mid-point of its ends
     MouthModel mouth_model;
     float mouth_y0_off = 0;  // profile start relative to the nose base, head frame
     int mouth_len = 0;
@@ -194,7 +202,8 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
         const float top = static_cast<float>(bb.y) - 0.15f * iod0;
         const float bottom =
                 std::min(static_cast<float>(bb.br().y) + 0.1f * iod0, pupil.y - 1.6f * r);
-        BrowFit bf = find_brow(g, center(bb).x, top, bottom, inner_dir, 0.45f * iod0, 0.5f * iod0);
+        BrowFit bf = find_brow(g, center(bb).x, top, bottom, inner_dir, 0.45f * iod0, 0.5f * iod0,
+                               kBrowEndFraction);
         if (!bf.valid) {
             const cv::Point2f c = center(bb);
             bf.middle = c;
@@ -202,6 +211,7 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
             bf.outer = c - cv::Point2f(static_cast<float>(inner_dir) * 0.25f * iod0, 0);
         }
         brow_len_inner[side] = std::abs(bf.inner.x - bf.middle.x);
+        brow_mid_off[side] = bf.middle.x - 0.5f * (bf.inner.x + bf.outer.x);
         brow_len_outer[side] = std::abs(bf.outer.x - bf.middle.x);
         pts[idx(side == 0 ? P::LeftBrowInner : P::RightBrowInner)] = bf.inner;
         pts[idx(side == 0 ? P::LeftBrowMiddle : P::RightBrowMiddle)] = bf.middle;
@@ -443,20 +453,28 @@ void FaceTracker::Impl::measure(TrackResult& r) {
         const P mid = s == 0 ? P::LeftBrowMiddle : P::RightBrowMiddle;
         const P inner = s == 0 ? P::LeftBrowInner : P::RightBrowInner;
         const P outer = s == 0 ? P::LeftBrowOuter : P::RightBrowOuter;
-        const cv::Point2f pm = pred0(mid);
+        // The search column comes from the neutral offset alone: the measured centre follows the
+        // ends and must not feed back into where the next frame searches.
+        const cv::Point2f pm(from_rel(rel0[idx(mid)]).x, pred0(mid).y);
         const cv::Point2f eye = pts[idx(pupil_id[s])] ? *pts[idx(pupil_id[s])] : pred(pupil_id[s]);
         const float pr = pupil_model[s].radius * scale;
-        const BrowFit bf = find_brow(g, pm.x, pm.y - 0.18f * iod,
-                                     std::min(pm.y + 0.15f * iod, eye.y - 1.6f * pr),
-                                     s == 0 ? -1 : 1, 1.3f * brow_len_inner[s] * scale + 2,
-                                     1.3f * brow_len_outer[s] * scale + 2);
+        const BrowPrior bp{from_rel(rel0[idx(inner)]).x, from_rel(rel0[idx(outer)]).x,
+                           kBrowPrior * iod};
+        const BrowFit bf = find_brow(
+                g, pm.x, pm.y - 0.18f * iod, std::min(pm.y + 0.15f * iod, eye.y - 1.6f * pr),
+                s == 0 ? -1 : 1, kBrowReach * brow_len_inner[s] * scale + 2,
+                kBrowReach * brow_len_outer[s] * scale + 2, kBrowEndFraction, &bp);
         bool ok = bf.valid;
         if (ok) {
             const cv::Point2f dm = (to_rel(bf.middle) - rel0[idx(mid)]) / iod0;
             ok = plausible(dm, (to_rel(bf.middle) - rel[idx(mid)]) / iod0, brow_lim);
         }
         if (ok) {
-            pts[idx(mid)] = bf.middle;
+            // The brow centre moves with the ends (yaw shifts the whole brow); the vertical
+            // search column only has to hit the brow.
+            const float ends_x = 0.5f * (bf.inner.x + bf.outer.x) + brow_mid_off[s] * scale;
+            pts[idx(mid)] = cv::Point2f(
+                    (1 - kBrowMidFromEnds) * bf.middle.x + kBrowMidFromEnds * ends_x, bf.middle.y);
             pts[idx(inner)] = bf.inner;
             pts[idx(outer)] = bf.outer;
             for (P p : {mid, inner, outer}) {
@@ -506,11 +524,11 @@ void FaceTracker::Impl::measure(TrackResult& r) {
     // Where the neutral lip line would be now, as a profile index.
     const float line_pred = from_rel(rel0[idx(P::UpperLipInner)]).y - static_cast<float>(y0);
     const float shift = line_pred - mouth_model.lip_line;
-    MouthFit mf =
-            fit_mouth(profile, mouth_model, shift, have_mouth ? &last_mouth : nullptr, 0.5f * iod);
+    const MouthFit prev_mouth = last_mouth;
+    const MouthFit* prev = have_mouth ? &prev_mouth : nullptr;
+    MouthFit mf = fit_mouth(profile, mouth_model, shift, prev, 0.5f * iod);
     last_mouth = mf;
     have_mouth = true;
-
     const int rc = std::max(3, static_cast<int>(std::lround(0.15f * iod * opt.search_scale)));
     float corner_score = 0;
     cv::Point2f corner[2];
@@ -532,6 +550,19 @@ void FaceTracker::Impl::measure(TrackResult& r) {
                 g, corner_templ[s], corner_pred[s] - corner_templ_off[s], rc, score_buf);
         corner[s] = cm.score > 0.4f ? cm.top_left + corner_templ_off[s] : corner_pred[s];
         corner_score += 0.5f * std::max(0.0f, cm.score);
+    }
+    // Head pitch and yaw move the mouth against the nose template; the corners measure where the
+    // mouth really is. When the lip line they imply differs from the nose-based prediction, fit
+    // the profile again around the corner-based place.
+    {
+        const float corners_dy =
+                0.5f * (corner[0].y + corner[1].y) -
+                0.5f * (from_rel(rel0[idx(corner_id[0])]).y + from_rel(rel0[idx(corner_id[1])]).y);
+        const float shift2 = shift + kMouthFromCorners * corners_dy;
+        if (std::abs(shift2 - shift) > 1.5f) {
+            mf = fit_mouth(profile, mouth_model, shift2, prev, 0.5f * iod);
+            last_mouth = mf;
+        }
     }
     const float width = norm(to_rel(corner[0]) - to_rel(corner[1]));
     const float width0 = norm(rel0[idx(P::LeftLipCorner)] - rel0[idx(P::RightLipCorner)]);

@@ -123,7 +123,7 @@ PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, cv::Point2f* center_ou
 }
 
 BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int inner_dir,
-                  float max_inner, float max_outer, float end_fraction) {
+                  float max_inner, float max_outer, float end_fraction, const BrowPrior* prior) {
     BrowFit fit;
     const int y0 = std::max(3, static_cast<int>(std::floor(y_top)));
     const int y1 = std::min(gray.rows - 4, static_cast<int>(std::ceil(y_bottom)));
@@ -163,49 +163,54 @@ BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int
     const float sub = detail::parabola_peak(depth[static_cast<std::size_t>(best_y - 1)],
                                             depth[static_cast<std::size_t>(best_y)],
                                             depth[static_cast<std::size_t>(best_y + 1)]);
-    const float cy = static_cast<float>(y0 + best_y) + sub;
+    // The energy peaks near the band's upper edge when the brow is thicker than 2 kD; the brow
+    // line (4.3/4.4) is the middle of the band: the midpoint of its upper and lower edges.
+    float cy = static_cast<float>(y0 + best_y) + sub;
+    {
+        float up_best = 0;
+        float lo_best = 0;
+        float up_y = cy;
+        float lo_y = cy;
+        for (int dy = -kD - 1; dy <= kD + 3; ++dy) {
+            const float yy = std::round(cy) + static_cast<float>(dy);
+            const float gdown = detail::column_mean(gray, x, yy + 0.5f, 3) -
+                                detail::column_mean(gray, x, yy - 0.5f, 3);
+            if (dy <= 1 && -gdown > up_best) {
+                up_best = -gdown;
+                up_y = yy;
+            }
+            if (dy >= 0 && gdown > lo_best) {
+                lo_best = gdown;
+                lo_y = yy;
+            }
+        }
+        if (up_best > 0 && lo_best > 0 && lo_y > up_y) {
+            cy = 0.5f * (up_y + lo_y) + 0.5f;  // each edge lies between rows yy and yy + 1
+        }
+    }
     const float centre_depth = depth[static_cast<std::size_t>(best_y)];
     fit.middle = {x, cy};
     fit.depth = centre_depth;
-    // Trace the ridge both ways (Fig. 9), one column at a time, allowing 1 px of slope per column.
-    const auto trace = [&](int dir, float max_len) {
-        float yy = cy;
-        float xx = x;
-        int weak = 0;
-        for (int step = 1; static_cast<float>(step) <= max_len; ++step) {
-            const float nx = x + static_cast<float>(dir * step);
-            if (nx < 4 || nx > static_cast<float>(gray.cols - 5) || yy < 5 ||
-                yy > static_cast<float>(gray.rows - 6)) {
-                break;
-            }
-            float bd = -1e9f;
-            float by = yy;
-            for (float dy = -1; dy <= 1; dy += 1) {
-                const float c = detail::column_mean(gray, nx, yy + dy, 0);
-                const float d = 0.5f * (detail::column_mean(gray, nx, yy + dy - kD, 0) +
-                                        detail::column_mean(gray, nx, yy + dy + kD, 0)) -
-                                c;
-                if (d > bd) {
-                    bd = d;
-                    by = yy + dy;
-                }
-            }
-            // Thin brow ends fade: tolerate two weak columns before ending the trace.
-            if (bd < end_fraction * centre_depth) {
-                if (++weak > 4) {
-                    break;
-                }
-                yy = by;
-                continue;
-            }
-            weak = 0;
-            yy = by;
-            xx = nx;
+    // Trace the ridge both ways (Fig. 9) as the darkest smooth path, and end it where its depth
+    // drops (the brow ends fade, so a fixed threshold ends too early or runs into the temple).
+    const auto trace = [&](int dir, float max_len, float predicted_dx) {
+        detail::DarkPath path;
+        detail::trace_dark_path(gray, {x, cy}, dir, static_cast<int>(std::lround(max_len)) + 6,
+                                0.0f, 12, 1, 0.1f * centre_depth, {kD, false}, path);
+        constexpr int kWindow = 4;
+        if (path.cols < 2 * kWindow + 2) {
+            return cv::Point2f(x + static_cast<float>(dir) * 0.5f * max_len, cy);
         }
-        return cv::Point2f(xx, yy);
+        const float pk = prior != nullptr ? predicted_dx : 0.7f * max_len;
+        const float pw = prior != nullptr ? prior->prior_px : 2.0f * max_len;
+        const detail::LineEnd e =
+                detail::find_line_end(path, kWindow, centre_depth,
+                                      centre_depth / std::max(1.0f, pw * pw), pk, end_fraction);
+        return cv::Point2f(x + static_cast<float>(dir) * e.k,
+                           path.y[static_cast<std::size_t>(e.last)]);
     };
-    fit.inner = trace(inner_dir, max_inner);
-    fit.outer = trace(-inner_dir, max_outer);
+    fit.inner = trace(inner_dir, max_inner, prior ? std::abs(prior->inner_x - x) : 0.0f);
+    fit.outer = trace(-inner_dir, max_outer, prior ? std::abs(prior->outer_x - x) : 0.0f);
     fit.valid = true;
     return fit;
 }

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Mouth stage (4.2): edges along the nose-to-jaw line, energy of edge combinations per mouth shape.
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "stage_util.hpp"
@@ -291,139 +290,31 @@ cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir, flo
 LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir, int max_len,
                              float slope, float predicted_x, float prior_px, float ref_depth,
                              int window, int half_gap) {
-    // The band the path may use: rows around the straight line from `start` (smiles lift the
-    // corners by a few pixels; the per-column limit keeps the path on one line).
-    constexpr int kMaxCols = 160;
-    constexpr int kBand = 9;  // rows either side of the straight line
-    constexpr int kRows = 2 * kBand + 1;
     LipCornerFit fit;
-    const int n = std::min(max_len, kMaxCols);
-    if (n < 2 * window + 2 || gray.cols < 8 || gray.rows < 8) {
+    if (gray.cols < 8 || gray.rows < 8) {
         return fit;
     }
-    const float hg = static_cast<float>(half_gap);
-    std::array<float, kMaxCols * kRows> score{};
-    std::array<std::int8_t, kMaxCols * kRows> from{};
-    std::array<float, kMaxCols * kRows> depth{};
-    const auto cell = [](int k, int r) { return static_cast<std::size_t>(k * kRows + r); };
-    const float max_x = static_cast<float>(gray.cols - 2);
-    int cols = 0;
-    for (int k = 0; k < n; ++k) {
-        const float x = start.x + static_cast<float>(dir * k);
-        if (x < 1 || x > max_x) {
-            break;
-        }
-        const float yl = start.y + slope * static_cast<float>(dir * k);
-        for (int r = 0; r < kRows; ++r) {
-            const float y = std::round(yl) + static_cast<float>(r - kBand);
-            const float c = detail::column_mean(gray, x, y, 0);
-            const float d = std::min(detail::column_mean(gray, x, y - hg, 0),
-                                     detail::column_mean(gray, x, y + hg, 0)) -
-                            c;
-            depth[cell(k, r)] = d;
-        }
-        ++cols;
-    }
-    if (cols < 2 * window + 2) {
-        return fit;
-    }
-    // Column 0: the path starts within 2 rows of `start`.
-    const float kNeg = -1e9f;
-    for (int r = 0; r < kRows; ++r) {
-        score[cell(0, r)] = std::abs(r - kBand) <= 2 ? depth[cell(0, r)] : kNeg;
-    }
-    const float turn_cost = 0.15f * std::max(1.0f, ref_depth);
-    for (int k = 1; k < cols; ++k) {
-        for (int r = 0; r < kRows; ++r) {
-            float best = kNeg;
-            std::int8_t bd = 0;
-            for (int dr = -1; dr <= 1; ++dr) {
-                const int q = r + dr;
-                if (q < 0 || q >= kRows) {
-                    continue;
-                }
-                const float v = score[cell(k - 1, q)] - (dr != 0 ? turn_cost : 0.0f);
-                if (v > best) {
-                    best = v;
-                    bd = static_cast<std::int8_t>(dr);
-                }
-            }
-            score[cell(k, r)] = best + std::max(0.0f, depth[cell(k, r)]);
-            from[cell(k, r)] = bd;
-        }
-    }
-    // Backtrack from the best end state to get one path.
-    std::array<int, kMaxCols> row{};
-    int r_end = 0;
-    for (int r = 1; r < kRows; ++r) {
-        if (score[cell(cols - 1, r)] > score[cell(cols - 1, r_end)]) {
-            r_end = r;
-        }
-    }
-    row[static_cast<std::size_t>(cols - 1)] = r_end;
-    for (int k = cols - 1; k > 0; --k) {
-        const int rk = row[static_cast<std::size_t>(k)];
-        row[static_cast<std::size_t>(k - 1)] = rk + from[cell(k, rk)];
-    }
-    std::array<float, kMaxCols> dp{};
-    for (int k = 0; k < cols; ++k) {
-        dp[static_cast<std::size_t>(k)] = depth[cell(k, row[static_cast<std::size_t>(k)])];
-    }
-    // Step detector along the path: mean depth of `window` columns inside minus outside.
+    // Smiles lift the corners by a few pixels: a band of 9 rows either side of the straight line,
+    // 1 row per column at most, keeps the path on one line.
+    detail::DarkPath path;
     const float ref = std::max(1.0f, ref_depth);
-    const float prior = ref / std::max(1.0f, prior_px * prior_px);
-    float best = kNeg;
-    int bk = -1;
-    std::array<float, kMaxCols> st{};
-    for (int k = window; k + window < cols; ++k) {
-        float in = 0;
-        float outside = 0;
-        for (int j = 0; j < window; ++j) {
-            in += dp[static_cast<std::size_t>(k - j)];
-            outside += dp[static_cast<std::size_t>(k + 1 + j)];
-        }
-        in /= static_cast<float>(window);
-        outside /= static_cast<float>(window);
-        const float x = start.x + static_cast<float>(dir * k);
-        const float v = std::min(in, ref) - outside - prior * (x - predicted_x) * (x - predicted_x);
-        st[static_cast<std::size_t>(k)] = v;
-        if (v > best) {
-            best = v;
-            bk = k;
-        }
-    }
-    if (bk < 0) {
+    detail::trace_dark_path(gray, start, dir, max_len, slope, 9, 2, 0.15f * ref, {half_gap, true},
+                            path);
+    if (path.cols < 2 * window + 2) {
         return fit;
     }
-    float in = 0;
-    float outside = 0;
-    for (int j = 0; j < window; ++j) {
-        in += dp[static_cast<std::size_t>(bk - j)];
-        outside += dp[static_cast<std::size_t>(bk + 1 + j)];
+    const float predicted_k = (predicted_x - start.x) * static_cast<float>(dir);
+    const detail::LineEnd e =
+            detail::find_line_end(path, window, ref, ref / std::max(1.0f, prior_px * prior_px),
+                                  predicted_k, kCornerEndFraction);
+    if (e.step == 0 && !e.valid) {
+        return fit;
     }
-    fit.line_depth = in / static_cast<float>(window);
-    // The line thins towards the corner: the corner is the last column of the fading line that is
-    // still clearly dark, not the column of the sharpest drop.
-    int ek = bk;
-    while (ek + 1 < cols && ek < bk + window &&
-           dp[static_cast<std::size_t>(ek + 1)] > kCornerEndFraction * fit.line_depth) {
-        ++ek;
-    }
-    const float sub = ek == bk && bk > window && bk + window + 1 < cols
-                              ? detail::parabola_peak(st[static_cast<std::size_t>(bk - 1)], best,
-                                                      st[static_cast<std::size_t>(bk + 1)])
-                              : 0.0f;
-    // Sub-pixel row from the depth across the path's row.
-    const int re = row[static_cast<std::size_t>(ek)];
-    const float suby = re > 0 && re + 1 < kRows
-                               ? detail::parabola_peak(depth[cell(ek, re - 1)], depth[cell(ek, re)],
-                                                       depth[cell(ek, re + 1)])
-                               : 0.0f;
-    const float yl = start.y + slope * static_cast<float>(dir * ek);
-    fit.corner = {start.x + static_cast<float>(dir) * (static_cast<float>(ek) + 0.5f + sub),
-                  std::round(yl) + static_cast<float>(re - kBand) + suby};
-    fit.step = fit.line_depth - outside / static_cast<float>(window);
-    fit.valid = fit.step > 0;
+    fit.corner = {start.x + static_cast<float>(dir) * e.k,
+                  path.y[static_cast<std::size_t>(e.last)]};
+    fit.line_depth = e.in_depth;
+    fit.step = e.step;
+    fit.valid = e.valid;
     return fit;
 }
 

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/core.hpp>
 
 namespace tracker::detail {
@@ -59,6 +61,170 @@ inline float parabola_peak(float a, float b, float c) {
         return 0;
     }
     return std::clamp(0.5f * (a - c) / den, -0.5f, 0.5f);
+}
+
+/// A dark line traced column by column: the row (sub-pixel, image y) and valley depth per column.
+constexpr int kMaxPathCols = 160;
+struct DarkPath {
+    int cols = 0;
+    std::array<float, kMaxPathCols> y{};
+    std::array<float, kMaxPathCols> depth{};
+};
+
+/// How a dark line's valley depth is measured at a pixel: darker than the rows `half_gap` above
+/// and below; `use_min` takes the lighter-side minimum (a line between two bright bands, the
+/// lips), otherwise the mean (a band with a darker fold on one side, the brows).
+struct ValleySpec {
+    int half_gap = 3;
+    bool use_min = true;
+};
+
+inline float valley_depth(const cv::Mat& g, float x, float y, const ValleySpec& v) {
+    const float hg = static_cast<float>(v.half_gap);
+    const float c = column_mean(g, x, y, 0);
+    const float a = column_mean(g, x, y - hg, 0);
+    const float b = column_mean(g, x, y + hg, 0);
+    return (v.use_min ? std::min(a, b) : 0.5f * (a + b)) - c;
+}
+
+/// Traces the darkest path from `start` in x direction `dir` for up to `max_len` columns by
+/// dynamic programming: rows within `band` of the straight line of `slope` (dy/dx), at most 1 row
+/// change per column, each change costing `turn_cost`; the path starts within `start_band` rows
+/// of start.y. The best end state is backtracked into one path.
+inline void trace_dark_path(const cv::Mat& g, cv::Point2f start, int dir, int max_len, float slope,
+                            int band, int start_band, float turn_cost, const ValleySpec& v,
+                            DarkPath& out) {
+    constexpr int kMaxBand = 14;
+    constexpr int kMaxRows = 2 * kMaxBand + 1;
+    band = std::clamp(band, 1, kMaxBand);
+    const int rows = 2 * band + 1;
+    out.cols = 0;
+    const int n = std::clamp(max_len, 0, kMaxPathCols);
+    std::array<float, kMaxPathCols * kMaxRows> score{};
+    std::array<float, kMaxPathCols * kMaxRows> depth{};
+    std::array<std::int8_t, kMaxPathCols * kMaxRows> from{};
+    const auto cell = [](int k, int r) { return static_cast<std::size_t>(k * kMaxRows + r); };
+    const float max_x = static_cast<float>(g.cols - 2);
+    const auto row_y = [&](int k, int r) {
+        return std::round(start.y + slope * static_cast<float>(dir * k)) +
+               static_cast<float>(r - band);
+    };
+    int cols = 0;
+    for (int k = 0; k < n; ++k) {
+        const float x = start.x + static_cast<float>(dir * k);
+        if (x < 1 || x > max_x) {
+            break;
+        }
+        for (int r = 0; r < rows; ++r) {
+            depth[cell(k, r)] = valley_depth(g, x, row_y(k, r), v);
+        }
+        ++cols;
+    }
+    if (cols == 0) {
+        return;
+    }
+    constexpr float kNeg = -1e9f;
+    for (int r = 0; r < rows; ++r) {
+        score[cell(0, r)] = std::abs(r - band) <= start_band ? depth[cell(0, r)] : kNeg;
+    }
+    for (int k = 1; k < cols; ++k) {
+        for (int r = 0; r < rows; ++r) {
+            float best = kNeg;
+            std::int8_t bd = 0;
+            for (int dr = -1; dr <= 1; ++dr) {
+                const int q = r + dr;
+                if (q < 0 || q >= rows) {
+                    continue;
+                }
+                const float s = score[cell(k - 1, q)] - (dr != 0 ? turn_cost : 0.0f);
+                if (s > best) {
+                    best = s;
+                    bd = static_cast<std::int8_t>(dr);
+                }
+            }
+            score[cell(k, r)] = best + std::max(0.0f, depth[cell(k, r)]);
+            from[cell(k, r)] = bd;
+        }
+    }
+    int r = 0;
+    for (int q = 1; q < rows; ++q) {
+        if (score[cell(cols - 1, q)] > score[cell(cols - 1, r)]) {
+            r = q;
+        }
+    }
+    for (int k = cols - 1; k >= 0; --k) {
+        const float sub = r > 0 && r + 1 < rows
+                                  ? parabola_peak(depth[cell(k, r - 1)], depth[cell(k, r)],
+                                                  depth[cell(k, r + 1)])
+                                  : 0.0f;
+        out.y[static_cast<std::size_t>(k)] = row_y(k, r) + sub;
+        out.depth[static_cast<std::size_t>(k)] = depth[cell(k, r)];
+        if (k > 0) {
+            r += from[cell(k, r)];
+        }
+    }
+    out.cols = cols;
+}
+
+/// End of a dark line along a traced path: the column with the sharpest drop of the mean depth
+/// over `window` columns inside against `window` outside (the inside capped at `ref_depth`),
+/// minus a quadratic prior `prior` * (k - predicted_k)^2, then extended outwards while the depth
+/// stays above `end_fraction` of the inside depth (a line that thins out still counts).
+struct LineEnd {
+    float k =
+            0;  ///< column index along the path, sub-pixel, at the boundary of the last dark column
+    int last = 0;        ///< last dark column
+    float in_depth = 0;  ///< mean depth just inside
+    float step = 0;      ///< inside minus outside depth
+    bool valid = false;
+};
+inline LineEnd find_line_end(const DarkPath& p, int window, float ref_depth, float prior,
+                             float predicted_k, float end_fraction) {
+    LineEnd e;
+    const int cols = p.cols;
+    std::array<float, kMaxPathCols> st{};
+    std::array<float, kMaxPathCols> in_d{};
+    std::array<float, kMaxPathCols> out_d{};
+    float best = -1e9f;
+    int bk = -1;
+    const float ref = std::max(1.0f, ref_depth);
+    for (int k = window; k + window < cols; ++k) {
+        float in = 0;
+        float outside = 0;
+        for (int j = 0; j < window; ++j) {
+            in += p.depth[static_cast<std::size_t>(k - j)];
+            outside += p.depth[static_cast<std::size_t>(k + 1 + j)];
+        }
+        in /= static_cast<float>(window);
+        outside /= static_cast<float>(window);
+        const float dk = static_cast<float>(k) - predicted_k;
+        const auto ku = static_cast<std::size_t>(k);
+        st[ku] = std::min(in, ref) - outside - prior * dk * dk;
+        in_d[ku] = in;
+        out_d[ku] = outside;
+        if (st[ku] > best) {
+            best = st[ku];
+            bk = k;
+        }
+    }
+    if (bk < 0) {
+        return e;
+    }
+    const auto bu = static_cast<std::size_t>(bk);
+    e.in_depth = in_d[bu];
+    e.step = in_d[bu] - out_d[bu];
+    int ek = bk;
+    while (ek + 1 < cols && ek < bk + window &&
+           p.depth[static_cast<std::size_t>(ek + 1)] > end_fraction * e.in_depth) {
+        ++ek;
+    }
+    const float sub = ek == bk && bk > window && bk + window + 1 < cols
+                              ? parabola_peak(st[bu - 1], best, st[bu + 1])
+                              : 0.0f;
+    e.last = ek;
+    e.k = static_cast<float>(ek) + 0.5f + sub;
+    e.valid = e.step > 0;
+    return e;
 }
 
 }  // namespace tracker::detail

@@ -59,13 +59,20 @@ struct BrowFit {
     float depth = 0;  ///< darkness of the brow against the skin above and below it (gray levels)
     bool valid = false;
 };
+/// Where the brow ends are expected (image x), and how far (px) a found end may stray before the
+/// prior costs as much as the brow's depth.
+struct BrowPrior {
+    float inner_x = 0, outer_x = 0;
+    float prior_px = 8;
+};
 /// Vertical search down a column at `x` from `y_top` to `y_bottom` for the brow (the first strong
-/// dark band, energy = edge + pixel value), then follows the dark ridge towards the nose
-/// (`inner_dir` = +1 or -1 in x) and away, up to max_inner/max_outer px, until its depth drops
-/// below `end_fraction` of the centre depth.
+/// dark band, energy = edge + pixel value), then the darkest smooth path of the ridge is traced
+/// towards the nose (`inner_dir` = +1 or -1 in x) and away, up to max_inner/max_outer px (+6). Each
+/// end is where the ridge depth drops most sharply, moved outwards while the depth stays above
+/// `end_fraction` of the ridge depth; `prior` (optional) pulls the ends towards expected places.
 [[nodiscard]] BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom,
                                 int inner_dir, float max_inner, float max_outer,
-                                float end_fraction = 0.25f);
+                                float end_fraction = 0.5f, const BrowPrior* prior = nullptr);
 
 // ---- Eyelids (4.3.3) --------------------------------------------------------------------------
 
