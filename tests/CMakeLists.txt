@@ -5,6 +5,7 @@ get_filename_component(FAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" AB
 set(FAP_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(common)
+add_subdirectory(player)
 add_subdirectory(tools)
 add_subdirectory(tracker)
 add_subdirectory(transport)

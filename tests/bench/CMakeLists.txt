@@ -1,6 +1,11 @@
 # SPDX-License-Identifier: MIT
 # Google Benchmark programs (built when FAP_BUILD_BENCH=ON, never run by ctest). One block per area.
 
+# --- player render: deform + draw + readback per frame (OSMesa) ---
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE player::render player::deform benchmark::benchmark
+                      fap_warnings)
+
 # --- FAP coder: encode/decode frames/s and the bits-per-frame table per real .fap file ---
 add_executable(bench_codec bench_codec.cpp)
 target_link_libraries(bench_codec PRIVATE fap::core benchmark::benchmark fap_warnings)

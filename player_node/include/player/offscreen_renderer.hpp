@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: MIT
+// OffscreenRenderer: draws a deformed FaceMesh headless (OSMesa, GL 3.3 core) into a CPU buffer.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "player/face_mesh.hpp"
+
+namespace cv {
+class Mat;
+}
+
+namespace player {
+
+/// Surface look of one Part: sRGB base colour (0..1) and Blinn-Phong highlight.
+struct Material {
+    std::array<float, 3> color{0.8f, 0.6f, 0.5f};
+    float specular = 0.1f;   ///< highlight strength, 0..1
+    float shininess = 16.f;  ///< Blinn-Phong exponent
+};
+
+/// Per-part materials and the background colour.
+struct Look {
+    std::array<Material, kNumParts> parts;
+    std::array<float, 3> background{0.16f, 0.18f, 0.22f};
+};
+/// Skin, red lips, white sclera, brown iris, black pupil, dark mouth inside, dark brown hair.
+[[nodiscard]] Look default_look();
+
+/// How the head is framed: a perspective camera on +z looking at the neutral head's bounding box.
+struct CameraSettings {
+    float fov_y_deg = 18.f;  ///< vertical field of view
+    float margin = 1.12f;    ///< >1 leaves room around the bounding box
+    float pitch_deg = 0.f;   ///< camera above (+) or below (-) the face, orbiting the box centre
+    float yaw_deg = 0.f;     ///< camera toward the face's left (+) or right (-)
+    /// The framed box stops this far below the chin (feature point 2.1), as a fraction of the
+    /// chin-to-crown height, so a long neck does not shrink the face; < 0 frames the whole mesh.
+    float below_chin = 0.12f;
+};
+
+/// A clone texture bound to the mesh: per-vertex photo UVs and blend weights (see clone_texture).
+struct TextureBinding {
+    const std::uint8_t* bgr = nullptr;  ///< tightly packed BGR rows, top row first
+    int width = 0;
+    int height = 0;
+    std::span<const float> uvs;      ///< 2 per vertex, (0,0) = photo top-left
+    std::span<const float> weights;  ///< 1 per vertex, 0 = material colour, 1 = photo
+};
+
+/// Renders one FaceMesh into an offscreen RGBA buffer; the only code that touches GL/OSMesa.
+/// Usage: OffscreenRenderer r(640, 480); r.set_mesh(head); per frame r.draw(pos, nrm);
+/// r.read_bgr(mat). One context per object; not thread-safe; construction costs a few ms.
+class OffscreenRenderer {
+public:
+    /// Creates a GL 3.3 core OSMesa context of `width` x `height` (16..4096) pixels, with
+    /// `msaa_samples` (0, 2, 4 or 8) anti-aliasing. Throws std::runtime_error when OSMesa cannot
+    /// create the context or a shader fails to compile (the message carries the GL log).
+    /// The first renderer of a process fixes glibc's mmap/trim thresholds (64/256 MiB) so that
+    /// llvmpipe's per-frame buffers are reused instead of page-faulted in again every frame.
+    OffscreenRenderer(int width, int height, int msaa_samples = 0);
+    ~OffscreenRenderer();
+    OffscreenRenderer(const OffscreenRenderer&) = delete;
+    OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
+
+    /// Uploads the static topology (indices, parts, uvs) once and frames the camera on the
+    /// mesh's bounding box (cut below the chin, see CameraSettings::below_chin). Must be called
+    /// before draw(); calling it again replaces the mesh.
+    void set_mesh(const FaceMesh& mesh);
+    /// Binds a clone texture (copied to the GPU); spans must hold 2 and 1 values per vertex.
+    void set_texture(const TextureBinding& texture);
+    /// Removes the clone texture: every part goes back to its material colour.
+    void clear_texture();
+    void set_look(const Look& look);
+    /// Back faces (clockwise seen from the camera) are skipped by default, which halves the work;
+    /// turn it off for meshes whose triangles are not wound counter-clockwise seen from outside.
+    void set_backface_culling(bool on);
+    void set_camera(const CameraSettings& camera);
+
+    /// Draws positions/normals (3 floats per vertex each, the set_mesh vertex count) and waits
+    /// for the image. Normals need not be unit length.
+    void draw(std::span<const float> positions, std::span<const float> normals);
+    /// The last image: width*height*4 bytes RGBA, bottom row first (GL order). Valid until the
+    /// next draw().
+    [[nodiscard]] std::span<const std::uint8_t> read_rgba() const;
+    /// The last image as top-down BGR (CV_8UC3), reusing `out`'s memory when it fits.
+    void read_bgr(cv::Mat& out) const;
+
+    /// Pixel position (x right, y down, top-left origin) of a point in mesh coordinates under
+    /// the current camera; for tests and overlays.
+    [[nodiscard]] std::array<float, 2> project(const std::array<float, 3>& p) const;
+
+    [[nodiscard]] int width() const { return width_; }
+    [[nodiscard]] int height() const { return height_; }
+
+private:
+    struct Gl;
+    void upload_materials();
+    int width_;
+    int height_;
+    std::vector<std::uint8_t> rgba_;
+    std::unique_ptr<Gl> gl_;
+};
+
+}  // namespace player

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+// player_node's options and offline loop: .fap file -> deform -> render -> PNG frames or video.
+#pragma once
+
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+namespace player {
+
+/// Everything player_node can be told on its command line (defaults as in --help).
+struct PlayerOptions {
+    std::filesystem::path fap_file;  ///< --fap: animation to render offline
+    std::filesystem::path out;       ///< --out: DIR (frame_00000.png ...), x.mp4 or x.avi
+    int width = 640;                 ///< --size WxH, 16..4096 each
+    int height = 480;
+    std::filesystem::path model;           ///< --model head.glb; empty = the built-in head
+    std::filesystem::path export_model;    ///< --export-model head.glb: write the head and exit
+    std::filesystem::path stats_json;      ///< --stats-json FILE
+    std::optional<double> fps;             ///< --fps: video frame rate override (default: file's)
+    std::filesystem::path texture;         ///< --texture photo.png (clone mode)
+    std::filesystem::path texture_points;  ///< --texture-points points.json (clone mode)
+    int msaa = 4;                          ///< --msaa 0|2|4|8
+    bool progress = true;  ///< --no-progress turns the bar off (it is tty-only anyway)
+    std::string help;      ///< non-empty when --help was given: print it, exit 0
+};
+
+/// Parses argv. Throws fap::UsageError naming the flag, the value and what was expected
+/// (e.g. "--size must be WxH with 16..4096, got 'abc'"). Never prints, never exits.
+[[nodiscard]] PlayerOptions parse_player_options(int argc, const char* const* argv);
+
+/// What an offline run measured. Times are per frame in milliseconds.
+struct RenderStats {
+    int frames = 0;
+    double render_ms_median = 0;  ///< deform + draw + readback
+    double render_ms_p99 = 0;
+    double frame_ms_median = 0;  ///< render plus encoding/writing the frame
+    double wall_s = 0;           ///< whole loop
+    double fps = 0;              ///< frames / wall_s
+    double render_fps = 0;       ///< 1000 / mean render time
+};
+
+/// Runs the mode the options select (export the model, or render --fap to --out) and returns the
+/// stats (frames = 0 for --export-model). Progress goes to `log` when it is a terminal.
+/// Throws fap::InputError for bad files, std::runtime_error for render/encode failures; on a
+/// throw no output is left under the final name.
+RenderStats run_player(const PlayerOptions& options, std::ostream& log);
+
+}  // namespace player

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: MIT
+// player_node: renders MPEG-4 FAP animation headless (see player/player_app.hpp, docs/player.md).
+#include <exception>
+#include <iostream>
+
+#include "fap/error.hpp"
+#include "player/player_app.hpp"
+
+int main(int argc, char** argv) {
+    try {
+        const player::PlayerOptions options = player::parse_player_options(argc, argv);
+        if (!options.help.empty()) {
+            std::cout << options.help;
+            return 0;
+        }
+        const player::RenderStats stats = player::run_player(options, std::cerr);
+        if (stats.frames > 0) {
+            std::cerr << "player_node: " << stats.frames << " frames -> " << options.out.string()
+                      << " (render " << stats.render_ms_median << " ms/frame median, " << stats.fps
+                      << " frames/s overall)\n";
+        }
+        return 0;
+    } catch (const fap::UsageError& e) {
+        std::cerr << "player_node: error: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "player_node: error: " << e.what() << "\n";
+        return 1;
+    }
+}

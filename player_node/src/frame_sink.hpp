@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+// Where rendered frames go: a PNG directory or a video file, written under a temp name first.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <opencv2/core.hpp>
+
+namespace player::detail {
+
+/// Receives BGR frames; commit() moves the complete output to its final name. Destroyed without
+/// commit() it removes what it wrote.
+class FrameSink {
+public:
+    virtual ~FrameSink() = default;
+    virtual void write(const cv::Mat& bgr) = 0;
+    virtual void commit() = 0;
+};
+
+/// .mp4 / .avi -> video (avc1 or mp4v / MJPG), anything else -> directory of frame_%05d.png.
+/// Throws fap::InputError when the output cannot be created.
+[[nodiscard]] std::unique_ptr<FrameSink> make_frame_sink(const std::filesystem::path& out,
+                                                         int width, int height, double fps);
+
+/// True when `out` names a video file (by extension).
+[[nodiscard]] bool is_video_path(const std::filesystem::path& out);
+
+}  // namespace player::detail

@@ -1,0 +1,565 @@
+// SPDX-License-Identifier: MIT
+// OSMesa + GL 3.3 core implementation of OffscreenRenderer; the only file that includes GL headers.
+#include "player/offscreen_renderer.hpp"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GL/osmesa.h>
+#include <malloc.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "fap/error.hpp"
+
+namespace player {
+namespace {
+
+// Lighting is per vertex (Gouraud): the head has ~14k vertices against ~100k covered pixels at
+// 640x480, so this is cheaper on llvmpipe and looks the same on a mesh this dense.
+// Soft key light from the upper left, a dimmer fill from the right, a hemisphere ambient (sky
+// above, warm bounce below) and a faint rim. Colours are squared in and square-rooted out
+// (gamma 2, close to sRGB's 2.2 without pow()).
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_nrm;
+layout(location = 2) in vec4 a_mat;  // sRGB colour + specular strength
+layout(location = 3) in vec2 a_uv;
+layout(location = 4) in float a_tex_w;
+layout(location = 5) in float a_shin;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+out vec3 v_color;  // linear base colour (material)
+out vec3 v_light;  // diffuse + ambient light
+out vec3 v_add;    // specular + rim, added after the base colour
+out vec2 v_uv;
+out float v_tex_w;
+const vec3 kKeyDir = vec3(-0.4355, 0.5323, 0.7259);  // normalize(-0.45, 0.55, 0.75), view space
+const vec3 kFillDir = vec3(0.7062, 0.0504, 0.7062);  // normalize(0.7, 0.05, 0.7)
+void main() {
+    vec4 p = u_view * vec4(a_pos, 1.0);
+    vec3 n = normalize(mat3(u_view) * a_nrm);
+    vec3 v = normalize(-p.xyz);
+    float nv = dot(n, v);
+    if (nv < 0.0) { n = -n; nv = -nv; }  // two-sided when culling is off
+    float key = max(dot(n, kKeyDir), 0.0);
+    float fill = max(dot(n, kFillDir), 0.0);
+    vec3 ambient = mix(vec3(0.20, 0.17, 0.15), vec3(0.30, 0.32, 0.36), 0.5 + 0.5 * n.y);
+    v_light = ambient + vec3(0.95, 0.91, 0.85) * key + vec3(0.25, 0.27, 0.31) * fill;
+    vec3 h = normalize(kKeyDir + v);
+    float spec = key > 0.0 ? a_mat.a * pow(max(dot(n, h), 0.0), a_shin) : 0.0;
+    float r = 1.0 - nv;
+    v_add = vec3(spec) + (0.12 * r * r * r) * vec3(0.6, 0.65, 0.75);
+    v_color = a_mat.rgb * a_mat.rgb;
+    v_uv = a_uv;
+    v_tex_w = a_tex_w;
+    gl_Position = u_proj * p;
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 v_color;
+in vec3 v_light;
+in vec3 v_add;
+in vec2 v_uv;
+in float v_tex_w;
+uniform sampler2D u_tex;
+uniform int u_textured;
+out vec4 frag;
+void main() {
+    vec3 base = v_color;
+    if (u_textured != 0 && v_tex_w > 0.0) {
+        vec3 t = texture(u_tex, v_uv).rgb;
+        base = mix(base, t * t, v_tex_w);
+    }
+    frag = vec4(sqrt(clamp(base * v_light + v_add, 0.0, 1.0)), 1.0);
+}
+)";
+
+[[noreturn]] void gl_fail(const std::string& what) {
+    throw std::runtime_error("OffscreenRenderer: " + what);
+}
+
+std::string info_log(GLuint object, bool is_program) {
+    std::string log(4096, '\0');
+    GLsizei len = 0;
+    if (is_program) {
+        glGetProgramInfoLog(object, static_cast<GLsizei>(log.size()), &len, log.data());
+    } else {
+        glGetShaderInfoLog(object, static_cast<GLsizei>(log.size()), &len, log.data());
+    }
+    log.resize(static_cast<std::size_t>(len));
+    return log;
+}
+
+GLuint compile(GLenum kind, const char* src) {
+    const GLuint s = glCreateShader(kind);
+    glShaderSource(s, 1, &src, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (ok == 0) {
+        const std::string log = info_log(s, false);
+        glDeleteShader(s);
+        gl_fail(std::string(kind == GL_VERTEX_SHADER ? "vertex" : "fragment") +
+                " shader does not compile: " + log);
+    }
+    return s;
+}
+
+GLuint link_program() {
+    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+    const GLuint p = glCreateProgram();
+    glAttachShader(p, vs);
+    glAttachShader(p, fs);
+    glLinkProgram(p);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (ok == 0) {
+        const std::string log = info_log(p, true);
+        glDeleteProgram(p);
+        gl_fail("shader program does not link: " + log);
+    }
+    return p;
+}
+
+GLsizeiptr bytes(std::size_t n, std::size_t elem) { return static_cast<GLsizeiptr>(n * elem); }
+
+}  // namespace
+
+struct OffscreenRenderer::Gl {
+    OSMesaContext ctx = nullptr;
+    GLuint program = 0;
+    GLuint vao = 0;
+    GLuint vbo_pos = 0, vbo_nrm = 0, vbo_mat = 0, vbo_shin = 0, vbo_uv = 0, vbo_tex_w = 0, ebo = 0;
+    GLuint texture = 0;
+    GLuint fbo = 0, rb_color = 0, rb_depth = 0;  // multisampled target, 0 when msaa is off
+    GLint u_view = -1, u_proj = -1, u_tex = -1, u_textured = -1;
+    std::vector<Part> parts;       // per vertex, to rebuild the material buffers on set_look()
+    std::vector<float> positions;  // neutral, for framing
+    std::int32_t chin_vertex = -1;
+    std::size_t vertex_count = 0;
+    GLsizei index_count = 0;
+    bool textured = false;
+    Look look = default_look();
+    CameraSettings camera;
+    Eigen::AlignedBox3f box;
+    Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
+    Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
+};
+
+Look default_look() {
+    Look l;
+    auto set = [&l](Part p, std::array<float, 3> c, float spec, float shin) {
+        l.parts[static_cast<std::size_t>(p)] = Material{c, spec, shin};
+    };
+    const std::array<float, 3> skin{0.87f, 0.67f, 0.55f};
+    for (int i = 0; i < kNumParts; ++i) {
+        set(static_cast<Part>(i), skin, 0.06f, 12.f);
+    }
+    set(Part::Lips, {0.72f, 0.36f, 0.36f}, 0.18f, 30.f);
+    set(Part::MouthInside, {0.20f, 0.06f, 0.07f}, 0.0f, 8.f);
+    set(Part::UpperTeeth, {0.93f, 0.91f, 0.84f}, 0.25f, 40.f);
+    set(Part::LowerTeeth, {0.90f, 0.88f, 0.81f}, 0.25f, 40.f);
+    set(Part::Tongue, {0.70f, 0.32f, 0.34f}, 0.20f, 30.f);
+    for (Part p : {Part::LeftEyeWhite, Part::RightEyeWhite}) {
+        set(p, {0.95f, 0.94f, 0.92f}, 0.45f, 60.f);
+    }
+    for (Part p : {Part::LeftIris, Part::RightIris}) {
+        set(p, {0.33f, 0.22f, 0.13f}, 0.5f, 60.f);
+    }
+    for (Part p : {Part::LeftPupil, Part::RightPupil}) {
+        set(p, {0.03f, 0.03f, 0.03f}, 0.6f, 60.f);
+    }
+    set(Part::Brow, {0.26f, 0.17f, 0.11f}, 0.02f, 8.f);
+    set(Part::Hair, {0.24f, 0.16f, 0.10f}, 0.12f, 20.f);
+    return l;
+}
+
+OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
+    : width_(width), height_(height), gl_(std::make_unique<Gl>()) {
+    // llvmpipe/OSMesa allocate and free frame-sized staging memory on every frame. glibc would
+    // mmap/munmap it each time, and the page faults cost more than the drawing (20 vs 6.5 ms at
+    // 640x480 on the build machine). Fixed thresholds keep that memory in the heap instead.
+    static std::once_flag malloc_tuned;
+    std::call_once(malloc_tuned, [] {
+        mallopt(M_MMAP_THRESHOLD, 64 << 20);
+        mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    });
+    FAP_REQUIRE(width >= 16 && width <= 4096 && height >= 16 && height <= 4096,
+                "renderer size must be 16..4096, got " << width << "x" << height);
+    FAP_REQUIRE(msaa_samples == 0 || msaa_samples == 2 || msaa_samples == 4 || msaa_samples == 8,
+                "msaa_samples must be 0, 2, 4 or 8, got " << msaa_samples);
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_ACCUM_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           3,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           3,
+                           0};
+    gl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+    if (gl_->ctx == nullptr) {
+        gl_fail("OSMesaCreateContextAttribs returned null (no GL 3.3 core profile in OSMesa)");
+    }
+    rgba_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
+    if (OSMesaMakeCurrent(gl_->ctx, rgba_.data(), GL_UNSIGNED_BYTE, width, height) == 0) {
+        OSMesaDestroyContext(gl_->ctx);
+        gl_fail("OSMesaMakeCurrent failed for " + std::to_string(width) + "x" +
+                std::to_string(height));
+    }
+    // A libGL linked before libOSMesa would swallow every gl* call (build-stack.md section 4).
+    if (glGetString(GL_VERSION) == nullptr) {
+        OSMesaDestroyContext(gl_->ctx);
+        gl_fail("glGetString(GL_VERSION) is null: gl* calls do not reach OSMesa (is libGL "
+                "linked?)");
+    }
+    OSMesaPixelStore(OSMESA_Y_UP, 1);
+    try {
+        gl_->program = link_program();
+    } catch (...) {
+        OSMesaDestroyContext(gl_->ctx);
+        throw;
+    }
+    Gl& g = *gl_;
+    g.u_view = glGetUniformLocation(g.program, "u_view");
+    g.u_proj = glGetUniformLocation(g.program, "u_proj");
+    g.u_tex = glGetUniformLocation(g.program, "u_tex");
+    g.u_textured = glGetUniformLocation(g.program, "u_textured");
+
+    glGenVertexArrays(1, &g.vao);
+    glBindVertexArray(g.vao);
+    GLuint* buffers[] = {&g.vbo_pos, &g.vbo_nrm,   &g.vbo_mat, &g.vbo_shin,
+                         &g.vbo_uv,  &g.vbo_tex_w, &g.ebo};
+    for (GLuint* b : buffers) {
+        glGenBuffers(1, b);
+    }
+    glGenTextures(1, &g.texture);
+
+    if (msaa_samples > 0) {
+        glGenFramebuffers(1, &g.fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+        glGenRenderbuffers(1, &g.rb_color);
+        glBindRenderbuffer(GL_RENDERBUFFER, g.rb_color);
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa_samples, GL_RGBA8, width, height);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                  g.rb_color);
+        glGenRenderbuffers(1, &g.rb_depth);
+        glBindRenderbuffer(GL_RENDERBUFFER, g.rb_depth);
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa_samples, GL_DEPTH_COMPONENT24, width,
+                                         height);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.rb_depth);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            OSMesaDestroyContext(g.ctx);
+            gl_fail("multisampled framebuffer incomplete (msaa " + std::to_string(msaa_samples) +
+                    ")");
+        }
+    }
+    glViewport(0, 0, width, height);
+    glEnable(GL_DEPTH_TEST);
+    // Halves the rasterised triangles; set_backface_culling(false) for meshes wound inconsistently.
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+    set_look(g.look);
+    if (const GLenum err = glGetError(); err != GL_NO_ERROR) {
+        OSMesaDestroyContext(g.ctx);
+        gl_fail("GL error " + std::to_string(err) + " during setup");
+    }
+}
+
+OffscreenRenderer::~OffscreenRenderer() {
+    if (gl_ && gl_->ctx != nullptr) {
+        OSMesaDestroyContext(gl_->ctx);  // frees every GL object of the context
+    }
+}
+
+namespace {
+
+void make_current(OSMesaContext ctx, std::vector<std::uint8_t>& buf, int w, int h) {
+    if (OSMesaGetCurrentContext() != ctx) {
+        OSMesaMakeCurrent(ctx, buf.data(), GL_UNSIGNED_BYTE, w, h);
+    }
+}
+
+Eigen::Matrix4f perspective(float fov_y_rad, float aspect, float near, float far) {
+    const float f = 1.f / std::tan(fov_y_rad / 2.f);
+    Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
+    m(0, 0) = f / aspect;
+    m(1, 1) = f;
+    m(2, 2) = (far + near) / (near - far);
+    m(2, 3) = 2.f * far * near / (near - far);
+    m(3, 2) = -1.f;
+    return m;
+}
+
+Eigen::Matrix4f look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& target,
+                        const Eigen::Vector3f& up) {
+    const Eigen::Vector3f f = (target - eye).normalized();
+    const Eigen::Vector3f s = f.cross(up).normalized();
+    const Eigen::Vector3f u = s.cross(f);
+    Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+    m.block<1, 3>(0, 0) = s.transpose();
+    m.block<1, 3>(1, 0) = u.transpose();
+    m.block<1, 3>(2, 0) = -f.transpose();
+    m(0, 3) = -s.dot(eye);
+    m(1, 3) = -u.dot(eye);
+    m(2, 3) = f.dot(eye);
+    return m;
+}
+
+}  // namespace
+
+void OffscreenRenderer::set_camera(const CameraSettings& camera) {
+    Gl& g = *gl_;
+    g.camera = camera;
+    if (g.positions.empty()) {
+        return;
+    }
+    float top = -std::numeric_limits<float>::infinity();
+    for (std::size_t v = 1; v < g.positions.size(); v += 3) {
+        top = std::max(top, g.positions[v]);
+    }
+    float bottom = std::numeric_limits<float>::infinity();
+    for (std::size_t v = 1; v < g.positions.size(); v += 3) {
+        bottom = std::min(bottom, g.positions[v]);
+    }
+    float floor_y = bottom;
+    if (camera.below_chin >= 0.f && g.chin_vertex >= 0) {
+        const float chin = g.positions[3 * static_cast<std::size_t>(g.chin_vertex) + 1];
+        floor_y = chin - camera.below_chin * (top - chin);
+        if (top - floor_y < 0.25f * (top - bottom)) {
+            floor_y = bottom;  // a chin near the top is no chin: frame everything
+        }
+    }
+    g.box.setEmpty();
+    for (std::size_t v = 0; v + 2 < g.positions.size(); v += 3) {
+        if (g.positions[v + 1] >= floor_y) {
+            g.box.extend(Eigen::Vector3f(g.positions[v], g.positions[v + 1], g.positions[v + 2]));
+        }
+    }
+    const Eigen::Vector3f centre = g.box.center();
+    const Eigen::Vector3f half = g.box.sizes() / 2.f;
+    const float aspect = static_cast<float>(width_) / static_cast<float>(height_);
+    const float fov = camera.fov_y_deg * std::numbers::pi_v<float> / 180.f;
+    const float t = std::tan(fov / 2.f);
+    // Distance at which the box's front face fits both vertically and horizontally.
+    const float dist = camera.margin * std::max(half.y() / t, half.x() / (t * aspect)) + half.z();
+    const float pitch = camera.pitch_deg * std::numbers::pi_v<float> / 180.f;
+    const float yaw = camera.yaw_deg * std::numbers::pi_v<float> / 180.f;
+    const Eigen::Vector3f dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                              std::cos(yaw) * std::cos(pitch));
+    const Eigen::Vector3f eye = centre + dir * dist;
+    g.view = look_at(eye, centre, Eigen::Vector3f::UnitY());
+    const float radius = half.norm();
+    const float near = std::max(dist - 2.f * radius, dist * 0.05f);
+    const float far = dist + 2.f * radius;
+    g.proj = perspective(fov, aspect, near, far);
+}
+
+void OffscreenRenderer::set_look(const Look& look) {
+    Gl& g = *gl_;
+    g.look = look;
+    make_current(g.ctx, rgba_, width_, height_);
+    glClearColor(look.background[0], look.background[1], look.background[2], 1.f);
+    upload_materials();
+}
+
+// Materials are per-vertex attributes rather than a per-part lookup so that colours blend
+// across the triangles between two parts instead of stair-stepping along their border.
+void OffscreenRenderer::upload_materials() {
+    Gl& g = *gl_;
+    if (g.parts.empty()) {
+        return;
+    }
+    std::vector<float> mat(4 * g.parts.size());
+    std::vector<float> shin(g.parts.size());
+    for (std::size_t v = 0; v < g.parts.size(); ++v) {
+        const Material& m = g.look.parts[static_cast<std::size_t>(g.parts[v])];
+        mat[4 * v] = m.color[0];
+        mat[4 * v + 1] = m.color[1];
+        mat[4 * v + 2] = m.color[2];
+        mat[4 * v + 3] = m.specular;
+        shin[v] = m.shininess;
+    }
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_mat);
+    glBufferData(GL_ARRAY_BUFFER, bytes(mat.size(), sizeof(float)), mat.data(), GL_STATIC_DRAW);
+    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(2);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_shin);
+    glBufferData(GL_ARRAY_BUFFER, bytes(shin.size(), sizeof(float)), shin.data(), GL_STATIC_DRAW);
+    glVertexAttribPointer(5, 1, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(5);
+}
+
+void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
+    Gl& g = *gl_;
+    const std::size_t n = mesh.vertex_count();
+    FAP_REQUIRE(n > 0 && mesh.parts.size() == n && mesh.indices.size() % 3 == 0,
+                "mesh needs positions, one part per vertex and whole triangles; got "
+                        << n << " vertices, " << mesh.parts.size() << " parts, "
+                        << mesh.indices.size() << " indices");
+    FAP_REQUIRE(mesh.uvs.empty() || mesh.uvs.size() == 2 * n,
+                "uvs must be empty or 2 per vertex, got " << mesh.uvs.size());
+    FAP_REQUIRE(
+            mesh.indices.size() <= static_cast<std::size_t>(std::numeric_limits<GLsizei>::max()),
+            "too many indices");
+    for (std::uint32_t i : mesh.indices) {
+        FAP_REQUIRE(i < n, "index " << i << " out of range for " << n << " vertices");
+    }
+    make_current(g.ctx, rgba_, width_, height_);
+    g.vertex_count = n;
+    g.index_count = static_cast<GLsizei>(mesh.indices.size());
+    glBindVertexArray(g.vao);
+
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_pos);
+    glBufferData(GL_ARRAY_BUFFER, bytes(3 * n, sizeof(float)), mesh.positions.data(),
+                 GL_DYNAMIC_DRAW);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(0);
+
+    // Normals arrive with every draw(); the mesh's own may be missing.
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_nrm);
+    glBufferData(GL_ARRAY_BUFFER, bytes(3 * n, sizeof(float)),
+                 mesh.normals.size() == 3 * n ? mesh.normals.data() : nullptr, GL_DYNAMIC_DRAW);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(1);
+
+    g.parts = mesh.parts;
+    upload_materials();
+
+    const std::vector<float> zeros(2 * n, 0.f);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_uv);
+    glBufferData(GL_ARRAY_BUFFER, bytes(2 * n, sizeof(float)),
+                 mesh.uvs.empty() ? zeros.data() : mesh.uvs.data(), GL_STATIC_DRAW);
+    glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(3);
+
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_tex_w);
+    glBufferData(GL_ARRAY_BUFFER, bytes(n, sizeof(float)), zeros.data(), GL_STATIC_DRAW);
+    glVertexAttribPointer(4, 1, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(4);
+
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(mesh.indices.size(), sizeof(std::uint32_t)),
+                 mesh.indices.data(), GL_STATIC_DRAW);
+    g.textured = false;
+
+    g.positions = mesh.positions;
+    g.chin_vertex = mesh.feature_vertex[static_cast<std::size_t>(
+            *fap::feature_point_index(fap::FeaturePointId{2, 1}))];
+    set_camera(g.camera);
+}
+
+void OffscreenRenderer::set_texture(const TextureBinding& texture) {
+    Gl& g = *gl_;
+    FAP_REQUIRE(g.vertex_count > 0, "call set_mesh() before set_texture()");
+    FAP_REQUIRE(texture.bgr != nullptr && texture.width > 0 && texture.height > 0,
+                "texture needs pixels, got " << texture.width << "x" << texture.height);
+    FAP_REQUIRE(
+            texture.uvs.size() == 2 * g.vertex_count && texture.weights.size() == g.vertex_count,
+            "texture needs 2 uvs and 1 weight per vertex (" << g.vertex_count << " vertices), got "
+                                                            << texture.uvs.size() << " and "
+                                                            << texture.weights.size());
+    make_current(g.ctx, rgba_, width_, height_);
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_uv);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(texture.uvs.size(), sizeof(float)),
+                    texture.uvs.data());
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_tex_w);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(texture.weights.size(), sizeof(float)),
+                    texture.weights.data());
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, g.texture);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    // Row 0 is the photo's top row, so v = y / height samples the photo upright.
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, texture.width, texture.height, 0, GL_BGR,
+                 GL_UNSIGNED_BYTE, texture.bgr);
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glUseProgram(g.program);
+    glUniform1i(g.u_tex, 0);
+    g.textured = true;
+}
+
+void OffscreenRenderer::set_backface_culling(bool on) {
+    make_current(gl_->ctx, rgba_, width_, height_);
+    if (on) {
+        glEnable(GL_CULL_FACE);
+    } else {
+        glDisable(GL_CULL_FACE);
+    }
+}
+
+void OffscreenRenderer::clear_texture() { gl_->textured = false; }
+
+void OffscreenRenderer::draw(std::span<const float> positions, std::span<const float> normals) {
+    Gl& g = *gl_;
+    FAP_REQUIRE(g.vertex_count > 0, "call set_mesh() before draw()");
+    FAP_REQUIRE(positions.size() == 3 * g.vertex_count && normals.size() == 3 * g.vertex_count,
+                "draw() needs 3 positions and 3 normals per vertex ("
+                        << g.vertex_count << " vertices), got " << positions.size() << " and "
+                        << normals.size());
+    make_current(g.ctx, rgba_, width_, height_);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glUseProgram(g.program);
+    glUniformMatrix4fv(g.u_view, 1, GL_FALSE, g.view.data());
+    glUniformMatrix4fv(g.u_proj, 1, GL_FALSE, g.proj.data());
+    glUniform1i(g.u_textured, g.textured ? 1 : 0);
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_pos);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(positions.size(), sizeof(float)), positions.data());
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_nrm);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(normals.size(), sizeof(float)), normals.data());
+    glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+    if (g.fbo != 0) {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+        glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
+                          GL_NEAREST);
+    }
+    glFinish();
+}
+
+std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) const {
+    const Eigen::Vector4f clip = gl_->proj * gl_->view * Eigen::Vector4f(p[0], p[1], p[2], 1.f);
+    const float x = clip.x() / clip.w(), y = clip.y() / clip.w();
+    return {(x + 1.f) / 2.f * static_cast<float>(width_),
+            (1.f - y) / 2.f * static_cast<float>(height_)};
+}
+
+std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
+
+void OffscreenRenderer::read_bgr(cv::Mat& out) const {
+    // The const_cast only lets a header wrap the buffer; cvtColor reads it.
+    const cv::Mat rgba(height_, width_, CV_8UC4, const_cast<std::uint8_t*>(rgba_.data()));
+    out.create(height_, width_, CV_8UC3);
+    cv::cvtColor(rgba, out, cv::COLOR_RGBA2BGR);
+    cv::flip(out, out, 0);
+}
+
+}  // namespace player

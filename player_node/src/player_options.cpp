@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+// parse_player_options: player_node's command line (CLI11) as a pure function.
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <string>
+#include <vector>
+
+#include "fap/error.hpp"
+#include "player/player_app.hpp"
+
+namespace player {
+namespace {
+
+bool parse_dim(std::string_view s, int& out) {
+    const auto* end = s.data() + s.size();
+    const auto r = std::from_chars(s.data(), end, out);
+    return r.ec == std::errc() && r.ptr == end && out >= 16 && out <= 4096;
+}
+
+void parse_size(const std::string& text, PlayerOptions& o) {
+    const auto x = text.find_first_of("xX");
+    int w = 0, h = 0;
+    if (x == std::string::npos || !parse_dim(std::string_view(text).substr(0, x), w) ||
+        !parse_dim(std::string_view(text).substr(x + 1), h)) {
+        throw fap::UsageError("--size must be WxH with 16..4096, got '" + text + "'");
+    }
+    o.width = w;
+    o.height = h;
+}
+
+}  // namespace
+
+PlayerOptions parse_player_options(int argc, const char* const* argv) {
+    PlayerOptions o;
+    CLI::App app{
+            "player_node: renders MPEG-4 FAP animation on a 3-D face, headless (OSMesa).\n"
+            "Offline: player_node --fap anim.fap --out DIR|out.mp4|out.avi [--size 640x480]\n"
+            "Clone:   add --texture photo.png --texture-points points.json",
+            "player_node"};
+    std::string fap, out, size = "640x480", model, export_model, stats, texture, points;
+    double fps = 0;
+    app.add_option("--fap", fap, "Render this .fap file offline");
+    app.add_option("--out", out,
+                   "Output: a directory (frame_00000.png, ...), or a .mp4 / .avi video");
+    app.add_option("--size", size, "Image size WxH, each 16..4096")->capture_default_str();
+    app.add_option("--model", model, "Face model glTF (.glb/.gltf) instead of the built-in head");
+    app.add_option("--export-model", export_model,
+                   "Write the built-in head as glTF (.glb/.gltf) and exit");
+    app.add_option("--stats-json", stats,
+                   "Write frames, render ms per frame (median, p99) and fps as JSON");
+    app.add_option("--fps", fps, "Video frame rate (default: the .fap file's)");
+    app.add_option("--texture", texture, "Clone mode: frontal photo of the face to wear");
+    app.add_option("--texture-points", points,
+                   "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
+    app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2, 4 or 8")->capture_default_str();
+    bool no_progress = false;
+    app.add_flag("--no-progress", no_progress, "No progress bar (it only shows on a terminal)");
+
+    std::vector<std::string> args;
+    for (int i = argc - 1; i > 0; --i) {
+        args.emplace_back(argv[i]);  // CLI11 wants them reversed
+    }
+    try {
+        app.parse(args);
+    } catch (const CLI::CallForHelp&) {
+        o.help = app.help();
+        return o;
+    } catch (const CLI::ParseError& e) {
+        throw fap::UsageError(e.what());
+    }
+    o.fap_file = fap;
+    o.out = out;
+    o.model = model;
+    o.export_model = export_model;
+    o.stats_json = stats;
+    o.texture = texture;
+    o.texture_points = points;
+    o.progress = !no_progress;
+    parse_size(size, o);
+    if (app.count("--fps") > 0) {
+        if (!(fps >= 1 && fps <= 240)) {
+            throw fap::UsageError("--fps must be in [1, 240], got " + std::to_string(fps));
+        }
+        o.fps = fps;
+    }
+    if (o.msaa != 0 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8) {
+        throw fap::UsageError("--msaa must be 0, 2, 4 or 8, got " + std::to_string(o.msaa));
+    }
+    if (o.texture.empty() != o.texture_points.empty()) {
+        throw fap::UsageError("--texture and --texture-points go together (clone mode)");
+    }
+    if (o.export_model.empty()) {
+        if (o.fap_file.empty()) {
+            throw fap::UsageError("--fap FILE is required (or --export-model FILE); see --help");
+        }
+        if (o.out.empty()) {
+            throw fap::UsageError("--out DIR|FILE.mp4|FILE.avi is required with --fap");
+        }
+    }
+    return o;
+}
+
+}  // namespace player

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+// Player render benchmarks: deform + draw + readback of the default head per frame (OSMesa).
+// Run with LP_NUM_THREADS=1 for the one-core figure; unset it for llvmpipe's default (CPU count).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <opencv2/core.hpp>
+
+#include "fap/fap_frame.hpp"
+#include "player/deformer.hpp"
+#include "player/head_model.hpp"
+#include "player/offscreen_renderer.hpp"
+
+namespace {
+
+/// A talking-ish frame: jaw, lips, brows and a blink that change with `i`.
+fap::FapFrame frame_at(int i) {
+    fap::FapFrame f;
+    const double t = i * 0.2;
+    f.set(3, static_cast<std::int32_t>(200 + 200 * std::sin(t)));
+    f.set(4, static_cast<std::int32_t>(-80 * (1 + std::sin(t))));
+    f.set(5, static_cast<std::int32_t>(-150 * (1 + std::sin(t))));
+    f.set(31, static_cast<std::int32_t>(150 * std::sin(0.5 * t)));
+    f.set(32, static_cast<std::int32_t>(150 * std::sin(0.5 * t)));
+    f.set(19, i % 40 < 3 ? 1000 : 0);
+    f.set(20, i % 40 < 3 ? 1000 : 0);
+    f.set(48, static_cast<std::int32_t>(4000 * std::sin(0.3 * t)));
+    return f;
+}
+
+void run_frames(benchmark::State& state, bool readback_bgr, bool deform) {
+    setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+    const int w = static_cast<int>(state.range(0));
+    const int h = static_cast<int>(state.range(1));
+    const int msaa = static_cast<int>(state.range(2));
+    const player::FaceMesh head = player::make_default_head();
+    const player::Deformer deformer(head);
+    player::OffscreenRenderer renderer(w, h, msaa);
+    renderer.set_mesh(head);
+    std::vector<float> pos(head.positions), nrm(head.normals);
+    cv::Mat bgr;
+    int i = 0;
+    for (auto _ : state) {
+        if (deform) {
+            deformer.apply(frame_at(i++), pos, nrm);
+        }
+        renderer.draw(pos, nrm);
+        if (readback_bgr) {
+            renderer.read_bgr(bgr);
+            benchmark::DoNotOptimize(bgr.data);
+        } else {
+            benchmark::DoNotOptimize(renderer.read_rgba().data());
+        }
+    }
+    state.SetItemsProcessed(state.iterations());
+    const char* lp = std::getenv("LP_NUM_THREADS");
+    state.counters["lp_threads"] = lp != nullptr ? std::atof(lp) : -1;  // -1: llvmpipe default
+    state.counters["triangles"] = static_cast<double>(head.triangle_count());
+}
+
+/// The whole per-frame cost player_node pays before encoding: deform, draw, BGR readback.
+void BM_Render_deform_draw_readback(benchmark::State& state) { run_frames(state, true, true); }
+/// Draw + glFinish only (static pose, RGBA buffer as is): the GL share of the frame.
+void BM_Render_draw_only(benchmark::State& state) { run_frames(state, false, false); }
+
+BENCHMARK(BM_Render_deform_draw_readback)
+        ->ArgNames({"w", "h", "msaa"})
+        ->Args({320, 240, 0})
+        ->Args({640, 480, 0})
+        ->Args({1280, 720, 0})
+        ->Args({640, 480, 4})
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+BENCHMARK(BM_Render_draw_only)
+        ->ArgNames({"w", "h", "msaa"})
+        ->Args({640, 480, 0})
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

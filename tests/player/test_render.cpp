@@ -1,0 +1,191 @@
+// SPDX-License-Identifier: MIT
+// OffscreenRenderer on a tiny synthetic face: framing, materials, depth order and clone textures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+#include <opencv2/core.hpp>
+
+#include "player/offscreen_renderer.hpp"
+#include "render_test_util.hpp"
+
+namespace {
+
+using player::Part;
+
+struct Env {
+    Env() { setenv("MESA_SHADER_CACHE_DISABLE", "true", 1); }
+};
+const Env kEnv;
+
+// A sphere "head" (radius 0.1) with a dark mouth quad at its front, a lip quad covering it and
+// two white eye quads, each with a skin "lid" quad parked above it. Vertex ranges per part are
+// returned so tests can move parts.
+struct ToyFace {
+    player::FaceMesh mesh;
+    std::size_t lips_begin = 0, lips_end = 0;
+    std::size_t lids_begin = 0, lids_end = 0;
+};
+
+void add_quad(player::FaceMesh& m, float x0, float y0, float x1, float y1, float z, Part part) {
+    const auto base = static_cast<std::uint32_t>(m.vertex_count());
+    for (auto [x, y] : {std::pair{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}) {
+        m.positions.insert(m.positions.end(), {x, y, z});
+        m.normals.insert(m.normals.end(), {0.f, 0.f, 1.f});
+        m.parts.push_back(part);
+    }
+    m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+}
+
+ToyFace make_toy_face() {
+    ToyFace f;
+    auto& m = f.mesh;
+    m.feature_vertex.fill(-1);
+    constexpr int kRings = 24, kSegs = 32;
+    constexpr float kR = 0.1f;
+    for (int i = 0; i <= kRings; ++i) {
+        const float th = std::numbers::pi_v<float> * static_cast<float>(i) / kRings;
+        for (int j = 0; j <= kSegs; ++j) {
+            const float ph = 2.f * std::numbers::pi_v<float> * static_cast<float>(j) / kSegs;
+            const float x = std::sin(th) * std::sin(ph), y = std::cos(th),
+                        z = std::sin(th) * std::cos(ph);
+            m.positions.insert(m.positions.end(), {kR * x, kR * y * 1.25f, kR * z});
+            m.normals.insert(m.normals.end(), {x, y, z});
+            m.parts.push_back(Part::Skin);
+        }
+    }
+    for (int i = 0; i < kRings; ++i) {
+        for (int j = 0; j < kSegs; ++j) {
+            const auto a = static_cast<std::uint32_t>(i * (kSegs + 1) + j);
+            const auto b = a + kSegs + 1;
+            m.indices.insert(m.indices.end(), {a, b, a + 1, a + 1, b, b + 1});
+        }
+    }
+    const float zf = kR + 0.004f;
+    add_quad(m, -0.035f, -0.07f, 0.035f, -0.035f, zf, Part::MouthInside);
+    f.lips_begin = m.vertex_count();
+    add_quad(m, -0.035f, -0.07f, 0.035f, -0.035f, zf + 0.002f, Part::Lips);
+    f.lips_end = m.vertex_count();
+    add_quad(m, 0.02f, 0.01f, 0.05f, 0.035f, zf, Part::LeftEyeWhite);
+    add_quad(m, -0.05f, 0.01f, -0.02f, 0.035f, zf, Part::RightEyeWhite);
+    f.lids_begin = m.vertex_count();
+    add_quad(m, 0.018f, 0.036f, 0.052f, 0.07f, zf + 0.002f, Part::UpperLeftLid);
+    add_quad(m, -0.052f, 0.036f, -0.018f, 0.07f, zf + 0.002f, Part::UpperRightLid);
+    f.lids_end = m.vertex_count();
+    return f;
+}
+
+void shift_y(std::vector<float>& pos, std::size_t begin, std::size_t end, float dy) {
+    for (std::size_t v = begin; v < end; ++v) {
+        pos[3 * v + 1] += dy;
+    }
+}
+
+cv::Mat render(player::OffscreenRenderer& r, const player::FaceMesh& m,
+               const std::vector<float>& pos) {
+    r.draw(pos, m.normals);
+    cv::Mat bgr;
+    r.read_bgr(bgr);
+    return bgr;
+}
+
+TEST(OffscreenRenderer, frames_the_head_in_the_centre) {
+    const ToyFace f = make_toy_face();
+    player::OffscreenRenderer r(96, 96);
+    r.set_mesh(f.mesh);
+    const cv::Mat img = render(r, f.mesh, f.mesh.positions);
+    const auto stats = render_test::skin_stats(img);
+    ASSERT_GT(stats.count, 96 * 96 / 5) << "too few skin pixels";
+    EXPECT_NEAR(stats.centroid.x, 48, 5);
+    EXPECT_NEAR(stats.centroid.y, 48, 5);
+    // The bounding box fills most of the height but leaves a margin.
+    EXPECT_GT(stats.bbox.height, 96 * 0.7);
+    EXPECT_LT(stats.bbox.height, 96);
+    // Corners show the background.
+    EXPECT_FALSE(render_test::is_skin(img.at<cv::Vec3b>(0, 0)));
+}
+
+TEST(OffscreenRenderer, rgba_is_bottom_up_and_bgr_top_down) {
+    player::FaceMesh m;
+    m.feature_vertex.fill(-1);
+    add_quad(m, -1.f, 0.f, 1.f, 1.f, 0.f, Part::Skin);      // upper half only
+    add_quad(m, -1.f, -1.f, 1.f, -0.99f, 0.f, Part::Hair);  // a sliver to frame the bottom
+    player::OffscreenRenderer r(64, 64);
+    r.set_mesh(m);
+    cv::Mat bgr = render(r, m, m.positions);
+    const auto rgba = r.read_rgba();
+    ASSERT_EQ(rgba.size(), 64u * 64u * 4u);
+    EXPECT_TRUE(render_test::is_skin(bgr.at<cv::Vec3b>(16, 32)));   // top row area: skin
+    EXPECT_FALSE(render_test::is_skin(bgr.at<cv::Vec3b>(40, 32)));  // lower half: background
+    const std::size_t top_in_gl = (64 - 1 - 16) * 64 + 32;          // GL row 47 = image row 16
+    const cv::Vec3b px(rgba[4 * top_in_gl + 2], rgba[4 * top_in_gl + 1], rgba[4 * top_in_gl]);
+    EXPECT_EQ(px, bgr.at<cv::Vec3b>(16, 32));
+}
+
+TEST(OffscreenRenderer, opening_the_lips_darkens_the_mouth) {
+    const ToyFace f = make_toy_face();
+    player::OffscreenRenderer r(96, 96);
+    r.set_mesh(f.mesh);
+    std::vector<float> pos = f.mesh.positions;
+    const cv::Mat closed = render(r, f.mesh, pos);
+    shift_y(pos, f.lips_begin, f.lips_end, -0.05f);  // lips drop below the mouth opening
+    const cv::Mat open = render(r, f.mesh, pos);
+    const cv::Rect mouth = render_test::project_box(r, -0.03f, -0.065f, 0.03f, -0.04f, 0.1f);
+    EXPECT_LT(render_test::mean_luma(open(mouth)), render_test::mean_luma(closed(mouth)) - 25);
+    EXPECT_LT(render_test::mean_luma(open(mouth)), 60);
+}
+
+TEST(OffscreenRenderer, lowered_lids_hide_the_eye_whites) {
+    const ToyFace f = make_toy_face();
+    player::OffscreenRenderer r(128, 128);
+    r.set_mesh(f.mesh);
+    std::vector<float> pos = f.mesh.positions;
+    const int open_white = render_test::count_eye_white(render(r, f.mesh, pos));
+    EXPECT_GT(open_white, 60);
+    shift_y(pos, f.lids_begin, f.lids_end, -0.03f);
+    const int closed_white = render_test::count_eye_white(render(r, f.mesh, pos));
+    EXPECT_LT(closed_white, open_white / 20);
+}
+
+TEST(OffscreenRenderer, texture_replaces_material_colour_by_weight) {
+    const ToyFace f = make_toy_face();
+    player::OffscreenRenderer r(64, 64);
+    r.set_mesh(f.mesh);
+    const cv::Mat green(8, 8, CV_8UC3, cv::Scalar(40, 200, 40));
+    const std::size_t n = f.mesh.vertex_count();
+    std::vector<float> uvs(2 * n, 0.5f);
+    std::vector<float> w(n, 1.f);
+    r.set_texture({green.data, 8, 8, uvs, w});
+    const cv::Mat img = render(r, f.mesh, f.mesh.positions);
+    const cv::Vec3b c = img.at<cv::Vec3b>(32, 32);
+    EXPECT_GT(c[1], c[2] + 40) << "centre should be green, got " << c;
+    r.clear_texture();
+    EXPECT_TRUE(render_test::is_skin(render(r, f.mesh, f.mesh.positions).at<cv::Vec3b>(32, 32)));
+}
+
+TEST(OffscreenRenderer, msaa_renders_the_same_picture) {
+    const ToyFace f = make_toy_face();
+    player::OffscreenRenderer plain(96, 96, 0);
+    player::OffscreenRenderer aa(96, 96, 4);
+    plain.set_mesh(f.mesh);
+    aa.set_mesh(f.mesh);
+    const cv::Mat a = render(plain, f.mesh, f.mesh.positions);
+    const cv::Mat b = render(aa, f.mesh, f.mesh.positions);
+    cv::Mat diff;
+    cv::absdiff(a, b, diff);
+    EXPECT_LT(cv::mean(diff)[0], 4.0);
+}
+
+TEST(OffscreenRenderer, rejects_bad_sizes_and_mismatched_buffers) {
+    EXPECT_THROW(player::OffscreenRenderer(8, 64), std::logic_error);
+    EXPECT_THROW(player::OffscreenRenderer(64, 64, 3), std::logic_error);
+    const ToyFace f = make_toy_face();
+    player::OffscreenRenderer r(32, 32);
+    EXPECT_THROW(r.draw(f.mesh.positions, f.mesh.normals), std::logic_error);  // no mesh yet
+    r.set_mesh(f.mesh);
+    std::vector<float> short_pos(f.mesh.positions.begin(), f.mesh.positions.end() - 3);
+    EXPECT_THROW(r.draw(short_pos, f.mesh.normals), std::logic_error);
+}
+
+}  // namespace

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+// The default head deformed by FAPs and rendered: framing, jaw/lips opening, lids closing.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <opencv2/core.hpp>
+
+#include "fap/fap_frame.hpp"
+#include "player/deformer.hpp"
+#include "player/head_model.hpp"
+#include "player/offscreen_renderer.hpp"
+#include "render_test_util.hpp"
+
+namespace {
+
+struct Env {
+    Env() { setenv("MESA_SHADER_CACHE_DISABLE", "true", 1); }
+};
+const Env kEnv;
+
+class RenderHead : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        head_ = new player::FaceMesh(player::make_default_head());
+        deformer_ = new player::Deformer(*head_);
+    }
+    static void TearDownTestSuite() {
+        delete deformer_;
+        delete head_;
+    }
+
+    cv::Mat render(player::OffscreenRenderer& r, const fap::FapFrame& frame) const {
+        std::vector<float> pos(head_->positions.size()), nrm(head_->positions.size());
+        deformer_->apply(frame, pos, nrm);
+        r.draw(pos, nrm);
+        cv::Mat bgr;
+        r.read_bgr(bgr);
+        return bgr;
+    }
+    /// Pixel box around feature points `a`..`b` of the neutral head, grown by `pad` pixels.
+    cv::Rect box_around(const player::OffscreenRenderer& r, std::initializer_list<const char*> ids,
+                        int pad) const {
+        cv::Rect box;
+        bool first = true;
+        for (const char* id : ids) {
+            const auto p = head_->feature_points().at(fap::fp(id));
+            const auto px = r.project(
+                    {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
+            const cv::Rect one(static_cast<int>(px[0]) - pad, static_cast<int>(px[1]) - pad,
+                               2 * pad + 1, 2 * pad + 1);
+            box = first ? one : (box | one);
+            first = false;
+        }
+        return box & cv::Rect(0, 0, r.width(), r.height());
+    }
+
+    static player::FaceMesh* head_;
+    static player::Deformer* deformer_;
+};
+player::FaceMesh* RenderHead::head_ = nullptr;
+player::Deformer* RenderHead::deformer_ = nullptr;
+
+TEST_F(RenderHead, neutral_face_is_centred_and_skin_coloured) {
+    player::OffscreenRenderer r(160, 120);
+    r.set_mesh(*head_);
+    const cv::Mat img = render(r, fap::FapFrame{});
+    const auto s = render_test::skin_stats(img);
+    ASSERT_GT(s.count, 160 * 120 / 10);
+    EXPECT_NEAR(s.centroid.x, 80, 10);
+    EXPECT_NEAR(s.centroid.y, 60, 14);
+    // The subject's left pupil (+x) appears on the image's right, level with the right pupil.
+    const cv::Rect left = box_around(r, {"3.5"}, 0), right = box_around(r, {"3.6"}, 0);
+    EXPECT_GT(left.x, 80);
+    EXPECT_LT(right.x, 80);
+    EXPECT_NEAR(left.y, right.y, 1);
+}
+
+TEST_F(RenderHead, opening_the_jaw_darkens_the_mouth) {
+    player::OffscreenRenderer r(160, 120);
+    r.set_mesh(*head_);
+    const cv::Rect mouth = box_around(r, {"2.2", "2.3", "2.4", "2.5"}, 2);
+    ASSERT_GT(mouth.area(), 10);
+    const double closed = render_test::mean_luma(render(r, fap::FapFrame{})(mouth));
+    fap::FapFrame open;
+    open.set(3, 400);   // open_jaw
+    open.set(4, -150);  // lower_t_midlip < 0: the upper inner lip goes up
+    open.set(5, -300);  // raise_b_midlip < 0: the lower inner lip goes down
+    const double opened = render_test::mean_luma(render(r, open)(mouth));
+    EXPECT_LT(opened, closed - 20) << "closed " << closed << " open " << opened;
+}
+
+TEST_F(RenderHead, closed_lids_hide_the_eyes) {
+    player::OffscreenRenderer r(320, 240);
+    r.set_mesh(*head_);
+    const cv::Rect eyes = box_around(r, {"3.7", "3.12", "3.1", "3.2", "3.3", "3.4"}, 3);
+    const int open_white = render_test::count_eye_white(render(r, fap::FapFrame{})(eyes));
+    EXPECT_GT(open_white, 10);
+    fap::FapFrame closed;
+    for (int f : {19, 20}) {
+        closed.set(f, 1000);  // close_t_*_eyelid: together with close_b the lids meet
+    }
+    for (int f : {21, 22}) {
+        closed.set(f, 200);
+    }
+    const int closed_white = render_test::count_eye_white(render(r, closed)(eyes));
+    EXPECT_LT(closed_white, std::max(2, open_white / 10))
+            << "open " << open_white << " closed " << closed_white;
+}
+
+}  // namespace
