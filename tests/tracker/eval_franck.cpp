@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
         err_iod[r].assign(kNumTrackedPoints, {});
     }
     int lost_run = 0, max_lost_run = 0, lost_total = 0, closed = 0, held = 0;
+    int held_mouth = 0, held_eye = 0, held_brows = 0, held_run = 0, max_held_run = 0;
     int frame = 0;
     std::map<std::string, int> shapes;
     while (true) {
@@ -91,6 +92,11 @@ int main(int argc, char** argv) {
             ++closed;
         if (r.state == TrackState::Held)
             ++held;
+        held_mouth += r.held_mouth ? 1 : 0;
+        held_eye += r.held_left_eye || r.held_right_eye ? 1 : 0;
+        held_brows += r.held_brows ? 1 : 0;
+        held_run = r.state == TrackState::Held ? held_run + 1 : 0;
+        max_held_run = std::max(max_held_run, held_run);
         shapes[std::string(r.mouth_shape)]++;
         const float iod = static_cast<float>(cv::norm(g[31] - g[36]));
         const int range = frame < 2500 ? 0 : 1;
@@ -156,6 +162,8 @@ int main(int argc, char** argv) {
     };
     std::printf("frames %d lost %d max_lost_run %d eye_closed %d held %d\n", frame, lost_total,
                 max_lost_run, closed, held);
+    std::printf("held groups: mouth %d eye %d brows %d; longest Held run %d frames\n", held_mouth,
+                held_eye, held_brows, max_held_run);
     for (auto& [k, v] : shapes) std::printf("  shape %s %d\n", k.c_str(), v);
     std::printf("%-6s %-22s | %8s %8s %8s %8s | %8s %8s %8s %8s\n", "fp", "point", "med0px",
                 "p90px", "med0%", "p90%", "med1px", "p90px", "med1%", "p90%");

@@ -91,6 +91,21 @@ InitBoxes synthetic_boxes() {
     return b;
 }
 
+// A flat gray canvas with mild Gaussian noise (skin), for the line-tracing stages.
+cv::Mat noisy_canvas(cv::Size size, int level, double sigma, int seed) {
+    cv::Mat img(size, CV_8UC1, cv::Scalar(level));
+    cv::Mat noise(size, CV_8UC1);
+    cv::RNG rng(static_cast<std::uint64_t>(seed));
+    rng.fill(noise, cv::RNG::NORMAL, 0, sigma);
+    cv::add(img, noise, img, cv::noArray(), CV_8U);
+    return img;
+}
+
+// Point in 1/16 px for sub-pixel drawing with shift 4.
+cv::Point px16(float x, float y) {
+    return {static_cast<int>(std::lround(x * 16)), static_cast<int>(std::lround(y * 16))};
+}
+
 std::string data_dir() { return FAP_SHARED_DATA; }
 
 }  // namespace
@@ -119,15 +134,8 @@ TEST(Stages, edges_along_a_step_profile) {
 // A lip line on noisy skin that curves up near its end (a smile) and runs on as a faint crease:
 // the corner is the end of the dark line, not the end of the crease.
 TEST(Stages, lip_corner_is_the_end_of_the_dark_line) {
-    cv::Mat img(80, 160, CV_8UC1, cv::Scalar(160));
-    cv::Mat noise(img.size(), CV_8UC1);
-    cv::RNG rng(3);
-    rng.fill(noise, cv::RNG::NORMAL, 0, 6);
-    cv::add(img, noise, img, cv::noArray(), CV_8U);
-    const auto pt = [](float x, float y) {
-        return cv::Point(static_cast<int>(std::lround(x * 16)),
-                         static_cast<int>(std::lround(y * 16)));
-    };
+    cv::Mat img = noisy_canvas({160, 80}, 160, 6, 3);
+    const auto pt = px16;
     // Straight from x = 40 to 100, then rising 4 px to the corner at (120, 36).
     cv::line(img, pt(40, 40), pt(100, 40), cv::Scalar(70), 2, cv::LINE_AA, 4);
     cv::line(img, pt(100, 40), pt(120, 36), cv::Scalar(80), 2, cv::LINE_AA, 4);
@@ -150,15 +158,8 @@ TEST(Stages, lip_corner_is_the_end_of_the_dark_line) {
 // A brow that hooks down at its outer end: the traced ridge follows the hook to its end, and the
 // inner end is where the band fades, even with a faint fold running on towards the nose.
 TEST(Stages, brow_ends_follow_the_ridge) {
-    cv::Mat img(90, 160, CV_8UC1, cv::Scalar(170));
-    cv::Mat noise(img.size(), CV_8UC1);
-    cv::RNG rng(5);
-    rng.fill(noise, cv::RNG::NORMAL, 0, 5);
-    cv::add(img, noise, img, cv::noArray(), CV_8U);
-    const auto pt = [](float x, float y) {
-        return cv::Point(static_cast<int>(std::lround(x * 16)),
-                         static_cast<int>(std::lround(y * 16)));
-    };
+    cv::Mat img = noisy_canvas({160, 90}, 170, 5, 5);
+    const auto pt = px16;
     // Inner end at x = 50 (towards the nose, dir -1), outer end hooking down to (120, 48).
     cv::line(img, pt(50, 40), pt(105, 40), cv::Scalar(80), 4, cv::LINE_AA, 4);
     cv::line(img, pt(105, 40), pt(120, 48), cv::Scalar(85), 4, cv::LINE_AA, 4);

@@ -62,10 +62,12 @@ using P = TrackedPoint;
 // Lip-corner prior widths in IOD units: init trusts the corner boxes, tracking the prediction.
 constexpr float kCornerPriorInit = 0.08f;
 constexpr float kCornerPriorTrack = 0.12f;
+// Held frames after which a pupil's step check is dropped (its last accepted value is stale).
+constexpr int kMaxHeldSteps = 5;
 // Share of the corners' vertical motion (head frame) that moves the predicted lip line.
 constexpr float kMouthFromCorners = 0.6f;
 // Brow ends: prior width (IOD) towards the predicted ends, and the fading-ridge fraction.
-constexpr float kBrowPrior = 0.35f;
+constexpr float kBrowPrior = 0.2f;
 constexpr float kBrowEndFraction = 0.5f;
 constexpr float kBrowMidFromEnds = 0.5f;  // share of the brow centre's x taken from the ends
 constexpr float kBrowReach = 1.2f;        // search reach against the neutral brow half-lengths
@@ -130,6 +132,8 @@ struct FaceTracker::Impl {
     MouthFit last_mouth;
     bool have_mouth = false;
     int fail_count = 0;
+    int held_run[2] = {0, 0};       // consecutive frames each pupil was held
+    int brow_held_run[2] = {0, 0};  // and each brow
     bool lost = false;
     std::uint32_t frame = 0;
     cv::Mat score_buf;
@@ -407,8 +411,20 @@ void FaceTracker::Impl::measure(TrackResult& r) {
         const cv::Point2f rp_new = to_rel(pf[s].center);
         d[s] = (rp_new - rel0[idx(pupil_id[s])]) / iod0;
         const cv::Point2f st = (rp_new - rel[idx(pupil_id[s])]) / iod0;
-        if (open[s] && !plausible(d[s], st, pupil_lim)) {
+        // The step is measured from the last accepted value; after a few held frames that value is
+        // stale, and only the displacement from neutral is checked.
+        const cv::Point2f st_used = held_run[s] >= kMaxHeldSteps ? cv::Point2f(0, 0) : st;
+        if (open[s] && !plausible(d[s], st_used, pupil_lim)) {
             held[s] = true;
+        }
+    }
+    // Head pitch and yaw move both pupils against the nose template by the same amount: when the
+    // two eyes agree, a wider common displacement is head motion, not a wrong pupil.
+    if (open[0] && open[1] && (held[0] || held[1]) && norm(d[0] - d[1]) < 0.06f) {
+        const MotionLimits common_lim{-0.5f, 0.5f, -0.5f, 0.5f, 0.15f};
+        for (int s = 0; s < 2; ++s) {
+            const cv::Point2f st = (to_rel(pf[s].center) - rel[idx(pupil_id[s])]) / iod0;
+            held[s] = !plausible(d[s], st, common_lim);
         }
     }
     // Both eyes move together: if they moved apart by a lot, recompute the weaker one near the
@@ -444,6 +460,9 @@ void FaceTracker::Impl::measure(TrackResult& r) {
     }
     r.left_eye = open[0] ? EyeState::Open : EyeState::Closed;
     r.right_eye = open[1] ? EyeState::Open : EyeState::Closed;
+    for (int s = 0; s < 2; ++s) {
+        held_run[s] = held[s] ? held_run[s] + 1 : 0;
+    }
     r.held_left_eye = held[0];
     r.held_right_eye = held[1];
 
@@ -458,23 +477,27 @@ void FaceTracker::Impl::measure(TrackResult& r) {
         const cv::Point2f pm(from_rel(rel0[idx(mid)]).x, pred0(mid).y);
         const cv::Point2f eye = pts[idx(pupil_id[s])] ? *pts[idx(pupil_id[s])] : pred(pupil_id[s]);
         const float pr = pupil_model[s].radius * scale;
-        const BrowPrior bp{from_rel(rel0[idx(inner)]).x, from_rel(rel0[idx(outer)]).x,
-                           kBrowPrior * iod};
+        const BrowPrior bp{pred0(inner).x, pred0(outer).x, kBrowPrior * iod};
         const BrowFit bf = find_brow(
                 g, pm.x, pm.y - 0.18f * iod, std::min(pm.y + 0.15f * iod, eye.y - 1.6f * pr),
                 s == 0 ? -1 : 1, kBrowReach * brow_len_inner[s] * scale + 2,
                 kBrowReach * brow_len_outer[s] * scale + 2, kBrowEndFraction, &bp);
+        // The brow centre moves with the ends (yaw shifts the whole brow); the vertical search
+        // column only has to hit the brow. The data check looks at the centre as output.
+        const float ends_x = 0.5f * (bf.inner.x + bf.outer.x) + brow_mid_off[s] * scale;
+        const cv::Point2f mid_out((1 - kBrowMidFromEnds) * bf.middle.x + kBrowMidFromEnds * ends_x,
+                                  bf.middle.y);
         bool ok = bf.valid;
         if (ok) {
-            const cv::Point2f dm = (to_rel(bf.middle) - rel0[idx(mid)]) / iod0;
-            ok = plausible(dm, (to_rel(bf.middle) - rel[idx(mid)]) / iod0, brow_lim);
+            const cv::Point2f dm = (to_rel(mid_out) - rel0[idx(mid)]) / iod0;
+            const cv::Point2f st = brow_held_run[s] >= kMaxHeldSteps
+                                           ? cv::Point2f(0, 0)
+                                           : (to_rel(mid_out) - rel[idx(mid)]) / iod0;
+            ok = plausible(dm, st, brow_lim);
         }
+        brow_held_run[s] = ok ? 0 : brow_held_run[s] + 1;
         if (ok) {
-            // The brow centre moves with the ends (yaw shifts the whole brow); the vertical
-            // search column only has to hit the brow.
-            const float ends_x = 0.5f * (bf.inner.x + bf.outer.x) + brow_mid_off[s] * scale;
-            pts[idx(mid)] = cv::Point2f(
-                    (1 - kBrowMidFromEnds) * bf.middle.x + kBrowMidFromEnds * ends_x, bf.middle.y);
+            pts[idx(mid)] = mid_out;
             pts[idx(inner)] = bf.inner;
             pts[idx(outer)] = bf.outer;
             for (P p : {mid, inner, outer}) {
