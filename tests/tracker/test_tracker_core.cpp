@@ -179,6 +179,22 @@ TEST(Stages, brow_ends_follow_the_ridge) {
     EXPECT_NEAR(g.outer.x, 122, 2.0);
 }
 
+// Two dark rows at the mouth centre: the dark upper lip (short, fading) and the lip line (running
+// across the mouth). find_lip_line picks the lip line although the upper lip is as dark there.
+TEST(Stages, lip_line_is_the_long_dark_row) {
+    cv::Mat img = noisy_canvas({160, 80}, 160, 4, 9);
+    const auto pt = px16;
+    cv::line(img, pt(70, 34), pt(90, 34), cv::Scalar(80), 2, cv::LINE_AA, 4);   // upper lip shade
+    cv::line(img, pt(40, 39), pt(120, 39), cv::Scalar(85), 2, cv::LINE_AA, 4);  // lip line
+    const std::optional<float> y = find_lip_line(img, 80, 30, 45, 30);
+    ASSERT_TRUE(y.has_value());
+    EXPECT_NEAR(*y, 39, 1.0);
+    // With the line's depth learned from the path (ref_depth <= 0), the corner is the line end.
+    const LipCornerFit c = find_lip_corner(img, {80, *y}, +1, 55, 0, 118, 10, -1);
+    ASSERT_TRUE(c.valid);
+    EXPECT_NEAR(c.corner.x, 121, 1.5);
+}
+
 TEST(Stages, plausible_rejects_jumps) {
     const MotionLimits lim{-0.2f, 0.2f, -0.1f, 0.1f, 0.05f};
     EXPECT_TRUE(plausible({0.1f, 0.0f}, {0.01f, 0}, lim));

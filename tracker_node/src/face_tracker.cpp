@@ -60,7 +60,7 @@ namespace {
 
 using P = TrackedPoint;
 // Lip-corner prior widths in IOD units: init trusts the corner boxes, tracking the prediction.
-constexpr float kCornerPriorInit = 0.08f;
+constexpr float kCornerPriorInit = 0.15f;
 constexpr float kCornerPriorTrack = 0.12f;
 // Held frames after which a pupil's step check is dropped (its last accepted value is stale).
 constexpr int kMaxHeldSteps = 5;
@@ -249,8 +249,12 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     const cv::Rect ll = to_work(boxes.lower_lip);
     const int line_min = std::max(3, ul.y + ul.height / 3 - y0);
     const int line_max = std::min(mouth_len - 3, ll.y + 2 * ll.height / 3 - y0);
+    const std::optional<float> line_row = find_lip_line(
+            g, mcx, static_cast<float>(y0 + line_min), static_cast<float>(y0 + line_max),
+            static_cast<int>(std::lround(0.3f * iod0)), std::tan(eye_angle0));
     mouth_model = learn_mouth(profile, line_min, std::max(line_min, line_max),
-                              std::max(4, static_cast<int>(std::lround(0.2f * iod0))));
+                              std::max(4, static_cast<int>(std::lround(0.2f * iod0))),
+                              line_row ? *line_row - static_cast<float>(y0) : -1.0f);
     const float line_y = static_cast<float>(y0) + mouth_model.lip_line;
     const cv::Point2f start(mcx, line_y);
     const float slope = std::tan(eye_angle0);
@@ -263,9 +267,8 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
             follow_lip_line(g, start, -1, 0.7f * static_cast<float>(mb.width), 0.35f, slope);
     for (int side = 0; side < 2; ++side) {
         const cv::Rect cb = to_work(side == 0 ? boxes.left_corner : boxes.right_corner);
-        const LipCornerFit cf =
-                find_lip_corner(g, start, side == 0 ? 1 : -1, corner_len, slope, center(cb).x,
-                                kCornerPriorInit * iod0, mouth_model.line_depth);
+        const LipCornerFit cf = find_lip_corner(g, start, side == 0 ? 1 : -1, corner_len, slope,
+                                                center(cb).x, kCornerPriorInit * iod0, -1.0f);
         cv::Point2f& c = side == 0 ? cl : cr;
         if (cf.valid) {
             c = cf.corner;

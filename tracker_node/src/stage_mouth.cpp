@@ -84,8 +84,14 @@ void extract_edges(const std::vector<float>& p, float min_strength, std::vector<
     }
 }
 
-MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, int max_lip) {
+MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, int max_lip,
+                       float line_hint) {
     MouthModel m;
+    if (line_hint >= 0) {
+        line_min = std::max(line_min, static_cast<int>(std::floor(line_hint - 1.5f)));
+        line_max = std::max(line_min,
+                            std::min(line_max, static_cast<int>(std::ceil(line_hint + 1.5f))));
+    }
     float best = -1e9f;
     int bi = line_min;
     for (int i = line_min; i <= line_max; ++i) {
@@ -297,13 +303,24 @@ LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir, in
     // Smiles lift the corners by a few pixels: a band of 9 rows either side of the straight line,
     // 1 row per column at most, keeps the path on one line.
     detail::DarkPath path;
-    const float ref = std::max(1.0f, ref_depth);
+    const float predicted_k = (predicted_x - start.x) * static_cast<float>(dir);
+    float ref = std::max(1.0f, ref_depth);
+    if (ref_depth <= 0) {
+        // Learn the line's depth from the path itself: the inner 70 % up to the predicted corner.
+        detail::trace_dark_path(gray, start, dir, max_len, slope, 9, 2, 3.0f, {half_gap, true},
+                                path);
+        const int m = std::clamp(static_cast<int>(0.7f * predicted_k), window, path.cols);
+        float sum = 0;
+        for (int k = 0; k < m; ++k) {
+            sum += std::max(0.0f, path.depth[static_cast<std::size_t>(k)]);
+        }
+        ref = std::max(2.0f, m > 0 ? sum / static_cast<float>(m) : 0.0f);
+    }
     detail::trace_dark_path(gray, start, dir, max_len, slope, 9, 2, 0.15f * ref, {half_gap, true},
                             path);
     if (path.cols < 2 * window + 2) {
         return fit;
     }
-    const float predicted_k = (predicted_x - start.x) * static_cast<float>(dir);
     const detail::LineEnd e =
             detail::find_line_end(path, window, ref, ref / std::max(1.0f, prior_px * prior_px),
                                   predicted_k, kCornerEndFraction);
@@ -316,6 +333,38 @@ LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir, in
     fit.step = e.step;
     fit.valid = e.valid;
     return fit;
+}
+
+std::optional<float> find_lip_line(const cv::Mat& gray, float x, float y_min, float y_max,
+                                   int half_len, float slope) {
+    std::optional<float> best_y;
+    float best = 0;
+    // A narrow gap: the dark upper lip may lie 3 px above the line.
+    const detail::ValleySpec v{2, true};
+    detail::DarkPath path;
+    for (float y = std::floor(y_min); y <= y_max; y += 1) {
+        const float d = detail::valley_depth(gray, x, y, v);
+        if (d <= 0 || d < detail::valley_depth(gray, x, y - 1, v) ||
+            d < detail::valley_depth(gray, x, y + 1, v)) {
+            continue;
+        }
+        float sum = 0;
+        int n = 0;
+        for (const int dir : {-1, 1}) {
+            detail::trace_dark_path(gray, {x, y}, dir, half_len, slope, 3, 0, 0.1f * d, v, path);
+            for (int k = 0; k < path.cols; ++k) {
+                sum += std::max(0.0f, path.depth[static_cast<std::size_t>(k)]);
+            }
+            n += path.cols;
+        }
+        const float mean = n > 0 ? sum / static_cast<float>(n) : 0.0f;
+        if (mean > best) {
+            best = mean;
+            best_y = y + detail::parabola_peak(detail::valley_depth(gray, x, y - 1, v), d,
+                                               detail::valley_depth(gray, x, y + 1, v));
+        }
+    }
+    return best_y;
 }
 
 }  // namespace tracker

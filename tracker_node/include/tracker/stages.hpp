@@ -120,8 +120,17 @@ struct MouthModel {
 };
 /// Learns the model from a neutral profile: the deepest valley between the given index range is
 /// the lip line, the strongest edges above/below it within `max_lip` are the outer contours.
+/// `line_hint` >= 0 (a profile index, e.g. from find_lip_line) narrows the valley search to +-1.5.
 [[nodiscard]] MouthModel learn_mouth(const std::vector<float>& profile, int line_min, int line_max,
-                                     int max_lip);
+                                     int max_lip, float line_hint = -1.0f);
+
+/// The closed lip line near column `x` between rows y_min and y_max: of the rows darker than their
+/// surroundings, the one whose darkest smooth path, traced `half_len` px to both sides, is darkest
+/// on average. The line between the lips runs across the whole mouth, while the shading of the
+/// upper lip or the nose is short or fades; a single profile cannot tell them apart. Returns
+/// the image row (sub-pixel), or nullopt when no row qualifies.
+[[nodiscard]] std::optional<float> find_lip_line(const cv::Mat& gray, float x, float y_min,
+                                                 float y_max, int half_len, float slope = 0.0f);
 
 struct MouthFit {
     MouthShape shape = MouthShape::Closed;
@@ -155,8 +164,9 @@ struct LipCornerFit {
 /// expected dy/dx of a straight line, from head roll). Then along that path the corner is the
 /// column where the depth steps down most sharply, over windows of `window` columns, with a
 /// quadratic prior that pulls towards `predicted_x` (`prior_px` = distance at which the prior
-/// costs as much as the neutral line's depth, `ref_depth`). Invalid when the path is too short
-/// or the step is not positive.
+/// costs as much as the neutral line's depth, `ref_depth`; `ref_depth` <= 0 measures it on the
+/// path's inner 70 % up to `predicted_x`, as initialisation does). Invalid when the path is too
+/// short or the step is not positive.
 [[nodiscard]] LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir,
                                            int max_len, float slope, float predicted_x,
                                            float prior_px, float ref_depth, int window = 5,
