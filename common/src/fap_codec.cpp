@@ -90,6 +90,12 @@ constexpr FapTable kNeighbour = table_of(std::array<std::pair<int, int>, 10>{{{4
                                                                               {51, 55},
                                                                               {52, 57}}});
 
+// Outer-lip FAPs that intra frames predict in a parallelogram: from an outer-lip neighbour or
+// mirror j plus how the inner-lip twins differ, q[j] + q[twin(k)] - q[twin(j)]. When the outer
+// lip moves like the inner lip, that leaves only how it bends differently.
+constexpr FapTable kPlanarBase = table_of(std::array<std::pair<int, int>, 6>{
+        {{53, 54}, {51, 55}, {55, 56}, {52, 57}, {57, 58}, {59, 60}}});
+
 std::size_t idx(int i) { return static_cast<std::size_t>(i); }
 
 // A fixed prior for an adaptive bit: P(1) = p1 with the weight of `weight` observations.
@@ -145,6 +151,8 @@ struct Models {
     // shared magnitude model (it learns from all FAPs, which matters between intra resets).
     std::array<std::array<AdaptiveBit, 2>, kNumFaps> p_zero;
     std::array<MagnitudeModel, 3> p_mag;  // by the size of the FAP's previous difference
+    // By the sign of the FAP's previous difference and of the guess (motion keeps direction).
+    std::array<AdaptiveBit, 9> p_sign;
 };
 
 // The state every packet stream restarts from at an intra packet: fixed priors shaped like
@@ -202,6 +210,7 @@ struct CodingState {
 
     Models models;
     std::array<std::uint8_t, kNumFaps> last_zero{};
+    std::array<std::uint8_t, kNumFaps> last_sign{};  // sign_class of the previous difference
     std::array<std::uint8_t, kNumFaps> last_size{};  // 0: |d| <= 1, 1: <= 8, 2: larger
     // Backward-adaptive choice of the FAP whose prediction error predicts FAP k's: the summed
     // |error| alone and against each earlier FAP j since the last intra packet.
@@ -214,6 +223,7 @@ struct CodingState {
     void restart_models() {
         models = initial_models();
         last_zero.fill(1);
+        last_sign.fill(0);
         last_size.fill(0);
         cost_alone.fill(0);
         last_err.fill(0);
@@ -256,6 +266,9 @@ private:
 [[noreturn]] void corrupt(const std::string& what) {
     throw InputError("corrupt FAP packet: " + what);
 }
+
+// 0: zero, 1: positive, 2: negative.
+int sign_class(std::int64_t v) { return v == 0 ? 0 : v > 0 ? 1 : 2; }
 
 std::uint64_t magnitude(std::int64_t v) {
     const auto u = static_cast<std::uint64_t>(v);
@@ -318,20 +331,20 @@ void code_unsigned(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::uint64_t&
 }
 
 template <class Io>
-void code_signed_rest(Io& io, MagnitudeModel& mm, std::int64_t& v);
+void code_signed_rest(Io& io, MagnitudeModel& mm, AdaptiveBit& sign, std::int64_t& v);
 
 template <class Io>
 void code_signed(Io& io, AdaptiveBit& zero, MagnitudeModel& mm, std::int64_t& v) {
     if (code_nonzero(io, zero, v)) {
-        code_signed_rest(io, mm, v);
+        code_signed_rest(io, mm, mm.sign, v);
     }
 }
 
 // Sign and magnitude of a non-zero value.
 template <class Io>
-void code_signed_rest(Io& io, MagnitudeModel& mm, std::int64_t& v) {
+void code_signed_rest(Io& io, MagnitudeModel& mm, AdaptiveBit& sign, std::int64_t& v) {
     bool negative = v < 0;
-    io.bit(negative, mm.sign);
+    io.bit(negative, sign);
     std::uint64_t mag = magnitude(v);
     code_magnitude(io, mm, mag);
     if constexpr (Io::kDecoding) {
@@ -460,7 +473,12 @@ void code_intra_values(Io& io, CodingState& st, Symbols& s) {
             p = kNeighbour[idx(k)];
         }
         const bool predicted = p >= 0 && s.mask[idx(p)];
-        const std::int64_t pred = predicted ? s.q[idx(p)] : 0;
+        std::int64_t pred = predicted ? s.q[idx(p)] : 0;
+        const int base = kPlanarBase[idx(k)];
+        if (base >= 0 && s.mask[idx(base)] && s.mask[idx(kPartner[idx(k)])] &&
+            s.mask[idx(kPartner[idx(base)])]) {
+            pred = s.q[idx(base)] + s.q[idx(kPartner[idx(k)])] - s.q[idx(kPartner[idx(base)])];
+        }
         std::int64_t d = s.q[idx(k)] - pred;
         code_signed(io, m.intra_zero[predicted ? 1 : 0], m.intra_mag[predicted ? 1 : 0], d);
         if constexpr (Io::kDecoding) {
@@ -502,7 +520,10 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
             guess = st.last_err[idx(k)];
         }
         std::int64_t d = s.q[idx(k)] - pred - guess;
-        code_signed(io, m.p_zero[idx(k)][st.last_zero[idx(k)]], m.p_mag[st.last_size[idx(k)]], d);
+        if (code_nonzero(io, m.p_zero[idx(k)][st.last_zero[idx(k)]], d)) {
+            const int sign_ctx = st.last_sign[idx(k)] + 3 * sign_class(guess);
+            code_signed_rest(io, m.p_mag[st.last_size[idx(k)]], m.p_sign[idx(sign_ctx)], d);
+        }
         if constexpr (Io::kDecoding) {
             if (d > kMaxResidual || d < -kMaxResidual) {
                 corrupt("difference of FAP " + std::to_string(k + 1) + " out of range");
@@ -525,6 +546,7 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
         err[idx(k)] = e;
         coded[idx(n_coded++)] = k;
         st.last_zero[idx(k)] = d == 0 ? 1 : 0;
+        st.last_sign[idx(k)] = static_cast<std::uint8_t>(sign_class(d));
         const std::uint64_t size = magnitude(d);
         st.last_size[idx(k)] = size <= 1 ? 0 : size <= 8 ? 1 : 2;
     }
@@ -542,9 +564,12 @@ void seed_partners(CodingState& st, const Symbols& s) {
         if (!s.mask[idx(k)] || s.q[idx(k)] == 0) {
             continue;
         }
+        // A pairing seeded this way beats the anatomical partner unless that one is equal too.
+        const int pk = kPartner[idx(k)];
+        const bool partner_equal = pk >= 0 && s.mask[idx(pk)] && s.q[idx(pk)] == s.q[idx(k)];
         for (int j = kFirstLowLevel; j < k; ++j) {
-            if (s.mask[idx(j)] && s.q[idx(j)] == s.q[idx(k)] && j != kPartner[idx(k)]) {
-                st.cost_pair[idx(k)][idx(j)] = -kPartnerBias;
+            if (s.mask[idx(j)] && s.q[idx(j)] == s.q[idx(k)] && j != pk) {
+                st.cost_pair[idx(k)][idx(j)] = -kPartnerBias - (partner_equal ? 0 : 1);
                 st.cost_alone[idx(k)] = 1;
             }
         }
@@ -596,7 +621,7 @@ void code_packet(Io& io, CodingState& st, Symbols& s) {
                     st.have_reference
                             ? static_cast<std::int64_t>(static_cast<std::uint64_t>(s.timestamp_ns) -
                                                         static_cast<std::uint64_t>(st.timestamp_ns))
-                            : 0;
+                            : st.interval_ns;  // the config's hint before the first frame
         }
         code_decimal(io, m, interval);
         // The frame number as its bit width (6 bits) and the bits below the leading one: about
@@ -888,7 +913,10 @@ FapEncoder::FapEncoder(CodecConfig config) : state_(std::make_unique<State>()) {
                 "CodecConfig::fap_quant=" << config.fap_quant << " must be in 0..31");
     FAP_REQUIRE(config.intra_period >= 0,
                 "CodecConfig::intra_period=" << config.intra_period << " must be >= 0");
+    FAP_REQUIRE(config.frame_interval_ns >= 0,
+                "CodecConfig::frame_interval_ns=" << config.frame_interval_ns << " must be >= 0");
     state_->config = config;
+    state_->coding.interval_ns = config.frame_interval_ns;
 }
 FapEncoder::~FapEncoder() = default;
 FapEncoder::FapEncoder(FapEncoder&&) noexcept = default;
@@ -982,6 +1010,9 @@ std::vector<std::uint8_t> encode_animation(const FapAnimation& anim, CodecConfig
     FAP_REQUIRE(anim.version.size() <= 255,
                 "version text of " << anim.version.size() << " bytes (max 255)");
     FAP_REQUIRE(anim.name.size() <= 65535, "name of " << anim.name.size() << " bytes (max 65535)");
+    if (config.frame_interval_ns == 0 && std::isfinite(anim.fps) && anim.fps >= 1e-3) {
+        config.frame_interval_ns = std::llround(1e9 / anim.fps);
+    }
     FapEncoder enc(config);
     std::vector<std::uint8_t> out(kMagic.begin(), kMagic.end());
     out.push_back(static_cast<std::uint8_t>(kStreamVersion));

@@ -192,8 +192,8 @@ TEST(FapCodec, xface_files_take_under_a_tenth_of_raw_16_bit_values) {
         GTEST_SKIP() << dir << " is not there";
     }
     // Over the 8 files together (pride and happy-for mask only 38-40 FAPs, so they compress
-    // less). Measured: 8.3 % of raw with one intra frame (12.1x), 9.8 % with one every 25
-    // frames (10.25x). The bounds leave ~2 % of slack: a change that costs one bit a frame
+    // less). Measured: 8.1 % of raw with one intra frame (12.4x), 9.4 % with one every 25
+    // frames (10.6x). The bounds leave ~2 % of slack: a change that costs 1.3 bits a frame
     // at period 25 fails here.
     for (const int period : {0, 25}) {
         double raw_bits = 0;
@@ -207,7 +207,7 @@ TEST(FapCodec, xface_files_take_under_a_tenth_of_raw_16_bit_values) {
             packet_bits += 8.0 * static_cast<double>(stream.size() -
                                                      read_stream_info(stream).header_bytes);
         }
-        EXPECT_LT(packet_bits, raw_bits / (period == 0 ? 11.9 : 10.1)) << "intra period " << period;
+        EXPECT_LT(packet_bits, raw_bits / (period == 0 ? 12.2 : 10.4)) << "intra period " << period;
     }
 }
 

@@ -22,6 +22,10 @@ struct CodecConfig {
     /// An intra frame every `intra_period` frames (>= 0; 0 = only the first frame), so that a
     /// decoder that joins late can start at the next intra frame.
     int intra_period = 25;
+    /// Expected timestamp step in ns (>= 0; e.g. 1e9 / fps), used only by the first intra
+    /// packet, which has no earlier frame to measure it from; 0 = unknown. Saves ~40 bits on
+    /// the first predicted frame. encode_animation() sets it from the animation's fps.
+    std::int64_t frame_interval_ns = 0;
 };
 
 /// Quantisation step of FAP `fap` (3..68) at `fap_quant` (0..31): QP * fap_quant, or 1 at 0.
@@ -38,7 +42,8 @@ struct CodecConfig {
 ///     for (const auto& f : anim.frames) { auto pkt = enc.encode(f); auto g = dec.decode(pkt); }
 class FapEncoder {
 public:
-    /// Throws std::logic_error (FAP_REQUIRE) if fap_quant is outside 0..31 or intra_period < 0.
+    /// Throws std::logic_error (FAP_REQUIRE) if fap_quant is outside 0..31, intra_period < 0 or
+    /// frame_interval_ns < 0.
     explicit FapEncoder(CodecConfig config = {});
     ~FapEncoder();
     FapEncoder(FapEncoder&&) noexcept;
