@@ -56,8 +56,8 @@ add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/fram
 add_library(player::app ALIAS player_app)
 target_include_directories(player_app PUBLIC include PRIVATE src)
 target_link_libraries(player_app PUBLIC player::render player::deform player::asset
-                      PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs
-                      opencv_videoio fap_warnings PUBLIC fap_sanitize)
+                      PRIVATE fap::transport CLI11::CLI11 nlohmann_json::nlohmann_json
+                      opencv_imgcodecs opencv_videoio fap_warnings PUBLIC fap_sanitize)
 
 add_executable(player_node main.cpp)
 target_link_libraries(player_node PRIVATE player::app fap_warnings fap_sanitize)

@@ -5,10 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
@@ -17,6 +21,8 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/transport/fap_stream.hpp"
+#include "fap/transport/participant.hpp"
 #include "frame_sink.hpp"
 #include "player/clone_texture.hpp"
 #include "player/deformer.hpp"
@@ -70,9 +76,59 @@ private:
     int total_;
 };
 
-FaceMesh load_head(const PlayerOptions& o) {
-    return o.model.empty() ? make_default_head() : load_gltf(o.model);
+/// The head, its deformer and the optional clone texture: everything a renderer is set up from.
+struct Scene {
+    FaceMesh head;
+    Deformer deformer;
+    std::optional<CloneTexture> clone;
+
+    explicit Scene(const PlayerOptions& o)
+        : head(o.model.empty() ? make_default_head() : load_gltf(o.model)), deformer(head) {
+        if (!o.texture.empty()) {
+            const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
+            if (photo.empty()) {
+                throw fap::InputError("--texture '" + o.texture.string() +
+                                      "': cannot read it as an image");
+            }
+            clone = make_clone_texture(head, photo, read_texture_points(o.texture_points));
+        }
+    }
+
+    [[nodiscard]] std::unique_ptr<OffscreenRenderer> make_renderer(int w, int h, int msaa) const {
+        auto r = std::make_unique<OffscreenRenderer>(w, h, msaa);
+        r->set_mesh(head);
+        if (clone) {
+            r->set_texture(clone->binding());
+            Look look = default_look();
+            apply_skin_tone(look, clone->skin_rgb);
+            r->set_look(look);
+        }
+        return r;
+    }
+};
+
+/// Per-frame timings -> RenderStats.
+RenderStats summarise(const std::vector<double>& render_ms, const std::vector<double>& frame_ms,
+                      double wall_s) {
+    RenderStats s;
+    s.frames = static_cast<int>(render_ms.size());
+    s.wall_s = wall_s;
+    s.render_ms_median = percentile(render_ms, 0.5);
+    s.render_ms_p99 = percentile(render_ms, 0.99);
+    s.frame_ms_median = percentile(frame_ms, 0.5);
+    double sum = 0;
+    for (double v : render_ms) {
+        sum += v;
+    }
+    s.render_fps = sum > 0 ? 1000.0 * s.frames / sum : 0;
+    s.fps = wall_s > 0 ? s.frames / wall_s : 0;
+    return s;
 }
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+RenderStats run_live(const PlayerOptions& o, std::ostream& log);
 
 void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
@@ -108,33 +164,21 @@ RenderStats run_player(const PlayerOptions& o, std::ostream& log) {
         write_gltf(make_default_head(), o.export_model);
         return {};
     }
+    if (o.live) {
+        return run_live(o, log);
+    }
     // Read every input before creating any output, so a bad input leaves nothing behind.
     const fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
     if (anim.frames.empty()) {
         throw fap::InputError("'" + o.fap_file.string() + "' holds no frames");
     }
-    const FaceMesh head = load_head(o);
-    const Deformer deformer(head);
-    OffscreenRenderer renderer(o.width, o.height, o.msaa);
-    renderer.set_mesh(head);
-    std::optional<CloneTexture> clone;
-    if (!o.texture.empty()) {
-        const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
-        if (photo.empty()) {
-            throw fap::InputError("--texture '" + o.texture.string() +
-                                  "': cannot read it as an image");
-        }
-        clone = make_clone_texture(head, photo, read_texture_points(o.texture_points));
-        renderer.set_texture(clone->binding());
-        Look look = default_look();
-        apply_skin_tone(look, clone->skin_rgb);
-        renderer.set_look(look);
-    }
+    const Scene scene(o);
+    auto renderer = scene.make_renderer(o.width, o.height, o.msaa);
     const double fps = o.fps.value_or(anim.fps > 0 ? anim.fps : 25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
 
-    std::vector<float> positions(head.positions.size());
-    std::vector<float> normals(head.positions.size());
+    std::vector<float> positions(scene.head.positions.size());
+    std::vector<float> normals(scene.head.positions.size());
     std::vector<double> render_ms, frame_ms;
     render_ms.reserve(anim.frames.size());
     frame_ms.reserve(anim.frames.size());
@@ -144,31 +188,163 @@ RenderStats run_player(const PlayerOptions& o, std::ostream& log) {
     int done = 0;
     for (const fap::FapFrame& frame : anim.frames) {
         const auto t0 = Clock::now();
-        deformer.apply(frame, positions, normals);
-        renderer.draw(positions, normals);
-        renderer.read_bgr(bgr);
+        scene.deformer.apply(frame, positions, normals);
+        renderer->draw(positions, normals);
+        renderer->read_bgr(bgr);
         render_ms.push_back(ms_since(t0));
         sink->write(bgr);
         frame_ms.push_back(ms_since(t0));
         progress.update(++done);
     }
     sink->commit();
-    RenderStats s;
-    s.frames = done;
-    s.wall_s = ms_since(t_start) / 1000.0;
-    s.render_ms_median = percentile(render_ms, 0.5);
-    s.render_ms_p99 = percentile(render_ms, 0.99);
-    s.frame_ms_median = percentile(frame_ms, 0.5);
-    double sum = 0;
-    for (double v : render_ms) {
-        sum += v;
-    }
-    s.render_fps = sum > 0 ? 1000.0 * done / sum : 0;
-    s.fps = s.wall_s > 0 ? done / s.wall_s : 0;
+    const RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
     if (!o.stats_json.empty()) {
         write_stats(o.stats_json, o, s);
     }
     return s;
 }
+
+namespace {
+
+/// One face seen on the stream: its latest frame, and whether its writer went away.
+struct LiveFace {
+    fap::FapFrame frame;
+    bool gone = false;
+};
+
+/// cols x rows of the smallest near-square grid holding n tiles.
+std::pair<int, int> grid_for(std::size_t n) {
+    int cols = 1;
+    while (static_cast<std::size_t>(cols * cols) < n) {
+        ++cols;
+    }
+    const int rows = static_cast<int>((n + static_cast<std::size_t>(cols) - 1) /
+                                      static_cast<std::size_t>(cols));
+    return {cols, std::max(rows, 1)};
+}
+
+const char* config_name(fap::transport::ConfigSource c) {
+    switch (c) {
+        case fap::transport::ConfigSource::BuiltinLoopback:
+            return "built-in loopback-only config";
+        case fap::transport::ConfigSource::ConfigFile:
+            return "--dds-config";
+        case fap::transport::ConfigSource::Environment:
+            return "CYCLONEDDS_URI";
+    }
+    return "?";
+}
+
+RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
+    const Scene scene(o);
+    fap::transport::Participant participant(
+            static_cast<std::uint32_t>(o.domain),
+            o.dds_config.empty() ? std::nullopt : std::optional(o.dds_config));
+    fap::transport::ReaderOptions ro;
+    ro.delivery =
+            o.reliable ? fap::transport::Delivery::Reliable : fap::transport::Delivery::BestEffort;
+    if (!o.face_id.empty()) {
+        ro.face_id = o.face_id;
+    }
+    fap::transport::FapReader reader(participant, ro);
+    const double fps = o.fps.value_or(25.0);
+    auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
+    log << "player_node: live on DDS domain " << o.domain << " ("
+        << config_name(participant.config_source()) << "), "
+        << (o.face_id.empty() ? std::string("all faces") : "face '" + o.face_id + "'") << ", "
+        << fps << " frames/s -> " << o.out.string() << "\n";
+
+    g_stop.store(false);
+    const auto old_int = std::signal(SIGINT, on_stop_signal);
+    const auto old_term = std::signal(SIGTERM, on_stop_signal);
+    struct RestoreSignals {
+        decltype(old_int) i, t;
+        ~RestoreSignals() {
+            std::signal(SIGINT, i);
+            std::signal(SIGTERM, t);
+        }
+    } restore{old_int, old_term};
+
+    std::map<std::string, LiveFace> faces;  // ordered: a face keeps its tile
+    if (!o.face_id.empty()) {
+        faces[o.face_id] = LiveFace{};  // neutral until the first frame
+    }
+    std::unique_ptr<OffscreenRenderer> renderer;
+    std::pair<int, int> grid{0, 0};
+    std::vector<float> positions(scene.head.positions.size());
+    std::vector<float> normals(scene.head.positions.size());
+    cv::Mat canvas(o.height, o.width, CV_8UC3), tile;
+    std::vector<double> render_ms, frame_ms;
+    const auto bg = default_look().background;
+    const cv::Scalar background(255.0 * bg[2], 255.0 * bg[1], 255.0 * bg[0]);
+    const auto period = std::chrono::duration<double>(1.0 / fps);
+    const auto t_start = Clock::now();
+    auto next_tick = t_start;
+    while (!g_stop.load()) {
+        const auto now = Clock::now();
+        if (now < next_tick) {
+            const auto wait =
+                    std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now);
+            (void)reader.wait_for(std::max(wait, std::chrono::milliseconds(1)));
+        }
+        for (auto& sample : reader.take()) {
+            LiveFace& f = faces[sample.face_id];
+            if (f.gone || (f.frame.count() == 0 && sample.frame.count() > 0)) {
+                log << "player_node: face '" << sample.face_id << "' is live\n";
+            }
+            f.frame = sample.frame;
+            f.gone = false;
+        }
+        for (const auto& id : reader.faces_gone()) {
+            if (auto it = faces.find(id); it != faces.end() && !it->second.gone) {
+                it->second.gone = true;
+                if (o.neutral_when_gone) {
+                    it->second.frame = fap::FapFrame{};
+                }
+                log << "player_node: face '" << id << "' went away ("
+                    << (o.neutral_when_gone ? "neutral" : "holding its last pose") << ")\n";
+            }
+        }
+        if (Clock::now() < next_tick) {
+            continue;
+        }
+        next_tick += std::chrono::duration_cast<Clock::duration>(period);
+        const auto t0 = Clock::now();
+        const auto want = grid_for(std::max<std::size_t>(faces.size(), 1));
+        if (want != grid || !renderer) {
+            grid = want;
+            renderer = scene.make_renderer(std::max(16, o.width / grid.first),
+                                           std::max(16, o.height / grid.second), o.msaa);
+        }
+        canvas.setTo(background);
+        int k = 0;
+        for (const auto& [id, face] : faces) {
+            scene.deformer.apply(face.frame, positions, normals);
+            renderer->draw(positions, normals);
+            renderer->read_bgr(tile);
+            const cv::Rect at((k % grid.first) * renderer->width(),
+                              (k / grid.first) * renderer->height(), renderer->width(),
+                              renderer->height());
+            tile.copyTo(canvas(at & cv::Rect(0, 0, o.width, o.height)));
+            ++k;
+        }
+        render_ms.push_back(ms_since(t0));
+        sink->write(canvas);
+        frame_ms.push_back(ms_since(t0));
+        const double elapsed = ms_since(t_start) / 1000.0;
+        if ((o.max_frames > 0 && static_cast<int>(render_ms.size()) >= o.max_frames) ||
+            (o.duration_s > 0 && elapsed >= o.duration_s)) {
+            break;
+        }
+    }
+    sink->commit();
+    const RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
+    if (!o.stats_json.empty()) {
+        write_stats(o.stats_json, o, s);
+    }
+    return s;
+}
+
+}  // namespace
 
 }  // namespace player

@@ -53,6 +53,19 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--texture-points", points,
                    "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
     app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2, 4 or 8")->capture_default_str();
+    std::string face_id, dds_config, on_gone = "hold";
+    app.add_flag("--live", o.live, "Live mode: render the FAP frames published over DDS");
+    app.add_option("--face-id", face_id, "Live: the one face to show (default: all faces, a grid)");
+    app.add_option("--dds-config", dds_config,
+                   "Live: Cyclone DDS XML config (default: CYCLONEDDS_URI, else loopback only)");
+    app.add_option("--domain", o.domain, "Live: DDS domain id, 0..230")->capture_default_str();
+    app.add_option("--duration", o.duration_s, "Live: stop after this many seconds (0 = no limit)");
+    app.add_option("--frames", o.max_frames, "Live: stop after this many frames (0 = no limit)");
+    app.add_option("--on-gone", on_gone,
+                   "Live: pose of a face whose writer went away: hold (last pose) or neutral")
+            ->capture_default_str();
+    app.add_flag("--reliable", o.reliable,
+                 "Live: receive every frame (default: best effort, newest pose wins)");
     bool no_progress = false;
     app.add_flag("--no-progress", no_progress, "No progress bar (it only shows on a terminal)");
 
@@ -77,6 +90,26 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     o.texture_points = points;
     o.progress = !no_progress;
     parse_size(size, o);
+    o.face_id = face_id;
+    o.dds_config = dds_config;
+    if (on_gone != "hold" && on_gone != "neutral") {
+        throw fap::UsageError("--on-gone must be hold or neutral, got '" + on_gone + "'");
+    }
+    o.neutral_when_gone = on_gone == "neutral";
+    if (o.domain < 0 || o.domain > 230) {
+        throw fap::UsageError("--domain must be in [0, 230], got " + std::to_string(o.domain));
+    }
+    if (!(o.duration_s >= 0) || o.max_frames < 0) {
+        throw fap::UsageError("--duration and --frames must be >= 0");
+    }
+    const bool live_only = !o.face_id.empty() || !o.dds_config.empty() || o.duration_s > 0 ||
+                           o.max_frames > 0 || o.reliable || app.count("--domain") > 0 ||
+                           app.count("--on-gone") > 0;
+    if (live_only && !o.live) {
+        throw fap::UsageError(
+                "--face-id, --dds-config, --domain, --duration, --frames, --on-gone and --reliable "
+                "need --live");
+    }
     if (app.count("--fps") > 0) {
         if (!(fps >= 1 && fps <= 240)) {
             throw fap::UsageError("--fps must be in [1, 240], got " + std::to_string(fps));
@@ -89,7 +122,14 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     if (o.texture.empty() != o.texture_points.empty()) {
         throw fap::UsageError("--texture and --texture-points go together (clone mode)");
     }
-    if (o.export_model.empty()) {
+    if (o.live) {
+        if (!o.fap_file.empty() || !o.export_model.empty()) {
+            throw fap::UsageError("--live renders DDS frames: drop --fap / --export-model");
+        }
+        if (o.out.empty()) {
+            throw fap::UsageError("--out DIR|FILE.mp4|FILE.avi is required with --live");
+        }
+    } else if (o.export_model.empty()) {
         if (o.fap_file.empty()) {
             throw fap::UsageError("--fap FILE is required (or --export-model FILE); see --help");
         }

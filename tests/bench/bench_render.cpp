@@ -2,6 +2,7 @@
 // Player render benchmarks: deform + draw + readback of the default head per frame (OSMesa).
 // Run with LP_NUM_THREADS=1 for the one-core figure; unset it for llvmpipe's default (CPU count).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -41,6 +42,9 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform) {
     std::vector<float> pos(head.positions), nrm(head.normals);
     cv::Mat bgr;
     int i = 0;
+    // Process CPU time covers llvmpipe's worker threads, which the benchmark's CPU column misses.
+    timespec cpu0{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
     for (auto _ : state) {
         if (deform) {
             deformer.apply(frame_at(i++), pos, nrm);
@@ -53,6 +57,11 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform) {
             benchmark::DoNotOptimize(renderer.read_rgba().data());
         }
     }
+    timespec cpu1{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
+    const double cpu_ms = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) * 1e3 +
+                          static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec) * 1e-6;
+    state.counters["process_cpu_ms"] = cpu_ms / static_cast<double>(state.iterations());
     state.SetItemsProcessed(state.iterations());
     const char* lp = std::getenv("LP_NUM_THREADS");
     state.counters["lp_threads"] = lp != nullptr ? std::atof(lp) : -1;  // -1: llvmpipe default

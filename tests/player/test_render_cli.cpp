@@ -47,6 +47,25 @@ TEST(PlayerOptions, defaults_and_values) {
     EXPECT_TRUE(parse({"--export-model", "h.glb"}).fap_file.empty());
 }
 
+TEST(PlayerOptions, live_mode_flags) {
+    const auto o = parse({"--live", "--out", "d", "--face-id", "alice", "--domain", "7", "--frames",
+                          "10", "--on-gone", "neutral", "--reliable"});
+    EXPECT_TRUE(o.live);
+    EXPECT_EQ(o.face_id, "alice");
+    EXPECT_EQ(o.domain, 7);
+    EXPECT_EQ(o.max_frames, 10);
+    EXPECT_TRUE(o.neutral_when_gone);
+    EXPECT_TRUE(o.reliable);
+    EXPECT_NE(usage_error({"--live", "--out", "d", "--domain", "231"}).find("--domain"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--live", "--out", "d", "--on-gone", "fade"}).find("'fade'"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--face-id", "x"}).find("--live"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--live", "--fap", "a", "--out", "d"}).find("--fap"), std::string::npos);
+    EXPECT_NE(usage_error({"--live"}).find("--out"), std::string::npos);
+}
+
 TEST(PlayerOptions, help_is_returned_not_printed) {
     const auto o = parse({"--help"});
     EXPECT_NE(o.help.find("--fap"), std::string::npos);

@@ -23,7 +23,16 @@ struct PlayerOptions {
     std::filesystem::path texture_points;  ///< --texture-points points.json (clone mode)
     int msaa = 4;                          ///< --msaa 0|2|4|8
     bool progress = true;  ///< --no-progress turns the bar off (it is tty-only anyway)
-    std::string help;      ///< non-empty when --help was given: print it, exit 0
+    // Live mode (--live): frames arrive over DDS (loopback-only unless --dds-config says else).
+    bool live = false;                 ///< --live: subscribe instead of reading --fap
+    std::string face_id;               ///< --face-id: one face; empty = all faces in a grid
+    std::filesystem::path dds_config;  ///< --dds-config: Cyclone XML file
+    int domain = 0;                    ///< --domain 0..230
+    double duration_s = 0;             ///< --duration: stop after this many seconds (0 = no limit)
+    int max_frames = 0;  ///< --frames: stop after this many output frames (0 = no limit)
+    bool neutral_when_gone = false;  ///< --on-gone neutral|hold: pose of a face whose writer left
+    bool reliable = false;           ///< --reliable: every frame (default: newest, best effort)
+    std::string help;                ///< non-empty when --help was given: print it, exit 0
 };
 
 /// Parses argv. Throws fap::UsageError naming the flag, the value and what was expected
@@ -41,8 +50,9 @@ struct RenderStats {
     double render_fps = 0;       ///< 1000 / mean render time
 };
 
-/// Runs the mode the options select (export the model, or render --fap to --out) and returns the
-/// stats (frames = 0 for --export-model). Progress goes to `log` when it is a terminal.
+/// Runs the mode the options select (export the model, render --fap to --out, or --live: render
+/// DDS frames at --fps until --frames/--duration or SIGINT/SIGTERM) and returns the stats
+/// (frames = 0 for --export-model). Progress goes to `log` when it is a terminal.
 /// Throws fap::InputError for bad files, std::runtime_error for render/encode failures; on a
 /// throw no output is left under the final name.
 RenderStats run_player(const PlayerOptions& options, std::ostream& log);

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+// player_node --live end to end: a FapWriter in this process, player_node subscribing on loopback.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <thread>
+
+#include "fap/transport/fap_stream.hpp"
+#include "fap/transport/participant.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+class PlayerLive : public ::testing::Test {
+protected:
+    void SetUp() override {
+        setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+        unsetenv("CYCLONEDDS_URI");  // both sides use the built-in loopback-only config
+        dir_ = fs::temp_directory_path() / ("fapcast_player_live_" + std::to_string(::getpid()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    fs::path dir_;
+};
+
+TEST_F(PlayerLive, renders_a_published_face_then_holds_it_when_the_writer_goes) {
+    const std::string face = "render-live-" + std::to_string(::getpid());
+    const fs::path out = dir_ / "frames";
+    const fs::path stats = dir_ / "stats.json";
+    const std::string cmd = std::string(FAP_PLAYER_NODE) + " --live --face-id " + face +
+                            " --frames 60 --fps 20 --size 64x48 --msaa 0 --out " + out.string() +
+                            " --stats-json " + stats.string() + " > " +
+                            (dir_ / "log.txt").string() + " 2>&1";
+    std::atomic<int> status{-1};
+    std::thread player([&] { status = std::system(cmd.c_str()); });
+
+    {
+        fap::transport::Participant participant;
+        fap::transport::FapWriter writer(participant, face);
+        ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << "player_node never subscribed";
+        fap::FapFrame open;
+        open.set(3, 500);
+        open.set(5, -400);
+        open.set(4, -200);
+        for (int i = 0; i < 20; ++i) {  // ~1 s of an open mouth
+            open.frame_number = static_cast<std::uint32_t>(i);
+            (void)writer.publish(open);
+            std::this_thread::sleep_for(50ms);
+        }
+    }  // the writer goes away; player_node holds the last pose
+    player.join();
+    ASSERT_TRUE(WIFEXITED(status.load()) && WEXITSTATUS(status.load()) == 0)
+            << std::ifstream(dir_ / "log.txt").rdbuf();
+    std::ifstream in(stats);
+    EXPECT_EQ(nlohmann::json::parse(in).at("frames").get<int>(), 60);
+    std::ifstream log_in(dir_ / "log.txt");
+    const std::string log((std::istreambuf_iterator<char>(log_in)), {});
+    EXPECT_NE(log.find("went away"), std::string::npos) << log;
+    // The first frame (before any sample) is neutral; the last holds the open mouth: they differ.
+    const cv::Mat first = cv::imread((out / "frame_00000.png").string());
+    const cv::Mat last = cv::imread((out / "frame_00059.png").string());
+    ASSERT_FALSE(first.empty());
+    ASSERT_FALSE(last.empty());
+    cv::Mat diff;
+    cv::absdiff(first, last, diff);
+    EXPECT_GT(cv::sum(diff)[2], 2000.0) << "the open mouth never reached the picture";
+}
+
+}  // namespace
