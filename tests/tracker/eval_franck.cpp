@@ -6,6 +6,7 @@
 // 125th frame (of the printed half) is written as a 3x face crop: GT green, tracked red.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,10 +16,86 @@
 
 using namespace tracker;
 
+namespace {
+
+// Any video without GT: auto_init on frame 0, track, write every `every`-th frame with the tracked
+// points (3x around the face) into snap_dir, and print the state counts.
+int snapshot_video(const std::string& path, const std::string& snap_dir, int every) {
+    cv::VideoCapture cap(path);
+    cv::Mat bgr;
+    cv::Mat gray;
+    if (!cap.isOpened() || !cap.read(bgr)) {
+        std::fprintf(stderr, "eval_franck: cannot read video '%s'\n", path.c_str());
+        return 1;
+    }
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto boxes = auto_init(gray);
+    if (!boxes) {
+        std::fprintf(stderr, "eval_franck: auto_init found no face in '%s'\n", path.c_str());
+        return 1;
+    }
+    FaceTracker t(*boxes, gray);
+    std::map<std::string, int> states;
+    int lost_run = 0;
+    int max_lost_run = 0;
+    for (int frame = 0;; ++frame) {
+        if (frame > 0) {
+            if (!cap.read(bgr)) {
+                break;
+            }
+            cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        }
+        const TrackResult r = t.track(gray);
+        states[std::string(to_string(r.state))]++;
+        lost_run = r.state == TrackState::Lost ? lost_run + 1 : 0;
+        max_lost_run = std::max(max_lost_run, lost_run);
+        if (frame % every != 0) {
+            continue;
+        }
+        const cv::Point2f a = r.point(TrackedPoint::LeftPupil).value_or(cv::Point2f(0, 0));
+        const cv::Point2f b = r.point(TrackedPoint::RightPupil).value_or(cv::Point2f(0, 0));
+        const float iod = std::max(20.0f, static_cast<float>(cv::norm(a - b)));
+        const cv::Point2f c = r.state == TrackState::Lost
+                                      ? cv::Point2f(static_cast<float>(gray.cols) / 2,
+                                                    static_cast<float>(gray.rows) / 2)
+                                      : 0.5f * (a + b) + cv::Point2f(0, 0.6f * iod);
+        const cv::Rect roi =
+                cv::Rect(static_cast<int>(c.x - 1.2f * iod), static_cast<int>(c.y - 1.3f * iod),
+                         static_cast<int>(2.4f * iod), static_cast<int>(2.4f * iod)) &
+                cv::Rect(0, 0, gray.cols, gray.rows);
+        const double zoom = std::max(1.0, 400.0 / std::max(1, roi.width));
+        cv::Mat big;
+        cv::resize(bgr(roi), big, cv::Size(), zoom, zoom, cv::INTER_CUBIC);
+        for (const auto& p : r.points) {
+            if (p) {
+                const cv::Point2f o =
+                        (*p - cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y))) *
+                        static_cast<float>(zoom);
+                cv::circle(big, cv::Point(static_cast<int>(o.x), static_cast<int>(o.y)), 3,
+                           {0, 0, 255}, -1);
+            }
+        }
+        cv::putText(big, std::to_string(frame) + " " + std::string(to_string(r.state)), {5, 20},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 255, 255}, 1);
+        cv::imwrite(snap_dir + "/v" + std::to_string(frame) + ".png", big);
+    }
+    for (const auto& [k, v] : states) {
+        std::printf("state %s %d\n", k.c_str(), v);
+    }
+    std::printf("max_lost_run %d\n", max_lost_run);
+    return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+    if (argc >= 4 && std::string(argv[1]) == "video") {
+        return snapshot_video(argv[2], argv[3], argc > 4 ? std::max(1, std::atoi(argv[4])) : 50);
+    }
     if (argc < 2) {
         std::fprintf(stderr,
-                     "usage: eval_franck <shared_data_dir> [gt|auto] [tune|report] [dump.csv]\n");
+                     "usage: eval_franck <shared_data_dir> [gt|auto] [tune|report] [dump.csv] "
+                     "[snap_dir]\n       eval_franck video <video> <snap_dir> [every]\n");
         return 2;
     }
     const std::string data = argv[1];

@@ -206,7 +206,7 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
         const float top = static_cast<float>(bb.y) - 0.15f * iod0;
         const float bottom =
                 std::min(static_cast<float>(bb.br().y) + 0.1f * iod0, pupil.y - 1.6f * r);
-        BrowFit bf = find_brow(g, center(bb).x, top, bottom, inner_dir, 0.45f * iod0, 0.5f * iod0,
+        BrowFit bf = find_brow(g, center(bb).x, top, bottom, inner_dir, 0.38f * iod0, 0.5f * iod0,
                                kBrowEndFraction);
         if (!bf.valid) {
             const cv::Point2f c = center(bb);
@@ -249,9 +249,13 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     const cv::Rect ll = to_work(boxes.lower_lip);
     const int line_min = std::max(3, ul.y + ul.height / 3 - y0);
     const int line_max = std::min(mouth_len - 3, ll.y + 2 * ll.height / 3 - y0);
-    const std::optional<float> line_row = find_lip_line(
-            g, mcx, static_cast<float>(y0 + line_min), static_cast<float>(y0 + line_max),
-            static_cast<int>(std::lround(0.3f * iod0)), std::tan(eye_angle0));
+    // The lip line is searched over most of the mouth box: auto_init's boxes come from face
+    // proportions, and their lip sub-boxes may miss the line; the long-dark-row test tells it
+    // from the nostril shadow and the chin crease.
+    const std::optional<float> line_row =
+            find_lip_line(g, mcx, static_cast<float>(mb.y) + 0.12f * static_cast<float>(mb.height),
+                          static_cast<float>(mb.y) + 0.75f * static_cast<float>(mb.height),
+                          static_cast<int>(std::lround(0.3f * iod0)), std::tan(eye_angle0));
     mouth_model = learn_mouth(profile, line_min, std::max(line_min, line_max),
                               std::max(4, static_cast<int>(std::lround(0.2f * iod0))),
                               line_row ? *line_row - static_cast<float>(y0) : -1.0f);

@@ -193,7 +193,7 @@ BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int
     fit.depth = centre_depth;
     // Trace the ridge both ways (Fig. 9) as the darkest smooth path, and end it where its depth
     // drops (the brow ends fade, so a fixed threshold ends too early or runs into the temple).
-    const auto trace = [&](int dir, float max_len, float predicted_dx) {
+    const auto trace = [&](int dir, float max_len, float predicted_dx, bool towards_nose) {
         detail::DarkPath path;
         detail::trace_dark_path(gray, {x, cy}, dir, static_cast<int>(std::lround(max_len)) + 6,
                                 0.0f, 12, 1, 0.1f * centre_depth, {kD, false}, path);
@@ -202,15 +202,23 @@ BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int
             return cv::Point2f(x + static_cast<float>(dir) * 0.5f * max_len, cy);
         }
         const float pk = prior != nullptr ? predicted_dx : 0.7f * max_len;
-        const float pw = prior != nullptr ? prior->prior_px : 2.0f * max_len;
+        const float pw = prior != nullptr ? prior->prior_px : 0.35f * max_len;
         const detail::LineEnd e =
                 detail::find_line_end(path, kWindow, centre_depth,
                                       centre_depth / std::max(1.0f, pw * pw), pk, end_fraction);
+        // An inner end past the reach means the ridge ran on into the shading of the nose
+        // bridge: keep the expected end, on the traced ridge. (Outer ends may run far when the
+        // head turns.)
+        if (towards_nose && prior != nullptr && static_cast<float>(e.last) > max_len) {
+            const float k = std::clamp(pk, 0.0f, max_len);
+            const auto ki = static_cast<std::size_t>(std::lround(k));
+            return cv::Point2f(x + static_cast<float>(dir) * k, path.y[ki]);
+        }
         return cv::Point2f(x + static_cast<float>(dir) * e.k,
                            path.y[static_cast<std::size_t>(e.last)]);
     };
-    fit.inner = trace(inner_dir, max_inner, prior ? std::abs(prior->inner_x - x) : 0.0f);
-    fit.outer = trace(-inner_dir, max_outer, prior ? std::abs(prior->outer_x - x) : 0.0f);
+    fit.inner = trace(inner_dir, max_inner, prior ? std::abs(prior->inner_x - x) : 0.0f, true);
+    fit.outer = trace(-inner_dir, max_outer, prior ? std::abs(prior->outer_x - x) : 0.0f, false);
     fit.valid = true;
     return fit;
 }

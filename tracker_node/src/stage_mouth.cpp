@@ -88,9 +88,12 @@ MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, 
                        float line_hint) {
     MouthModel m;
     if (line_hint >= 0) {
-        line_min = std::max(line_min, static_cast<int>(std::floor(line_hint - 1.5f)));
-        line_max = std::max(line_min,
-                            std::min(line_max, static_cast<int>(std::ceil(line_hint + 1.5f))));
+        // The hint replaces the range (it may come from a wider search than the range allows).
+        const int n = static_cast<int>(p.size());
+        line_min =
+                std::clamp(static_cast<int>(std::floor(line_hint - 1.5f)), 1, std::max(1, n - 2));
+        line_max = std::clamp(static_cast<int>(std::ceil(line_hint + 1.5f)), line_min,
+                              std::max(line_min, n - 2));
     }
     float best = -1e9f;
     int bi = line_min;

@@ -120,7 +120,7 @@ struct MouthModel {
 };
 /// Learns the model from a neutral profile: the deepest valley between the given index range is
 /// the lip line, the strongest edges above/below it within `max_lip` are the outer contours.
-/// `line_hint` >= 0 (a profile index, e.g. from find_lip_line) narrows the valley search to +-1.5.
+/// `line_hint` >= 0 (a profile index, e.g. from find_lip_line) replaces the range by hint +-1.5.
 [[nodiscard]] MouthModel learn_mouth(const std::vector<float>& profile, int line_min, int line_max,
                                      int max_lip, float line_hint = -1.0f);
 
