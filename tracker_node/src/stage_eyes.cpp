@@ -209,7 +209,7 @@ BrowFit find_brow(const cv::Mat& gray, float x, float y_top, float y_bottom, int
         // An inner end past the reach means the ridge ran on into the shading of the nose
         // bridge: keep the expected end, on the traced ridge. (Outer ends may run far when the
         // head turns.)
-        if (towards_nose && prior != nullptr && static_cast<float>(e.last) > max_len) {
+        if (towards_nose && prior != nullptr && static_cast<float>(e.last) >= max_len - 2) {
             const float k = std::clamp(pk, 0.0f, max_len);
             const auto ki = static_cast<std::size_t>(std::lround(k));
             return cv::Point2f(x + static_cast<float>(dir) * k, path.y[ki]);
