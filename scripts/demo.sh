@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# End-to-end demo: set up and build, fetch the talking-face clip, track it into FAPs, render the
-# sender's clone with player_node, and leave everything under out/.
+# End-to-end demo: set up and build, fetch the talking-face clip, track it into FAPs published on
+# loopback DDS, render the sender's clone live with player_node, and leave everything under out/.
 # Usage: scripts/demo.sh [--frames N] [--out DIR] [--no-setup]
-#   --frames N   track only the first N frames (a quick run); default: the whole clip (4998)
+#   --frames N   track only the first N frames (a quick run); default: the whole clip (4998
+#                frames, 200 s: the clip is played at its own rate)
 #   --out DIR    output folder (default out)
 #   --no-setup   skip scripts/setup.sh (packages installed, build/ already built)
 # env: BUILD_DIR (default build), as for scripts/setup.sh
@@ -40,20 +41,44 @@ mkdir -p "$out"
 limit=()
 ((frames > 0)) && limit=(--max-frames "$frames")
 
-echo "demo: tracking $clip -> $out/"
-"$bin/tracker_node" --input "$clip" --auto-init "${limit[@]}" \
+# The avatar is rendered live: tracker_node publishes over loopback DDS at the clip's frame rate
+# (--realtime) and player_node --live renders the sender's clone from what arrives. The tracker
+# writes the clone texture (--points-out) before it starts tracking and waits for the player.
+rm -f "$out/points.json" "$out/points_neutral.png"
+echo "demo: tracking $clip -> $out/ and publishing it on loopback DDS (face id demo)"
+"$bin/tracker_node" --input "$clip" --auto-init "${limit[@]}" --realtime \
+  --publish --face-id demo --wait-readers 1 \
   --init-out "$out/init_boxes.json" --points-out "$out/points.json" \
   --fap-out "$out/track.fap" --track-out "$out/track.csv" --overlay "$out/overlay.mp4" \
-  --stats-json "$out/tracker_stats.json"
-
-"$bin/fap_tool" info "$out/track.fap" > "$out/track_fap_info.txt"
-
-# player_node has no live DDS mode yet, so the clone is rendered from the tracker's .fap file
-# (the same frames tracker_node --publish sends over DDS).
-echo "demo: player_node has no live DDS mode yet: rendering the clone from $out/track.fap"
-"$bin/player_node" --fap "$out/track.fap" --out "$out/avatar.mp4" \
+  --stats-json "$out/tracker_stats.json" &
+tracker_pid=$!
+for _ in $(seq 100); do
+  [ -f "$out/points.json" ] && break
+  kill -0 "$tracker_pid" 2>/dev/null || break
+  sleep 0.1
+done
+if [ ! -f "$out/points.json" ]; then
+  wait "$tracker_pid" || true
+  echo "demo: error: tracker_node stopped before writing $out/points.json" >&2
+  exit 1
+fi
+echo "demo: player_node --live renders the clone from the DDS stream -> $out/avatar.mp4"
+"$bin/player_node" --live --face-id demo --out "$out/avatar.mp4" \
   --texture "$out/points_neutral.png" --texture-points "$out/points.json" \
-  --stats-json "$out/player_stats.json" --no-progress
+  --stats-json "$out/player_stats.json" --no-progress &
+player_pid=$!
+tracker_rc=0
+wait "$tracker_pid" || tracker_rc=$?
+# Let the last frames arrive, then stop the player; it completes its video on SIGINT.
+sleep 1
+kill -INT "$player_pid" 2>/dev/null || true
+player_rc=0
+wait "$player_pid" || player_rc=$?
+if ((tracker_rc != 0 || player_rc != 0)); then
+  echo "demo: error: tracker_node exited $tracker_rc, player_node exited $player_rc" >&2
+  exit 1
+fi
+"$bin/fap_tool" info "$out/track.fap" > "$out/track_fap_info.txt"
 
 echo "demo: done. Outputs in $out/:"
 for f in overlay.mp4 avatar.mp4 track.fap track.csv tracker_stats.json player_stats.json \
