@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 include(GoogleTest)
 # Tests read real data from ../shared/data when it is there and skip cleanly when it is not.
-get_filename_component(FAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+get_filename_component(FAP_SHARED_DATA_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(FAP_SHARED_DATA "${FAP_SHARED_DATA_DEFAULT}" CACHE PATH "Real test data (faces, .fap files, video); optional")
 set(FAP_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(common)
