@@ -880,10 +880,18 @@ Header read_header(std::span<const std::uint8_t> bytes, const std::string& sourc
         throw InputError(source + ": frame count " + std::to_string(count) + " too large");
     }
     h.info.frame_count = static_cast<std::uint32_t>(count);
-    const auto version_len = static_cast<std::size_t>(r.varint("version length"));
-    h.version = r.text(version_len, "version text");
-    const auto name_len = static_cast<std::size_t>(r.varint("name length"));
-    h.name = r.text(name_len, "name");
+    const std::uint64_t version_len = r.varint("version length");
+    if (version_len > 255) {
+        throw InputError(source + ": version text of " + std::to_string(version_len) +
+                         " bytes in the header, expected at most 255");
+    }
+    h.version = r.text(static_cast<std::size_t>(version_len), "version text");
+    const std::uint64_t name_len = r.varint("name length");
+    if (name_len > 65535) {
+        throw InputError(source + ": name of " + std::to_string(name_len) +
+                         " bytes in the header, expected at most 65535");
+    }
+    h.name = r.text(static_cast<std::size_t>(name_len), "name");
     h.info.header_bytes = r.pos();
     return h;
 }

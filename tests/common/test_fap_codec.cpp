@@ -294,6 +294,72 @@ TEST(FapCodec, a_late_joiner_starts_at_an_intra_packet) {
     EXPECT_TRUE(FapDecoder::is_intra_packet(enc.encode(anim.frames[0])));
 }
 
+TEST(FapCodec, late_joiners_on_a_real_file_match_the_full_decoder) {
+    const fs::path path = fs::path(FAP_SHARED_DATA) / "fap" / "xface-new" / "joy.fap";
+    if (!fs::is_regular_file(path)) {
+        GTEST_SKIP() << path << " is not there";
+    }
+    // Intra packets must reset every adaptive part (models, pairings, velocities, signs):
+    // a decoder that starts at any of them sees exactly what the full decoder sees.
+    const FapAnimation anim = read_fap_file(path);
+    FapEncoder enc({1, 25});
+    const std::vector<Bytes> packets = encode_packets(enc, anim);
+    FapDecoder full;
+    std::vector<FapFrame> reference;
+    for (const Bytes& p : packets) {
+        reference.push_back(full.decode(p));
+    }
+    for (std::size_t start = 25; start < packets.size(); start += 25) {
+        ASSERT_TRUE(FapDecoder::is_intra_packet(packets[start])) << start;
+        FapDecoder late;
+        for (std::size_t i = start; i < packets.size(); ++i) {
+            ASSERT_EQ(late.decode(packets[i]), reference[i])
+                    << "joined " << start << " frame " << i;
+        }
+    }
+}
+
+TEST(FapCodec, the_frame_interval_hint_makes_the_first_predicted_frame_cheap) {
+    FapAnimation anim;
+    anim.fps = 25;
+    for (std::uint32_t i = 0; i < 3; ++i) {
+        FapFrame f;
+        f.frame_number = i;
+        f.timestamp_ns = std::int64_t{i} * 40'000'000;
+        f.mask.set(2);
+        anim.frames.push_back(f);
+    }
+    FapEncoder plain({1, 25});
+    FapEncoder hinted({1, 25, 40'000'000});
+    (void)plain.encode(anim.frames[0]);
+    (void)hinted.encode(anim.frames[0]);
+    const Bytes p_plain = plain.encode(anim.frames[1]);
+    const Bytes p_hinted = hinted.encode(anim.frames[1]);
+    // Without the hint the first timestamp step (40 ms) is coded outright.
+    EXPECT_LE(p_hinted.size(), 1U);
+    EXPECT_GE(p_plain.size(), 3U);
+    FapDecoder dec;
+    FapEncoder again({1, 25, 40'000'000});
+    for (const FapFrame& f : anim.frames) {
+        EXPECT_EQ(dec.decode(again.encode(f)), f);
+    }
+    EXPECT_THROW(FapEncoder({1, 25, -1}), std::logic_error);
+}
+
+TEST(FapCodec, stream_headers_keep_odd_fps_and_long_names) {
+    for (const double fps : {25.0, 29.97, 30000.0 / 1001.0, 1.0 / 3.0, 0.001, 1e6}) {
+        FapAnimation anim = synthetic(4, 3);
+        anim.fps = fps;
+        anim.name = std::string(300, 'n') + " C:\\path with spaces";
+        anim.version = "2.0";
+        const FapAnimation out = decode_animation(encode_animation(anim, {2, 7}));
+        EXPECT_EQ(out.fps, fps);
+        EXPECT_EQ(out.name, anim.name);
+        EXPECT_EQ(out.version, anim.version);
+        EXPECT_EQ(read_stream_info(encode_animation(anim, {2, 7})).intra_period, 7);
+    }
+}
+
 TEST(FapCodec, packets_are_self_delimiting) {
     const FapAnimation anim = synthetic(3, 40);
     FapEncoder enc({1, 25});
@@ -426,6 +492,24 @@ TEST(FapCodec, bad_stream_headers_name_the_problem) {
     Bytes bad_version = stream;
     bad_version[4] = 99;
     EXPECT_THROW((void)decode_animation(bad_version), InputError);
+    Bytes old_version = stream;
+    old_version[4] = 1;  // the fixed-width header of version 1 is not read any more
+    EXPECT_THROW((void)decode_animation(old_version), InputError);
+    // A varint that never ends, and a version text longer than the writer allows.
+    Bytes endless(stream.begin(), stream.begin() + 6);
+    endless.insert(endless.end(), 12, 0xFF);
+    EXPECT_THROW((void)read_stream_info(endless), InputError);
+    Bytes long_version(stream.begin(), stream.begin() + 6);
+    // Period 7, 25 fps, 5 frames, version length 300.
+    const Bytes fields{0x07, 0xD0, 0x86, 0x03, 0x05, 0xAC, 0x02};
+    long_version.insert(long_version.end(), fields.begin(), fields.end());
+    long_version.insert(long_version.end(), 400, 'v');
+    try {
+        (void)read_stream_info(long_version, "v.fapc");
+        ADD_FAILURE() << "a 300-byte version text was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("at most 255"), std::string::npos) << e.what();
+    }
 }
 
 TEST(FapCodec, bad_config_is_a_contract_violation) {
