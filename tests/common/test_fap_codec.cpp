@@ -142,6 +142,16 @@ std::vector<Bytes> encode_packets(FapEncoder& enc, const FapAnimation& anim) {
     return packets;
 }
 
+// What a decoder that saw every packet from the first one decodes.
+std::vector<FapFrame> decode_all(const std::vector<Bytes>& packets) {
+    FapDecoder full;
+    std::vector<FapFrame> frames;
+    for (const Bytes& p : packets) {
+        frames.push_back(full.decode(p));
+    }
+    return frames;
+}
+
 void round_trip_packets(const FapAnimation& anim, CodecConfig config, const std::string& name) {
     FapEncoder enc(config);
     FapDecoder dec;
@@ -273,11 +283,7 @@ TEST(FapCodec, a_late_joiner_starts_at_an_intra_packet) {
     const FapAnimation anim = synthetic(11, 60);
     FapEncoder enc({1, 20});
     const std::vector<Bytes> packets = encode_packets(enc, anim);
-    FapDecoder full;
-    std::vector<FapFrame> reference;
-    for (const Bytes& p : packets) {
-        reference.push_back(full.decode(p));
-    }
+    const std::vector<FapFrame> reference = decode_all(packets);
     FapDecoder late;
     EXPECT_FALSE(late.has_reference());
     EXPECT_THROW((void)late.decode(packets[5]), InputError);
@@ -304,11 +310,7 @@ TEST(FapCodec, late_joiners_on_a_real_file_match_the_full_decoder) {
     const FapAnimation anim = read_fap_file(path);
     FapEncoder enc({1, 25});
     const std::vector<Bytes> packets = encode_packets(enc, anim);
-    FapDecoder full;
-    std::vector<FapFrame> reference;
-    for (const Bytes& p : packets) {
-        reference.push_back(full.decode(p));
-    }
+    const std::vector<FapFrame> reference = decode_all(packets);
     for (std::size_t start = 25; start < packets.size(); start += 25) {
         ASSERT_TRUE(FapDecoder::is_intra_packet(packets[start])) << start;
         FapDecoder late;
