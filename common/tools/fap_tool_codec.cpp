@@ -128,9 +128,11 @@ nlohmann::ordered_json bitrate(const std::string& path, const CodecConfig& confi
     j["fap_quant"] = config.fap_quant;
     j["intra_period"] = config.intra_period;
     j["bytes"] = stream.size();
-    j["bits_per_frame"] = bits / frames;
-    j["packet_bits_per_frame"] = packet_bits / frames;
-    j["kbit_per_s"] = bits / frames * anim.fps / 1000.0;
+    // The rate is what a link carries per frame (the packets, as MPEG-4 rates are quoted); the
+    // .fapc file adds a one-off header (name, fps, quant), reported apart.
+    j["bits_per_frame"] = packet_bits / frames;
+    j["kbit_per_s"] = packet_bits / frames * anim.fps / 1000.0;
+    j["file_bits_per_frame"] = bits / frames;
     j["raw_bits_per_frame"] = 16.0 * static_cast<double>(raw_values) / frames;
     j["mean_abs_err"] = values == 0 ? 0.0 : sum_err / static_cast<double>(values);
     j["max_abs_err"] = max_err;
@@ -174,8 +176,10 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         auto o = std::make_shared<Options>();
         auto* cmd = app.add_subcommand(
                 "bitrate",
-                "Code a .fap file in memory and print JSON: frames, fps, "
-                "bits_per_frame, kbit_per_s, raw_bits_per_frame, mean/max abs error.");
+                "Code a .fap file in memory and print JSON: frames, fps, bits_per_frame and "
+                "kbit_per_s (the coded packets, what a link carries), file_bits_per_frame (with "
+                "the .fapc header), raw_bits_per_frame (16 bits per masked value), mean/max abs "
+                "error in FAP units against the input.");
         cmd->add_option("file", o->in, "the .fap file")->required();
         add_codec_options(cmd, *o);
         cmd->callback([&run, o] {
