@@ -13,6 +13,7 @@ namespace player {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr std::uint32_t kNoVertex = 0xffffffffU;  // grid node skipped on a coarse column
 
 struct P3 {
     double x = 0, y = 0, z = 0;
@@ -55,6 +56,7 @@ constexpr double kMouthY = -0.038;
 constexpr double kMouthCorner = 0.0245;  // inner lip corner; the outer corner is one column out
 constexpr double kNoseBaseY = -0.017;
 constexpr P3 kRayOrigin{0.0, 0.005, -0.005};
+constexpr double kNeckCut = -0.162;           // flat bottom of the neck (y)
 constexpr P3 kSpineTop{0.0, -0.040, -0.028};  // 7.1, centre of head rotation
 
 double superellipsoid(P3 p, P3 c, P3 r, double n) {
@@ -70,13 +72,13 @@ double blank_field(P3 p) {
     const double face = superellipsoid(p, {0.0, -0.010, 0.022}, {0.064, 0.066, 0.070}, 2.4);
     const double taper = 1.0 - 0.42 * smoothstep(-0.01, 0.09, p.z);
     const double jaw = superellipsoid(p, {0.0, -0.055, 0.028}, {0.051 * taper, 0.031, 0.060}, 2.5);
-    const double neck_r = 0.053 - 0.004 * smoothstep(-0.06, -0.2, p.y);
+    const double neck_r = 0.053 - 0.004 * smoothstep(-0.06, -0.16, p.y);
     const double neck = std::max(std::hypot(p.x, (p.z + 0.020) * 1.08) - neck_r,
-                                 std::max(p.y - 0.0, -0.215 - p.y));
+                                 std::max(p.y - 0.0, -0.165 - p.y));
     double f = smin(cranium, face, 0.02);
     f = smin(f, jaw, 0.018);
     f = smin(f, neck, 0.03);
-    return std::max(f, -0.212 - p.y);
+    return std::max(f, kNeckCut - p.y);
 }
 
 P3 direction(double phi, double theta) {
@@ -183,17 +185,46 @@ P3 face_point(double phi, double theta) {
     return p;
 }
 
+/// Height of the hairline at longitude phi: a rounded front (no corners), receding at the
+/// temples, down in front of the ears and to the nape.
 double hairline_y(double phi) {
     const double a = std::abs(phi);
-    if (a < 0.65) {
-        return 0.100 - 0.014 * (a / 0.65) * (a / 0.65);
-    }
     if (a < 1.45) {
-        return 0.086 - 0.040 * smoothstep(0.65, 1.45, a);
+        return 0.098 - 0.052 * std::pow(smoothstep(0.0, 1.45, a), 1.3);
     }
     return 0.046 - 0.082 * smoothstep(1.45, 2.6, a);
 }
 constexpr double kHairThickness = 0.006;
+
+/// Signed distance (m, positive inside) to the arched band of a brow above each eye: thick
+/// medially, thin at the tail, rounded ends.
+double brow_field(double x, double y) {
+    const double ax = std::abs(x);
+    const double u = std::clamp((ax - 0.009) / 0.051, 0.0, 1.0);
+    const double centre = 0.0475 + 0.009 * std::sin(kPi * std::pow(u, 0.8)) - 0.004 * u * u;
+    const double half = 0.0042 * (1 - 0.55 * u) + 0.0008;
+    const double across = half - std::abs(y - centre);
+    const double along = std::min(ax - 0.010, 0.060 - ax);
+    return std::min(across, along);
+}
+
+// Width (m) over which a detail field goes from 0 to 1; the shader's smoothstep sharpens it.
+constexpr double kHairEdge = 0.005, kBrowEdge = 0.0022;
+
+/// The per-vertex detail fields of FaceMesh::detail for a skin point: hair coverage and brow
+/// density, 0.5 on the border and linear in the distance to it (clamped), so that they
+/// interpolate across triangles like a distance and the edge does not follow the grid.
+std::array<float, 2> detail_fields(P3 p) {
+    const double phi = std::atan2(p.x - kRayOrigin.x, p.z - kRayOrigin.z);
+    const double hair = 0.5 + (p.y - hairline_y(phi) - 0.001) / kHairEdge;
+    double brow = -1.0;
+    if (p.z > 0.03) {
+        brow = 0.5 + brow_field(p.x, p.y) / kBrowEdge;
+    }
+    return {static_cast<float>(std::clamp(hair, -1.0, 2.0)),
+            static_cast<float>(std::clamp(brow, -1.0, 2.0))};
+}
+constexpr int kSkinColumns = 76;
 
 struct Builder {
     FaceMesh mesh;
@@ -240,7 +271,7 @@ struct Builder {
 
 std::vector<double> make_columns(int n) {
     std::vector<double> phi(static_cast<std::size_t>(n));
-    constexpr double a = 0.42;  // relative density at the front
+    constexpr double a = 0.36;  // relative density at the front
     for (int i = 0; i < n; ++i) {
         const double s = -1.0 + 2.0 * i / n;
         phi[static_cast<std::size_t>(i)] = kPi * s * (a + (1 - a) * s * s);
@@ -270,10 +301,17 @@ struct SkinGrid {
     int eye_row = 0, mouth_row = 0;
     std::vector<std::uint32_t> vid;         // [row * ncols + col], the "upper" copy on slit rows
     std::vector<std::uint32_t> lower_copy;  // same layout, the lower copy (== vid off slits)
+    std::vector<char> row_coarse;           // row also exists on the coarse columns
+    double phi_fine = 0.95;                 // columns with |phi| below this carry every row
     std::array<int, 2> eye_col_a{}, eye_col_b{}, eye_col_c{};
     int mouth_col_a = 0, mouth_col_b = 0, mouth_col_c = 0;
     std::array<double, 2> eye_x_col_c{};
     int ncols() const { return static_cast<int>(phi.size()); }
+    /// Whether vertex (row, col) exists: the sides and back of the head skip most face rows.
+    bool active(int row, int col) const {
+        const auto c = static_cast<std::size_t>(((col % ncols()) + ncols()) % ncols());
+        return row_coarse[static_cast<std::size_t>(row)] != 0 || std::abs(phi[c]) < phi_fine;
+    }
     std::uint32_t at(int row, int col, bool lower) const {
         const auto k =
                 static_cast<std::size_t>(row * ncols() + ((col % ncols()) + ncols()) % ncols());
@@ -370,21 +408,29 @@ P3 skin_point(const SkinGrid& g, const Eyes& eyes, int col, double theta, double
 
 SkinGrid build_skin(Builder& b, const Eyes& eyes) {
     SkinGrid g;
-    g.phi = make_columns(116);
+    g.phi = make_columns(kSkinColumns);
     const double phi_eye = std::atan2(kEyeX, 0.08);
     const double th_eye = theta_for_height(phi_eye, kEyeY);
     const double th_mouth = theta_for_height(0.0, kMouthY);
     const double th_brow = theta_for_height(0.0, 0.075);
     const double th_chin = theta_for_height(0.0, -0.095);
+    // Face rows are fine only on the front columns; every third of them (and the crown and neck
+    // rows) continue round the back, which keeps the triangle count down where nothing shows.
     std::vector<double> rows{kPi / 2};
-    append_segment(rows, kPi / 2, th_brow, 0.075);
+    append_segment(rows, kPi / 2, th_brow, 0.09);
+    const std::size_t first_face = rows.size();
     append_segment(rows, th_brow, th_eye, 0.026);
     g.eye_row = static_cast<int>(rows.size()) - 1;
     append_segment(rows, th_eye, th_mouth, 0.026);
     g.mouth_row = static_cast<int>(rows.size()) - 1;
     append_segment(rows, th_mouth, th_chin, 0.026);
-    append_segment(rows, th_chin, -kPi / 2 + 0.05, 0.08);
+    const std::size_t last_face = rows.size() - 1;
+    append_segment(rows, th_chin, -kPi / 2 + 0.05, 0.12);
     rows.push_back(-kPi / 2);
+    g.row_coarse.assign(rows.size(), 1);
+    for (std::size_t r = first_face; r < last_face; ++r) {
+        g.row_coarse[r] = (r - first_face) % 3 == 0 ? 1 : 0;
+    }
     g.theta = rows;
     for (int eye = 0; eye < 2; ++eye) {
         const double sx = eye == 0 ? 1.0 : -1.0;
@@ -422,6 +468,10 @@ SkinGrid build_skin(Builder& b, const Eyes& eyes) {
     for (int r = 0; r < nr; ++r) {
         for (int c = 0; c < nc; ++c) {
             const auto k = static_cast<std::size_t>(r * nc + c);
+            if (!g.active(r, c)) {
+                g.vid[k] = g.lower_copy[k] = kNoVertex;
+                continue;
+            }
             if (r == 0 || r == nr - 1) {
                 g.vid[k] = g.lower_copy[k] = r == 0 ? top : bottom;
                 continue;
@@ -437,14 +487,35 @@ SkinGrid build_skin(Builder& b, const Eyes& eyes) {
             }
         }
     }
-    // Quads: row r (upper) to r+1 (lower). A slit row uses its lower copy for the quads below it.
-    for (int r = 0; r + 1 < nr; ++r) {
-        for (int c = 0; c < nc; ++c) {
-            const int c1 = (c + 1) % nc;
-            const std::uint32_t a = g.at(r, c, true), cc = g.at(r, c1, true);
-            const std::uint32_t bb = g.at(r + 1, c, false), d = g.at(r + 1, c1, false);
-            b.tri(a, bb, cc);
-            b.tri(bb, d, cc);
+    // Strips between neighbouring columns, zipped along their active rows (a plain quad grid
+    // where both carry every row). A slit vertex uses its lower copy in triangles that extend
+    // below its row, its upper copy otherwise.
+    std::vector<int> ra, rb;
+    for (int c = 0; c < nc; ++c) {
+        const int c1 = (c + 1) % nc;
+        ra.clear();
+        rb.clear();
+        for (int r = 0; r < nr; ++r) {
+            if (g.active(r, c)) {
+                ra.push_back(r);
+            }
+            if (g.active(r, c1)) {
+                rb.push_back(r);
+            }
+        }
+        std::size_t i = 0, j = 0;
+        while (i + 1 < ra.size() || j + 1 < rb.size()) {
+            const bool advance_a =
+                    j + 1 == rb.size() || (i + 1 < ra.size() && ra[i + 1] <= rb[j + 1]);
+            if (advance_a) {
+                b.tri(g.at(ra[i], c, true), g.at(ra[i + 1], c, false),
+                      g.at(rb[j], c1, rb[j] < ra[i + 1]));
+                ++i;
+            } else {
+                b.tri(g.at(ra[i], c, ra[i] < rb[j + 1]), g.at(rb[j + 1], c1, false),
+                      g.at(rb[j], c1, true));
+                ++j;
+            }
         }
     }
     return g;
@@ -549,7 +620,7 @@ MouthBag build_mouth_bag(Builder& b, const SkinGrid& g) {
 
 /// Upper or lower tooth row: a closed tube along a dental arch with tooth-sized scallops.
 void build_teeth(Builder& b, bool upper, double z_front, double y_edge, double height) {
-    constexpr int kStations = 72;
+    constexpr int kStations = 44;
     constexpr double kArchX = 0.0235, kArchZ = 0.030, kMaxT = 1.45;
     const Part part = upper ? Part::UpperTeeth : Part::LowerTeeth;
     const double sgn = upper ? 1.0 : -1.0;    // root direction
@@ -628,7 +699,7 @@ void build_teeth(Builder& b, bool upper, double z_front, double y_edge, double h
 }
 
 void build_tongue(Builder& b, P3 tip) {
-    constexpr int kRings = 14, kSegs = 20;
+    constexpr int kRings = 10, kSegs = 14;
     constexpr double kHalfW = 0.020, kLen = 0.042, kThick = 0.0075;
     const P3 c{tip.x, tip.y - 0.0015, tip.z - kLen};
     std::vector<std::uint32_t> ids;
@@ -669,7 +740,7 @@ void build_tongue(Builder& b, P3 tip) {
 
 /// Left ear (+x), mirrored for the right: a closed shell, helix rim, antihelix and concha.
 void build_ear(Builder& b, bool left) {
-    constexpr int kRadial = 9, kAround = 28;
+    constexpr int kRadial = 6, kAround = 20;
     constexpr double kHalfH = 0.030, kHalfW = 0.0165;
     const double sx = left ? 1.0 : -1.0;
     const P3 o{sx * 0.0715, 0.010, -0.010};
@@ -775,15 +846,15 @@ FaceMesh build_head() {
                 continue;
             }
         }
-        // Brows: an arched band above each eye, thick medially, thin at the tail.
-        if (ax > 0.009 && ax < 0.060) {
-            const double u = (ax - 0.009) / 0.051;
-            const double centre = 0.0475 + 0.009 * std::sin(kPi * std::pow(u, 0.8)) - 0.004 * u * u;
-            const double half = 0.0042 * (1 - 0.55 * u) + 0.0008;
-            if (std::abs(p.y - centre) < half) {
-                b.mesh.parts[v] = Part::Brow;
-            }
+        if (brow_field(p.x, p.y) > 0.0) {  // the deformer's brow region; colour: detail fields
+            b.mesh.parts[v] = Part::Brow;
         }
+    }
+    b.mesh.detail.assign(2 * b.mesh.parts.size(), -1.0f);
+    for (std::size_t v = 0; v < skin_end; ++v) {
+        const auto f = detail_fields(b.pos(static_cast<std::uint32_t>(v)));
+        b.mesh.detail[2 * v] = f[0];
+        b.mesh.detail[2 * v + 1] = f[1];
     }
     // Lids: skin within the slit band of each eye, above / below the slit.
     for (std::size_t e = 0; e < 2; ++e) {
@@ -938,6 +1009,9 @@ FaceMesh build_head() {
     std::uint32_t occ = 0;
     double zmin = 1e9;
     for (int r = 1; r + 1 < static_cast<int>(g.theta.size()); ++r) {
+        if (!g.active(r, 0)) {
+            continue;
+        }
         const std::uint32_t v = g.at(r, 0, false);
         if (b.pos(v).y > -0.02 && b.pos(v).z < zmin) {
             zmin = b.pos(v).z;
@@ -953,7 +1027,7 @@ FaceMesh build_head() {
     const double z_teeth = lip_contact.z - 0.0075;
     build_teeth(b, true, z_teeth, kMouthY - 0.0012, 0.0105);
     build_teeth(b, false, z_teeth - 0.0018, kMouthY - 0.0012, 0.0095);
-    build_tongue(b, {0.0, kMouthY - 0.0042, z_teeth - 0.0065});
+    build_tongue(b, {0.0, kMouthY - 0.0068, z_teeth - 0.0065});  // tip below the lower incisal edge
 
     // ---- Eyeballs: sclera, iris and pupil as separate bands; iris radius = lid opening / 2. ----
     for (std::size_t e = 0; e < 2; ++e) {
@@ -967,10 +1041,10 @@ FaceMesh build_head() {
         const double a_iris = std::asin(std::clamp(0.5 * irisd / kEyeRadius, 0.05, 0.9));
         const double a_pupil = std::asin(std::clamp(irisd / 6.0 / kEyeRadius, 0.01, 0.5));
         const std::size_t first = b.mesh.parts.size();
-        add_band(b, c, kEyeRadius, 0.0, a_pupil, 2, 24, left ? Part::LeftPupil : Part::RightPupil);
+        add_band(b, c, kEyeRadius, 0.0, a_pupil, 1, 20, left ? Part::LeftPupil : Part::RightPupil);
         b.set_fp(left ? "3.5" : "3.6", static_cast<std::uint32_t>(first));
-        add_band(b, c, kEyeRadius, a_pupil, a_iris, 3, 24, left ? Part::LeftIris : Part::RightIris);
-        add_band(b, c, kEyeRadius, a_iris, kPi * 0.85, 12, 24,
+        add_band(b, c, kEyeRadius, a_pupil, a_iris, 2, 20, left ? Part::LeftIris : Part::RightIris);
+        add_band(b, c, kEyeRadius, a_iris, kPi * 0.62, 6, 20,
                  left ? Part::LeftEyeWhite : Part::RightEyeWhite);
     }
     build_ear(b, true);
@@ -980,6 +1054,13 @@ FaceMesh build_head() {
     const P3 crown = b.pos(g.at(0, 0, false));
     b.set_fp("11.4", b.add(crown - P3{0, kHairThickness, 0}, Part::Skin));
 
+    b.mesh.detail.resize(2 * b.mesh.parts.size(), -1.0f);  // no hair or brow off the skin
+    for (std::size_t v = skin_end; v < b.mesh.parts.size(); ++v) {
+        if (b.mesh.parts[v] == Part::Skin) {  // ears: the hair field reaches over their tops
+            const auto f = detail_fields(b.pos(static_cast<std::uint32_t>(v)));
+            b.mesh.detail[2 * v] = f[0];
+        }
+    }
     b.mesh.normals.assign(b.mesh.positions.size(), 0.0f);
     compute_normals(b.mesh.positions, b.mesh.indices, b.mesh.normals);
     return b.mesh;

@@ -18,34 +18,40 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "fap/error.hpp"
 
 namespace player {
 namespace {
 
-// Lighting is per vertex (Gouraud): the head has ~14k vertices against ~100k covered pixels at
+// Lighting is per vertex (Gouraud): the head has ~7k vertices against ~100k covered pixels at
 // 640x480, so this is cheaper on llvmpipe and looks the same on a mesh this dense.
 // Soft key light from the upper left, a dimmer fill from the right, a hemisphere ambient (sky
 // above, warm bounce below) and a faint rim. Colours are squared in and square-rooted out
 // (gamma 2, close to sRGB's 2.2 without pow()).
-constexpr const char* kVertexShader = R"(#version 330 core
+// Two programs share it: the plain one (no texture) does everything per vertex, gamma included,
+// and leaves the fragment shader two smoothsteps and two mixes (the per-pixel cost is most of a
+// frame on llvmpipe); the textured one keeps the base colour and light apart to mix the photo
+// in per pixel.
+constexpr const char* kVertexHead = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_nrm;
 layout(location = 2) in vec4 a_mat;  // sRGB colour + specular strength
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in float a_tex_w;
 layout(location = 5) in float a_shin;
+layout(location = 6) in vec2 a_detail;  // hair, brow fields (FaceMesh::detail)
 uniform mat4 u_view;
 uniform mat4 u_proj;
-out vec3 v_color;  // linear base colour (material)
-out vec3 v_light;  // diffuse + ambient light
-out vec3 v_add;    // specular + rim, added after the base colour
-out vec2 v_uv;
-out float v_tex_w;
+uniform vec3 u_hair;  // linear colours
+uniform vec3 u_brow;
+out vec2 v_detail;
 const vec3 kKeyDir = vec3(-0.4355, 0.5323, 0.7259);  // normalize(-0.45, 0.55, 0.75), view space
 const vec3 kFillDir = vec3(0.7062, 0.0504, 0.7062);  // normalize(0.7, 0.05, 0.7)
-void main() {
+vec3 light;  // diffuse + ambient
+vec3 add;    // specular + rim, added after the base colour
+void shade() {
     vec4 p = u_view * vec4(a_pos, 1.0);
     vec3 n = normalize(mat3(u_view) * a_nrm);
     vec3 v = normalize(-p.xyz);
@@ -54,33 +60,73 @@ void main() {
     float key = max(dot(n, kKeyDir), 0.0);
     float fill = max(dot(n, kFillDir), 0.0);
     vec3 ambient = mix(vec3(0.20, 0.17, 0.15), vec3(0.30, 0.32, 0.36), 0.5 + 0.5 * n.y);
-    v_light = ambient + vec3(0.95, 0.91, 0.85) * key + vec3(0.25, 0.27, 0.31) * fill;
+    light = ambient + vec3(0.95, 0.91, 0.85) * key + vec3(0.25, 0.27, 0.31) * fill;
     vec3 h = normalize(kKeyDir + v);
     float spec = key > 0.0 ? a_mat.a * pow(max(dot(n, h), 0.0), a_shin) : 0.0;
     float r = 1.0 - nv;
-    v_add = vec3(spec) + (0.12 * r * r * r) * vec3(0.6, 0.65, 0.75);
-    v_color = a_mat.rgb * a_mat.rgb;
-    v_uv = a_uv;
-    v_tex_w = a_tex_w;
+    add = vec3(spec) + (0.12 * r * r * r) * vec3(0.6, 0.65, 0.75);
+    v_detail = a_detail;
     gl_Position = u_proj * p;
 }
 )";
 
-constexpr const char* kFragmentShader = R"(#version 330 core
+constexpr const char* kPlainVertexMain = R"(
+out vec3 v_skin;  // display colours (gamma applied) of the material, brow and hair
+out vec3 v_brow;
+out vec3 v_hair;
+void main() {
+    shade();
+    v_skin = sqrt(clamp(a_mat.rgb * a_mat.rgb * light + add, 0.0, 1.0));
+    v_brow = sqrt(clamp(u_brow * light + add * 0.3, 0.0, 1.0));
+    v_hair = sqrt(clamp(u_hair * light + add, 0.0, 1.0));
+}
+)";
+
+constexpr const char* kPlainFragment = R"(#version 330 core
+in vec3 v_skin;
+in vec3 v_brow;
+in vec3 v_hair;
+in vec2 v_detail;
+out vec4 frag;
+void main() {
+    // Distance-like fields interpolated per pixel: smooth borders whatever the triangles.
+    vec3 c = mix(v_skin, v_brow, smoothstep(0.3, 0.7, v_detail.y) * 0.95);
+    frag = vec4(mix(c, v_hair, smoothstep(0.35, 0.65, v_detail.x)), 1.0);
+}
+)";
+
+constexpr const char* kTexturedVertexMain = R"(
+out vec3 v_color;  // linear base colour (material)
+out vec3 v_light;
+out vec3 v_add;
+out vec2 v_uv;
+out float v_tex_w;
+void main() {
+    shade();
+    v_color = a_mat.rgb * a_mat.rgb;
+    v_light = light;
+    v_add = add;
+    v_uv = a_uv;
+    v_tex_w = a_tex_w;
+}
+)";
+
+constexpr const char* kTexturedFragment = R"(#version 330 core
 in vec3 v_color;
 in vec3 v_light;
 in vec3 v_add;
 in vec2 v_uv;
 in float v_tex_w;
+in vec2 v_detail;
 uniform sampler2D u_tex;
-uniform int u_textured;
+uniform vec3 u_hair;
+uniform vec3 u_brow;
 out vec4 frag;
 void main() {
-    vec3 base = v_color;
-    if (u_textured != 0 && v_tex_w > 0.0) {
-        vec3 t = texture(u_tex, v_uv).rgb;
-        base = mix(base, t * t, v_tex_w);
-    }
+    vec3 t = texture(u_tex, v_uv).rgb;
+    vec3 base = mix(v_color, t * t, v_tex_w);
+    base = mix(base, u_brow, smoothstep(0.3, 0.7, v_detail.y) * 0.95 * (1.0 - v_tex_w));
+    base = mix(base, u_hair, smoothstep(0.35, 0.65, v_detail.x));
     frag = vec4(sqrt(clamp(base * v_light + v_add, 0.0, 1.0)), 1.0);
 }
 )";
@@ -101,9 +147,10 @@ std::string info_log(GLuint object, bool is_program) {
     return log;
 }
 
-GLuint compile(GLenum kind, const char* src) {
+GLuint compile(GLenum kind, const char* src, const char* src2 = nullptr) {
     const GLuint s = glCreateShader(kind);
-    glShaderSource(s, 1, &src, nullptr);
+    const char* const srcs[] = {src, src2};
+    glShaderSource(s, src2 != nullptr ? 2 : 1, srcs, nullptr);
     glCompileShader(s);
     GLint ok = 0;
     glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -116,9 +163,9 @@ GLuint compile(GLenum kind, const char* src) {
     return s;
 }
 
-GLuint link_program() {
-    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+GLuint link_program(const char* vertex_main, const char* fragment) {
+    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexHead, vertex_main);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment);
     const GLuint p = glCreateProgram();
     glAttachShader(p, vs);
     glAttachShader(p, fs);
@@ -141,13 +188,20 @@ GLsizeiptr bytes(std::size_t n, std::size_t elem) { return static_cast<GLsizeipt
 
 struct OffscreenRenderer::Gl {
     OSMesaContext ctx = nullptr;
-    GLuint program = 0;
+    /// One linked program and its uniform locations (-1 where the program lacks one).
+    struct Program {
+        GLuint id = 0;
+        GLint u_view = -1, u_proj = -1, u_tex = -1, u_hair = -1, u_brow = -1;
+    };
+    Program plain, textured_program;
     GLuint vao = 0;
     GLuint vbo_pos = 0, vbo_nrm = 0, vbo_mat = 0, vbo_shin = 0, vbo_uv = 0, vbo_tex_w = 0, ebo = 0;
+    GLuint vbo_detail = 0;
     GLuint texture = 0;
     GLuint fbo = 0, rb_color = 0, rb_depth = 0;  // multisampled target, 0 when msaa is off
-    GLint u_view = -1, u_proj = -1, u_tex = -1, u_textured = -1;
+    bool has_detail = false;       // mesh carries detail fields: Hair/Brow vertices get skin colour
     std::vector<Part> parts;       // per vertex, to rebuild the material buffers on set_look()
+    std::vector<float> occlusion;  // per vertex, darkens the mouth cavity (1 = open sky)
     std::vector<float> positions;  // neutral, for framing
     std::int32_t chin_vertex = -1;
     std::size_t vertex_count = 0;
@@ -173,7 +227,7 @@ Look default_look() {
     set(Part::MouthInside, {0.20f, 0.06f, 0.07f}, 0.0f, 8.f);
     set(Part::UpperTeeth, {0.93f, 0.91f, 0.84f}, 0.25f, 40.f);
     set(Part::LowerTeeth, {0.90f, 0.88f, 0.81f}, 0.25f, 40.f);
-    set(Part::Tongue, {0.70f, 0.32f, 0.34f}, 0.20f, 30.f);
+    set(Part::Tongue, {0.60f, 0.26f, 0.28f}, 0.20f, 30.f);
     for (Part p : {Part::LeftEyeWhite, Part::RightEyeWhite}) {
         set(p, {0.95f, 0.94f, 0.92f}, 0.45f, 60.f);
     }
@@ -234,22 +288,27 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
                 "linked?)");
     }
     OSMesaPixelStore(OSMESA_Y_UP, 1);
+    Gl& g = *gl_;
     try {
-        gl_->program = link_program();
+        for (auto [prog, vs, fs] :
+             {std::tuple{&g.plain, kPlainVertexMain, kPlainFragment},
+              std::tuple{&g.textured_program, kTexturedVertexMain, kTexturedFragment}}) {
+            prog->id = link_program(vs, fs);
+            prog->u_view = glGetUniformLocation(prog->id, "u_view");
+            prog->u_proj = glGetUniformLocation(prog->id, "u_proj");
+            prog->u_tex = glGetUniformLocation(prog->id, "u_tex");
+            prog->u_hair = glGetUniformLocation(prog->id, "u_hair");
+            prog->u_brow = glGetUniformLocation(prog->id, "u_brow");
+        }
     } catch (...) {
         OSMesaDestroyContext(gl_->ctx);
         throw;
     }
-    Gl& g = *gl_;
-    g.u_view = glGetUniformLocation(g.program, "u_view");
-    g.u_proj = glGetUniformLocation(g.program, "u_proj");
-    g.u_tex = glGetUniformLocation(g.program, "u_tex");
-    g.u_textured = glGetUniformLocation(g.program, "u_textured");
 
     glGenVertexArrays(1, &g.vao);
     glBindVertexArray(g.vao);
     GLuint* buffers[] = {&g.vbo_pos, &g.vbo_nrm,   &g.vbo_mat, &g.vbo_shin,
-                         &g.vbo_uv,  &g.vbo_tex_w, &g.ebo};
+                         &g.vbo_uv,  &g.vbo_tex_w, &g.ebo,     &g.vbo_detail};
     for (GLuint* b : buffers) {
         glGenBuffers(1, b);
     }
@@ -393,11 +452,15 @@ void OffscreenRenderer::upload_materials() {
     }
     std::vector<float> mat(4 * g.parts.size());
     std::vector<float> shin(g.parts.size());
+    const auto painted = [&g](Part p) {
+        return g.has_detail && (p == Part::Hair || p == Part::Brow) ? Part::Skin : p;
+    };
     for (std::size_t v = 0; v < g.parts.size(); ++v) {
-        const Material& m = g.look.parts[static_cast<std::size_t>(g.parts[v])];
-        mat[4 * v] = m.color[0];
-        mat[4 * v + 1] = m.color[1];
-        mat[4 * v + 2] = m.color[2];
+        const Material& m = g.look.parts[static_cast<std::size_t>(painted(g.parts[v]))];
+        const float ao = g.occlusion.empty() ? 1.f : g.occlusion[v];
+        mat[4 * v] = m.color[0] * ao;
+        mat[4 * v + 1] = m.color[1] * ao;
+        mat[4 * v + 2] = m.color[2] * ao;
         mat[4 * v + 3] = m.specular;
         shin[v] = m.shininess;
     }
@@ -410,7 +473,42 @@ void OffscreenRenderer::upload_materials() {
     glBufferData(GL_ARRAY_BUFFER, bytes(shin.size(), sizeof(float)), shin.data(), GL_STATIC_DRAW);
     glVertexAttribPointer(5, 1, GL_FLOAT, GL_FALSE, 0, nullptr);
     glEnableVertexAttribArray(5);
+    const auto linear = [&g](Part p) {
+        const auto& c = g.look.parts[static_cast<std::size_t>(p)].color;
+        return std::array<float, 3>{c[0] * c[0], c[1] * c[1], c[2] * c[2]};
+    };
+    const auto hair = linear(Part::Hair), brow = linear(Part::Brow);
+    for (const Gl::Program* prog : {&g.plain, &g.textured_program}) {
+        glUseProgram(prog->id);
+        glUniform3f(prog->u_hair, hair[0], hair[1], hair[2]);
+        glUniform3f(prog->u_brow, brow[0], brow[1], brow[2]);
+    }
 }
+
+namespace {
+
+/// Little light reaches into the mouth: the cavity (teeth, tongue, mouth inside) darkens with
+/// its depth behind the inner lip (2.2), so an open mouth reads dark with teeth in front.
+std::vector<float> mouth_occlusion(const FaceMesh& mesh) {
+    std::vector<float> occlusion(mesh.vertex_count(), 1.f);
+    const std::int32_t lip = mesh.vertex_of(fap::FeaturePointId{2, 2});
+    if (lip < 0) {
+        return occlusion;
+    }
+    const float z_lip = mesh.positions[3 * static_cast<std::size_t>(lip) + 2];
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+        const Part p = mesh.parts[v];
+        if (p == Part::MouthInside || p == Part::Tongue || p == Part::UpperTeeth ||
+            p == Part::LowerTeeth) {
+            const float t =
+                    std::clamp((z_lip - mesh.positions[3 * v + 2] - 0.006f) / 0.024f, 0.f, 1.f);
+            occlusion[v] = 1.f - 0.7f * t * t * (3.f - 2.f * t);
+        }
+    }
+    return occlusion;
+}
+
+}  // namespace
 
 void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     Gl& g = *gl_;
@@ -419,6 +517,8 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
                 "mesh needs positions, one part per vertex and whole triangles; got "
                         << n << " vertices, " << mesh.parts.size() << " parts, "
                         << mesh.indices.size() << " indices");
+    FAP_REQUIRE(mesh.detail.empty() || mesh.detail.size() == 2 * n,
+                "detail must be empty or 2 per vertex, got " << mesh.detail.size());
     FAP_REQUIRE(mesh.uvs.empty() || mesh.uvs.size() == 2 * n,
                 "uvs must be empty or 2 per vertex, got " << mesh.uvs.size());
     FAP_REQUIRE(
@@ -446,7 +546,16 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     glEnableVertexAttribArray(1);
 
     g.parts = mesh.parts;
+    g.occlusion = mouth_occlusion(mesh);
+    g.has_detail = mesh.detail.size() == 2 * n;
     upload_materials();
+    // Without detail fields the parts' own colours stand (fields below 0 paint nothing).
+    const std::vector<float> no_detail(g.has_detail ? 0 : 2 * n, -1.f);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_detail);
+    glBufferData(GL_ARRAY_BUFFER, bytes(2 * n, sizeof(float)),
+                 g.has_detail ? mesh.detail.data() : no_detail.data(), GL_STATIC_DRAW);
+    glVertexAttribPointer(6, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(6);
 
     const std::vector<float> zeros(2 * n, 0.f);
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_uv);
@@ -500,8 +609,8 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glUseProgram(g.program);
-    glUniform1i(g.u_tex, 0);
+    glUseProgram(g.textured_program.id);
+    glUniform1i(g.textured_program.u_tex, 0);
     g.textured = true;
 }
 
@@ -526,10 +635,10 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     make_current(g.ctx, rgba_, width_, height_);
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glUseProgram(g.program);
-    glUniformMatrix4fv(g.u_view, 1, GL_FALSE, g.view.data());
-    glUniformMatrix4fv(g.u_proj, 1, GL_FALSE, g.proj.data());
-    glUniform1i(g.u_textured, g.textured ? 1 : 0);
+    const Gl::Program& prog = g.textured ? g.textured_program : g.plain;
+    glUseProgram(prog.id);
+    glUniformMatrix4fv(prog.u_view, 1, GL_FALSE, g.view.data());
+    glUniformMatrix4fv(prog.u_proj, 1, GL_FALSE, g.proj.data());
     glBindVertexArray(g.vao);
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_pos);
     glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(positions.size(), sizeof(float)), positions.data());
@@ -555,11 +664,17 @@ std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) c
 std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
 
 void OffscreenRenderer::read_bgr(cv::Mat& out) const {
-    // The const_cast only lets a header wrap the buffer; cvtColor reads it.
-    const cv::Mat rgba(height_, width_, CV_8UC4, const_cast<std::uint8_t*>(rgba_.data()));
     out.create(height_, width_, CV_8UC3);
-    cv::cvtColor(rgba, out, cv::COLOR_RGBA2BGR);
-    cv::flip(out, out, 0);
+    // One pass: each GL row (bottom-up) converts straight into its top-down place. The
+    // const_cast only lets a header wrap the buffer; cvtColor reads it.
+    const std::size_t stride = static_cast<std::size_t>(width_) * 4;
+    for (int y = 0; y < height_; ++y) {
+        const cv::Mat src(1, width_, CV_8UC4,
+                          const_cast<std::uint8_t*>(rgba_.data()) +
+                                  stride * static_cast<std::size_t>(height_ - 1 - y));
+        cv::Mat dst = out.row(y);
+        cv::cvtColor(src, dst, cv::COLOR_RGBA2BGR);
+    }
 }
 
 }  // namespace player

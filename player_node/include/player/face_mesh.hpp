@@ -53,6 +53,10 @@ struct FaceMesh {
     std::vector<float> uvs;              ///< 2 per vertex, or empty (clone texture coordinates)
     std::vector<std::uint32_t> indices;  ///< 3 per triangle
     std::vector<Part> parts;             ///< 1 per vertex
+    /// 2 per vertex, or empty: hair coverage and brow density fields for the renderer, 0.5 on
+    /// the part's border, linear in the distance to it (so the border is smooth whatever the
+    /// triangles); with them Hair/Brow vertices take the skin colour and the fields paint.
+    std::vector<float> detail;
     /// Vertex index of each of the 84 feature points (fap::feature_point_index order), -1 if none.
     std::array<std::int32_t, fap::kNumFeaturePoints> feature_vertex{};
     std::vector<MorphTarget> morph_targets;
