@@ -230,6 +230,40 @@ TEST(FaceTracker, follows_known_shifts) {
     }
 }
 
+// Largest |value| of the FAPs in `faps` that `f` masks.
+int max_abs_fap(const fap::FapFrame& f, std::initializer_list<int> faps) {
+    int m = 0;
+    for (const int n : faps) {
+        if (f.has(n)) {
+            m = std::max(m, std::abs(f.value(n)));
+        }
+    }
+    return m;
+}
+
+const std::initializer_list<int> kLipJawFaps = {3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13,
+                                                51, 52, 53, 54, 55, 56, 57, 58, 59, 60};
+
+TEST(FaceTracker, init_frame_gives_neutral_faps) {
+    const cv::Mat first = draw_face({});
+    FaceTracker t(synthetic_boxes(), first);
+    EXPECT_LT(t.neutral_rebase_px(), 3.0f);  // init and tracking stages agree on the neutral face
+    const fap::FapFrame f = to_faps(t.track(first), t.neutral_points(), t.fapu());
+    int masked = 0;
+    for (int n = 1; n <= fap::kNumFaps; ++n) {
+        if (f.has(n)) {
+            ++masked;
+            EXPECT_LE(std::abs(f.value(n)), 3) << "FAP " << n;
+        }
+    }
+    EXPECT_GE(masked, 30);
+    // The same face moved by whole pixels is still neutral: the tracking stages, not a copy of
+    // the first result, give the zeros.
+    const fap::FapFrame g = to_faps(t.track(draw_face({{3, 2}})), t.neutral_points(), t.fapu());
+    EXPECT_LE(max_abs_fap(g, kLipJawFaps), 30);
+    EXPECT_LE(max_abs_fap(g, {3, 4, 5}), 10);
+}
+
 TEST(FaceTracker, closed_eyes_leave_pupils_undefined) {
     FaceTracker t(synthetic_boxes(), draw_face({}));
     (void)t.track(draw_face({}));
@@ -480,6 +514,27 @@ TEST(RealFranck, auto_init_finds_the_face) {
     EXPECT_LT(cv::norm(c(b->right_pupil) - gt[0][31]), 0.1 * iod);
     EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][51])));
     EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][57])));
+}
+
+TEST(RealFranck, init_frame_gives_neutral_faps) {
+    std::vector<cv::Mat> frames;
+    if (!read_franck(2, frames)) {
+        GTEST_SKIP() << "franck data not found under " << data_dir();
+    }
+    const auto b = auto_init(frames[0]);
+    ASSERT_TRUE(b.has_value());
+    FaceTracker t(*b, frames[0]);
+    EXPECT_LT(t.neutral_rebase_px(), 0.12f * t.fapu().es0);
+    const fap::FapFrame f = to_faps(t.track(frames[0]), t.neutral_points(), t.fapu());
+    for (int n = 1; n <= fap::kNumFaps; ++n) {
+        if (f.has(n)) {
+            EXPECT_LE(std::abs(f.value(n)), 3) << "FAP " << n;
+        }
+    }
+    // Frame 1 is the same closed, neutral mouth a frame later.
+    const fap::FapFrame g = to_faps(t.track(frames[1]), t.neutral_points(), t.fapu());
+    EXPECT_LE(max_abs_fap(g, {3, 4, 5}), 40);
+    EXPECT_LE(max_abs_fap(g, kLipJawFaps), 80);
 }
 
 TEST(RealFranck, short_run_stays_near_ground_truth) {

@@ -121,6 +121,7 @@ struct FaceTracker::Impl {
     cv::Point2f corner_templ_off[2];
     std::array<cv::Point2f, kNumTrackedPoints> rel0{};  // neutral offsets from the anchor
     TrackResult neutral_result;
+    float rebase_shift = 0;  // largest init-vs-track disagreement on the first frame (px)
     fap::Fapu fapu;
 
     // Running state.
@@ -164,6 +165,7 @@ struct FaceTracker::Impl {
     }
 
     void learn(const cv::Mat& gray);
+    void rebase(const cv::Mat& gray);
     TrackResult step(const cv::Mat& gray);
     void measure(TrackResult& r);
     TrackResult lost_result();
@@ -259,7 +261,7 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     mouth_model = learn_mouth(profile, line_min, std::max(line_min, line_max),
                               std::max(4, static_cast<int>(std::lround(0.2f * iod0))),
                               line_row ? *line_row - static_cast<float>(y0) : -1.0f);
-    const float line_y = static_cast<float>(y0) + mouth_model.lip_line;
+    float line_y = static_cast<float>(y0) + mouth_model.lip_line;
     const cv::Point2f start(mcx, line_y);
     const float slope = std::tan(eye_angle0);
     // Corners: the end of the dark line between the lips, pulled towards the corner boxes (which
@@ -284,6 +286,19 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     pts[idx(P::LeftLipCorner)] = cl;
     pts[idx(P::RightLipCorner)] = cr;
     const float mx = 0.5f * (cl.x + cr.x);
+    // track() reads the profile midway between the corners; learning it at the box centre (a few
+    // px off on auto_init boxes) gave a model of a different profile, and the first tracked frame
+    // then read a closed mouth as open.
+    if (std::abs(mx - mcx) > 0.5f) {
+        vertical_profile(g, mx, y0, y1, 2, profile);
+        const float hint = line_y + slope * (mx - mcx);
+        const std::optional<float> row2 = find_lip_line(
+                g, mx, hint - 2.0f, hint + 2.0f, static_cast<int>(std::lround(0.3f * iod0)), slope);
+        mouth_model = learn_mouth(profile, line_min, std::max(line_min, line_max),
+                                  std::max(4, static_cast<int>(std::lround(0.2f * iod0))),
+                                  (row2 ? *row2 : hint) - static_cast<float>(y0));
+    }
+    line_y = static_cast<float>(y0) + mouth_model.lip_line;
     pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.upper_outer);
     pts[idx(P::LowerLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.lower_outer);
     pts[idx(P::UpperLipInner)] = cv::Point2f(mx, line_y);
@@ -316,8 +331,58 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     }
     rel = rel0;
 
-    // FAPU in image pixels.
-    const auto o = [&](P p) { return out(*pts[idx(p)]); };
+    TrackResult n;
+    n.state = TrackState::Tracking;
+    n.left_eye = n.right_eye = EyeState::Open;
+    n.confidence = 1;
+    n.mouth_shape = "closed";
+    neutral_result = to_output(pts, n);
+}
+
+// The neutral face the FAPs are measured against is what track() itself measures on the first
+// frame: the init searches (boxes, whole-mouth line search) and the tracking stages (predicted
+// windows, mouth energy) can disagree by several pixels, and any disagreement showed as a
+// non-neutral avatar on a neutral face. The tracking state is restored afterwards, so the first
+// track() call sees exactly the state this measurement saw; the internal neutral offsets (rel0,
+// the search anchors) stay those of the init.
+void FaceTracker::Impl::rebase(const cv::Mat& gray) {
+    const auto saved_rel = rel;
+    const MouthFit saved_mouth = last_mouth;
+    const bool saved_have = have_mouth;
+    const float saved_theta = theta;
+    const float saved_scale = scale;
+    const cv::Point2f saved_nose = nose_tl;
+    const TrackResult r = step(gray);
+    nose_tl = saved_nose;
+    nose_vel = {0, 0};
+    fail_count = 0;
+    lost = false;
+    // Roll and scale are measured against the pupil line that the tracking stage finds, so that
+    // the first frame has none.
+    const auto& lp = r.point(P::LeftPupil);
+    const auto& rp = r.point(P::RightPupil);
+    if (lp && rp && !r.held_left_eye && !r.held_right_eye) {
+        const cv::Point2f v = (*lp - *rp) / k;
+        iod0 = std::max(8.0f, norm(v));
+        eye_angle0 = std::atan2(v.y, v.x);
+    }
+    rel = saved_rel;
+    last_mouth = saved_mouth;
+    have_mouth = saved_have;
+    theta = saved_theta;
+    scale = saved_scale;
+    held_run[0] = held_run[1] = 0;
+    brow_held_run[0] = brow_held_run[1] = 0;
+    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
+        if (r.points[i]) {  // a closed eye keeps the init's pupil
+            const cv::Point2f d = *r.points[i] - *neutral_result.points[i];
+            rebase_shift = std::max(rebase_shift, norm(d));
+            neutral_result.points[i] = r.points[i];
+        }
+    }
+    neutral_result.mouth_shape = r.mouth_shape;
+    // FAPU in image pixels, from the same neutral points.
+    const auto o = [&](P p) { return *neutral_result.point(p); };
     const double es0 = std::abs(o(P::LeftPupil).x - o(P::RightPupil).x);
     const double irisd0 = 0.5 * (std::abs(o(P::LeftUpperLid).y - o(P::LeftLowerLid).y) +
                                  std::abs(o(P::RightUpperLid).y - o(P::RightLowerLid).y));
@@ -326,12 +391,6 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     const double mw0 = std::abs(o(P::LeftLipCorner).x - o(P::RightLipCorner).x);
     fapu = fap::Fapu::from_distances(std::max(1.0, irisd0), std::max(1.0, es0), std::max(1.0, ens0),
                                      std::max(1.0, mns0), std::max(1.0, mw0));
-    TrackResult n;
-    n.state = TrackState::Tracking;
-    n.left_eye = n.right_eye = EyeState::Open;
-    n.confidence = 1;
-    n.mouth_shape = "closed";
-    neutral_result = to_output(pts, n);
 }
 
 TrackResult FaceTracker::Impl::to_output(
@@ -641,6 +700,7 @@ FaceTracker::FaceTracker(const InitBoxes& boxes, const cv::Mat& first_gray,
     }
     impl_->opt = options;
     impl_->learn(first_gray);
+    impl_->rebase(first_gray);
 }
 
 FaceTracker::~FaceTracker() = default;
@@ -672,6 +732,7 @@ fap::FeaturePointSet FaceTracker::neutral_points() const {
 }
 
 const TrackResult& FaceTracker::neutral() const { return impl_->neutral_result; }
+float FaceTracker::neutral_rebase_px() const { return impl_->rebase_shift; }
 const InitBoxes& FaceTracker::boxes() const { return impl_->boxes; }
 
 }  // namespace tracker

@@ -122,11 +122,16 @@ public:
     /// Never throws for image content; throws InputError for a wrong type or size.
     [[nodiscard]] TrackResult track(const cv::Mat& gray);
 
-    /// FAP units measured on the neutral (first) frame, in pixels.
+    /// FAP units measured on the neutral (first) frame, in pixels, from neutral_points().
     [[nodiscard]] const fap::Fapu& fapu() const;
     /// Neutral positions of the tracked points, in image pixels of the first frame with z = 0
-    /// (Vec3.x = pixel x, Vec3.y = pixel y: IMAGE axes, not face axes).
+    /// (Vec3.x = pixel x, Vec3.y = pixel y: IMAGE axes, not face axes). They are what track()
+    /// measures on the first frame, so tracking that frame gives FAPs of 0.
     [[nodiscard]] fap::FeaturePointSet neutral_points() const;
+    /// How far (px, the largest over the points) the tracking stages placed a point on the first
+    /// frame from where the init searches put it; the neutral was moved by that much. A few px is
+    /// normal; much more means the init boxes are off.
+    [[nodiscard]] float neutral_rebase_px() const;
     /// The same neutral positions as a TrackResult (state Tracking), for overlays.
     [[nodiscard]] const TrackResult& neutral() const;
     /// Boxes the tracker was built from (after split_mouth_box when sub-regions were missing).

@@ -137,7 +137,8 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
     FAP_NODE_LOG(log, Info,
                  "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
                                               << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
-                                              << fapu.mw0);
+                                              << fapu.mw0 << "; init vs tracked neutral up to "
+                                              << tracker.neutral_rebase_px() << " px");
     if (!o.points_out.empty()) {
         write_points_out(o.points_out, neutral, bgr);
     }
