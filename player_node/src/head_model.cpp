@@ -209,7 +209,7 @@ double brow_field(double x, double y) {
 }
 
 // Width (m) over which a detail field goes from 0 to 1; the shader's smoothstep sharpens it.
-constexpr double kHairEdge = 0.005, kBrowEdge = 0.0022;
+constexpr double kHairEdge = 0.005, kBrowEdge = 0.0035;
 
 /// The per-vertex detail fields of FaceMesh::detail for a skin point: hair coverage and brow
 /// density, 0.5 on the border and linear in the distance to it (clamped), so that they
@@ -417,7 +417,7 @@ SkinGrid build_skin(Builder& b, const Eyes& eyes) {
     // Face rows are fine only on the front columns; every third of them (and the crown and neck
     // rows) continue round the back, which keeps the triangle count down where nothing shows.
     std::vector<double> rows{kPi / 2};
-    append_segment(rows, kPi / 2, th_brow, 0.09);
+    append_segment(rows, kPi / 2, th_brow, 0.12);
     const std::size_t first_face = rows.size();
     append_segment(rows, th_brow, th_eye, 0.026);
     g.eye_row = static_cast<int>(rows.size()) - 1;

@@ -70,28 +70,29 @@ void shade() {
 }
 )";
 
+// Brows and hair never share a triangle (the forehead lies between), so one painted colour and
+// one coverage field per vertex serve both: 7 interpolated floats instead of 11.
 constexpr const char* kPlainVertexMain = R"(
-out vec3 v_skin;  // display colours (gamma applied) of the material, brow and hair
-out vec3 v_brow;
-out vec3 v_hair;
+out vec3 v_skin;   // display colours (gamma applied) of the material and of the paint on it
+out vec3 v_paint;
+out float v_cover; // the stronger of the two detail fields
 void main() {
     shade();
     v_skin = sqrt(clamp(a_mat.rgb * a_mat.rgb * light + add, 0.0, 1.0));
-    v_brow = sqrt(clamp(u_brow * light + add * 0.3, 0.0, 1.0));
-    v_hair = sqrt(clamp(u_hair * light + add, 0.0, 1.0));
+    bool brow = a_detail.y > a_detail.x;
+    v_paint = sqrt(clamp((brow ? u_brow : u_hair) * light + (brow ? 0.3 : 1.0) * add, 0.0, 1.0));
+    v_cover = max(a_detail.x, a_detail.y);
 }
 )";
 
 constexpr const char* kPlainFragment = R"(#version 330 core
 in vec3 v_skin;
-in vec3 v_brow;
-in vec3 v_hair;
-in vec2 v_detail;
+in vec3 v_paint;
+in float v_cover;
 out vec4 frag;
 void main() {
-    // Distance-like fields interpolated per pixel: smooth borders whatever the triangles.
-    vec3 c = mix(v_skin, v_brow, smoothstep(0.3, 0.7, v_detail.y) * 0.95);
-    frag = vec4(mix(c, v_hair, smoothstep(0.35, 0.65, v_detail.x)), 1.0);
+    // A distance-like field interpolated per pixel: smooth borders whatever the triangles.
+    frag = vec4(mix(v_skin, v_paint, smoothstep(0.32, 0.68, v_cover)), 1.0);
 }
 )";
 
@@ -237,7 +238,7 @@ Look default_look() {
     for (Part p : {Part::LeftPupil, Part::RightPupil}) {
         set(p, {0.03f, 0.03f, 0.03f}, 0.6f, 60.f);
     }
-    set(Part::Brow, {0.26f, 0.17f, 0.11f}, 0.02f, 8.f);
+    set(Part::Brow, {0.30f, 0.21f, 0.15f}, 0.02f, 8.f);
     set(Part::Hair, {0.24f, 0.16f, 0.10f}, 0.12f, 20.f);
     return l;
 }
