@@ -8,6 +8,7 @@ add_library(tracker_core STATIC
   src/stage_mouth.cpp
   src/face_tracker.cpp
   src/fap_conversion.cpp
+  src/fap_smoother.cpp
 )
 add_library(tracker::core ALIAS tracker_core)
 target_include_directories(tracker_core PUBLIC include PRIVATE src)

@@ -11,6 +11,7 @@
 #include "fap/error.hpp"
 #include "franck_gt.hpp"
 #include "tracker/face_tracker.hpp"
+#include "tracker/fap_smoother.hpp"
 #include "tracker/init_boxes.hpp"
 #include "tracker/stages.hpp"
 
@@ -427,6 +428,44 @@ TEST(ToFaps, lost_frame_is_neutral) {
 }
 
 // ---- Init boxes JSON ----------------------------------------------------------------------
+
+TEST(FapSmoother, removes_jitter_without_lagging_a_jaw_drop) {
+    FapSmoother sm;
+    const double dt = 1.0 / 25;
+    int spread_max = 0;
+    for (int i = 0; i < 50; ++i) {  // lips at rest with +-20 units of jitter
+        fap::FapFrame f;
+        f.set(4, i % 2 == 0 ? 120 : 80);
+        sm.apply(f, dt);
+        if (i >= 20) {
+            spread_max = std::max(spread_max, std::abs(f.value(4) - 100));
+        }
+    }
+    EXPECT_LE(spread_max, 10);
+    // A fast jaw drop (0 -> 600 MNS units in one frame) is mostly through after two frames.
+    FapSmoother jaw;
+    fap::FapFrame f;
+    f.set(3, 0);
+    jaw.apply(f, dt);
+    std::vector<int> out;
+    for (int i = 0; i < 3; ++i) {
+        f.set(3, 600);
+        jaw.apply(f, dt);
+        out.push_back(f.value(3));
+    }
+    EXPECT_GE(out[0], 250);
+    EXPECT_GE(out[1], 500);
+    EXPECT_LE(out[2], 600);
+    // An unmasked FAP restarts its filter: the next value passes raw.
+    fap::FapFrame gap;
+    jaw.apply(gap, dt);
+    EXPECT_FALSE(gap.has(3));
+    fap::FapFrame back;
+    back.set(3, 10);
+    jaw.apply(back, dt);
+    EXPECT_EQ(back.value(3), 10);
+    EXPECT_THROW(FapSmoother(FapSmootherOptions{0.0, 1.0, 1.0}), fap::UsageError);
+}
 
 TEST(InitBoxes, json_round_trip) {
     InitBoxes b = synthetic_boxes();

@@ -667,9 +667,11 @@ void FaceTracker::Impl::measure(TrackResult& r) {
     pts[idx(P::LowerLipOuter)] = cv::Point2f(mx, fy + mf.lower_outer);
     pts[idx(corner_id[0])] = corner[0];
     pts[idx(corner_id[1])] = corner[1];
-    // The chin follows the lower lip's outer contour (the jaw carries the lower lip).
-    const cv::Point2f lower_d = to_rel(*pts[idx(P::LowerLipOuter)]) - rel0[idx(P::LowerLipOuter)];
-    pts[idx(P::Chin)] = from_rel(rel0[idx(P::Chin)] + cv::Point2f(0, std::max(0.0f, lower_d.y)));
+    // The chin drops with the jaw, which opens the gap between the inner lips (the jaw carries
+    // the lower lip). A closed mouth has no gap, so open_jaw is 0 there; the lower outer contour
+    // used before moved with head pitch and its noise, clamped at 0, gave a standing open jaw.
+    const float gap = std::max(0.0f, mf.lower_inner - mf.upper_inner) / scale;
+    pts[idx(P::Chin)] = from_rel(rel0[idx(P::Chin)] + cv::Point2f(0, gap));
     for (P p : {P::UpperLipOuter, P::UpperLipInner, P::LowerLipInner, P::LowerLipOuter,
                 P::LeftLipCorner, P::RightLipCorner}) {
         rel[idx(p)] = to_rel(*pts[idx(p)]);

@@ -34,6 +34,8 @@ float sq(float v) { return v * v; }
 // A lip-line column beyond the sharpest depth drop still belongs to the line while its depth is
 // above this fraction of the line's depth (tuned on franck 0-2499).
 constexpr float kCornerEndFraction = 0.5f;
+// Energy cost of an opening as wide as max_open (tuned on franck 0-2499 and the closed loop).
+constexpr float kWideGap = 3.0f;
 
 }  // namespace
 
@@ -207,7 +209,10 @@ MouthFit fit_mouth(const std::vector<float>& p, const MouthModel& m, float shift
                 continue;
             }
             const float cavity = mean_range(p, ea.pos + 1, eb.pos - 1);
-            const float edge_e = (std::abs(ea.strength) + std::abs(eb.strength)) / m.line_depth;
+            // Wide openings are rare in speech, and a wide "gap" is more often the lower lip's
+            // own outer contour taken for the inner one (both edges get brighter downwards).
+            const float edge_e = (std::abs(ea.strength) + std::abs(eb.strength)) / m.line_depth -
+                                 kWideGap * sq(gap / max_open);
             if (ea.strength < 0 && cavity < lip_level) {
                 consider(MouthShape::Open, ea.pos, eb.pos,
                          0.5f * edge_e + (lip_level - cavity) / m.line_depth);

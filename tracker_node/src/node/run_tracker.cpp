@@ -20,6 +20,7 @@
 #include "node/track_csv.hpp"
 #include "node/video_source.hpp"
 #include "tracker/face_tracker.hpp"
+#include "tracker/fap_smoother.hpp"
 #include "tracker/init_boxes.hpp"
 
 namespace tracker::node {
@@ -133,6 +134,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
         save_init_boxes(o.init_out, tracker.boxes(), gray.size());
     }
     const fap::FeaturePointSet neutral = tracker.neutral_points();
+    FapSmoother smoother;
     const fap::Fapu& fapu = tracker.fapu();
     FAP_NODE_LOG(log, Info,
                  "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
@@ -175,6 +177,13 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
         const Clock::time_point t0 = Clock::now();
         const TrackResult r = tracker.track(gray);
         fap::FapFrame faps = to_faps(r, neutral, fapu);
+        if (o.smooth) {
+            if (r.state == TrackState::Lost) {
+                smoother.reset();  // the neutral face comes back at once
+            } else {
+                smoother.apply(faps, 1.0 / stats.fps);
+            }
+        }
         stats.track_seconds += seconds_since(t0);
         faps.frame_number = frame;
         faps.timestamp_ns = std::llround(static_cast<double>(frame) / stats.fps * 1e9);

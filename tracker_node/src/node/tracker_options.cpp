@@ -78,6 +78,8 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             ->capture_default_str();
     app.add_flag("--realtime", o.realtime,
                  "Pace the frames at the frame rate, as a camera would (for a file or folder)");
+    app.add_flag("--smooth", o.smooth,
+                 "One-euro filter on the FAPs: less jitter, no lag on fast motion (default: raw)");
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
     app.add_option("--dds-config", dds_config,
                    "Cyclone DDS XML file used instead of the built-in loopback-only config "

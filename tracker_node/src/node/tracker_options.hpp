@@ -27,6 +27,7 @@ struct TrackerNodeOptions {
     std::int64_t start_frame = 0;      ///< input frames skipped before tracking starts
     double fps = 0;                    ///< 0 = the input's own rate (25 when it has none)
     bool realtime = false;             ///< pace a file input at its frame rate (live demos)
+    bool smooth = false;               ///< one-euro filter on the FAPs (--smooth)
     bool publish = false;              ///< send over DDS (loopback only)
     std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
     std::int32_t domain = 0;           ///< DDS domain id, 0..230
