@@ -34,8 +34,28 @@ float sq(float v) { return v * v; }
 // A lip-line column beyond the sharpest depth drop still belongs to the line while its depth is
 // above this fraction of the line's depth (tuned on franck 0-2499).
 constexpr float kCornerEndFraction = 0.5f;
+// A parted mouth widens the lip-line valley: its extent is measured where the profile climbs back
+// over this fraction of the valley depth (tuned on franck 0-2499 against the GT inner-lip gap).
+constexpr float kGapLevel = 0.4f;
+constexpr float kGapGain = 1.0f;  // share of the extra extent given to the inner lips
 // Energy cost of an opening as wide as max_open (tuned on franck 0-2499 and the closed loop).
 constexpr float kWideGap = 3.0f;
+
+// Distance from the valley bottom at `c` to where the profile climbs back over `level`, in
+// direction `dir`, sub-pixel; at most `limit`.
+float valley_extent(const std::vector<float>& p, float c, float level, int dir, int limit) {
+    const int ic = static_cast<int>(std::lround(c));
+    for (int k = 1; k <= limit; ++k) {
+        const float a = at(p, ic + dir * (k - 1));
+        const float b = at(p, ic + dir * k);
+        if (b >= level) {
+            const float t = b > a ? (level - a) / (b - a) : 1.0f;
+            return std::abs(static_cast<float>(ic) +
+                            static_cast<float>(dir) * (static_cast<float>(k - 1) + t) - c);
+        }
+    }
+    return static_cast<float>(limit);
+}
 
 }  // namespace
 
@@ -109,6 +129,11 @@ MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, 
     m.lip_line = static_cast<float>(bi) +
                  detail::parabola_peak(valley(p, bi - 1), best, valley(p, bi + 1));
     m.line_depth = std::max(3.0f, best);
+    {
+        const float level = at(p, bi) + kGapLevel * m.line_depth;
+        m.line_up = valley_extent(p, m.lip_line, level, -1, max_lip);
+        m.line_down = valley_extent(p, m.lip_line, level, +1, max_lip);
+    }
     std::vector<Edge> edges;
     extract_edges(p, 0.5f, edges);
     float bu = 0;
@@ -195,7 +220,13 @@ MouthFit fit_mouth(const std::vector<float>& p, const MouthModel& m, float shift
         }
         const float c = static_cast<float>(i) +
                         detail::parabola_peak(valley(p, i - 1), v, valley(p, i + 1));
-        consider(MouthShape::Closed, c, c, v / m.line_depth + 0.15f);
+        // A slightly parted mouth is still one valley, only wider than the neutral line: its
+        // extent above and below beyond the neutral one gives the inner lips.
+        const float level = at(p, i) + kGapLevel * v;
+        const float up = std::max(0.0f, valley_extent(p, c, level, -1, 8) - m.line_up);
+        const float down = std::max(0.0f, valley_extent(p, c, level, +1, 8) - m.line_down);
+        consider(MouthShape::Closed, c - kGapGain * up, c + kGapGain * down,
+                 v / m.line_depth + 0.15f);
     }
     // Open: an upper inner edge `a` and a lower inner edge `b` enclosing a cavity that is darker
     // than the lips (Open), or brighter teeth with a dark band (OpenTeeth).
