@@ -20,6 +20,7 @@ namespace {
 constexpr const char* kFpKey = "mpeg4_feature_points";
 constexpr const char* kPartsKey = "fapcast_parts";
 constexpr const char* kPartAttr = "_PART";
+constexpr const char* kDetailAttr = "_DETAIL";  // FaceMesh::detail (hair, brow fields), VEC2
 
 bool ends_with_glb(const std::filesystem::path& p) {
     std::string ext = p.extension().string();
@@ -173,6 +174,12 @@ void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
         const int v =
                 add_view(model, mesh.uvs.data(), mesh.uvs.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
         prim.attributes["TEXCOORD_0"] =
+                add_accessor(model, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
+    }
+    if (mesh.detail.size() == nv * 2) {
+        const int v = add_view(model, mesh.detail.data(), mesh.detail.size() * 4,
+                               TINYGLTF_TARGET_ARRAY_BUFFER);
+        prim.attributes[kDetailAttr] =
                 add_accessor(model, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
     }
     {
@@ -335,6 +342,15 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
             }
         } else if (!mesh.uvs.empty()) {
             mesh.uvs.resize(mesh.positions.size() / 3 * 2, 0.0f);
+        }
+        // Missing detail fields paint nothing (-1) on that primitive.
+        if (const auto it = prim.attributes.find(kDetailAttr); it != prim.attributes.end()) {
+            mesh.detail.resize(base * 2, -1.0f);
+            for (const double v : read_accessor(model, it->second, 2, path, where + " _DETAIL")) {
+                mesh.detail.push_back(static_cast<float>(v));
+            }
+        } else if (!mesh.detail.empty()) {
+            mesh.detail.resize(mesh.positions.size() / 3 * 2, -1.0f);
         }
         if (const auto it = prim.attributes.find(kPartAttr); it != prim.attributes.end()) {
             for (const double v : read_accessor(model, it->second, 1, path, where + " _PART")) {

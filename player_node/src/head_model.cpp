@@ -1054,13 +1054,7 @@ FaceMesh build_head() {
     const P3 crown = b.pos(g.at(0, 0, false));
     b.set_fp("11.4", b.add(crown - P3{0, kHairThickness, 0}, Part::Skin));
 
-    b.mesh.detail.resize(2 * b.mesh.parts.size(), -1.0f);  // no hair or brow off the skin
-    for (std::size_t v = skin_end; v < b.mesh.parts.size(); ++v) {
-        if (b.mesh.parts[v] == Part::Skin) {  // ears: the hair field reaches over their tops
-            const auto f = detail_fields(b.pos(static_cast<std::uint32_t>(v)));
-            b.mesh.detail[2 * v] = f[0];
-        }
-    }
+    b.mesh.detail.resize(2 * b.mesh.parts.size(), -1.0f);  // no hair or brow off the skin grid
     b.mesh.normals.assign(b.mesh.positions.size(), 0.0f);
     compute_normals(b.mesh.positions, b.mesh.indices, b.mesh.normals);
     return b.mesh;

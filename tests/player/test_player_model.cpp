@@ -96,6 +96,37 @@ TEST(DefaultHead, mesh_is_consistent_and_sized_for_real_time) {
     }
 }
 
+// The renderer paints hair and brows from the detail fields; they must agree with the parts
+// the deformer uses (0.5 is the border), and be linear-ish (not a 0/1 step) near it.
+TEST(DefaultHead, detail_fields_agree_with_hair_and_brow_parts) {
+    const auto& m = head();
+    ASSERT_EQ(m.detail.size(), 2 * m.vertex_count());
+    int hair = 0, brow = 0, soft = 0;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        const float h = m.detail[2 * v], b = m.detail[2 * v + 1];
+        switch (m.parts[v]) {
+            case Part::Hair:
+                EXPECT_GE(h, 0.5f) << v;
+                ++hair;
+                break;
+            case Part::Brow:
+                EXPECT_GE(b, 0.5f) << v;
+                ++brow;
+                break;
+            case Part::Skin:
+                EXPECT_LT(h, 0.5f) << v;
+                EXPECT_LT(b, 0.5f) << v;
+                break;
+            default:
+                break;
+        }
+        soft += (h > 0.05f && h < 0.95f) || (b > 0.05f && b < 0.95f) ? 1 : 0;
+    }
+    EXPECT_GT(hair, 100);
+    EXPECT_GT(brow, 20);
+    EXPECT_GT(soft, 50);  // vertices inside the transition bands
+}
+
 TEST(DefaultHead, fapu_are_those_of_an_adult_face) {
     const auto u = fap::Fapu::from_neutral(head().feature_points());
     EXPECT_NEAR(u.es0, 0.063, 0.004);      // pupil distance
@@ -349,6 +380,7 @@ TEST(Gltf, round_trip_keeps_everything) {
         EXPECT_EQ(r.normals, m.normals) << ext;
         EXPECT_EQ(r.indices, m.indices) << ext;
         EXPECT_EQ(r.parts, m.parts) << ext;
+        EXPECT_EQ(r.detail, m.detail) << ext;
         EXPECT_EQ(r.feature_vertex, m.feature_vertex) << ext;
         ASSERT_EQ(r.morph_targets.size(), 2u) << ext;
         EXPECT_EQ(r.morph_targets[0].name, "fap:open_jaw@512");

@@ -2,6 +2,7 @@
 // OffscreenRenderer on a tiny synthetic face: framing, materials, depth order and clone textures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
@@ -162,6 +163,51 @@ TEST(OffscreenRenderer, texture_replaces_material_colour_by_weight) {
     EXPECT_GT(c[1], c[2] + 40) << "centre should be green, got " << c;
     r.clear_texture();
     EXPECT_TRUE(render_test::is_skin(render(r, f.mesh, f.mesh.positions).at<cv::Vec3b>(32, 32)));
+}
+
+// Detail fields paint hair where they exceed 0.5, interpolated per pixel: a slanted border
+// given only at the sphere's (horizontal) ring vertices comes out as a straight slanted line.
+TEST(OffscreenRenderer, detail_field_paints_a_smooth_hair_border) {
+    ToyFace f = make_toy_face();
+    auto& m = f.mesh;
+    constexpr float kSlope = 0.3f, kOffset = -0.02f;
+    m.detail.assign(2 * m.vertex_count(), -1.f);
+    for (std::size_t v = 0; v < f.lips_begin - 4; ++v) {  // the sphere, not the quads
+        const float x = m.positions[3 * v], y = m.positions[3 * v + 1];
+        m.detail[2 * v] = std::clamp(0.5f + (y - kSlope * x - kOffset) / 0.01f, -1.f, 2.f);
+    }
+    player::OffscreenRenderer r(128, 128);
+    r.set_mesh(m);
+    const cv::Mat img = render(r, m, m.positions);
+    // Lit hair is dark brown, lit skin light: the mean channel separates them.
+    const auto light = [&img](int row, int col) {
+        const cv::Vec3b c = img.at<cv::Vec3b>(row, col);
+        return (c[0] + c[1] + c[2]) / 3 > 110;
+    };
+    int checked = 0;
+    for (float x = -0.07f; x <= 0.07f; x += 0.0025f) {
+        if (std::abs(x) > 0.012f && std::abs(x) < 0.056f) {
+            continue;  // the eye and lid quads
+        }
+        const float y_border = kSlope * x + kOffset;
+        const float z = std::sqrt(std::max(0.f, 0.01f - x * x - y_border * y_border / 1.5625f));
+        const auto top = r.project({x, 0.06f, z});
+        const auto expect = r.project({x, y_border, z});
+        const int col = static_cast<int>(expect[0]);
+        int first_skin = -1;
+        for (int row = static_cast<int>(top[1]); row < img.rows; ++row) {
+            if (light(row, col)) {
+                first_skin = row;
+                break;
+            }
+        }
+        ASSERT_GE(first_skin, 0) << "no skin below the hair at x=" << x;
+        EXPECT_NEAR(first_skin, expect[1], 1.5) << "x=" << x;
+        EXPECT_FALSE(light(first_skin - 3, col)) << "x=" << x;
+        EXPECT_TRUE(render_test::is_skin(img.at<cv::Vec3b>(first_skin + 3, col))) << "x=" << x;
+        ++checked;
+    }
+    EXPECT_GT(checked, 15);
 }
 
 TEST(OffscreenRenderer, msaa_renders_the_same_picture) {
