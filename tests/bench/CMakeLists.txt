@@ -6,6 +6,12 @@ add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE player::render player::deform benchmark::benchmark
                       fap_warnings)
 
+# --- tracker core: FaceTracker::track per frame over real franck frames (one core) ---
+add_executable(bench_tracker bench_tracker.cpp)
+target_link_libraries(bench_tracker PRIVATE tracker::core opencv_imgproc opencv_videoio
+                      benchmark::benchmark fap_warnings)
+target_compile_definitions(bench_tracker PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+
 # --- FAP coder: encode/decode frames/s and the bits-per-frame table per real .fap file ---
 add_executable(bench_codec bench_codec.cpp)
 target_link_libraries(bench_codec PRIVATE fap::core benchmark::benchmark fap_warnings)
