@@ -21,15 +21,28 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // [SECTION] Constants and the FAP partner table
 
-constexpr int kPacketVersion = 2;         // 4 bits in every intra packet
+constexpr int kPacketVersion = 3;         // 4 bits in every intra packet
 constexpr int kStreamVersion = 2;         // 1 byte in the stream header
 constexpr std::uint32_t kIntraP1 = 4096;  // fixed P(intra) = 1/16: a P packet pays 0.09 bit
 constexpr int kUnaryBins = 3;             // magnitudes 1..3 get their own adaptive bins
 constexpr int kEgContexts = 24;           // adaptive Exp-Golomb prefix bins (escape for the rest)
 constexpr int kFirstLowLevel = 2;         // index of FAP 3
 constexpr std::int64_t kPartnerBias = 2;  // a non-anatomical partner must prove itself by this
+constexpr std::int64_t kScaledBias = 16;  // a scaled pairing must prove itself by this
+// Ratios r = num / den of the scaled pairings e_k ~ r * e_j besides r = 1: FAPs that move in
+// opposite directions (the jaw opens, the lower lip's raise goes negative) or by half as much.
+constexpr int kNumRatios = 5;
+constexpr std::array<std::array<std::int64_t, 2>, kNumRatios> kRatios{
+        {{-1, 1}, {1, 2}, {-1, 2}, {2, 1}, {-2, 1}}};
+std::int64_t scaled(std::int64_t e, int r) {
+    return e * kRatios[static_cast<std::size_t>(r)][0] / kRatios[static_cast<std::size_t>(r)][1];
+}
 constexpr std::int64_t kMaxResidual = std::int64_t{1} << 40;  // far beyond any int32 difference
 constexpr int kMaxFapQuant = 31;
+constexpr std::array<std::int64_t, 8> kCommonIntervals{40'000'000, 100'000'000, 33'333'333,
+                                                       33'366'667, 41'666'667,  20'000'000,
+                                                       16'666'667, 66'666'667};
+constexpr std::uint32_t kCommonIntervalP1 = 3 * kProbOne / 4;
 constexpr std::array<char, 4> kMagic{'F', 'A', 'P', 'C'};
 
 // FAP pairs (a, b), 1-based, a < b: b is predicted from a, which is coded first.
@@ -113,6 +126,8 @@ struct MagnitudeModel {
     AdaptiveBit sign;
     std::array<AdaptiveBit, kUnaryBins> unary;
     std::array<AdaptiveBit, kEgContexts> eg;
+    // The top mantissa bit of an escape, by its exponent: magnitudes fall off within an octave.
+    std::array<AdaptiveBit, kEgContexts> mantissa_top;
 };
 
 struct ByteModel {
@@ -130,7 +145,9 @@ struct Models {
     std::array<AdaptiveBit, kNumFapGroups> group_any;
     std::array<AdaptiveBit, kNumFapGroups> group_all;
     std::array<AdaptiveBit, kNumFapGroups> group_changed;
-    std::array<AdaptiveBit, 2> mask_bit;  // by the previous bit of the group: masks come in runs
+    // By the previous bit of the group (masks come in runs) and the partner's bit (faces are
+    // animated symmetrically): 0/1 = no partner, 2/3 = partner unmasked, 4/5 = partner masked.
+    std::array<AdaptiveBit, 6> mask_bit;
     AdaptiveBit mask_changed;
 
     AdaptiveBit header_zero;
@@ -147,9 +164,10 @@ struct Models {
     // Intra values: by whether a partner or neighbour predicts the FAP.
     std::array<AdaptiveBit, 2> intra_zero;
     std::array<MagnitudeModel, 2> intra_mag;
-    // Predicted frames: zero flag per FAP and per "was the previous difference zero", one
+    // Predicted frames: zero flag per FAP, per "was the previous difference zero" and per
+    // whether the guess is a paired FAP's error whose own difference was zero / non-zero, one
     // shared magnitude model (it learns from all FAPs, which matters between intra resets).
-    std::array<std::array<AdaptiveBit, 2>, kNumFaps> p_zero;
+    std::array<std::array<AdaptiveBit, 6>, kNumFaps> p_zero;
     std::array<MagnitudeModel, 3> p_mag;  // by the size of the FAP's previous difference
     // By the sign of the FAP's previous difference and of the guess (motion keeps direction).
     std::array<AdaptiveBit, 9> p_sign;
@@ -160,10 +178,21 @@ struct Models {
 // first frames after a restart cost less than with flat priors.
 Models initial_models() {
     Models m;
+    // How often an MPEG-4 face animation uses each group (visemes/expressions, jaw and inner
+    // lip, eyes, brows, cheeks, tongue, head, outer lip, nose, ears): a general shape, not a fit.
+    constexpr std::array<double, kNumFapGroups> kGroupUsed{0.3, 0.9, 0.8, 0.8, 0.5,
+                                                           0.1, 0.7, 0.8, 0.3, 0.1};
+    for (int g = 0; g < kNumFapGroups; ++g) {
+        m.group_any[idx(g)] = prior(kGroupUsed[idx(g)], 2);
+    }
     m.group_all.fill(prior(0.8, 2));
     m.group_changed.fill(prior(0.2, 2));
     m.mask_bit[0] = prior(0.2, 2);
     m.mask_bit[1] = prior(0.8, 2);
+    m.mask_bit[2] = prior(0.05, 4);
+    m.mask_bit[3] = prior(0.1, 4);
+    m.mask_bit[4] = prior(0.9, 4);
+    m.mask_bit[5] = prior(0.95, 4);
     m.mask_changed = prior(0.05, 4);
     m.frame_step_zero = prior(0.05, 4);
     m.time_step_zero = prior(0.1, 4);
@@ -171,11 +200,16 @@ Models initial_models() {
     for (auto& z : m.p_zero) {
         z[0] = prior(0.6, 2);
         z[1] = prior(0.25, 2);
+        z[2] = prior(0.3, 2);  // a paired FAP that did not move: this one probably did not either
+        z[3] = prior(0.1, 2);
+        z[4] = prior(0.6, 2);
+        z[5] = prior(0.25, 2);
     }
     m.intra_zero[1] = prior(0.3, 2);
     for (auto& mm : m.p_mag) {
         mm.unary.fill(prior(0.6, 2));
         mm.eg.fill(prior(0.6, 2));
+        mm.mantissa_top.fill(prior(0.4, 4));
     }
     for (auto& mm : m.intra_mag) {
         mm.unary.fill(prior(0.7, 2));
@@ -219,6 +253,8 @@ struct CodingState {
     std::array<std::int64_t, kNumFaps> last_err{};
     std::array<std::int64_t, kNumFaps> cost_vel{};
     std::array<std::array<std::int64_t, kNumFaps>, kNumFaps> cost_pair{};
+    // The same against kRatios[r] x FAP j's error.
+    std::array<std::array<std::array<std::int64_t, kNumFaps>, kNumFaps>, kNumRatios> cost_scaled{};
 
     void restart_models() {
         models = initial_models();
@@ -230,6 +266,11 @@ struct CodingState {
         cost_vel.fill(0);
         for (auto& row : cost_pair) {
             row.fill(0);
+        }
+        for (auto& table : cost_scaled) {
+            for (auto& row : table) {
+                row.fill(0);
+            }
         }
     }
 };
@@ -306,7 +347,15 @@ void code_magnitude(Io& io, MagnitudeModel& mm, std::uint64_t& mag) {
         }
     }
     std::uint64_t mantissa = m1 - (std::uint64_t{1} << e);
-    io.bits(mantissa, e);
+    if (e > 0) {
+        bool top = ((mantissa >> (e - 1)) & 1U) != 0;
+        io.bit(top, mm.mantissa_top[idx(std::min(e, kEgContexts - 1))]);
+        std::uint64_t low = mantissa & ((std::uint64_t{1} << (e - 1)) - 1);
+        io.bits(low, e - 1);
+        mantissa = (top ? std::uint64_t{1} << (e - 1) : 0) | low;
+    } else {
+        mantissa = 0;
+    }
     if constexpr (Io::kDecoding) {
         mag = (std::uint64_t{1} << e) + mantissa + kUnaryBins;
     }
@@ -442,7 +491,9 @@ void code_group_mask(Io& io, Models& m, int group, std::bitset<kNumFaps>& mask) 
     for (int f = first; f <= last; ++f) {
         bool b = any && (all || mask[idx(f - 1)]);
         if (any && !all) {
-            io.bit(b, m.mask_bit[prev ? 1 : 0]);
+            const int pf = kPartner[idx(f - 1)];
+            const int ctx = (pf < 0 ? 0 : mask[idx(pf)] ? 4 : 2) + (prev ? 1 : 0);
+            io.bit(b, m.mask_bit[idx(ctx)]);
         }
         mask[idx(f - 1)] = b;
         prev = b;
@@ -497,12 +548,14 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
     std::array<int, kNumFaps> coded{};
     int n_coded = 0;
     std::array<std::int64_t, kNumFaps> err{};  // prediction error of each coded FAP
+    std::array<bool, kNumFaps> dzero{};        // and whether its difference was zero
     for (int k = kFirstLowLevel; k < kNumFaps; ++k) {
         if (!s.mask[idx(k)]) {
             continue;
         }
         const std::int64_t pred = st.mask[idx(k)] ? st.q[idx(k)] : 0;
         int best = -1;
+        int best_ratio = 0;  // 0: +1, else index + 1 into kRatios
         std::int64_t best_cost = st.cost_alone[idx(k)];
         const auto& row = st.cost_pair[idx(k)];
         for (int i = 0; i < n_coded; ++i) {
@@ -513,14 +566,28 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
             if (c < best_cost || (anatomical && c == best_cost)) {
                 best_cost = c;
                 best = j;
+                best_ratio = 0;
+            }
+            for (int r = 0; r < kNumRatios; ++r) {
+                const std::int64_t cn = st.cost_scaled[idx(r)][idx(k)][idx(j)] + kScaledBias;
+                if (cn < best_cost) {
+                    best_cost = cn;
+                    best = j;
+                    best_ratio = r + 1;
+                }
             }
         }
-        std::int64_t guess = best >= 0 ? err[idx(best)] : 0;
+        const std::int64_t pair_guess = best < 0          ? 0
+                                        : best_ratio == 0 ? err[idx(best)]
+                                                          : scaled(err[idx(best)], best_ratio - 1);
+        std::int64_t guess = pair_guess;
         if (st.cost_vel[idx(k)] < best_cost) {
             guess = st.last_err[idx(k)];
         }
         std::int64_t d = s.q[idx(k)] - pred - guess;
-        if (code_nonzero(io, m.p_zero[idx(k)][st.last_zero[idx(k)]], d)) {
+        // Whether the FAP whose error is the guess left a zero difference this frame.
+        const int src_ctx = best < 0 || guess != pair_guess ? 0 : dzero[idx(best)] ? 1 : 2;
+        if (code_nonzero(io, m.p_zero[idx(k)][idx(st.last_zero[idx(k)] + 2 * src_ctx)], d)) {
             const int sign_ctx = st.last_sign[idx(k)] + 3 * sign_class(guess);
             code_signed_rest(io, m.p_mag[st.last_size[idx(k)]], m.p_sign[idx(sign_ctx)], d);
         }
@@ -542,8 +609,13 @@ void code_predicted_values(Io& io, CodingState& st, Symbols& s) {
             const int j = coded[idx(i)];
             const std::int64_t diff = e - err[idx(j)];
             row_w[idx(j)] += diff < 0 ? -diff : diff;
+            for (int r = 0; r < kNumRatios; ++r) {
+                const std::int64_t dr = e - scaled(err[idx(j)], r);
+                st.cost_scaled[idx(r)][idx(k)][idx(j)] += dr < 0 ? -dr : dr;
+            }
         }
         err[idx(k)] = e;
+        dzero[idx(k)] = d == 0;
         coded[idx(n_coded++)] = k;
         st.last_zero[idx(k)] = d == 0 ? 1 : 0;
         st.last_sign[idx(k)] = static_cast<std::uint8_t>(sign_class(d));
@@ -623,7 +695,18 @@ void code_packet(Io& io, CodingState& st, Symbols& s) {
                                                         static_cast<std::uint64_t>(st.timestamp_ns))
                             : st.interval_ns;  // the config's hint before the first frame
         }
-        code_decimal(io, m, interval);
+        // Common frame intervals (25, 10, 30, 29.97, 24, 50, 60, 15 fps) cost 4 bits instead
+        // of ~11; any other interval 1 bit more than before.
+        const auto* common = std::find(kCommonIntervals.begin(), kCommonIntervals.end(), interval);
+        bool is_common = common != kCommonIntervals.end();
+        io.fixed(is_common, kCommonIntervalP1);
+        if (is_common) {
+            auto index = static_cast<std::uint64_t>(common - kCommonIntervals.begin());
+            io.bits(index, 3);
+            interval = kCommonIntervals[idx(static_cast<int>(index))];
+        } else {
+            code_decimal(io, m, interval);
+        }
         // The frame number as its bit width (6 bits) and the bits below the leading one: about
         // half the bits of an Exp-Golomb code for the large numbers of a long live stream.
         std::uint64_t width = std::bit_width(s.frame_number);
@@ -1002,6 +1085,7 @@ FapFrame FapDecoder::decode(std::span<const std::uint8_t> packet) {
 }
 
 bool FapDecoder::has_reference() const { return state_->coding.have_reference; }
+int FapDecoder::fap_quant() const { return state_->coding.fap_quant; }
 void FapDecoder::reset() { state_->coding.have_reference = false; }
 
 bool FapDecoder::is_intra_packet(std::span<const std::uint8_t> packet) {
@@ -1065,6 +1149,14 @@ FapAnimation decode_animation(std::span<const std::uint8_t> bytes, const std::st
         } catch (const InputError& e) {
             throw InputError(source + ": frame " + std::to_string(i) + " (byte " +
                              std::to_string(pos) + "): " + e.what());
+        }
+        // The header's quant is what the stream claims (and what a re-encoder uses); a packet
+        // at another quant is a damaged or spliced stream.
+        if (dec.fap_quant() != h.info.fap_quant) {
+            throw InputError(source + ": frame " + std::to_string(i) + " (byte " +
+                             std::to_string(pos) + "): packet fap_quant " +
+                             std::to_string(dec.fap_quant()) + ", the header says " +
+                             std::to_string(h.info.fap_quant));
         }
         pos += consumed;
     }

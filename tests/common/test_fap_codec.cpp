@@ -201,23 +201,30 @@ TEST(FapCodec, xface_files_take_under_a_tenth_of_raw_16_bit_values) {
     if (!fs::is_directory(dir)) {
         GTEST_SKIP() << dir << " is not there";
     }
-    // Over the 8 files together (pride and happy-for mask only 38-40 FAPs, so they compress
-    // less). Measured: 8.1 % of raw with one intra frame (12.4x), 9.4 % with one every 25
-    // frames (10.6x). The bounds leave ~2 % of slack: a change that costs 1.3 bits a frame
-    // at period 25 fails here.
+    // Over the 8 files together, and per file (pride and happy-for mask only 38-40 FAPs, so
+    // they compress least). Measured: 7.6 % of raw with one intra frame (13.2x), 9.0 % with one
+    // every 25 frames (11.1x); the worst file at period 25 is pride (9.5x). The bounds leave
+    // ~1.5 % of slack: a change that costs ~1 bit a frame at period 25 fails here.
     for (const int period : {0, 25}) {
         double raw_bits = 0;
         double packet_bits = 0;
         for (const auto& e : fs::directory_iterator(dir)) {
             const FapAnimation anim = read_fap_file(e.path());
+            double file_raw = 0;
             for (const FapFrame& f : anim.frames) {
-                raw_bits += 16.0 * f.count();
+                file_raw += 16.0 * f.count();
             }
             const Bytes stream = encode_animation(anim, {1, period});
-            packet_bits += 8.0 * static_cast<double>(stream.size() -
-                                                     read_stream_info(stream).header_bytes);
+            const double file_packets =
+                    8.0 *
+                    static_cast<double>(stream.size() - read_stream_info(stream).header_bytes);
+            EXPECT_LT(file_packets, file_raw / (period == 0 ? 10.8 : 9.4))
+                    << e.path().filename() << " at intra period " << period;
+            raw_bits += file_raw;
+            packet_bits += file_packets;
         }
-        EXPECT_LT(packet_bits, raw_bits / (period == 0 ? 12.2 : 10.4)) << "intra period " << period;
+        EXPECT_LT(packet_bits, raw_bits / (period == 0 ? 13.0 : 10.95))
+                << "intra period " << period;
     }
 }
 
@@ -497,6 +504,11 @@ TEST(FapCodec, bad_stream_headers_name_the_problem) {
     Bytes old_version = stream;
     old_version[4] = 1;  // the fixed-width header of version 1 is not read any more
     EXPECT_THROW((void)decode_animation(old_version), InputError);
+    // A header whose fap_quant disagrees with the packets' (found by the fuzzer: a re-encoder
+    // trusting the header would change the values).
+    Bytes other_quant = stream;
+    other_quant[5] = static_cast<std::uint8_t>(other_quant[5] == 7 ? 8 : 7);
+    EXPECT_THROW((void)decode_animation(other_quant), InputError);
     // A varint that never ends, and a version text longer than the writer allows.
     Bytes endless(stream.begin(), stream.begin() + 6);
     endless.insert(endless.end(), 12, 0xFF);

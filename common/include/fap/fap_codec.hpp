@@ -82,6 +82,8 @@ public:
                                          std::size_t& consumed);
     /// True once an intra packet was decoded (and no error happened since).
     [[nodiscard]] bool has_reference() const;
+    /// fap_quant (0..31) of the last intra packet decoded; meaningful when has_reference().
+    [[nodiscard]] int fap_quant() const;
     /// Forgets the reference; the next packet must be an intra packet.
     void reset();
 
