@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # End-to-end demo: set up and build, fetch the talking-face clip, track it into FAPs published on
-# loopback DDS, render the sender's clone live with player_node, and leave everything under out/.
+# loopback DDS, render them live with two player_nodes (the sender's clone and the built-in head), and
+# leave everything under out/.
 # Usage: scripts/demo.sh [--frames N] [--out DIR] [--no-setup]
 #   --frames N   track only the first N frames (a quick run); default: the whole clip (4998
 #                frames, 200 s: the clip is played at its own rate)
@@ -21,7 +22,7 @@ while (($#)); do
     --out) [ -n "${2:-}" ] || { echo "demo: error: --out needs a folder" >&2; exit 2; }
            out=$2; shift 2 ;;
     --no-setup) setup=0; shift ;;
-    -h|--help) sed -n '3,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '3,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "demo: error: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -47,7 +48,7 @@ limit=()
 rm -f "$out/points.json" "$out/points_neutral.png"
 echo "demo: tracking $clip -> $out/ and publishing it on loopback DDS (face id demo)"
 "$bin/tracker_node" --input "$clip" --auto-init "${limit[@]}" --realtime \
-  --publish --face-id demo --wait-readers 1 \
+  --publish --face-id demo --wait-readers 2 \
   --init-out "$out/init_boxes.json" --points-out "$out/points.json" \
   --fap-out "$out/track.fap" --track-out "$out/track.csv" --overlay "$out/overlay.mp4" \
   --stats-json "$out/tracker_stats.json" &
@@ -62,27 +63,35 @@ if [ ! -f "$out/points.json" ]; then
   echo "demo: error: tracker_node stopped before writing $out/points.json" >&2
   exit 1
 fi
-echo "demo: player_node --live renders the clone from the DDS stream -> $out/avatar.mp4"
+# Two remote viewers of the one stream, as in a broadcast: the sender's clone, and the built-in head.
+# Each player is one llvmpipe thread, so the two share the machine's cores with the tracker.
+echo "demo: player_node --live x2 (clone -> $out/avatar.mp4, built-in head -> $out/avatar_head.mp4)"
+export LP_NUM_THREADS=${LP_NUM_THREADS:-1}
 "$bin/player_node" --live --face-id demo --out "$out/avatar.mp4" \
   --texture "$out/points_neutral.png" --texture-points "$out/points.json" \
   --stats-json "$out/player_stats.json" --no-progress &
-player_pid=$!
+player_pids=($!)
+"$bin/player_node" --live --face-id demo --out "$out/avatar_head.mp4" \
+  --stats-json "$out/player_head_stats.json" --no-progress &
+player_pids+=($!)
 tracker_rc=0
 wait "$tracker_pid" || tracker_rc=$?
-# Let the last frames arrive, then stop the player; it completes its video on SIGINT.
+# Let the last frames arrive, then stop the players; they complete their videos on SIGINT.
 sleep 1
-kill -INT "$player_pid" 2>/dev/null || true
+kill -INT "${player_pids[@]}" 2>/dev/null || true
 player_rc=0
-wait "$player_pid" || player_rc=$?
+for pid in "${player_pids[@]}"; do
+  wait "$pid" || player_rc=$?
+done
 if ((tracker_rc != 0 || player_rc != 0)); then
-  echo "demo: error: tracker_node exited $tracker_rc, player_node exited $player_rc" >&2
+  echo "demo: error: tracker_node exited $tracker_rc, a player_node exited $player_rc" >&2
   exit 1
 fi
 "$bin/fap_tool" info "$out/track.fap" > "$out/track_fap_info.txt"
 
 echo "demo: done. Outputs in $out/:"
-for f in overlay.mp4 avatar.mp4 track.fap track.csv tracker_stats.json player_stats.json \
-         points.json points_neutral.png init_boxes.json track_fap_info.txt; do
+for f in overlay.mp4 avatar.mp4 avatar_head.mp4 track.fap track.csv tracker_stats.json \
+         player_stats.json player_head_stats.json points.json points_neutral.png init_boxes.json track_fap_info.txt; do
   [ -e "$out/$f" ] && printf '  %-22s %10s bytes\n' "$f" "$(stat -c %s "$out/$f")"
 done
 python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); print("  tracker: %d frames, %d lost, tracking %.0f fps, end to end %.0f fps" % (s["frames"], s["frames_lost"], s["fps_tracking"], s["fps_end_to_end"]))' "$out/tracker_stats.json" 2>/dev/null || true

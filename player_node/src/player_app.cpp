@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -138,6 +139,7 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["height"] = o.height;
     j["msaa"] = o.msaa;
     j["frames"] = s.frames;
+    j["frames_repeated"] = s.frames_repeated;
     j["render_ms_median"] = s.render_ms_median;
     j["render_ms_p99"] = s.render_ms_p99;
     j["frame_ms_median"] = s.frame_ms_median;
@@ -280,6 +282,8 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
     const auto period = std::chrono::duration<double>(1.0 / fps);
     const auto t_start = Clock::now();
     auto next_tick = t_start;
+    int written = 0;
+    int repeated = 0;
     while (!g_stop.load()) {
         const auto now = Clock::now();
         if (now < next_tick) {
@@ -331,14 +335,34 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
         render_ms.push_back(ms_since(t0));
         sink->write(canvas);
         frame_ms.push_back(ms_since(t0));
+        ++written;
+        // Keep the video on the wall clock: ticks that passed while this frame was rendered
+        // repeat it, so a slow player's video lasts as long as the stream and stays in sync.
+        // At most a second of ticks is filled at once; an output slower than real time drops
+        // the rest instead of falling ever further behind.
+        const double behind = std::chrono::duration<double>(Clock::now() - next_tick) / period;
+        if (behind >= 1.0) {
+            const auto missed = static_cast<long>(behind);
+            const long fill = std::min(missed, static_cast<long>(std::ceil(fps)));
+            for (long i = 0; i < fill && (o.max_frames == 0 || written < o.max_frames); ++i) {
+                sink->write(canvas);
+                ++written;
+                ++repeated;
+            }
+            next_tick += std::chrono::duration_cast<Clock::duration>(period *
+                                                                     static_cast<double>(missed));
+        }
         const double elapsed = ms_since(t_start) / 1000.0;
-        if ((o.max_frames > 0 && static_cast<int>(render_ms.size()) >= o.max_frames) ||
+        if ((o.max_frames > 0 && written >= o.max_frames) ||
             (o.duration_s > 0 && elapsed >= o.duration_s)) {
             break;
         }
     }
     sink->commit();
-    const RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
+    RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
+    s.frames = written;
+    s.frames_repeated = repeated;
+    s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
     if (!o.stats_json.empty()) {
         write_stats(o.stats_json, o, s);
     }

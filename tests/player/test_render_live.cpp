@@ -78,4 +78,30 @@ TEST_F(PlayerLive, renders_a_published_face_then_holds_it_when_the_writer_goes) 
     EXPECT_GT(cv::sum(diff)[2], 2000.0) << "the open mouth never reached the picture";
 }
 
+TEST_F(PlayerLive, a_player_slower_than_its_fps_keeps_the_video_on_the_wall_clock) {
+    // 640x480 with 4x MSAA plus a PNG per frame is slower than 100 frames/s on a CPU renderer:
+    // the ticks missed while drawing repeat the last image, so the output still holds one frame
+    // per tick of --fps and lasts as long as the run (it stays in sync with the sender).
+    const fs::path out = dir_ / "slow";
+    const fs::path stats = dir_ / "slow.json";
+    const std::string cmd = std::string(FAP_PLAYER_NODE) +
+                            " --live --face-id nobody --duration 2 --fps 100 --size 640x480"
+                            " --msaa 4 --out " +
+                            out.string() + " --stats-json " + stats.string() + " > " +
+                            (dir_ / "slow.log").string() + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::ifstream in(stats);
+    const auto j = nlohmann::json::parse(in);
+    const int frames = j.at("frames").get<int>();
+    const int repeated = j.at("frames_repeated").get<int>();
+    EXPECT_GE(frames, 180) << repeated << " repeated";
+    EXPECT_LE(frames, 202) << repeated << " repeated";
+    std::size_t pngs = 0;
+    for (const auto& e : fs::directory_iterator(out)) {
+        pngs += e.path().extension() == ".png" ? 1U : 0U;
+    }
+    EXPECT_EQ(pngs, static_cast<std::size_t>(frames));
+    RecordProperty("frames_repeated", repeated);
+}
+
 }  // namespace

@@ -41,7 +41,8 @@ struct PlayerOptions {
 
 /// What an offline run measured. Times are per frame in milliseconds.
 struct RenderStats {
-    int frames = 0;
+    int frames = 0;           ///< frames written (live: one per tick of --fps)
+    int frames_repeated = 0;  ///< live: ticks missed while rendering, filled with the last image
     double render_ms_median = 0;  ///< deform + draw + readback
     double render_ms_p99 = 0;
     double frame_ms_median = 0;  ///< render plus encoding/writing the frame
