@@ -108,8 +108,13 @@ void BM_FapCodec_rate(benchmark::State& state, const fs::path& path, int quant) 
         }
     }
     const auto frames = static_cast<double>(std::max<std::size_t>(1, anim.frames.size()));
-    const double bpf = 8.0 * static_cast<double>(stream.size()) / frames;
+    // As fap_tool bitrate: the rate is the packets; the file adds its one-off header.
+    const double file_bpf = 8.0 * static_cast<double>(stream.size()) / frames;
+    const double bpf =
+            8.0 * static_cast<double>(stream.size() - fap::read_stream_info(stream).header_bytes) /
+            frames;
     state.counters["bits_per_frame"] = bpf;
+    state.counters["file_bits_per_frame"] = file_bpf;
     state.counters["kbit_per_s"] = bpf * anim.fps / 1000.0;
     state.counters["mean_abs_err"] = n > 0 ? sum / n : 0.0;
     state.counters["max_abs_err"] = max;
