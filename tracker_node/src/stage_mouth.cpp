@@ -2,6 +2,7 @@
 // Mouth stage (4.2): edges along the nose-to-jaw line, energy of edge combinations per mouth shape.
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "stage_util.hpp"
 #include "tracker/stages.hpp"
@@ -271,6 +272,19 @@ cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir, flo
                        detail::column_mean(gray, x, y + 3, 0)) -
                c;
     };
+    // The deepest of the rows y-radius..y+radius in column x: {depth, row}; the first wins ties.
+    auto deepest_row = [&](float x, float y, float radius) {
+        float bd = -1e9f;
+        float by = y;
+        for (float dy = -radius; dy <= radius; dy += 1) {
+            const float d = depth_at(x, y + dy);
+            if (d > bd) {
+                bd = d;
+                by = y + dy;
+            }
+        }
+        return std::pair{bd, by};
+    };
     // Settle on the darkest row near the start and take the depth over the first few columns.
     float y = start.y;
     float d0 = 0;
@@ -278,15 +292,7 @@ cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir, flo
     for (int k = 0; k < 4; ++k) {
         const float x = start.x + static_cast<float>(dir * k);
         y += k > 0 ? dy_step : 0.0f;
-        float bd = -1e9f;
-        float by = y;
-        for (float dy = -2; dy <= 2; dy += 1) {
-            const float d = depth_at(x, y + dy);
-            if (d > bd) {
-                bd = d;
-                by = y + dy;
-            }
-        }
+        const auto [bd, by] = deepest_row(x, y, 2);
         y = by;
         d0 += bd / 4.0f;
     }
@@ -303,15 +309,7 @@ cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir, flo
             break;
         }
         y += dy_step;
-        float bd = -1e9f;
-        float by = y;
-        for (float dy = -1; dy <= 1; dy += 1) {
-            const float d = depth_at(x, y + dy);
-            if (d > bd) {
-                bd = d;
-                by = y + dy;
-            }
-        }
+        const auto [bd, by] = deepest_row(x, y, 1);
         // One weak column is noise; two in a row end the line.
         if (bd < end_fraction * d0 && ++weak < 2) {
             y = by;
