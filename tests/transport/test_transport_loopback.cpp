@@ -61,7 +61,9 @@ TEST_F(TransportLoopback, eight_subscribers_get_all_500_frames_in_order) {
         ASSERT_EQ(s->read_line(10s), "ready");
     }
     ft::Participant participant(test_domain());
-    ft::FapWriter writer(participant, face);
+    // A burst to 8 processes on 2 cores (beside other ctest jobs) may starve a subscriber for
+    // more than the live budget of 100 ms; a recorder's budget keeps every frame.
+    ft::FapWriter writer(participant, face, {ft::Delivery::Reliable, 5000ms});
     ASSERT_TRUE(writer.wait_for_readers(kSubscribers, 10s)) << writer.matched_readers();
     for (std::uint32_t n = 0; n < kFrames; ++n) {
         ASSERT_TRUE(writer.publish(pattern_frame(n))) << "frame " << n;

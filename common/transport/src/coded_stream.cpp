@@ -14,7 +14,7 @@ struct CodedWriter::Impl {
     Impl(Participant& participant, std::string id, const WriterOptions& options)
         : face_id(std::move(id)),
           core(participant, fapcast_CodedStream_desc, kCodedStreamTopic,
-               detail::stream_writer_qos(options.delivery)) {}
+               detail::stream_writer_qos(options)) {}
     std::string face_id;
     detail::WriterCore core;
     std::uint32_t next_sequence = 0;

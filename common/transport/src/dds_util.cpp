@@ -48,9 +48,9 @@ Qos new_qos() {
     return qos;
 }
 
-void set_delivery(dds_qos_t* qos, Delivery delivery) {
+void set_delivery(dds_qos_t* qos, Delivery delivery, std::chrono::milliseconds max_blocking) {
     if (delivery == Delivery::Reliable) {
-        dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, to_dds(kMaxBlockingTime));
+        dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, to_dds(max_blocking));
         dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
     } else {
         dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -61,16 +61,17 @@ void set_delivery(dds_qos_t* qos, Delivery delivery) {
 
 }  // namespace
 
-Qos stream_writer_qos(Delivery delivery) {
+Qos stream_writer_qos(const WriterOptions& options) {
     Qos qos = new_qos();
-    set_delivery(qos.get(), delivery);
+    set_delivery(qos.get(), options.delivery, options.max_blocking_time);
     dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds(kLivelinessLease));
     return qos;
 }
 
 Qos stream_reader_qos(Delivery delivery) {
     Qos qos = new_qos();
-    set_delivery(qos.get(), delivery);
+    // A reader's max_blocking_time has no effect in DDS; the default keeps request/offer simple.
+    set_delivery(qos.get(), delivery, kMaxBlockingTime);
     return qos;
 }
 

@@ -41,7 +41,7 @@ struct QosDeleter {
 using Qos = std::unique_ptr<dds_qos_t, QosDeleter>;
 
 /// QoS of the stream writers/readers and of the face description (see qos.hpp for the why).
-[[nodiscard]] Qos stream_writer_qos(Delivery delivery);
+[[nodiscard]] Qos stream_writer_qos(const WriterOptions& options);
 [[nodiscard]] Qos stream_reader_qos(Delivery delivery);
 [[nodiscard]] Qos description_qos();
 

@@ -14,7 +14,7 @@ struct FapWriter::Impl {
     Impl(Participant& participant, std::string id, const WriterOptions& options)
         : face_id(std::move(id)),
           core(participant, fapcast_FapStream_desc, kFapStreamTopic,
-               detail::stream_writer_qos(options.delivery)) {}
+               detail::stream_writer_qos(options)) {}
     std::string face_id;
     detail::WriterCore core;
     fapcast_FapStream sample{};

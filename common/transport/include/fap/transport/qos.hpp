@@ -68,6 +68,9 @@ inline constexpr std::chrono::milliseconds kLivelinessLease{500};
 /// Writer settings for FapWriter / CodedWriter.
 struct WriterOptions {
     Delivery delivery = Delivery::Reliable;
+    /// Reliable only: how long publish() may wait for a slow reader before it drops the frame.
+    /// kMaxBlockingTime suits live use; a recorder that must not lose frames waits longer.
+    std::chrono::milliseconds max_blocking_time = kMaxBlockingTime;
 };
 
 /// Reader settings for FapReader / CodedReader / FaceDescriptionReader (delivery is ignored by
