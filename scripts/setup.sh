@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Makes a fresh Debian 12 machine ready for fapcast: installs the packages, then configures and builds.
-# Idempotent: packages already present are not reinstalled; the build is incremental.
+# Idempotent: packages already present are not reinstalled; the build is configured again and
+# built incrementally.
 # Usage: scripts/setup.sh [--no-build]    (env: BUILD_DIR=build, BUILD_TYPE=Release, CMAKE_ARGS=...)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,8 +37,8 @@ fi
 [ "${1:-}" = "--no-build" ] && exit 0
 
 build_dir=${BUILD_DIR:-build}
-if [ ! -f "$build_dir/build.ninja" ]; then
-  # shellcheck disable=SC2086
-  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" ${CMAKE_ARGS:-}
-fi
+# Configured every time (a no-op when nothing changed), so the flags asked for are the flags built
+# with, also in an old build folder.
+# shellcheck disable=SC2086
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" ${CMAKE_ARGS:-}
 cmake --build "$build_dir" -j"$(nproc)"

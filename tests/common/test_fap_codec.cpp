@@ -469,19 +469,33 @@ TEST(FapCodec, flipped_bits_are_rejected_or_decoded_without_a_crash) {
 }
 
 TEST(FapCodec, random_packets_never_crash_the_decoder) {
+    // Junk must either be rejected with InputError (and leave the decoder waiting for an intra
+    // packet) or decode to a frame inside the FAP table's ranges; nothing else may come out.
     Rng rng(1234);
+    int rejected = 0;
+    int accepted = 0;
     for (int trial = 0; trial < 3000; ++trial) {
         Bytes junk(rng() % 64);
         for (auto& b : junk) {
             b = static_cast<std::uint8_t>(rng());
         }
         FapDecoder dec;
-        try {
-            (void)dec.decode(junk);
-            (void)dec.decode(junk);
-        } catch (const InputError&) {
+        for (int pass = 0; pass < 2; ++pass) {
+            try {
+                const FapFrame f = dec.decode(junk);
+                ++accepted;
+                EXPECT_TRUE(dec.has_reference()) << "trial " << trial;
+                EXPECT_TRUE(range_violations(f).empty()) << "trial " << trial;
+            } catch (const InputError&) {
+                ++rejected;
+                EXPECT_FALSE(dec.has_reference()) << "trial " << trial;
+            }
         }
     }
+    // Most junk is not a valid packet (a predicted packet has no reference, lengths do not add
+    // up); the decoder must say so rather than make up frames.
+    EXPECT_EQ(rejected + accepted, 6000);
+    EXPECT_GT(rejected, 5000) << accepted << " junk packets decoded";
 }
 
 TEST(FapCodec, bad_stream_headers_name_the_problem) {

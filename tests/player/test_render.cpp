@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <numbers>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "player/offscreen_renderer.hpp"
 #include "render_test_util.hpp"
@@ -220,7 +221,22 @@ TEST(OffscreenRenderer, msaa_renders_the_same_picture) {
     const cv::Mat b = render(aa, f.mesh, f.mesh.positions);
     cv::Mat diff;
     cv::absdiff(a, b, diff);
-    EXPECT_LT(cv::mean(diff)[0], 4.0);
+    EXPECT_LT(cv::mean(diff)[0], 4.0);  // the same picture...
+    // ...with smoothed silhouettes: MSAA changes pixels, and only where the plain image has an
+    // edge (a renderer that ignored the sample count would give a == b and fail here).
+    cv::Mat gray_a;
+    cv::cvtColor(a, gray_a, cv::COLOR_BGR2GRAY);
+    cv::Mat edges;
+    cv::morphologyEx(gray_a, edges, cv::MORPH_GRADIENT, cv::Mat());
+    cv::Mat near_edge = edges > 24;
+    cv::dilate(near_edge, near_edge, cv::Mat());
+    cv::Mat changed;
+    cv::cvtColor(diff, changed, cv::COLOR_BGR2GRAY);
+    changed = changed > 8;
+    const int n_changed = cv::countNonZero(changed);
+    const int n_changed_on_edges = cv::countNonZero(changed & near_edge);
+    EXPECT_GT(n_changed, 40) << "MSAA left every pixel as it was";
+    EXPECT_GT(n_changed_on_edges, 0.9 * n_changed) << "MSAA changed pixels away from edges";
 }
 
 TEST(OffscreenRenderer, rejects_bad_sizes_and_mismatched_buffers) {
