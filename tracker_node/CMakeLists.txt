@@ -7,6 +7,8 @@ add_library(tracker_core STATIC
   src/stage_eyes.cpp
   src/stage_mouth.cpp
   src/face_tracker.cpp
+  src/face_signature.cpp
+  src/intensity_normalizer.cpp
   src/track_eyes.cpp
   src/track_mouth.cpp
   src/fap_conversion.cpp

@@ -3,6 +3,7 @@
 // frames.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -333,6 +334,81 @@ TEST(FaceTracker, lost_face_holds_neutral_and_recovers) {
     EXPECT_NE(r.state, TrackState::Lost);
     EXPECT_NEAR(r.head_translation.x, 20, 1.0);
     EXPECT_NEAR(r.head_translation.y, 10, 1.0);
+}
+
+TEST(FaceTracker, face_gone_is_lost_at_once_and_found_again) {
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    (void)t.track(draw_face({}));
+    // A cut to black: no face, so the very first such frame is Lost (neutral FAPs), not a
+    // measurement of the dark.
+    const cv::Mat black(240, 320, CV_8UC1, cv::Scalar(0));
+    EXPECT_EQ(t.track(black).state, TrackState::Lost);
+    for (int i = 0; i < 10; ++i) {
+        EXPECT_EQ(t.track(black).state, TrackState::Lost) << i;
+    }
+    // Back, somewhere else: found on the first frame it is there, at its new place.
+    const TrackResult r = t.track(draw_face({{-15, 8}}));
+    EXPECT_NE(r.state, TrackState::Lost);
+    EXPECT_NEAR(r.head_translation.x, -15, 1.0);
+    EXPECT_NEAR(r.head_translation.y, 8, 1.0);
+    EXPECT_NEAR(r.point(P::LeftPupil)->x, t.neutral().point(P::LeftPupil)->x - 15, 1.0);
+}
+
+TEST(FaceTracker, a_dim_copy_tracks_like_the_bright_one) {
+    // The same face at a quarter of the brightness with a darkening gamma, as from a webcam in a
+    // dim room: the intensity normalisation gives the stages the contrast they were tuned at.
+    cv::Mat lut(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v) {
+        lut.at<std::uint8_t>(v) =
+                cv::saturate_cast<std::uint8_t>(255.0 * 0.25 * std::pow(v / 255.0, 2.0));
+    }
+    const auto dim = [&](const cv::Mat& g) {
+        cv::Mat out;
+        cv::LUT(g, lut, out);
+        return out;
+    };
+    FaceTracker bright(synthetic_boxes(), draw_face({}));
+    FaceTracker dark(synthetic_boxes(), dim(draw_face({})));
+    for (const cv::Point2f s : {cv::Point2f(2, 1), cv::Point2f(4, -2), cv::Point2f(-3, 2)}) {
+        const TrackResult a = bright.track(draw_face({s}));
+        const TrackResult b = dark.track(dim(draw_face({s})));
+        EXPECT_EQ(b.state, a.state);
+        EXPECT_EQ(b.left_eye, EyeState::Open) << "a dark frame is not a closed eye";
+        for (const P p : {P::LeftPupil, P::RightPupil, P::LeftLipCorner, P::RightLipCorner}) {
+            ASSERT_TRUE(a.point(p) && b.point(p));
+            EXPECT_LT(cv::norm(*a.point(p) - *b.point(p)), 1.0) << static_cast<int>(p);
+        }
+    }
+}
+
+TEST(FaceTracker, small_and_large_faces_track_alike) {
+    // The stages work on a face resampled to their tuned size: the face at half and at twice the
+    // size gives the same points (in its own pixels) within a pixel of the original's.
+    const cv::Mat base = draw_face({});
+    for (const double f : {0.5, 2.0}) {
+        const auto at_scale = [&](const cv::Mat& g) {
+            cv::Mat out;
+            cv::resize(g, out, cv::Size(), f, f, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+            return out;
+        };
+        InitBoxes b = synthetic_boxes();
+        for (cv::Rect* r :
+             {&b.left_pupil, &b.right_pupil, &b.left_brow, &b.right_brow, &b.nose, &b.mouth}) {
+            *r = cv::Rect(static_cast<int>(r->x * f), static_cast<int>(r->y * f),
+                          static_cast<int>(r->width * f), static_cast<int>(r->height * f));
+        }
+        split_mouth_box(b);
+        FaceTracker ref(synthetic_boxes(), base);
+        FaceTracker t(b, at_scale(base));
+        const TrackResult a = ref.track(draw_face({{3, 2}}));
+        const TrackResult r = t.track(at_scale(draw_face({{3, 2}})));
+        ASSERT_NE(r.state, TrackState::Lost) << f;
+        for (const P p : {P::LeftPupil, P::RightPupil, P::LeftLipCorner, P::RightLipCorner}) {
+            ASSERT_TRUE(a.point(p) && r.point(p));
+            EXPECT_LT(cv::norm(*a.point(p) * f - *r.point(p)), 1.0 * std::max(1.0, f))
+                    << "scale " << f << " point " << static_cast<int>(p);
+        }
+    }
 }
 
 // ---- FAP conversion: units and signs -------------------------------------------------------

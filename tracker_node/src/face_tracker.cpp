@@ -62,6 +62,32 @@ using detail::idx;
 using detail::norm;
 using detail::P;
 
+// Inter-ocular distance (px) the stages are tuned at, and the range tracked without resampling.
+constexpr float kCanonicalIod = 55.0f;
+constexpr float kMinNativeIod = 45.0f;
+constexpr float kMaxNativeIod = 80.0f;
+// Face-region similarity to the init face (FaceSignature) below which the face is not there,
+// and above which a candidate found while lost is taken as the face; candidates tried per frame.
+constexpr float kPresentSimilarity = 0.25f;
+constexpr float kReacquireSimilarity = 0.55f;
+constexpr int kReacquireCandidates = 3;
+// The face region's scale is probed at +-4 % each frame, and 15 % of the best offset is taken:
+// a slow pull that keeps the pupil-line scale from drifting, not a measurement of its own.
+constexpr float kScaleProbe = 0.04f;
+constexpr float kScaleGain = 0.15f;
+
+// Offset (-1..1, in probe steps) of the best of three probes a, b (centre), c: the parabola's
+// vertex, or the better side when the centre is not a maximum.
+float probe_peak(float a, float b, float c) {
+    const float den = a - 2 * b + c;
+    if (den >= 0) {
+        return a > c ? -1.0f : (c > a ? 1.0f : 0.0f);
+    }
+    return std::clamp(0.5f * (a - c) / den, -1.0f, 1.0f);
+}
+// Share of each frame in the face's intensity statistics (about 0.2 s of memory at 25 fps).
+constexpr float kIntensitySmoothing = 0.2f;
+
 void require_gray(const cv::Mat& g, const char* what) {
     if (g.empty() || g.type() != CV_8UC1) {
         throw fap::InputError(
@@ -83,12 +109,61 @@ cv::Rect FaceTracker::Impl::to_work(const cv::Rect& r) const {
             std::max(1, static_cast<int>(std::lround(static_cast<float>(r.height) / k)))};
 }
 
-void FaceTracker::Impl::make_work(const cv::Mat& gray) {
-    if (k == 1.0f) {
-        work = gray;
-    } else {
-        cv::resize(gray, work, cv::Size(), 1.0 / k, 1.0 / k, cv::INTER_AREA);
+namespace {
+
+// The head frame (anchor, rotation, scale) as a map from face-signature thumbnail pixels to
+// work pixels, with the region's bounding box.
+detail::FaceSignature::Placement place_face(const cv::Rect2f& box, cv::Point2f anchor, float theta,
+                                            float scale) {
+    using Sig = detail::FaceSignature;
+    const float c = std::cos(theta) * scale;
+    const float s = std::sin(theta) * scale;
+    const float sx = box.width / static_cast<float>(Sig::kWidth);
+    const float sy = box.height / static_cast<float>(Sig::kHeight);
+    const cv::Point2f o = anchor + cv::Point2f(c * box.x - s * box.y, s * box.x + c * box.y);
+    Sig::Placement p;
+    p.to_image = cv::Matx23f(c * sx, -s * sy, o.x, s * sx, c * sy, o.y);
+    float x0 = o.x;
+    float x1 = o.x;
+    float y0 = o.y;
+    float y1 = o.y;
+    for (const cv::Point2f corner : {cv::Point2f(box.width, 0), cv::Point2f(0, box.height),
+                                     cv::Point2f(box.width, box.height)}) {
+        const cv::Point2f q =
+                o + cv::Point2f(c * corner.x - s * corner.y, s * corner.x + c * corner.y);
+        x0 = std::min(x0, q.x);
+        x1 = std::max(x1, q.x);
+        y0 = std::min(y0, q.y);
+        y1 = std::max(y1, q.y);
     }
+    p.bounds =
+            cv::Rect(cv::Point(static_cast<int>(std::floor(x0)), static_cast<int>(std::floor(y0))),
+                     cv::Point(static_cast<int>(std::ceil(x1)), static_cast<int>(std::ceil(y1))));
+    return p;
+}
+
+}  // namespace
+
+detail::FaceSignature::Placement FaceTracker::Impl::face_placement() const {
+    return place_face(face_box0, anchor(), theta, scale);
+}
+
+detail::FaceSignature::Placement FaceTracker::Impl::face_placement_at(
+        cv::Point2f nose_top_left) const {
+    return place_face(face_box0, nose_top_left + anchor_off, 0, 1);
+}
+
+void FaceTracker::Impl::make_work(const cv::Mat& gray, float smoothing) {
+    if (k == 1.0f) {
+        scaled = gray;
+    } else {
+        cv::resize(gray, scaled, cv::Size(), 1.0 / k, 1.0 / k,
+                   k > 1.0f ? cv::INTER_AREA : cv::INTER_LINEAR);
+    }
+    if (smoothing > 0) {
+        intensity.update(scaled, face_box(), smoothing);
+    }
+    intensity.apply(scaled, work);
 }
 
 void FaceTracker::Impl::learn(const cv::Mat& gray) {
@@ -96,16 +171,23 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     validate_init_boxes(boxes, frame_size);
     const float iod_img =
             norm(detail::center(boxes.left_pupil) - detail::center(boxes.right_pupil));
-    // The stages are tuned for faces with about 55 px between the pupils; bigger faces are
-    // processed on a reduced copy so the per-frame cost stays bounded.
-    k = iod_img > 80.0f ? iod_img / 55.0f : 1.0f;
-    make_work(gray);
-    const cv::Mat& g = work;
-
-    const cv::Rect nose = to_work(boxes.nose) & cv::Rect(0, 0, g.cols, g.rows);
-    nose_templ = g(nose).clone();
+    // The stages are tuned for faces with about 55 px between the pupils (their windows, edge
+    // widths and smoothness costs are in pixels): a face much smaller or bigger is tracked on a
+    // copy resampled to that size, which also keeps the cost of a big face bounded.
+    k = iod_img > kMaxNativeIod || iod_img < kMinNativeIod ? iod_img / kCanonicalIod : 1.0f;
+    const cv::Rect nose = to_work(boxes.nose) & cv::Rect(0, 0, frame_size.width, frame_size.height);
     nose_tl0 = nose_tl = {static_cast<float>(nose.x), static_cast<float>(nose.y)};
     anchor_off = detail::center(cv::Rect(0, 0, nose.width, nose.height));
+    // The face region whose gray levels are normalised: brows to below the mouth, eye to eye.
+    const cv::Rect face = to_work(boxes.left_brow | boxes.right_brow | boxes.left_pupil |
+                                  boxes.right_pupil | boxes.nose | boxes.mouth);
+    face_box0 =
+            cv::Rect2f(cv::Point2f(face.tl()) - anchor(),
+                       cv::Size2f(static_cast<float>(face.width), static_cast<float>(face.height)));
+    make_work(gray, 1.0f);
+    const cv::Mat& g = work;
+    nose_templ = g(nose).clone();
+    signature = detail::FaceSignature(g, face_placement());
 
     cv::Point2f pl;
     cv::Point2f pr;
@@ -219,43 +301,93 @@ TrackResult FaceTracker::Impl::lost_result() {
     return r;
 }
 
-TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
-    make_work(gray);
-    const cv::Mat& g = work;
-    if (lost) {
-        // Recovery: search the whole frame for the nose texture; the face returns at its size.
-        cv::matchTemplate(g, nose_templ, score_buf, cv::TM_CCOEFF_NORMED);
+bool FaceTracker::Impl::reacquire() {
+    // The nose texture's best matches over the whole frame, each checked against the face
+    // signature: a nose-like patch elsewhere (a collar, a hand) is not the face.
+    cv::matchTemplate(work, nose_templ, score_buf, cv::TM_CCOEFF_NORMED);
+    float best_sim = -1;
+    cv::Point2f best_tl;
+    const int suppress = std::max(nose_templ.cols, nose_templ.rows);
+    for (int candidate = 0; candidate < kReacquireCandidates; ++candidate) {
         double mv = 0;
         cv::Point mp;
         cv::minMaxLoc(score_buf, nullptr, &mv, nullptr, &mp);
-        if (mv < opt.min_nose_score + 0.15) {
-            return lost_result();
+        if (mv < opt.min_nose_score) {
+            break;
         }
-        lost = false;
-        fail_count = 0;
-        nose_tl = {static_cast<float>(mp.x), static_cast<float>(mp.y)};
-        nose_vel = {0, 0};
-        theta = 0;
-        scale = 1;
-        rel = rel0;
-        have_mouth = false;
+        const cv::Point2f tl(static_cast<float>(mp.x), static_cast<float>(mp.y));
+        const float sim = signature.similarity(work, face_placement_at(tl));
+        if (sim > best_sim) {
+            best_sim = sim;
+            best_tl = tl;
+        }
+        cv::rectangle(
+                score_buf,
+                cv::Rect(mp.x - suppress, mp.y - suppress, 2 * suppress + 1, 2 * suppress + 1),
+                cv::Scalar(-1), cv::FILLED);
+    }
+    if (best_sim < kReacquireSimilarity) {
+        return false;
+    }
+    lost = false;
+    fail_count = 0;
+    nose_tl = best_tl;
+    nose_vel = {0, 0};
+    theta = 0;
+    scale = 1;
+    rel = rel0;
+    have_mouth = false;
+    for (detail::EyeModel& e : eyes) {
+        e.pupil_held_run = 0;
+        e.brow_held_run = 0;
+    }
+    return true;
+}
+
+TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
+    // While lost the face region holds something else: the mapping stays the face's.
+    make_work(gray, lost ? 0.0f : kIntensitySmoothing);
+    const cv::Mat& g = work;
+    if (lost && !reacquire()) {
+        return lost_result();
     }
     const int rn = std::max(5, static_cast<int>(std::lround(0.3f * iod0 * opt.search_scale)));
     const TemplateMatch nm = match_template_near(g, nose_templ, nose_tl + nose_vel, rn, score_buf);
-    if (nm.score < opt.min_nose_score) {
+    const bool nose_found = nm.score >= opt.min_nose_score;
+    if (nose_found) {
+        nose_vel = 0.5f * (nm.top_left - nose_tl);
+        nose_tl = nm.top_left;
+    }
+    // The nose alone is a small patch that also matches a cheek or a hand; the whole face
+    // region must still look like the person's face.
+    similarity = signature.similarity(g, face_placement());
+    const bool face_there = similarity >= kPresentSimilarity;
+    if (!nose_found || !face_there) {
         if (++fail_count >= opt.lost_frames_to_reset) {
-            lost = true;
+            lost = true;  // from the next frame on, the whole frame is searched
+        }
+        // No face, nothing to measure: this frame is Lost (neutral FAPs), whatever the nose
+        // patch matched. A weak nose match alone is measured where the face was predicted.
+        if (lost || !face_there) {
             return lost_result();
         }
     } else {
         fail_count = 0;
-        nose_vel = 0.5f * (nm.top_left - nose_tl);
-        nose_tl = nm.top_left;
     }
     TrackResult r;
     r.frame_index = frame;
     r.confidence = std::clamp(nm.score, 0.0f, 1.0f);
     measure(r);
+    if (nose_found) {
+        // The face region's scale, for the next frame: the pupil line alone drifts when a pupil
+        // slides onto an eye corner (compressed video), and nothing else measures the face's size.
+        const float mid = signature.similarity(g, face_placement());
+        const float lo = signature.similarity(
+                g, place_face(face_box0, anchor(), theta, scale * (1 - kScaleProbe)));
+        const float hi = signature.similarity(
+                g, place_face(face_box0, anchor(), theta, scale * (1 + kScaleProbe)));
+        scale *= 1 + kScaleGain * kScaleProbe * probe_peak(lo, mid, hi);
+    }
     return r;
 }
 

@@ -10,6 +10,8 @@
 #include <optional>
 #include <vector>
 
+#include "face_signature.hpp"
+#include "intensity_normalizer.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/stages.hpp"
 
@@ -90,8 +92,12 @@ struct FaceTracker::Impl {
     InitBoxes boxes;
     TrackerOptions opt;
     cv::Size frame_size;
-    float k = 1;  // image pixels per work pixel
-    cv::Mat work;
+    float k = 1;     // image pixels per work pixel
+    cv::Mat scaled;  // the frame at work scale, as it came
+    cv::Mat work;    // the same with the face's gray levels normalised: what the stages read
+    detail::IntensityNormalizer intensity;
+    cv::Rect2f face_box0;  // the face region (brows to chin) relative to the anchor, neutral
+    detail::FaceSignature signature;  // that region on the init frame: is the face still there?
 
     // Neutral face, work coordinates.
     cv::Mat nose_templ;
@@ -117,7 +123,8 @@ struct FaceTracker::Impl {
     std::array<cv::Point2f, kNumTrackedPoints> rel{};
     MouthFit last_mouth;
     bool have_mouth = false;
-    int fail_count = 0;
+    int fail_count = 0;    // consecutive frames the nose was not found or the face not there
+    float similarity = 1;  // of the face region to the signature, this frame
     bool lost = false;
     std::uint32_t frame = 0;
     cv::Mat score_buf;
@@ -139,7 +146,19 @@ struct FaceTracker::Impl {
         return {(w.x + 0.5f) * k - 0.5f, (w.y + 0.5f) * k - 0.5f};
     }
     cv::Rect to_work(const cv::Rect& r) const;
-    void make_work(const cv::Mat& gray);
+    /// The face region in the head frame as it is now (work pixels).
+    detail::FaceSignature::Placement face_placement() const;
+    /// Its bounding box.
+    cv::Rect face_box() const { return face_placement().bounds; }
+    /// The face region if the nose template's top-left were at `nose_top_left`, level and at
+    /// the neutral scale (re-acquisition).
+    detail::FaceSignature::Placement face_placement_at(cv::Point2f nose_top_left) const;
+    /// Lost: looks for the person's face in the whole frame; true if it was found (the head
+    /// frame is reset there).
+    bool reacquire();
+    /// work = the frame at work scale with its gray levels normalised; `smoothing` is the share
+    /// of this frame in the face's intensity statistics (0 keeps the mapping as it is).
+    void make_work(const cv::Mat& gray, float smoothing);
 
     // Init (face_tracker.cpp orchestrates; each feature learns in its own file).
     void learn(const cv::Mat& gray);
