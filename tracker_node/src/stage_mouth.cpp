@@ -130,11 +130,6 @@ MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, 
     m.lip_line = static_cast<float>(bi) +
                  detail::parabola_peak(valley(p, bi - 1), best, valley(p, bi + 1));
     m.line_depth = std::max(3.0f, best);
-    {
-        const float level = at(p, bi) + kGapLevel * m.line_depth;
-        m.line_up = valley_extent(p, m.lip_line, level, -1, max_lip);
-        m.line_down = valley_extent(p, m.lip_line, level, +1, max_lip);
-    }
     std::vector<Edge> edges;
     extract_edges(p, 0.5f, edges);
     float bu = 0;
@@ -221,11 +216,13 @@ MouthFit fit_mouth(const std::vector<float>& p, const MouthModel& m, float shift
         }
         const float c = static_cast<float>(i) +
                         detail::parabola_peak(valley(p, i - 1), v, valley(p, i + 1));
-        // A slightly parted mouth is still one valley, only wider than the neutral line: its
-        // extent above and below beyond the neutral one gives the inner lips.
+        // The inner lip contours are the edges of the dark line between the lips: where the
+        // profile climbs back out of the valley. A slightly parted mouth is still one valley,
+        // only wider. (The line's own width was once taken off, which put both inner lips on the
+        // valley bottom of a closed mouth, 1-2 px inside the contours the GT marks.)
         const float level = at(p, i) + kGapLevel * v;
-        const float up = std::max(0.0f, valley_extent(p, c, level, -1, 8) - m.line_up);
-        const float down = std::max(0.0f, valley_extent(p, c, level, +1, 8) - m.line_down);
+        const float up = valley_extent(p, c, level, -1, 8);
+        const float down = valley_extent(p, c, level, +1, 8);
         consider(MouthShape::Closed, c - kGapGain * up, c + kGapGain * down,
                  v / m.line_depth + 0.15f);
     }

@@ -117,7 +117,6 @@ struct MouthModel {
     float upper_sign = -1;  ///< sign of the edge at the upper contour
     float lower_sign = 1;   ///< sign at the lower contour
     float upper_strength = 1, lower_strength = 1, line_depth = 1;
-    float line_up = 0, line_down = 0;  ///< neutral lip line's half-depth extent above/below (px)
 };
 /// Learns the model from a neutral profile: the deepest valley between the given index range is
 /// the lip line, the strongest edges above/below it within `max_lip` are the outer contours.
