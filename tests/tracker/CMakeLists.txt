@@ -25,11 +25,16 @@ gtest_discover_tests(test_tracker_core PROPERTIES LABELS unit DISCOVERY_TIMEOUT 
 add_executable(eval_franck eval_franck.cpp)
 target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcodecs opencv_imgproc opencv_videoio
                       fap_warnings)
-# eval_robustness: the tracker on degraded copies of franck (dim, compressed, noise, size, roll,
-# absence), scored as eval_tracking scores; the ctest guards its figures (robustness_thresholds.json).
-add_executable(eval_robustness eval_robustness.cpp)
-target_include_directories(eval_robustness PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
-target_link_libraries(eval_robustness PRIVATE tracker::core fap::core opencv_imgcodecs
-                      opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
-                      fap_warnings)
-target_compile_definitions(eval_robustness PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+# eval_robustness: the tracker on degraded copies of franck (dim, low-bit-rate H.264, noise, size,
+# roll, absence), scored as eval_tracking scores. libavcodec (libx264) comes with libopencv-dev.
+pkg_check_modules(LIBAV QUIET IMPORTED_TARGET libavcodec libavutil)
+if(LIBAV_FOUND)
+  add_executable(eval_robustness eval_robustness.cpp degraded_video.cpp)
+  target_include_directories(eval_robustness PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
+  target_link_libraries(eval_robustness PRIVATE tracker::core fap::core PkgConfig::LIBAV
+                        opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
+                        fap_warnings)
+  target_compile_definitions(eval_robustness PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+else()
+  message(STATUS "libavcodec/libavutil not found: eval_robustness and its test are not built")
+endif()

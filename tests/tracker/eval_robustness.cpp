@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "degraded_video.hpp"
 #include "fap/error.hpp"
 #include "franck_gt.hpp"
 #include "tool_json.hpp"
@@ -35,126 +36,16 @@ using fap::tools::TrackingScore;
 using tracker::TrackedPoint;
 using tracker::TrackResult;
 using tracker::TrackState;
+using tracker::test::Degradation;
+using tracker::test::DegradationKind;
 
 constexpr int kSkippedReturnCode = 77;  // ctest SKIP_RETURN_CODE: the shared data is absent
 constexpr int kCheckFailedReturnCode = 3;
-constexpr int kReportFirst = 2500;            // tune = 0-2499, report = 2500-4997
-constexpr int kExcludedFrame = 3977;          // broken GT (eval_tracking's default --exclude)
-constexpr int kGapFrames = 50;                // 2 s at 25 fps
-constexpr std::array kGapBefore{1000, 3500};  // one absence in each half
+constexpr int kReportFirst = 2500;    // tune = 0-2499, report = 2500-4997
+constexpr int kExcludedFrame = 3977;  // broken GT (eval_tracking's default --exclude)
 constexpr int kAfterReturnFrames = 500;
 constexpr double kReacquiredIod = 0.05;  // both pupils within 5 % of the IOD
 constexpr double kFps = 25;
-
-// --- the conditions -----------------------------------------------------------------------------
-
-enum class Kind { Clean, Dim, Compressed, Noise, Scale, Roll, Absence };
-
-struct Condition {
-    std::string name;
-    Kind kind;
-    std::string what;  // for --help, the table and the JSON
-};
-
-// Settings: each at least as hard as the table in issue 8 (dim room, strong compression, ...).
-constexpr double kDimGain = 0.33;
-constexpr double kDimGamma = 1.6;
-constexpr int kJpegQuality = 10;
-constexpr double kNoiseSigma = 10;
-constexpr double kRollDeg = 8;
-
-const std::vector<Condition>& conditions() {
-    static const std::vector<Condition> kConditions{
-            {"clean", Kind::Clean, "the video as decoded"},
-            {"dim", Kind::Dim, "dim room: 255 * 0.33 * (v / 255)^1.6, 8-bit (white -> 84)"},
-            {"compressed", Kind::Compressed,
-             "strong 8x8-DCT compression: every frame JPEG quality 10 (cv::imencode)"},
-            {"noise", Kind::Noise, "sensor noise: Gaussian, sigma 10 gray levels, fixed seed"},
-            {"large", Kind::Scale, "face twice as large: frame upscaled 2x (720x576, bilinear)"},
-            {"small", Kind::Scale, "face at 2/3 size: frame downscaled (240x192, area)"},
-            {"roll8", Kind::Roll,
-             "head roll: frame rotated 8 degrees counter-clockwise about the face centre"},
-            {"absence", Kind::Absence,
-             "face gone 2 s: 50 black frames inserted before frames 1000 and 3500"},
-    };
-    return kConditions;
-}
-
-/// Degrades one condition's frames and maps GT points into the degraded frame.
-class Degrader {
-public:
-    Degrader(const Condition& c, cv::Size in_size, cv::Point2f face_centre)
-        : kind_(c.kind), out_size_(in_size), rng_(0x5eed) {
-        if (c.name == "large" || c.name == "small") {
-            const double s = c.name == "large" ? 2.0 : 2.0 / 3.0;
-            out_size_ = cv::Size(static_cast<int>(std::lround(in_size.width * s)),
-                                 static_cast<int>(std::lround(in_size.height * s)));
-            // cv::resize maps pixel centres: x' + 0.5 = s (x + 0.5).
-            const double sx = static_cast<double>(out_size_.width) / in_size.width;
-            const double sy = static_cast<double>(out_size_.height) / in_size.height;
-            geometry_ = cv::Matx23d(sx, 0, 0.5 * sx - 0.5, 0, sy, 0.5 * sy - 0.5);
-        } else if (kind_ == Kind::Roll) {
-            const cv::Mat r = cv::getRotationMatrix2D(face_centre, kRollDeg, 1.0);
-            geometry_ = cv::Matx23d(r.ptr<double>(0)[0], r.ptr<double>(0)[1], r.ptr<double>(0)[2],
-                                    r.ptr<double>(1)[0], r.ptr<double>(1)[1], r.ptr<double>(1)[2]);
-        }
-        if (kind_ == Kind::Dim) {
-            lut_.create(1, 256, CV_8U);
-            for (int v = 0; v < 256; ++v) {
-                lut_.at<uchar>(v) =
-                        cv::saturate_cast<uchar>(255.0 * kDimGain * std::pow(v / 255.0, kDimGamma));
-            }
-        }
-    }
-
-    [[nodiscard]] cv::Size size() const { return out_size_; }
-
-    void apply(const cv::Mat& gray, cv::Mat& out) {
-        switch (kind_) {
-            case Kind::Clean:
-            case Kind::Absence:
-                gray.copyTo(out);
-                return;
-            case Kind::Dim:
-                cv::LUT(gray, lut_, out);
-                return;
-            case Kind::Compressed:
-                cv::imencode(".jpg", gray, jpeg_, {cv::IMWRITE_JPEG_QUALITY, kJpegQuality});
-                cv::imdecode(jpeg_, cv::IMREAD_GRAYSCALE, &out);
-                return;
-            case Kind::Noise:
-                noise_.create(gray.size(), CV_32F);
-                rng_.fill(noise_, cv::RNG::NORMAL, 0, kNoiseSigma);
-                gray.convertTo(work_, CV_32F);
-                work_ += noise_;
-                work_.convertTo(out, CV_8U);
-                return;
-            case Kind::Scale:
-                cv::resize(gray, out, out_size_, 0, 0,
-                           out_size_.width > gray.cols ? cv::INTER_LINEAR : cv::INTER_AREA);
-                return;
-            case Kind::Roll:
-                cv::warpAffine(gray, out, cv::Mat(geometry_), out_size_, cv::INTER_LINEAR,
-                               cv::BORDER_REPLICATE);
-                return;
-        }
-    }
-
-    [[nodiscard]] std::vector<cv::Point2f> map(const std::vector<cv::Point2f>& pts) const {
-        std::vector<cv::Point2f> out;
-        cv::transform(pts, out, cv::Mat(geometry_));
-        return out;
-    }
-
-private:
-    Kind kind_;
-    cv::Size out_size_;
-    cv::Matx23d geometry_{1, 0, 0, 0, 1, 0};
-    cv::Mat lut_;
-    cv::RNG rng_;
-    cv::Mat noise_, work_;
-    std::vector<uchar> jpeg_;
-};
 
 // --- one condition's tracker and figures --------------------------------------------------------
 
@@ -179,6 +70,44 @@ fap::tools::TrackedPoints tracked_points(const TrackResult& r) {
     return out;
 }
 
+/// The face of `frame` (degraded) zoomed to about 400 px, GT points green, tracked points red.
+void write_snapshot(const std::string& path, const cv::Mat& frame, const GtFrame& g,
+                    const TrackResult& r, const std::string& label) {
+    const double iod = fap::tools::gt_iod(g);
+    Pt c{0, 0};
+    for (const Pt& p : g) {
+        c.x += p.x / static_cast<double>(g.size());
+        c.y += p.y / static_cast<double>(g.size());
+    }
+    const cv::Rect roi =
+            cv::Rect(static_cast<int>(c.x - 1.3 * iod), static_cast<int>(c.y - 1.3 * iod),
+                     static_cast<int>(2.6 * iod), static_cast<int>(2.6 * iod)) &
+            cv::Rect(0, 0, frame.cols, frame.rows);
+    const double zoom = 400.0 / std::max(1, roi.width);
+    cv::Mat big;
+    cv::resize(frame(roi), big, cv::Size(), zoom, zoom, cv::INTER_CUBIC);
+    cv::cvtColor(big, big, cv::COLOR_GRAY2BGR);
+    const auto mark = [&](Pt p, const cv::Scalar& colour) {
+        cv::circle(big,
+                   cv::Point(static_cast<int>((p.x - roi.x + 0.5) * zoom),
+                             static_cast<int>((p.y - roi.y + 0.5) * zoom)),
+                   3, colour, -1);
+    };
+    for (const auto& feat : fap::tools::scored_features()) {
+        mark(feat.point(g), {0, 255, 0});
+    }
+    for (const auto& p : r.points) {
+        if (p) {
+            mark({p->x, p->y}, {0, 0, 255});
+        }
+    }
+    cv::putText(big, label + " " + std::string(tracker::to_string(r.state)), {5, 20},
+                cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 255, 255}, 1);
+    if (!cv::imwrite(path, big)) {
+        throw fap::InputError("cannot write snapshot '" + path + "' (does --snap-dir exist?)");
+    }
+}
+
 /// What happened around the absence in the scored half.
 struct AbsenceFigures {
     int before_frame = 0;
@@ -191,11 +120,11 @@ struct AbsenceFigures {
 
 class ConditionRun {
 public:
-    ConditionRun(const Condition& c, cv::Size in_size, cv::Point2f face_centre)
+    ConditionRun(const Degradation& c, cv::Size in_size, cv::Point2f face_centre)
         : condition_(c), degrader_(c, in_size, face_centre), score_(kFps) {}
 
-    [[nodiscard]] const Condition& condition() const { return condition_; }
-    [[nodiscard]] const Degrader& degrader() const { return degrader_; }
+    [[nodiscard]] const Degradation& condition() const { return condition_; }
+    [[nodiscard]] const tracker::test::FrameDegrader& degrader() const { return degrader_; }
 
     /// Builds the tracker on (degraded) frame 0; records the error instead of throwing.
     void init(const cv::Mat& gray0, const std::vector<cv::Point2f>& gt0, bool auto_init) {
@@ -218,20 +147,28 @@ public:
         }
     }
 
+    /// Every `every`-th scored frame goes to `dir` as a snapshot (write_snapshot).
+    void snapshots(const std::string& dir, int every) {
+        snap_dir_ = dir;
+        snap_every_ = every;
+    }
+
     /// Tracks source frame `frame` (after the inserted black frames, for `absence`); scores it when
     /// `scored` and its GT is valid.
     void step(const cv::Mat& gray, int frame, const std::vector<cv::Point2f>* gt, bool scored) {
         if (!tracker_) {
             return;
         }
-        if (condition_.kind == Kind::Absence &&
-            std::find(kGapBefore.begin(), kGapBefore.end(), frame) != kGapBefore.end()) {
+        if (condition_.kind == DegradationKind::Absence &&
+            std::find(tracker::test::absence_gap_starts().begin(),
+                      tracker::test::absence_gap_starts().end(),
+                      frame) != tracker::test::absence_gap_starts().end()) {
             black_.create(degrader_.size(), CV_8UC1);
             black_.setTo(0);
             if (scored) {
                 absence_.before_frame = frame;
             }
-            for (int i = 0; i < kGapFrames; ++i) {
+            for (int i = 0; i < tracker::test::kAbsenceFrames; ++i) {
                 const TrackResult r = tracker_->track(black_);
                 if (scored && r.state == TrackState::Lost) {
                     ++absence_.lost_in_gap;
@@ -247,7 +184,11 @@ public:
         const GtFrame g = to_gt_frame(degrader_.map(*gt));
         const fap::tools::TrackedPoints pts = tracked_points(r);
         score_.add(g, &pts, r.state == TrackState::Lost);
-        if (condition_.kind == Kind::Absence && absence_.before_frame > 0 &&
+        if (snap_every_ > 0 && frame % snap_every_ == 0) {
+            write_snapshot(snap_dir_ + "/" + condition_.name + "_" + std::to_string(frame) + ".png",
+                           degraded_, g, r, condition_.name + " " + std::to_string(frame));
+        }
+        if (condition_.kind == DegradationKind::Absence && absence_.before_frame > 0 &&
             frame - absence_.before_frame < kAfterReturnFrames) {
             after_return(r, g, frame - absence_.before_frame);
         }
@@ -275,10 +216,10 @@ public:
         for (std::size_t s = 0; s < states_.size(); ++s) {
             j["states"][std::string(tracker::to_string(static_cast<TrackState>(s)))] = states_[s];
         }
-        if (condition_.kind == Kind::Absence) {
+        if (condition_.kind == DegradationKind::Absence) {
             nlohmann::ordered_json a;
             a["gap_before_frame"] = absence_.before_frame;
-            a["gap_frames"] = kGapFrames;
+            a["gap_frames"] = tracker::test::kAbsenceFrames;
             a["gap_lost_frames"] = absence_.lost_in_gap;
             a["reacquire_frames"] = absence_.reacquire_frames
                                             ? nlohmann::ordered_json(*absence_.reacquire_frames)
@@ -320,14 +261,16 @@ private:
         }
     }
 
-    const Condition& condition_;
-    Degrader degrader_;
+    const Degradation& condition_;
+    tracker::test::FrameDegrader degrader_;
     std::optional<tracker::FaceTracker> tracker_;
     std::string error_;
     cv::Mat degraded_, black_;
     TrackingScore score_;
     std::array<std::size_t, 4> states_{};
     AbsenceFigures absence_;
+    std::string snap_dir_;
+    int snap_every_ = 0;
 };
 
 // --- output -------------------------------------------------------------------------------------
@@ -368,16 +311,17 @@ void print_markdown(const nlohmann::ordered_json& out) {
             continue;
         }
         const auto& a = c["absence"];
+        const std::string back =
+                a["reacquire_frames"].is_null()
+                        ? "never in " + std::to_string(kAfterReturnFrames) + " frames"
+                        : "after " + std::to_string(a["reacquire_frames"].get<int>()) + " frames";
         std::printf(
-                "\n%s: %d black frames before frame %d: %d Lost; pupils within 5 %% IOD %s "
-                "frames after the return; over the %d frames after it: pupils p90 %s IOD "
+                "\n%s: %d black frames before frame %d, %d of them Lost; pupils within 5 %% IOD "
+                "again: %s; over the %d frames after the return: pupils p90 %s IOD "
                 "(defined %s %%), %d frames held\n",
                 name.c_str(), a["gap_frames"].get<int>(), a["gap_before_frame"].get<int>(),
-                a["gap_lost_frames"].get<int>(),
-                a["reacquire_frames"].is_null()
-                        ? "never"
-                        : std::to_string(a["reacquire_frames"].get<int>()).c_str(),
-                kAfterReturnFrames, cell(a["after_return_pupils_p90_iod"]).c_str(),
+                a["gap_lost_frames"].get<int>(), back.c_str(), kAfterReturnFrames,
+                cell(a["after_return_pupils_p90_iod"]).c_str(),
                 cell(100.0 * a["after_return_pupils_defined"].get<double>(), "%.1f").c_str(),
                 a["after_return_held_frames"].get<int>());
     }
@@ -455,7 +399,7 @@ bool check(const nlohmann::ordered_json& out, const std::string& path) {
 
 int main(int argc, char** argv) {
     std::string help_conditions;
-    for (const Condition& c : conditions()) {
+    for (const Degradation& c : tracker::test::degradations()) {
         help_conditions += "\n  " + c.name + ": " + c.what;
     }
     CLI::App app{
@@ -465,9 +409,9 @@ int main(int argc, char** argv) {
             help_conditions +
             "\nExit codes: 0 done, 1 error, 2 usage, 3 a --check threshold failed, 77 the "
             "data is absent."};
-    std::string data = FAP_SHARED_DATA, init = "gt", half = "tune", json_path, check_path;
+    std::string data = FAP_SHARED_DATA, init = "gt", half = "tune", json_path, check_path, snap_dir;
     std::vector<std::string> only;
-    int max_frames = 0;
+    int max_frames = 0, snap_every = 250;
     app.add_option("--data", data, "Shared data folder (video/franck.webm, talking_face_gt/)")
             ->capture_default_str();
     app.add_option("--init", init, "Init boxes: gt (from the GT of frame 0) or auto (auto_init)")
@@ -483,6 +427,12 @@ int main(int argc, char** argv) {
                    "Stop after this many source frames (0: the whole half)")
             ->check(CLI::NonNegativeNumber);
     app.add_option("--json", json_path, "Also write the figures as JSON");
+    app.add_option("--snap-dir", snap_dir,
+                   "Write every --snap-every-th scored frame of each condition here, degraded, "
+                   "as <condition>_<frame>.png (GT green, tracked red)");
+    app.add_option("--snap-every", snap_every, "Frames between snapshots")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
     app.add_option("--check", check_path,
                    "Thresholds JSON: exit 3 when a figure is beyond its threshold");
     try {
@@ -491,15 +441,16 @@ int main(int argc, char** argv) {
         return app.exit(e);
     }
     try {
-        std::vector<const Condition*> selected;
-        for (const Condition& c : conditions()) {
+        std::vector<const Degradation*> selected;
+        for (const Degradation& c : tracker::test::degradations()) {
             if (only.empty() || std::find(only.begin(), only.end(), c.name) != only.end()) {
                 selected.push_back(&c);
             }
         }
         for (const std::string& name : only) {
-            if (std::none_of(conditions().begin(), conditions().end(),
-                             [&](const Condition& c) { return c.name == name; })) {
+            if (std::none_of(tracker::test::degradations().begin(),
+                             tracker::test::degradations().end(),
+                             [&](const Degradation& c) { return c.name == name; })) {
                 std::cerr << "eval_robustness: error: --conditions: unknown condition '" << name
                           << "' (expected one of:" << help_conditions << ")\n";
                 return 2;
@@ -536,8 +487,11 @@ int main(int argc, char** argv) {
         cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
         std::vector<ConditionRun> runs;
         runs.reserve(selected.size());
-        for (const Condition* c : selected) {
+        for (const Degradation* c : selected) {
             runs.emplace_back(*c, gray.size(), face_centre);
+            if (!snap_dir.empty()) {
+                runs.back().snapshots(snap_dir, snap_every);
+            }
         }
         cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
             for (int i = r.start; i < r.end; ++i) {
