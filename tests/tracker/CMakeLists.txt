@@ -35,6 +35,21 @@ if(LIBAV_FOUND)
                         opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
                         fap_warnings)
   target_compile_definitions(eval_robustness PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+  # The figures of every condition on the tune half, against robustness_thresholds.json
+  # (about 10-25 s each on 2 cores; skipped without the shared data).
+  foreach(init gt auto)
+    add_test(NAME eval_robustness.tune_${init}
+             COMMAND eval_robustness --half tune --init ${init}
+                     --check ${CMAKE_CURRENT_SOURCE_DIR}/robustness_thresholds.json)
+    set_tests_properties(eval_robustness.tune_${init} PROPERTIES
+                         LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 900)
+  endforeach()
+
+  # --- test_degraded_video: the degradations map points as they move pixels; deterministic ---
+  add_executable(test_degraded_video test_degraded_video.cpp degraded_video.cpp)
+  target_link_libraries(test_degraded_video PRIVATE PkgConfig::LIBAV opencv_imgproc
+                        GTest::gtest_main fap_warnings)
+  gtest_discover_tests(test_degraded_video PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
 else()
   message(STATUS "libavcodec/libavutil not found: eval_robustness and its test are not built")
 endif()

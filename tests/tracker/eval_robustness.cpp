@@ -221,9 +221,8 @@ public:
             a["gap_before_frame"] = absence_.before_frame;
             a["gap_frames"] = tracker::test::kAbsenceFrames;
             a["gap_lost_frames"] = absence_.lost_in_gap;
-            a["reacquire_frames"] = absence_.reacquire_frames
-                                            ? nlohmann::ordered_json(*absence_.reacquire_frames)
-                                            : nlohmann::ordered_json();
+            a["reacquired"] = absence_.reacquire_frames.has_value();
+            a["reacquire_frames"] = absence_.reacquire_frames.value_or(kAfterReturnFrames);
             a["after_return_pupils_p90_iod"] =
                     number_or_null(fap::tools::quantile(absence_.pupil_errors, 0.9));
             a["after_return_pupils_defined"] =
@@ -312,7 +311,7 @@ void print_markdown(const nlohmann::ordered_json& out) {
         }
         const auto& a = c["absence"];
         const std::string back =
-                a["reacquire_frames"].is_null()
+                !a["reacquired"].get<bool>()
                         ? "never in " + std::to_string(kAfterReturnFrames) + " frames"
                         : "after " + std::to_string(a["reacquire_frames"].get<int>()) + " frames";
         std::printf(
@@ -342,9 +341,54 @@ const nlohmann::ordered_json* find_figure(const nlohmann::ordered_json& c,
     return at;
 }
 
-/// Compares the figures with the thresholds for this half and init; prints every failure.
-/// Thresholds: {"<half>": {"<init>": {"<condition>": {"<figure>": {"max": x} or {"min": x}}}}}.
-/// Throws fap::InputError for a malformed file or a threshold on a figure that does not exist.
+struct LimitCount {
+    int checked = 0;
+    int failed = 0;
+};
+
+/// Compares the figures of `conditions` with `limits` ({"<condition>" or "*" (every condition):
+/// {"<figure>": {"max": x} or {"min": x}}}) and prints each one missed after `tag`.
+/// Throws fap::InputError (naming `path`) for a malformed limit or a figure that does not exist.
+LimitCount compare(const nlohmann::ordered_json& conditions, const nlohmann::ordered_json& limits,
+                   const std::string& path, const char* tag) {
+    LimitCount n;
+    for (const auto& [name, figures] : limits.items()) {
+        for (const auto& [cond, c] : conditions.items()) {
+            if (name != "*" && name != cond) {
+                continue;
+            }
+            for (const auto& [figure, limit] : figures.items()) {
+                const auto* v = find_figure(c, figure);
+                if (v == nullptr && !c.contains("error")) {
+                    throw fap::InputError("--check '" + path + "': " + cond + " has no figure '" +
+                                          figure + "'");
+                }
+                for (const auto& [bound, x] : limit.items()) {
+                    if ((bound != "max" && bound != "min") || !x.is_number()) {
+                        throw fap::InputError("--check '" + path + "': " + name + "." + figure +
+                                              ": expected {\"max\": number} or {\"min\": "
+                                              "number}, got " +
+                                              limit.dump());
+                    }
+                    ++n.checked;
+                    const double lim = x.get<double>();
+                    const bool ok =
+                            v != nullptr && v->is_number() &&
+                            (bound == "max" ? v->get<double>() <= lim : v->get<double>() >= lim);
+                    if (!ok) {
+                        ++n.failed;
+                        std::printf("%s %s %s = %s, %s %g\n", tag, cond.c_str(), figure.c_str(),
+                                    v ? v->dump().c_str() : "(none)", bound.c_str(), lim);
+                    }
+                }
+            }
+        }
+    }
+    return n;
+}
+
+/// --check: the "guard" thresholds for this half and init (any miss fails), then issue 8's
+/// "targets" (printed only). Returns whether every guard threshold was met.
 bool check(const nlohmann::ordered_json& out, const std::string& path) {
     std::ifstream in(path);
     if (!in) {
@@ -357,42 +401,19 @@ bool check(const nlohmann::ordered_json& out, const std::string& path) {
         throw fap::InputError("--check '" + path + "': " + e.what());
     }
     const std::string half = out["half"], init = out["init"];
-    if (!t.contains(half) || !t[half].contains(init)) {
-        throw fap::InputError("--check '" + path + "' has no thresholds for \"" + half + "\" / \"" +
-                              init + "\"");
+    if (!t.contains("guard") || !t["guard"].contains(half) || !t["guard"][half].contains(init)) {
+        throw fap::InputError("--check '" + path + "' has no \"guard\" thresholds for \"" + half +
+                              "\" / \"" + init + "\"");
     }
-    int failures = 0, checked = 0;
-    for (const auto& [name, figures] : t[half][init].items()) {
-        if (!out["conditions"].contains(name)) {
-            continue;  // not run (--conditions)
-        }
-        const auto& c = out["conditions"][name];
-        for (const auto& [figure, limit] : figures.items()) {
-            const auto* v = find_figure(c, figure);
-            if (v == nullptr && !c.contains("error")) {
-                throw fap::InputError("--check '" + path + "': " + name + " has no figure '" +
-                                      figure + "'");
-            }
-            for (const auto& [bound, x] : limit.items()) {
-                if (bound != "max" && bound != "min") {
-                    throw fap::InputError("--check '" + path + "': " + name + "." + figure +
-                                          ": expected \"max\" or \"min\", got \"" + bound + "\"");
-                }
-                ++checked;
-                const double lim = x.get<double>();
-                const bool ok =
-                        v != nullptr && v->is_number() &&
-                        (bound == "max" ? v->get<double>() <= lim : v->get<double>() >= lim);
-                if (!ok) {
-                    ++failures;
-                    std::printf("FAIL %s %s = %s, %s %g\n", name.c_str(), figure.c_str(),
-                                v ? v->dump().c_str() : "(none)", bound.c_str(), lim);
-                }
-            }
-        }
+    const LimitCount guard = compare(out["conditions"], t["guard"][half][init], path, "FAIL");
+    if (t.contains("targets")) {
+        const LimitCount target = compare(out["conditions"], t["targets"], path, "target missed:");
+        std::printf("issue 8 targets: %d of %d met\n", target.checked - target.failed,
+                    target.checked);
     }
-    std::printf("check %s: %d of %d thresholds met\n", path.c_str(), checked - failures, checked);
-    return failures == 0;
+    std::printf("guard thresholds (%s, %s init): %d of %d met\n", half.c_str(), init.c_str(),
+                guard.checked - guard.failed, guard.checked);
+    return guard.failed == 0;
 }
 
 }  // namespace
