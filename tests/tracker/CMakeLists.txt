@@ -29,12 +29,23 @@ target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcode
 # roll, absence), scored as eval_tracking scores. libavcodec (libx264) comes with libopencv-dev.
 pkg_check_modules(LIBAV QUIET IMPORTED_TARGET libavcodec libavutil)
 if(LIBAV_FOUND)
-  add_executable(eval_robustness eval_robustness.cpp degraded_video.cpp)
-  target_include_directories(eval_robustness PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
-  target_link_libraries(eval_robustness PRIVATE tracker::core fap::core PkgConfig::LIBAV
-                        opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
-                        fap_warnings)
-  target_compile_definitions(eval_robustness PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+  # One harness, two trackers under test: fapcast's, and dlib's 68-point model for comparison
+  # (eval_robustness_dlib, only when dlib is installed: scripts/setup.sh --with-dlib).
+  function(add_robustness_tool name subject_source)
+    add_executable(${name} eval_robustness.cpp degraded_video.cpp ${subject_source})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
+    target_link_libraries(${name} PRIVATE tracker::core fap::core PkgConfig::LIBAV
+                          opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
+                          fap_warnings ${ARGN})
+    target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+  endfunction()
+  add_robustness_tool(eval_robustness tracker_under_test_fapcast.cpp)
+  find_package(dlib CONFIG QUIET)
+  if(dlib_FOUND AND EXISTS /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
+    add_robustness_tool(eval_robustness_dlib tracker_under_test_dlib.cpp dlib::dlib)
+    target_compile_definitions(eval_robustness_dlib PRIVATE
+      DLIB_68_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
+  endif()
   # The figures of every condition on the tune half, against robustness_thresholds.json
   # (about 10-25 s each on 2 cores; skipped without the shared data).
   foreach(init gt auto)

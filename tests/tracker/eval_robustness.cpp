@@ -2,7 +2,8 @@
 // eval_robustness: the tracker on degraded copies of franck.webm (dim room, compression, noise,
 // face size, head roll, the face gone for 2 s), scored against the FG-NET GT as eval_tracking
 // scores a track.csv (tracking_score.hpp). The video is decoded once; every frame is degraded per
-// condition and fed to that condition's own FaceTracker, so all conditions run in one pass.
+// condition and fed to that condition's own tracker, so all conditions run in one pass. The
+// tracker is fapcast's (eval_robustness) or dlib's 68-point model (eval_robustness_dlib).
 #include <CLI/CLI.hpp>
 #include <array>
 #include <chrono>
@@ -26,6 +27,7 @@
 #include "fap/error.hpp"
 #include "franck_gt.hpp"
 #include "tool_json.hpp"
+#include "tracker_under_test.hpp"
 #include "tracking_score.hpp"
 
 namespace {
@@ -126,22 +128,21 @@ public:
     [[nodiscard]] const Degradation& condition() const { return condition_; }
     [[nodiscard]] const tracker::test::FrameDegrader& degrader() const { return degrader_; }
 
-    /// Builds the tracker on (degraded) frame 0; records the error instead of throwing.
+    /// Starts the tracker on (degraded) frame 0; records the error instead of throwing.
     void init(const cv::Mat& gray0, const std::vector<cv::Point2f>& gt0, bool auto_init) {
         degrader_.apply(gray0, degraded_);
-        try {
-            tracker::InitBoxes boxes;
-            if (auto_init) {
-                const auto b = tracker::auto_init(degraded_);
-                if (!b) {
-                    error_ = "auto_init found no face on the degraded frame 0";
-                    return;
-                }
-                boxes = *b;
-            } else {
-                boxes = tracker::test::boxes_from_gt(degrader_.map(gt0));
+        const auto boxes = [&] {
+            if (!auto_init) {
+                return tracker::test::boxes_from_gt(degrader_.map(gt0));
             }
-            tracker_.emplace(boxes, degraded_);
+            const auto b = tracker::auto_init(degraded_);
+            if (!b) {
+                throw std::runtime_error("auto_init found no face on the degraded frame 0");
+            }
+            return *b;
+        };
+        try {
+            tracker_ = tracker::test::make_tracker_under_test(degraded_, boxes);
         } catch (const std::exception& e) {
             error_ = std::string("tracker init failed: ") + e.what();
         }
@@ -262,7 +263,7 @@ private:
 
     const Degradation& condition_;
     tracker::test::FrameDegrader degrader_;
-    std::optional<tracker::FaceTracker> tracker_;
+    std::unique_ptr<tracker::test::TrackerUnderTest> tracker_;
     std::string error_;
     cv::Mat degraded_, black_;
     TrackingScore score_;
@@ -285,11 +286,11 @@ std::string cell(const nlohmann::ordered_json& v, const char* fmt = "%.3f") {
 
 void print_markdown(const nlohmann::ordered_json& out) {
     std::printf(
-            "\n| condition (%s, frames %s, %s init) | pupils | lip corners | brows | "
+            "\n| condition (%s, %s, frames %s, %s init) | pupils | lip corners | brows | "
             "inner-lip gap | pupils defined | tracking / eye_closed / held / lost |\n"
             "|---|---|---|---|---|---|---|\n",
-            out["half"].get<std::string>().c_str(), out["frames"].get<std::string>().c_str(),
-            out["init"].get<std::string>().c_str());
+            out["tracker"].get<std::string>().c_str(), out["half"].get<std::string>().c_str(),
+            out["frames"].get<std::string>().c_str(), out["init"].get<std::string>().c_str());
     for (const auto& [name, c] : out["conditions"].items()) {
         if (c.contains("error")) {
             std::printf("| %s | %s | | | | | |\n", name.c_str(),
@@ -423,13 +424,14 @@ int main(int argc, char** argv) {
     for (const Degradation& c : tracker::test::degradations()) {
         help_conditions += "\n  " + c.name + ": " + c.what;
     }
-    CLI::App app{
-            "eval_robustness: the tracker on degraded copies of franck.webm, scored against "
-            "the FG-NET GT as eval_tracking scores (errors as fractions of the GT IOD). "
-            "Conditions:" +
-            help_conditions +
-            "\nExit codes: 0 done, 1 error, 2 usage, 3 a --check threshold failed, 77 the "
-            "data is absent."};
+    const std::string tool = std::filesystem::path(argv[0]).filename().string();
+    const std::string subject = tracker::test::tracker_under_test_name();
+    CLI::App app{tool + ": the " + subject +
+                 " tracker on degraded copies of franck.webm, scored against the FG-NET GT as "
+                 "eval_tracking scores (errors as fractions of the GT IOD). Conditions:" +
+                 help_conditions +
+                 "\nExit codes: 0 done, 1 error, 2 usage, 3 a --check threshold failed, 77 the "
+                 "data is absent."};
     std::string data = FAP_SHARED_DATA, init = "gt", half = "tune", json_path, check_path, snap_dir;
     std::vector<std::string> only;
     int max_frames = 0, snap_every = 250;
@@ -458,6 +460,10 @@ int main(int argc, char** argv) {
                    "Thresholds JSON: exit 3 when a figure is beyond its threshold");
     try {
         app.parse(argc, argv);
+        if (!check_path.empty() && subject != "fapcast") {
+            throw CLI::ValidationError("--check",
+                                       "the thresholds guard fapcast's tracker, not " + subject);
+        }
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     }
@@ -472,7 +478,7 @@ int main(int argc, char** argv) {
             if (std::none_of(tracker::test::degradations().begin(),
                              tracker::test::degradations().end(),
                              [&](const Degradation& c) { return c.name == name; })) {
-                std::cerr << "eval_robustness: error: --conditions: unknown condition '" << name
+                std::cerr << tool << ": error: --conditions: unknown condition '" << name
                           << "' (expected one of:" << help_conditions << ")\n";
                 return 2;
             }
@@ -481,7 +487,7 @@ int main(int argc, char** argv) {
         const std::filesystem::path gt_path =
                 std::filesystem::path(data) / "talking_face_gt" / "franck_gt68_webm360.txt";
         if (!std::filesystem::exists(video) || !std::filesystem::exists(gt_path)) {
-            std::cerr << "eval_robustness: skipped: no " << video << " or " << gt_path << '\n';
+            std::cerr << tool << ": skipped: no " << video << " or " << gt_path << '\n';
             return kSkippedReturnCode;
         }
         const auto gt = tracker::test::load_franck_gt(gt_path.string());
@@ -541,6 +547,7 @@ int main(int argc, char** argv) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
         nlohmann::ordered_json out;
+        out["tracker"] = subject;
         out["video"] = video.string();
         out["half"] = half;
         out["frames"] = std::to_string(first_scored) + "-" + std::to_string(frame - 1);
@@ -562,7 +569,7 @@ int main(int argc, char** argv) {
         }
         return 0;
     } catch (const std::exception& e) {
-        std::cerr << "eval_robustness: error: " << e.what() << '\n';
+        std::cerr << tool << ": error: " << e.what() << '\n';
         return 1;
     }
 }
