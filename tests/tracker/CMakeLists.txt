@@ -25,11 +25,42 @@ gtest_discover_tests(test_tracker_core PROPERTIES LABELS unit DISCOVERY_TIMEOUT 
 add_executable(eval_franck eval_franck.cpp)
 target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcodecs opencv_imgproc opencv_videoio
                       fap_warnings)
-# eval_robustness: the tracker on degraded copies of franck (dim, compressed, noise, size, roll,
-# absence), scored as eval_tracking scores; the ctest guards its figures (robustness_thresholds.json).
-add_executable(eval_robustness eval_robustness.cpp)
-target_include_directories(eval_robustness PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
-target_link_libraries(eval_robustness PRIVATE tracker::core fap::core opencv_imgcodecs
-                      opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
-                      fap_warnings)
-target_compile_definitions(eval_robustness PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+# eval_robustness: the tracker on degraded copies of franck (dim, low-bit-rate H.264, noise, size,
+# roll, absence), scored as eval_tracking scores. libavcodec (libx264) comes with libopencv-dev.
+pkg_check_modules(LIBAV QUIET IMPORTED_TARGET libavcodec libavutil)
+if(LIBAV_FOUND)
+  # One harness, two trackers under test: fapcast's, and dlib's 68-point model for comparison
+  # (eval_robustness_dlib, only when dlib is installed: scripts/setup.sh --with-dlib).
+  function(add_robustness_tool name subject_source)
+    add_executable(${name} eval_robustness.cpp degraded_video.cpp ${subject_source})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
+    target_link_libraries(${name} PRIVATE tracker::core fap::core PkgConfig::LIBAV
+                          opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
+                          fap_warnings ${ARGN})
+    target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+  endfunction()
+  add_robustness_tool(eval_robustness tracker_under_test_fapcast.cpp)
+  find_package(dlib CONFIG QUIET)
+  if(dlib_FOUND AND EXISTS /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
+    add_robustness_tool(eval_robustness_dlib tracker_under_test_dlib.cpp dlib::dlib)
+    target_compile_definitions(eval_robustness_dlib PRIVATE
+      DLIB_68_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
+  endif()
+  # The figures of every condition on the tune half, against robustness_thresholds.json
+  # (about 10-25 s each on 2 cores; skipped without the shared data).
+  foreach(init gt auto)
+    add_test(NAME eval_robustness.tune_${init}
+             COMMAND eval_robustness --half tune --init ${init}
+                     --check ${CMAKE_CURRENT_SOURCE_DIR}/robustness_thresholds.json)
+    set_tests_properties(eval_robustness.tune_${init} PROPERTIES
+                         LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 900)
+  endforeach()
+
+  # --- test_degraded_video: the degradations map points as they move pixels; deterministic ---
+  add_executable(test_degraded_video test_degraded_video.cpp degraded_video.cpp)
+  target_link_libraries(test_degraded_video PRIVATE PkgConfig::LIBAV opencv_imgproc
+                        GTest::gtest_main fap_warnings)
+  gtest_discover_tests(test_degraded_video PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+else()
+  message(STATUS "libavcodec/libavutil not found: eval_robustness and its test are not built")
+endif()
