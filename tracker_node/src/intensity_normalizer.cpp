@@ -19,6 +19,11 @@ constexpr std::array<float, IntensityNormalizer::kQuantiles> kCanonical = {53.0f
 // within a few gray levels) does not get its noise stretched.
 constexpr float kMinSlope = 0.25f;
 constexpr float kMaxSlope = 6.0f;
+// A face already exposed like the canonical one (every quantile within kKeepBelow gray levels)
+// is left as it is; from there the mapping fades in, fully applied from kMapAbove. Well-lit
+// video is then tracked exactly as without the normalisation.
+constexpr float kKeepBelow = 20.0f;
+constexpr float kMapAbove = 40.0f;
 // Below this spread (gray levels between the 2 % and 98 % quantiles) the region holds no face
 // (a black or flat frame); the mapping is left as it was rather than stretching noise.
 constexpr float kMinSpread = 6.0f;
@@ -76,6 +81,12 @@ void IntensityNormalizer::update(const cv::Mat& gray, cv::Rect face, float smoot
     }
     from[kQuantiles + 1] = std::max(from[kQuantiles] + 0.5f, 255.0f);
     to[kQuantiles + 1] = 255;
+    float deviation = 0;
+    for (std::size_t i = 0; i < kQuantiles; ++i) {
+        deviation = std::max(deviation, std::abs(q_[i] - kCanonical[i]));
+    }
+    const float weight =
+            std::clamp((deviation - kKeepBelow) / (kMapAbove - kKeepBelow), 0.0f, 1.0f);
     lut_.create(1, 256, CV_8UC1);
     std::size_t seg = 0;
     for (int v = 0; v < 256; ++v) {
@@ -84,14 +95,15 @@ void IntensityNormalizer::update(const cv::Mat& gray, cv::Rect face, float smoot
             ++seg;
         }
         const float t = std::clamp((x - from[seg]) / (from[seg + 1] - from[seg]), 0.0f, 1.0f);
-        lut_.at<std::uint8_t>(0, v) =
-                cv::saturate_cast<std::uint8_t>(to[seg] + t * (to[seg + 1] - to[seg]));
+        const float mapped = to[seg] + t * (to[seg + 1] - to[seg]);
+        lut_.at<std::uint8_t>(0, v) = cv::saturate_cast<std::uint8_t>(x + weight * (mapped - x));
     }
+    identity_ = weight == 0.0f;
     ready_ = true;
 }
 
 void IntensityNormalizer::apply(const cv::Mat& src, cv::Mat& dst) const {
-    if (!ready_) {
+    if (!ready_ || identity_) {
         src.copyTo(dst);
         return;
     }

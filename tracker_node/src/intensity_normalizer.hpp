@@ -31,6 +31,7 @@ private:
     std::array<float, kQuantiles> q_{};
     cv::Mat lut_;  // 1x256 CV_8UC1
     bool ready_ = false;
+    bool identity_ = false;  // the face is exposed like the canonical one: copied as it is
 };
 
 }  // namespace tracker::detail
