@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: MIT
 # player_node: MPEG-4 face model (player_model), FAP deformation (player_deform), glTF assets
-# (player_asset); the renderer (player_render) and the player_node executable follow below.
+# (player_asset); the renderer interface, its backends, the clone texture and player_node follow.
 
-# --- player_model: the FaceMesh type, normals and the project's own default head (std only) ---
+# --- player_model: the FaceMesh type, normals, the default head and its look (std only) ---
 add_library(player_model STATIC
   src/face_mesh.cpp
   src/head_model.cpp
+  src/look.cpp
 )
 add_library(player::model ALIAS player_model)
 target_include_directories(player_model PUBLIC include PRIVATE src)
@@ -42,22 +43,37 @@ target_include_directories(player_texture_points PUBLIC include PRIVATE src)
 target_link_libraries(player_texture_points PUBLIC fap::core
                       PRIVATE nlohmann_json::nlohmann_json fap_warnings PUBLIC fap_sanitize)
 
-# player_render: OSMesa offscreen renderer (the only GL code) and the clone-texture warp.
-# OSMesa comes first and libGL / OpenGL::GL is never linked (GLVND would swallow every gl* call).
-add_library(player_render STATIC src/offscreen_renderer.cpp src/clone_texture.cpp)
-add_library(player::render ALIAS player_render)
-target_include_directories(player_render PUBLIC include PRIVATE src)
-target_link_libraries(player_render
-                      PUBLIC PkgConfig::OSMesa player::model player::texture_points opencv_core
+# player_render_api: the Renderer interface the player's loop draws through, and NullRenderer (a
+# backend that draws nothing), so the loop runs and is tested without OSMesa.
+add_library(player_render_api STATIC src/renderer.cpp src/null_renderer.cpp)
+add_library(player::render_api ALIAS player_render_api)
+target_include_directories(player_render_api PUBLIC include PRIVATE src)
+target_link_libraries(player_render_api PUBLIC player::model opencv_core PRIVATE fap_warnings
+                      PUBLIC fap_sanitize)
+
+# player_clone: the clone-texture fit (thin-plate spline photo warp); no GL. cv::Mat is in its API.
+add_library(player_clone STATIC src/clone_texture.cpp)
+add_library(player::clone ALIAS player_clone)
+target_include_directories(player_clone PUBLIC include PRIVATE src)
+target_link_libraries(player_clone PUBLIC player::model player::texture_points opencv_core
                       PRIVATE opencv_imgproc Eigen3::Eigen fap_warnings PUBLIC fap_sanitize)
 
-# player_app: player_node's options and offline loop (CLI11, video/PNG output); main stays thin.
+# player_render: the OSMesa backend of the Renderer interface (the only GL code).
+# OSMesa comes first and libGL / OpenGL::GL is never linked (GLVND would swallow every gl* call).
+add_library(player_render STATIC src/offscreen_renderer.cpp)
+add_library(player::render ALIAS player_render)
+target_include_directories(player_render PUBLIC include PRIVATE src)
+target_link_libraries(player_render PUBLIC PkgConfig::OSMesa player::render_api
+                      PRIVATE opencv_imgproc Eigen3::Eigen fap_warnings PUBLIC fap_sanitize)
+
+# player_app: player_node's options and its offline/live loop (CLI11, video/PNG output), drawing
+# through player::render_api (no GL here); main stays thin and hands it the OSMesa backend.
 add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/frame_sink.cpp)
 add_library(player::app ALIAS player_app)
 target_include_directories(player_app PUBLIC include PRIVATE src)
-target_link_libraries(player_app PUBLIC player::render player::deform player::asset
-                      PRIVATE fap::transport CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(player_app PUBLIC player::render_api player::deform player::asset
+                      PRIVATE player::clone fap::transport CLI11::CLI11 nlohmann_json::nlohmann_json
                       opencv_imgcodecs opencv_videoio fap_warnings PUBLIC fap_sanitize)
 
 add_executable(player_node main.cpp)
-target_link_libraries(player_node PRIVATE player::app fap_warnings fap_sanitize)
+target_link_libraries(player_node PRIVATE player::app player::render fap_warnings fap_sanitize)

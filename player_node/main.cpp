@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "fap/error.hpp"
+#include "player/offscreen_renderer.hpp"
 #include "player/player_app.hpp"
 
 int main(int argc, char** argv) {
@@ -13,7 +14,8 @@ int main(int argc, char** argv) {
             std::cout << options.help;
             return 0;
         }
-        const player::RenderStats stats = player::run_player(options, std::cerr);
+        const player::RenderStats stats =
+                player::run_player(options, std::cerr, player::make_offscreen_renderer);
         if (stats.frames > 0) {
             std::cerr << "player_node: " << stats.frames << " frames -> " << options.out.string()
                       << " (render " << stats.render_ms_median << " ms/frame median, " << stats.fps

@@ -215,34 +215,6 @@ struct OffscreenRenderer::Gl {
     Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
 };
 
-Look default_look() {
-    Look l;
-    auto set = [&l](Part p, std::array<float, 3> c, float spec, float shin) {
-        l.parts[static_cast<std::size_t>(p)] = Material{c, spec, shin};
-    };
-    const std::array<float, 3> skin{0.87f, 0.67f, 0.55f};
-    for (int i = 0; i < kNumParts; ++i) {
-        set(static_cast<Part>(i), skin, 0.06f, 12.f);
-    }
-    set(Part::Lips, {0.72f, 0.36f, 0.36f}, 0.18f, 30.f);
-    set(Part::MouthInside, {0.20f, 0.06f, 0.07f}, 0.0f, 8.f);
-    set(Part::UpperTeeth, {0.93f, 0.91f, 0.84f}, 0.25f, 40.f);
-    set(Part::LowerTeeth, {0.90f, 0.88f, 0.81f}, 0.25f, 40.f);
-    set(Part::Tongue, {0.60f, 0.26f, 0.28f}, 0.20f, 30.f);
-    for (Part p : {Part::LeftEyeWhite, Part::RightEyeWhite}) {
-        set(p, {0.95f, 0.94f, 0.92f}, 0.45f, 60.f);
-    }
-    for (Part p : {Part::LeftIris, Part::RightIris}) {
-        set(p, {0.33f, 0.22f, 0.13f}, 0.5f, 60.f);
-    }
-    for (Part p : {Part::LeftPupil, Part::RightPupil}) {
-        set(p, {0.03f, 0.03f, 0.03f}, 0.6f, 60.f);
-    }
-    set(Part::Brow, {0.30f, 0.21f, 0.15f}, 0.02f, 8.f);
-    set(Part::Hair, {0.24f, 0.16f, 0.10f}, 0.12f, 20.f);
-    return l;
-}
-
 OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
     : width_(width), height_(height), gl_(std::make_unique<Gl>()) {
     // llvmpipe/OSMesa allocate and free frame-sized staging memory on every frame. glibc would
@@ -253,10 +225,7 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
         mallopt(M_MMAP_THRESHOLD, 64 << 20);
         mallopt(M_TRIM_THRESHOLD, 256 << 20);
     });
-    FAP_REQUIRE(width >= 16 && width <= 4096 && height >= 16 && height <= 4096,
-                "renderer size must be 16..4096, got " << width << "x" << height);
-    FAP_REQUIRE(msaa_samples == 0 || msaa_samples == 2 || msaa_samples == 4 || msaa_samples == 8,
-                "msaa_samples must be 0, 2, 4 or 8, got " << msaa_samples);
+    require_size(width, height, msaa_samples);
     const int attribs[] = {OSMESA_FORMAT,
                            OSMESA_RGBA,
                            OSMESA_DEPTH_BITS,
@@ -514,20 +483,10 @@ std::vector<float> mouth_occlusion(const FaceMesh& mesh) {
 void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     Gl& g = *gl_;
     const std::size_t n = mesh.vertex_count();
-    FAP_REQUIRE(n > 0 && mesh.parts.size() == n && mesh.indices.size() % 3 == 0,
-                "mesh needs positions, one part per vertex and whole triangles; got "
-                        << n << " vertices, " << mesh.parts.size() << " parts, "
-                        << mesh.indices.size() << " indices");
-    FAP_REQUIRE(mesh.detail.empty() || mesh.detail.size() == 2 * n,
-                "detail must be empty or 2 per vertex, got " << mesh.detail.size());
-    FAP_REQUIRE(mesh.uvs.empty() || mesh.uvs.size() == 2 * n,
-                "uvs must be empty or 2 per vertex, got " << mesh.uvs.size());
+    require_mesh(mesh);
     FAP_REQUIRE(
             mesh.indices.size() <= static_cast<std::size_t>(std::numeric_limits<GLsizei>::max()),
             "too many indices");
-    for (std::uint32_t i : mesh.indices) {
-        FAP_REQUIRE(i < n, "index " << i << " out of range for " << n << " vertices");
-    }
     make_current(g.ctx, rgba_, width_, height_);
     g.vertex_count = n;
     g.index_count = static_cast<GLsizei>(mesh.indices.size());
@@ -583,14 +542,7 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
 
 void OffscreenRenderer::set_texture(const TextureBinding& texture) {
     Gl& g = *gl_;
-    FAP_REQUIRE(g.vertex_count > 0, "call set_mesh() before set_texture()");
-    FAP_REQUIRE(texture.bgr != nullptr && texture.width > 0 && texture.height > 0,
-                "texture needs pixels, got " << texture.width << "x" << texture.height);
-    FAP_REQUIRE(
-            texture.uvs.size() == 2 * g.vertex_count && texture.weights.size() == g.vertex_count,
-            "texture needs 2 uvs and 1 weight per vertex (" << g.vertex_count << " vertices), got "
-                                                            << texture.uvs.size() << " and "
-                                                            << texture.weights.size());
+    require_texture(g.vertex_count, texture);
     make_current(g.ctx, rgba_, width_, height_);
     glBindVertexArray(g.vao);
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_uv);
@@ -628,11 +580,7 @@ void OffscreenRenderer::clear_texture() { gl_->textured = false; }
 
 void OffscreenRenderer::draw(std::span<const float> positions, std::span<const float> normals) {
     Gl& g = *gl_;
-    FAP_REQUIRE(g.vertex_count > 0, "call set_mesh() before draw()");
-    FAP_REQUIRE(positions.size() == 3 * g.vertex_count && normals.size() == 3 * g.vertex_count,
-                "draw() needs 3 positions and 3 normals per vertex ("
-                        << g.vertex_count << " vertices), got " << positions.size() << " and "
-                        << normals.size());
+    require_draw(g.vertex_count, positions, normals);
     make_current(g.ctx, rgba_, width_, height_);
     glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -676,6 +624,10 @@ void OffscreenRenderer::read_bgr(cv::Mat& out) const {
         cv::Mat dst = out.row(y);
         cv::cvtColor(src, dst, cv::COLOR_RGBA2BGR);
     }
+}
+
+std::unique_ptr<Renderer> make_offscreen_renderer(int width, int height, int msaa_samples) {
+    return std::make_unique<OffscreenRenderer>(width, height, msaa_samples);
 }
 
 }  // namespace player

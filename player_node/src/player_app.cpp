@@ -29,7 +29,7 @@
 #include "player/deformer.hpp"
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
-#include "player/offscreen_renderer.hpp"
+#include "player/renderer.hpp"
 #include "player/texture_points.hpp"
 
 namespace player {
@@ -95,8 +95,9 @@ struct Scene {
         }
     }
 
-    [[nodiscard]] std::unique_ptr<OffscreenRenderer> make_renderer(int w, int h, int msaa) const {
-        auto r = std::make_unique<OffscreenRenderer>(w, h, msaa);
+    [[nodiscard]] std::unique_ptr<Renderer> make_renderer(const RendererFactory& factory, int w,
+                                                          int h, int msaa) const {
+        auto r = factory(w, h, msaa);
         r->set_mesh(head);
         if (clone) {
             r->set_texture(clone->binding());
@@ -129,7 +130,7 @@ RenderStats summarise(const std::vector<double>& render_ms, const std::vector<do
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
-RenderStats run_live(const PlayerOptions& o, std::ostream& log);
+RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFactory& factory);
 
 void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
@@ -161,13 +162,13 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
 
 }  // namespace
 
-RenderStats run_player(const PlayerOptions& o, std::ostream& log) {
+RenderStats run_player(const PlayerOptions& o, std::ostream& log, const RendererFactory& factory) {
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
     }
     if (o.live) {
-        return run_live(o, log);
+        return run_live(o, log, factory);
     }
     // Read every input before creating any output, so a bad input leaves nothing behind.
     const fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
@@ -175,7 +176,7 @@ RenderStats run_player(const PlayerOptions& o, std::ostream& log) {
         throw fap::InputError("'" + o.fap_file.string() + "' holds no frames");
     }
     const Scene scene(o);
-    auto renderer = scene.make_renderer(o.width, o.height, o.msaa);
+    auto renderer = scene.make_renderer(factory, o.width, o.height, o.msaa);
     const double fps = o.fps.value_or(anim.fps > 0 ? anim.fps : 25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
 
@@ -237,7 +238,7 @@ const char* config_name(fap::transport::ConfigSource c) {
     return "?";
 }
 
-RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
+RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFactory& factory) {
     const Scene scene(o);
     fap::transport::Participant participant(
             static_cast<std::uint32_t>(o.domain),
@@ -271,7 +272,7 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
     if (!o.face_id.empty()) {
         faces[o.face_id] = LiveFace{};  // neutral until the first frame
     }
-    std::unique_ptr<OffscreenRenderer> renderer;
+    std::unique_ptr<Renderer> renderer;
     std::pair<int, int> grid{0, 0};
     std::vector<float> positions(scene.head.positions.size());
     std::vector<float> normals(scene.head.positions.size());
@@ -317,7 +318,7 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
         const auto want = grid_for(std::max<std::size_t>(faces.size(), 1));
         if (want != grid || !renderer) {
             grid = want;
-            renderer = scene.make_renderer(std::max(16, o.width / grid.first),
+            renderer = scene.make_renderer(factory, std::max(16, o.width / grid.first),
                                            std::max(16, o.height / grid.second), o.msaa);
         }
         canvas.setTo(background);

@@ -5,7 +5,7 @@
 add_executable(test_player_render test_render.cpp test_render_clone.cpp test_render_head.cpp
   test_render_cli.cpp)
 target_include_directories(test_player_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_player_render PRIVATE player::app player::render player::deform
+target_link_libraries(test_player_render PRIVATE player::app player::render player::clone player::deform
   nlohmann_json::nlohmann_json opencv_videoio GTest::gtest_main fap_warnings)
 target_compile_definitions(test_player_render PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}"
@@ -29,3 +29,11 @@ target_compile_definitions(test_player_live PRIVATE FAP_PLAYER_NODE="$<TARGET_FI
 add_dependencies(test_player_live player_node)
 gtest_discover_tests(test_player_live PROPERTIES LABELS integration
   ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1" DISCOVERY_TIMEOUT 30)
+
+# --- test_player_loop: run_player's offline loop through NullRenderer (no OSMesa linked) ---
+add_executable(test_player_loop test_player_loop.cpp)
+target_link_libraries(test_player_loop PRIVATE player::app opencv_imgcodecs opencv_videoio
+                      GTest::gtest_main fap_warnings)
+target_compile_definitions(test_player_loop PRIVATE
+  FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}")
+gtest_discover_tests(test_player_loop PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)

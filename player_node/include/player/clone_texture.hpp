@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "player/face_mesh.hpp"
-#include "player/offscreen_renderer.hpp"
+#include "player/look.hpp"
 #include "player/texture_points.hpp"
 
 namespace player {
@@ -21,7 +21,7 @@ struct CloneTexture {
     std::array<float, 3> skin_rgb{};  ///< median photo colour of the textured skin, sRGB 0..1
     int matched_points = 0;           ///< feature points used for the warp
 
-    /// View for OffscreenRenderer::set_texture (valid while *this lives).
+    /// View for Renderer::set_texture (valid while *this lives).
     [[nodiscard]] TextureBinding binding() const;
 };
 

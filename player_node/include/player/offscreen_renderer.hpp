@@ -9,27 +9,10 @@
 #include <vector>
 
 #include "player/face_mesh.hpp"
-
-namespace cv {
-class Mat;
-}
+#include "player/look.hpp"
+#include "player/renderer.hpp"
 
 namespace player {
-
-/// Surface look of one Part: sRGB base colour (0..1) and Blinn-Phong highlight.
-struct Material {
-    std::array<float, 3> color{0.8f, 0.6f, 0.5f};
-    float specular = 0.1f;   ///< highlight strength, 0..1
-    float shininess = 16.f;  ///< Blinn-Phong exponent
-};
-
-/// Per-part materials and the background colour.
-struct Look {
-    std::array<Material, kNumParts> parts;
-    std::array<float, 3> background{0.16f, 0.18f, 0.22f};
-};
-/// Skin, red lips, white sclera, brown iris, black pupil, dark mouth inside, dark brown hair.
-[[nodiscard]] Look default_look();
 
 /// How the head is framed: a perspective camera on +z looking at the neutral head's bounding box.
 struct CameraSettings {
@@ -42,19 +25,11 @@ struct CameraSettings {
     float below_chin = 0.12f;
 };
 
-/// A clone texture bound to the mesh: per-vertex photo UVs and blend weights (see clone_texture).
-struct TextureBinding {
-    const std::uint8_t* bgr = nullptr;  ///< tightly packed BGR rows, top row first
-    int width = 0;
-    int height = 0;
-    std::span<const float> uvs;      ///< 2 per vertex, (0,0) = photo top-left
-    std::span<const float> weights;  ///< 1 per vertex, 0 = material colour, 1 = photo
-};
-
-/// Renders one FaceMesh into an offscreen RGBA buffer; the only code that touches GL/OSMesa.
+/// The Renderer backend that draws: one FaceMesh into an offscreen RGBA buffer; the only code
+/// that touches GL/OSMesa.
 /// Usage: OffscreenRenderer r(640, 480); r.set_mesh(head); per frame r.draw(pos, nrm);
 /// r.read_bgr(mat). One context per object; not thread-safe; construction costs a few ms.
-class OffscreenRenderer {
+class OffscreenRenderer final : public Renderer {
 public:
     /// Creates a GL 3.3 core OSMesa context of `width` x `height` (16..4096) pixels, with
     /// `msaa_samples` (0, 2, 4 or 8) anti-aliasing. Throws std::runtime_error when OSMesa cannot
@@ -62,19 +37,17 @@ public:
     /// The first renderer of a process fixes glibc's mmap/trim thresholds (64/256 MiB) so that
     /// llvmpipe's per-frame buffers are reused instead of page-faulted in again every frame.
     OffscreenRenderer(int width, int height, int msaa_samples = 0);
-    ~OffscreenRenderer();
-    OffscreenRenderer(const OffscreenRenderer&) = delete;
-    OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
+    ~OffscreenRenderer() override;
 
     /// Uploads the static topology (indices, parts, uvs) once and frames the camera on the
     /// mesh's bounding box (cut below the chin, see CameraSettings::below_chin). Must be called
     /// before draw(); calling it again replaces the mesh.
-    void set_mesh(const FaceMesh& mesh);
+    void set_mesh(const FaceMesh& mesh) override;
     /// Binds a clone texture (copied to the GPU); spans must hold 2 and 1 values per vertex.
-    void set_texture(const TextureBinding& texture);
+    void set_texture(const TextureBinding& texture) override;
     /// Removes the clone texture: every part goes back to its material colour.
     void clear_texture();
-    void set_look(const Look& look);
+    void set_look(const Look& look) override;
     /// Back faces (clockwise seen from the camera) are skipped by default, which halves the work;
     /// turn it off for meshes whose triangles are not wound counter-clockwise seen from outside.
     void set_backface_culling(bool on);
@@ -82,19 +55,19 @@ public:
 
     /// Draws positions/normals (3 floats per vertex each, the set_mesh vertex count) and waits
     /// for the image. Normals need not be unit length.
-    void draw(std::span<const float> positions, std::span<const float> normals);
+    void draw(std::span<const float> positions, std::span<const float> normals) override;
     /// The last image: width*height*4 bytes RGBA, bottom row first (GL order). Valid until the
     /// next draw().
     [[nodiscard]] std::span<const std::uint8_t> read_rgba() const;
     /// The last image as top-down BGR (CV_8UC3), reusing `out`'s memory when it fits.
-    void read_bgr(cv::Mat& out) const;
+    void read_bgr(cv::Mat& out) const override;
 
     /// Pixel position (x right, y down, top-left origin) of a point in mesh coordinates under
     /// the current camera; for tests and overlays.
     [[nodiscard]] std::array<float, 2> project(const std::array<float, 3>& p) const;
 
-    [[nodiscard]] int width() const { return width_; }
-    [[nodiscard]] int height() const { return height_; }
+    [[nodiscard]] int width() const override { return width_; }
+    [[nodiscard]] int height() const override { return height_; }
 
 private:
     struct Gl;
@@ -104,5 +77,9 @@ private:
     std::vector<std::uint8_t> rgba_;
     std::unique_ptr<Gl> gl_;
 };
+
+/// RendererFactory of OffscreenRenderers: what player_node runs with.
+[[nodiscard]] std::unique_ptr<Renderer> make_offscreen_renderer(int width, int height,
+                                                                int msaa_samples);
 
 }  // namespace player

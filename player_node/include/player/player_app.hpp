@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "player/renderer.hpp"
+
 namespace player {
 
 /// Everything player_node can be told on its command line (defaults as in --help).
@@ -53,9 +55,12 @@ struct RenderStats {
 
 /// Runs the mode the options select (export the model, render --fap to --out, or --live: render
 /// DDS frames at --fps until --frames/--duration or SIGINT/SIGTERM) and returns the stats
-/// (frames = 0 for --export-model). Progress goes to `log` when it is a terminal.
+/// (frames = 0 for --export-model). Frames are drawn by renderers from `factory`
+/// (player_node: make_offscreen_renderer; tests: a NullRenderer). Progress goes to `log` when it
+/// is a terminal.
 /// Throws fap::InputError for bad files, std::runtime_error for render/encode failures; on a
 /// throw no output is left under the final name.
-RenderStats run_player(const PlayerOptions& options, std::ostream& log);
+RenderStats run_player(const PlayerOptions& options, std::ostream& log,
+                       const RendererFactory& factory);
 
 }  // namespace player
