@@ -15,6 +15,14 @@ target_link_libraries(player_model PUBLIC fap::core PRIVATE fap_warnings PUBLIC 
 # --- player_deform: FAP -> vertex positions (Eigen); knows nothing of GL, DDS or tinygltf ---
 add_library(player_deform STATIC
   src/deformer.cpp
+  src/deform_support.cpp
+  src/deform_regions.cpp
+  src/deform_jaw.cpp
+  src/deform_lids.cpp
+  src/deform_eyes.cpp
+  src/deform_head.cpp
+  src/deform_tongue.cpp
+  src/deform_morphs.cpp
   src/expression_tables.cpp
 )
 add_library(player::deform ALIAS player_deform)
