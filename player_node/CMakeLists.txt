@@ -40,9 +40,9 @@ target_link_libraries(player_asset PUBLIC player_model
                       PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json fap_warnings
                       PUBLIC fap_sanitize)
 
-# --- player_render and the player_node executable (render engineer's section) ---
-# player_render (OSMesa; takes spans of positions/normals/indices) and the player_node executable
-# go here. They link player::deform and player::asset; nothing above depends on them.
+# --- the clone texture, the renderer and the player_node executable (render engineer's section) ---
+# Only player_render touches GL; player_app draws through player::render_api and player_node hands
+# it the OSMesa backend. Nothing above depends on them.
 
 # player_texture_points: the clone-mode photo feature-point JSON (also for the tracker's --points-out)
 add_library(player_texture_points STATIC src/texture_points.cpp)
