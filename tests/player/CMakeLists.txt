@@ -21,11 +21,13 @@ target_link_libraries(test_player_model PRIVATE player::deform player::asset GTe
 target_compile_definitions(test_player_model PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
 gtest_discover_tests(test_player_model PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
 
-# --- test_player_live: player_node --live against a FapWriter on loopback (integration) ---
+# --- test_player_live: player_node --live, and the live loop with NullRenderer, against FapWriters
+# on loopback (integration) ---
 add_executable(test_player_live test_render_live.cpp)
-target_link_libraries(test_player_live PRIVATE fap::transport nlohmann_json::nlohmann_json
+target_link_libraries(test_player_live PRIVATE player::app fap::transport nlohmann_json::nlohmann_json
   opencv_imgcodecs GTest::gtest_main fap_warnings)
-target_compile_definitions(test_player_live PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE:player_node>")
+target_compile_definitions(test_player_live PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE:player_node>"
+  FAP_TEST_DATA="${FAP_TEST_DATA}")
 add_dependencies(test_player_live player_node)
 gtest_discover_tests(test_player_live PROPERTIES LABELS integration
   ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1" DISCOVERY_TIMEOUT 30)

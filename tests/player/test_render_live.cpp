@@ -1,22 +1,30 @@
 // SPDX-License-Identifier: MIT
-// player_node --live end to end: a FapWriter in this process, player_node subscribing on loopback.
+// player_node --live end to end: a FapWriter in this process, player_node subscribing on loopback;
+// and run_player's live loop in this process, drawing through NullRenderers.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
+#include "player/null_renderer.hpp"
+#include "player/player_app.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -102,6 +110,77 @@ TEST_F(PlayerLive, a_player_slower_than_its_fps_keeps_the_video_on_the_wall_cloc
     }
     EXPECT_EQ(pngs, static_cast<std::size_t>(frames));
     RecordProperty("frames_repeated", repeated);
+}
+
+TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
+    // No face yet: one tile of the full size. Two faces publishing: a 2x1 grid of half-width
+    // tiles, kept when their writers go (the tiles hold the last poses). A domain of its own
+    // keeps the faces of other tests out of the grid; both sides use the loopback config file.
+    const auto domain = static_cast<std::uint32_t>(100 + ::getpid() % 100);
+    const fs::path config = fs::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml";
+    player::PlayerOptions o;
+    o.live = true;
+    o.domain = static_cast<int>(domain);
+    o.dds_config = config;
+    o.out = dir_ / "grid";
+    o.width = 64;
+    o.height = 48;
+    o.msaa = 0;
+    o.fps = 20.0;
+    o.max_frames = 60;  // 3 s: discovery, 0.8 s of frames, the writers leaving
+    o.progress = false;
+    std::mutex mutex;
+    std::vector<std::array<int, 3>> made;  // width, height, msaa of each renderer
+    std::ostringstream log;
+    player::RenderStats stats;
+    std::exception_ptr failure;
+    std::thread loop([&] {
+        try {
+            stats = player::run_player(o, log, [&](int w, int h, int msaa) {
+                const std::lock_guard lock(mutex);
+                made.push_back({w, h, msaa});
+                return std::make_unique<player::NullRenderer>(w, h, msaa);
+            });
+        } catch (...) {
+            failure = std::current_exception();
+        }
+    });
+    const auto renderers_made = [&] {
+        const std::lock_guard lock(mutex);
+        return made.size();
+    };
+    // Writers in this process match at once: start them after the first (faceless) tile.
+    for (int i = 0; i < 2000 && renderers_made() == 0; ++i) {
+        std::this_thread::sleep_for(10ms);
+    }
+    {
+        fap::transport::Participant participant(domain, config);
+        fap::transport::FapWriter alice(participant, "grid-alice");
+        fap::transport::FapWriter bob(participant, "grid-bob");
+        EXPECT_TRUE(alice.wait_for_readers(1, 20s) && bob.wait_for_readers(1, 20s))
+                << "the live loop never subscribed";
+        fap::FapFrame open;
+        open.set(3, 500);
+        for (int i = 0; i < 16; ++i) {  // ~0.8 s of both faces
+            open.frame_number = static_cast<std::uint32_t>(i);
+            (void)alice.publish(open);
+            (void)bob.publish(open);
+            std::this_thread::sleep_for(50ms);
+        }
+    }
+    loop.join();
+    ASSERT_FALSE(failure) << log.str();
+    EXPECT_EQ(stats.frames, 60);
+    ASSERT_GE(made.size(), 2u) << log.str();
+    EXPECT_EQ(made.front(), (std::array<int, 3>{64, 48, 0}));
+    EXPECT_EQ(made.back(), (std::array<int, 3>{32, 48, 0}));
+    EXPECT_NE(log.str().find("face 'grid-alice' is live"), std::string::npos) << log.str();
+    EXPECT_NE(log.str().find("face 'grid-bob' went away"), std::string::npos) << log.str();
+    std::size_t pngs = 0;
+    for (const auto& e : fs::directory_iterator(o.out)) {
+        pngs += e.path().extension() == ".png" ? 1U : 0U;
+    }
+    EXPECT_EQ(pngs, 60U);
 }
 
 }  // namespace
