@@ -2,6 +2,8 @@
 // Translational FAP regions: geodesic raised cosines blended per axis by inverse distance.
 #include "deform_regions.hpp"
 
+#include <utility>
+
 #include "deform_jaw.hpp"
 #include "fap/fap_table.hpp"
 

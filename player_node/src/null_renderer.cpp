@@ -7,19 +7,17 @@
 namespace player {
 
 NullRenderer::NullRenderer(int width, int height, int msaa_samples)
-    : width_(width), height_(height), msaa_(msaa_samples) {
+    : width_(width), height_(height) {
     require_size(width, height, msaa_samples);
 }
 
 void NullRenderer::set_mesh(const FaceMesh& mesh) {
     require_mesh(mesh);
     vertex_count_ = mesh.vertex_count();
-    textured_ = false;
 }
 
 void NullRenderer::set_texture(const TextureBinding& texture) {
     require_texture(vertex_count_, texture);
-    textured_ = true;
 }
 
 void NullRenderer::set_look(const Look& look) { look_ = look; }

@@ -9,7 +9,7 @@
 namespace player {
 
 /// Checks every call as a real backend does, counts the draws and returns blank images of its
-/// size in the look's background colour. For tests of the loop and for timing everything else.
+/// size in the look's background colour: for tests of the player's loop.
 class NullRenderer final : public Renderer {
 public:
     /// Throws like OffscreenRenderer (FAP_REQUIRE) for sizes outside 16..4096 or msaa not 0/2/4/8.
@@ -23,20 +23,14 @@ public:
 
     [[nodiscard]] int width() const override { return width_; }
     [[nodiscard]] int height() const override { return height_; }
-    [[nodiscard]] int msaa_samples() const { return msaa_; }
-
     [[nodiscard]] int draws() const { return draws_; }
     [[nodiscard]] std::size_t vertex_count() const { return vertex_count_; }
-    [[nodiscard]] bool textured() const { return textured_; }
-    [[nodiscard]] const Look& look() const { return look_; }
 
 private:
     int width_;
     int height_;
-    int msaa_;
     std::size_t vertex_count_ = 0;
     int draws_ = 0;
-    bool textured_ = false;
     Look look_ = default_look();
 };
 
