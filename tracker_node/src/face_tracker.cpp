@@ -85,6 +85,10 @@ float probe_peak(float a, float b, float c) {
     }
     return std::clamp(0.5f * (a - c) / den, -1.0f, 1.0f);
 }
+// Noise level (gray levels) above which frames are smoothed, and the smoothing (px, Gaussian
+// sigma; tuned on franck 0-2499 with sigma-10 noise).
+constexpr float kNoisyVideo = 5.0f;
+constexpr float kDenoiseSigma = 0.6f;
 // Share of each frame in the face's intensity statistics (about 0.2 s of memory at 25 fps).
 constexpr float kIntensitySmoothing = 0.2f;
 
@@ -164,7 +168,35 @@ void FaceTracker::Impl::make_work(const cv::Mat& gray, float smoothing) {
         intensity.update(scaled, face_box(), smoothing);
     }
     intensity.apply(scaled, work);
+    if (denoise_sigma > 0) {
+        cv::GaussianBlur(work, work, cv::Size(0, 0), denoise_sigma);
+    }
 }
+
+namespace {
+
+// Sensor noise (gray levels, standard deviation) of a region, after Immerkaer (1996, "Fast noise
+// variance estimation"): the mean absolute response to a mask that cancels smooth image content.
+float noise_sigma(const cv::Mat& gray, cv::Rect region) {
+    region &= cv::Rect(1, 1, gray.cols - 2, gray.rows - 2);
+    if (region.area() < 64) {
+        return 0;
+    }
+    double sum = 0;
+    for (int y = region.y; y < region.y + region.height; ++y) {
+        const std::uint8_t* a = gray.ptr<std::uint8_t>(y - 1);
+        const std::uint8_t* b = gray.ptr<std::uint8_t>(y);
+        const std::uint8_t* c = gray.ptr<std::uint8_t>(y + 1);
+        for (int x = region.x; x < region.x + region.width; ++x) {
+            const int v = a[x - 1] - 2 * a[x] + a[x + 1] - 2 * b[x - 1] + 4 * b[x] - 2 * b[x + 1] +
+                          c[x - 1] - 2 * c[x] + c[x + 1];
+            sum += std::abs(v);
+        }
+    }
+    return static_cast<float>(std::sqrt(CV_PI / 2) * sum / (6.0 * region.area()));
+}
+
+}  // namespace
 
 void FaceTracker::Impl::learn(const cv::Mat& gray) {
     frame_size = gray.size();
@@ -185,6 +217,13 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
             cv::Rect2f(cv::Point2f(face.tl()) - anchor(),
                        cv::Size2f(static_cast<float>(face.width), static_cast<float>(face.height)));
     make_work(gray, 1.0f);
+    // Sensor noise breaks the pixel-wise edge and valley measures: a noisy video (clean and
+    // compressed video are at 0.4-2 gray levels, sigma-10 sensor noise at 10) is tracked on a
+    // lightly smoothed copy.
+    if (noise_sigma(work, face_box()) > kNoisyVideo) {
+        denoise_sigma = kDenoiseSigma;
+        make_work(gray, 1.0f);
+    }
     const cv::Mat& g = work;
     nose_templ = g(nose).clone();
     signature = detail::FaceSignature(g, face_placement());

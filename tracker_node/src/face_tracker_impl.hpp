@@ -96,7 +96,8 @@ struct FaceTracker::Impl {
     cv::Mat scaled;  // the frame at work scale, as it came
     cv::Mat work;    // the same with the face's gray levels normalised: what the stages read
     detail::IntensityNormalizer intensity;
-    cv::Rect2f face_box0;  // the face region (brows to chin) relative to the anchor, neutral
+    float denoise_sigma = 0;  // Gaussian blur of the work image on a noisy video (0: none)
+    cv::Rect2f face_box0;     // the face region (brows to chin) relative to the anchor, neutral
     detail::FaceSignature signature;  // that region on the init frame: is the face still there?
 
     // Neutral face, work coordinates.
