@@ -2,6 +2,7 @@
 # fap_core: the pure MPEG-4 FAP model (std only): table, feature points, FAPU, frames, .fap files, coding.
 add_library(fap_core STATIC
   src/error.cpp
+  src/atomic_output.cpp
   src/fap_table.cpp
   src/feature_points.cpp
   src/fapu.cpp
