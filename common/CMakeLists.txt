@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-# fap_core: the pure MPEG-4 FAP model (std only): table, feature points, FAPU, frames, .fap files, coding.
+# fap_core: the pure MPEG-4 FAP model (std only; nlohmann_json privately for the texture-points JSON):
+# table, feature points, FAPU, frames, .fap files, coding, and the file formats the two nodes share.
 add_library(fap_core STATIC
   src/error.cpp
   src/atomic_output.cpp
@@ -10,10 +11,11 @@ add_library(fap_core STATIC
   src/fap_file.cpp
   src/arithmetic_coder.cpp
   src/fap_codec.cpp
+  src/texture_points.cpp
 )
 add_library(fap::core ALIAS fap_core)
 target_include_directories(fap_core PUBLIC include PRIVATE src)
-target_link_libraries(fap_core PRIVATE fap_warnings PUBLIC fap_sanitize)
+target_link_libraries(fap_core PRIVATE nlohmann_json::nlohmann_json fap_warnings PUBLIC fap_sanitize)
 
 add_subdirectory(transport)
 add_subdirectory(tools)

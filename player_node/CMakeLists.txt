@@ -35,20 +35,13 @@ target_link_libraries(player_asset PUBLIC player_model
 # player_render (OSMesa; takes spans of positions/normals/indices) and the player_node executable
 # go here. They link player::deform and player::asset; nothing above depends on them.
 
-# player_texture_points: the clone-mode photo feature-point JSON (also for the tracker's --points-out)
-add_library(player_texture_points STATIC src/texture_points.cpp)
-add_library(player::texture_points ALIAS player_texture_points)
-target_include_directories(player_texture_points PUBLIC include PRIVATE src)
-target_link_libraries(player_texture_points PUBLIC fap::core
-                      PRIVATE nlohmann_json::nlohmann_json fap_warnings PUBLIC fap_sanitize)
-
 # player_render: OSMesa offscreen renderer (the only GL code) and the clone-texture warp.
 # OSMesa comes first and libGL / OpenGL::GL is never linked (GLVND would swallow every gl* call).
 add_library(player_render STATIC src/offscreen_renderer.cpp src/clone_texture.cpp)
 add_library(player::render ALIAS player_render)
 target_include_directories(player_render PUBLIC include PRIVATE src)
 target_link_libraries(player_render
-                      PUBLIC PkgConfig::OSMesa player::model player::texture_points opencv_core
+                      PUBLIC PkgConfig::OSMesa player::model opencv_core
                       PRIVATE opencv_imgproc Eigen3::Eigen fap_warnings PUBLIC fap_sanitize)
 
 # player_app: player_node's options and offline loop (CLI11, video/PNG output); main stays thin.

@@ -22,6 +22,7 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/texture_points.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
 #include "frame_sink.hpp"
@@ -30,7 +31,6 @@
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
 #include "player/offscreen_renderer.hpp"
-#include "player/texture_points.hpp"
 
 namespace player {
 namespace fs = std::filesystem;
@@ -91,7 +91,7 @@ struct Scene {
                 throw fap::InputError("--texture '" + o.texture.string() +
                                       "': cannot read it as an image");
             }
-            clone = make_clone_texture(head, photo, read_texture_points(o.texture_points));
+            clone = make_clone_texture(head, photo, fap::read_texture_points(o.texture_points));
         }
     }
 

@@ -6,6 +6,7 @@ add_executable(test_common
   test_fap_frame.cpp
   test_fap_file.cpp
   test_fap_codec.cpp
+  test_texture_points.cpp
   test_atomic_output.cpp
 )
 target_link_libraries(test_common PRIVATE fap::core GTest::gtest_main fap_warnings)

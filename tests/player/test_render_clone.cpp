@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Clone texture: texture-points JSON parsing and the photo warp on a flat synthetic face.
+// Clone texture: the photo warp on a flat synthetic face.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
 
 #include "fap/error.hpp"
+#include "fap/texture_points.hpp"
 #include "player/clone_texture.hpp"
-#include "player/texture_points.hpp"
 
 namespace {
 
@@ -15,38 +15,6 @@ using player::Part;
 constexpr const char* kPoints = R"({"image": "p.png", "width": 200, "height": 100,
   "points": {"3.5": [120, 40], "3.6": [80, 40], "8.3": [115, 75], "8.4": [85, 75],
              "9.3": [100, 58], "2.1": [100, 95], "4.1": [110, 28], "4.2": [90, 28]}})";
-
-TEST(TexturePoints, parses_the_schema_and_round_trips) {
-    const auto tp = player::parse_texture_points(kPoints, "t.json");
-    EXPECT_EQ(tp.image, "p.png");
-    EXPECT_EQ(tp.width, 200);
-    EXPECT_EQ(tp.height, 100);
-    EXPECT_EQ(tp.points.count(), 8);
-    EXPECT_DOUBLE_EQ(tp.points.at(fap::fp("3.5")).x, 120.0);
-    const auto again =
-            player::parse_texture_points(player::format_texture_points(tp), "round-trip");
-    EXPECT_EQ(again.points.count(), 8);
-    EXPECT_DOUBLE_EQ(again.points.at(fap::fp("8.4")).y, 75.0);
-}
-
-TEST(TexturePoints, rejects_bad_documents_with_the_source_and_key) {
-    auto message = [](const std::string& text) {
-        try {
-            (void)player::parse_texture_points(text, "pts.json");
-        } catch (const fap::InputError& e) {
-            return std::string(e.what());
-        }
-        return std::string("no error");
-    };
-    EXPECT_NE(message("{").find("pts.json"), std::string::npos);
-    EXPECT_NE(message(R"({"width": 10, "points": {}})").find("height"), std::string::npos);
-    EXPECT_NE(message(R"({"width": 10, "height": 10, "points": {"3.99": [1, 1]}})").find("3.99"),
-              std::string::npos);
-    EXPECT_NE(message(R"({"width": 10, "height": 10, "points": {"3.5": [1]}})").find("3.5"),
-              std::string::npos);
-    EXPECT_NE(message(R"({"width": 10, "height": 10, "points": {"3.5": [11, 1]}})").find("outside"),
-              std::string::npos);
-}
 
 // A flat 1x1 "face" grid whose feature vertices sit where kPoints' photo points are, scaled.
 player::FaceMesh flat_face() {
@@ -76,7 +44,7 @@ player::FaceMesh flat_face() {
         const int i = static_cast<int>(std::lround((0.5 - y) * (kN - 1)));
         return i * kN + j;
     };
-    const auto tp = player::parse_texture_points(kPoints, "k");
+    const auto tp = fap::parse_texture_points(kPoints, "k");
     for (const auto& info : fap::feature_points()) {
         if (const auto p = tp.points.get(info.id)) {
             m.feature_vertex[static_cast<std::size_t>(*fap::feature_point_index(info.id))] =
@@ -89,7 +57,7 @@ player::FaceMesh flat_face() {
 TEST(CloneTexture, warp_maps_feature_vertices_onto_their_photo_points) {
     const player::FaceMesh m = flat_face();
     // Snap the photo points onto the grid so the correspondence is exact.
-    player::TexturePoints tp = player::parse_texture_points(kPoints, "k");
+    fap::TexturePoints tp = fap::parse_texture_points(kPoints, "k");
     for (const auto& info : fap::feature_points()) {
         const auto v =
                 m.feature_vertex[static_cast<std::size_t>(*fap::feature_point_index(info.id))];
@@ -122,7 +90,7 @@ TEST(CloneTexture, warp_maps_feature_vertices_onto_their_photo_points) {
 
 TEST(CloneTexture, rejects_too_few_points_and_a_wrong_photo_size) {
     const player::FaceMesh m = flat_face();
-    auto tp = player::parse_texture_points(kPoints, "k");
+    auto tp = fap::parse_texture_points(kPoints, "k");
     EXPECT_THROW((void)player::make_clone_texture(m, cv::Mat(50, 50, CV_8UC3), tp),
                  fap::InputError);
     tp.points.clear(fap::fp("3.5"));

@@ -4,7 +4,6 @@
 # --- test_tracker_node: tracker_node options, adapters, the built binary, eval/compare tools ---
 add_executable(test_tracker_node test_tracker_node.cpp)
 target_link_libraries(test_tracker_node PRIVATE tracker_node_app tracker::core fap::core fap::transport
-                      player::texture_points
                       opencv_imgcodecs opencv_imgproc opencv_videoio nlohmann_json::nlohmann_json
                       GTest::gtest_main fap_warnings)
 target_compile_definitions(test_tracker_node PRIVATE

@@ -19,13 +19,13 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
 #include "node/atomic_output.hpp"
 #include "node/points_out.hpp"
 #include "node/track_csv.hpp"
 #include "node/tracker_options.hpp"
 #include "node/video_source.hpp"
-#include "player/texture_points.hpp"
 #include "tracker/init_boxes.hpp"
 
 namespace fs = std::filesystem;
@@ -355,8 +355,8 @@ TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {
     EXPECT_EQ(j["points"].size(), 2u);
     EXPECT_DOUBLE_EQ(j["points"]["3.5"][0].get<double>(), 150.5);
     EXPECT_DOUBLE_EQ(j["points"]["3.5"][1].get<double>(), 80.25);
-    // The player's own reader accepts it.
-    const player::TexturePoints tp = player::read_texture_points(dir / "pts.json");
+    // The reader the player uses accepts it.
+    const fap::TexturePoints tp = fap::read_texture_points(dir / "pts.json");
     EXPECT_EQ(tp.image, "pts_neutral.png");
     EXPECT_EQ(tp.points.count(), 2);
     EXPECT_DOUBLE_EQ(tp.points.at(fap::fp("8.4")).x, 100);

@@ -6,11 +6,13 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "fap/texture_points.hpp"
 #include "player/face_mesh.hpp"
 #include "player/offscreen_renderer.hpp"
-#include "player/texture_points.hpp"
 
 namespace player {
+
+using fap::TexturePoints;  // the photo's points: the tracker/player contract in fap_core
 
 /// A photo bound to a mesh: per-vertex photo UVs and blend weights, plus the photo's skin tone
 /// so the untextured rest of the head matches the face.

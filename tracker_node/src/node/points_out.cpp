@@ -1,19 +1,19 @@
 // SPDX-License-Identifier: MIT
-// --points-out through the player's own texture-points writer, so the schema cannot drift.
+// --points-out through fap_core's texture-points writer, the schema the player reads.
 #include "node/points_out.hpp"
 
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "fap/error.hpp"
+#include "fap/texture_points.hpp"
 #include "node/atomic_output.hpp"
-#include "player/texture_points.hpp"
 
 namespace tracker::node {
 
 std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size size,
                                const std::string& image_name) {
-    player::TexturePoints tp;
+    fap::TexturePoints tp;
     tp.image = image_name;
     tp.width = size.width;
     tp.height = size.height;
@@ -26,7 +26,7 @@ std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size siz
         // Two decimals: sub-pixel is meaningful, more is noise.
         tp.points.set(info.id, {std::round(p->x * 100) / 100, std::round(p->y * 100) / 100, 0});
     }
-    return player::format_texture_points(tp);
+    return fap::format_texture_points(tp);
 }
 
 std::filesystem::path neutral_image_path(const std::filesystem::path& points_json) {

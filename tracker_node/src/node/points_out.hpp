@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// --points-out: the neutral face's feature points in the player's texture-points JSON schema.
+// --points-out: the neutral face's feature points in the texture-points JSON schema.
 #pragma once
 
 #include <filesystem>
@@ -10,7 +10,7 @@
 
 namespace tracker::node {
 
-/// The texture-points JSON (player/texture_points.hpp schema: image, width, height,
+/// The texture-points JSON (fap/texture_points.hpp schema: image, width, height,
 /// points {"3.5": [x, y], ...} in image pixels) for `neutral` on an image of `size`.
 /// Points outside the image are left out (the player rejects them).
 [[nodiscard]] std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size size,

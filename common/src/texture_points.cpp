@@ -1,19 +1,20 @@
 // SPDX-License-Identifier: MIT
 // Reads and writes the texture-points JSON (photo-pixel positions of MPEG-4 feature points).
-#include "player/texture_points.hpp"
+#include "fap/texture_points.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 
-namespace player {
+namespace fap {
 namespace {
 
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
-    throw fap::InputError(source + ": " + what);
+    throw InputError(source + ": " + what);
 }
 
 int positive_int(const nlohmann::json& doc, const char* key, const std::string& source) {
@@ -53,7 +54,7 @@ TexturePoints parse_texture_points(std::string_view json_text, const std::string
         fail(source, "expected \"points\" as an object {\"3.5\": [x, y], ...}");
     }
     for (const auto& [key, value] : pts->items()) {
-        const auto id = fap::parse_feature_point(key);
+        const auto id = parse_feature_point(key);
         if (!id) {
             fail(source, "points: \"" + key + "\" is not an MPEG-4 feature point id (2.1 .. 11.6)");
         }
@@ -69,7 +70,7 @@ TexturePoints parse_texture_points(std::string_view json_text, const std::string
                                  "] lies outside the " + std::to_string(out.width) + "x" +
                                  std::to_string(out.height) + " photo");
         }
-        out.points.set(*id, fap::Vec3{x, y, 0.0});
+        out.points.set(*id, Vec3{x, y, 0.0});
     }
     return out;
 }
@@ -77,7 +78,7 @@ TexturePoints parse_texture_points(std::string_view json_text, const std::string
 TexturePoints read_texture_points(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        throw fap::InputError("cannot read texture points '" + path.string() + "'");
+        throw InputError("cannot read texture points '" + path.string() + "'");
     }
     std::ostringstream text;
     text << in.rdbuf();
@@ -90,7 +91,7 @@ std::string format_texture_points(const TexturePoints& points) {
     doc["width"] = points.width;
     doc["height"] = points.height;
     nlohmann::ordered_json pts = nlohmann::ordered_json::object();
-    for (const auto& info : fap::feature_points()) {
+    for (const auto& info : feature_points()) {
         if (const auto p = points.points.get(info.id)) {
             pts[info.id.str()] = {p->x, p->y};
         }
@@ -100,15 +101,7 @@ std::string format_texture_points(const TexturePoints& points) {
 }
 
 void write_texture_points(const std::filesystem::path& path, const TexturePoints& points) {
-    const std::filesystem::path tmp = path.string() + ".partial";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << format_texture_points(points);
-        if (!out.flush()) {
-            throw fap::InputError("cannot write texture points '" + tmp.string() + "'");
-        }
-    }
-    std::filesystem::rename(tmp, path);
+    write_file_atomically(path, format_texture_points(points));
 }
 
-}  // namespace player
+}  // namespace fap
