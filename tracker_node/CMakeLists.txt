@@ -22,7 +22,6 @@ target_link_libraries(tracker_core
 add_library(tracker_node_app STATIC
   src/node/tracker_options.cpp
   src/node/video_source.cpp
-  src/node/atomic_output.cpp
   src/node/track_csv.cpp
   src/node/overlay.cpp
   src/node/points_out.cpp

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "fap/atomic_output.hpp"
+
 namespace fap {
 namespace {
 
@@ -360,29 +362,7 @@ std::string format_fap(const FapAnimation& anim) {
 }
 
 void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim) {
-    const std::string text = format_fap(anim);
-    std::filesystem::path tmp = path;
-    tmp += ".part";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            throw InputError("cannot write .fap file '" + path.string() +
-                             "': " + std::error_code(errno, std::generic_category()).message());
-        }
-        out << text;
-        out.flush();
-        if (!out) {
-            std::error_code ignored;
-            std::filesystem::remove(tmp, ignored);
-            throw InputError("cannot write .fap file '" + path.string() + "' (disk full?)");
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw InputError("cannot write .fap file '" + path.string() + "': " + ec.message());
-    }
+    write_file_atomically(path, format_fap(anim));
 }
 
 }  // namespace fap

@@ -3,14 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
@@ -32,30 +33,10 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
     return bytes;
 }
 
-// Through a temporary name, so a failed run never leaves a partial file under `path`.
+// Atomically, so a failed run never leaves a partial file under `path`.
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-    const std::filesystem::path target(path);
-    std::filesystem::path tmp = target;
-    tmp += ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            throw InputError("cannot open '" + tmp.string() + "' for writing");
-        }
-        out.write(reinterpret_cast<const char*>(bytes.data()),
-                  static_cast<std::streamsize>(bytes.size()));
-        out.close();
-        if (!out) {
-            std::filesystem::remove(tmp);
-            throw InputError("cannot write '" + tmp.string() + "'");
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, target, ec);
-    if (ec) {
-        std::filesystem::remove(tmp);
-        throw InputError("cannot rename '" + tmp.string() + "' to '" + path + "': " + ec.message());
-    }
+    write_file_atomically(
+            path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 CodecConfig make_config(int quant, int intra_period) {

@@ -2,8 +2,6 @@
 // PNG-directory and OpenCV VideoWriter sinks that only appear under their final name when complete.
 #include "frame_sink.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -12,6 +10,7 @@
 #include <string>
 #include <system_error>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 
 namespace player::detail {
@@ -25,10 +24,18 @@ std::string lower_ext(const fs::path& p) {
     return e;
 }
 
-fs::path temp_sibling(const fs::path& out, const std::string& suffix) {
-    const fs::path parent = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-    return parent /
-           ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()) + suffix);
+// A frame folder may be nested in folders that do not exist yet: create them.
+fs::path with_parents(fs::path out) {
+    std::error_code ec;
+    const fs::path parent = (out.has_filename() ? out : out.parent_path()).parent_path();
+    if (!parent.empty()) {
+        fs::create_directories(parent, ec);
+        if (ec) {
+            throw fap::InputError("cannot create output directory '" + parent.string() +
+                                  "': " + ec.message());
+        }
+    }
+    return out;
 }
 
 bool only_frames(const fs::path& dir) {
@@ -44,86 +51,75 @@ bool only_frames(const fs::path& dir) {
 
 class PngDirSink final : public FrameSink {
 public:
-    explicit PngDirSink(fs::path out) : out_(std::move(out)), tmp_(temp_sibling(out_, "")) {
-        if (fs::exists(out_) && (!fs::is_directory(out_) || !only_frames(out_))) {
-            throw fap::InputError("--out '" + out_.string() +
+    explicit PngDirSink(const fs::path& out) : dir_(with_parents(out)) {
+        const fs::path& target = dir_.target();
+        if (fs::exists(target) && (!fs::is_directory(target) || !only_frames(target))) {
+            throw fap::InputError("--out '" + target.string() +
                                   "' exists and is not a directory of frame_*.png files; "
                                   "choose a new or empty directory");
         }
         std::error_code ec;
-        fs::create_directories(tmp_, ec);
+        fs::create_directory(dir_.temp_path(), ec);
         if (ec) {
-            throw fap::InputError("cannot create output directory '" + tmp_.string() +
+            throw fap::InputError("cannot create output directory '" + dir_.temp_path().string() +
                                   "': " + ec.message());
         }
-    }
-    ~PngDirSink() override {
-        std::error_code ec;
-        fs::remove_all(tmp_, ec);
     }
     void write(const cv::Mat& bgr) override {
         char name[32];
         std::snprintf(name, sizeof name, "frame_%05d.png", index_++);
-        const fs::path p = tmp_ / name;
+        const fs::path p = dir_.temp_path() / name;
         // Level 1: frames are large and many; size matters less than time.
         if (!cv::imwrite(p.string(), bgr, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
             throw fap::InputError("cannot write '" + p.string() + "'");
         }
     }
     void commit() override {
-        if (fs::exists(out_)) {
-            fs::remove_all(out_);  // checked in the constructor: only our old frames
+        // Checked in the constructor: an existing folder holds only our old frames.
+        std::error_code ec;
+        fs::remove_all(dir_.target(), ec);
+        if (ec) {
+            throw fap::InputError("cannot replace '" + dir_.target().string() +
+                                  "': " + ec.message());
         }
-        fs::rename(tmp_, out_);
+        dir_.commit();
     }
 
 private:
-    fs::path out_;
-    fs::path tmp_;
+    fap::AtomicOutput dir_;
     int index_ = 0;
 };
 
 class VideoSink final : public FrameSink {
 public:
-    VideoSink(fs::path out, int width, int height, double fps)
-        : out_(std::move(out)), tmp_(temp_sibling(out_, out_.extension().string())) {
-        const std::string ext = lower_ext(out_);
+    VideoSink(const fs::path& out, int width, int height, double fps) : file_(out) {
+        const std::string tmp = file_.temp_path().string();
         const cv::Size size(width, height);
-        if (ext == ".avi") {
-            writer_.open(tmp_.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                         fps, size);
+        if (lower_ext(out) == ".avi") {
+            writer_.open(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+                         size);
         } else {
             // H.264 when FFmpeg has an encoder for it, MPEG-4 part 2 otherwise.
-            writer_.open(tmp_.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
-                         fps, size);
+            writer_.open(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps,
+                         size);
             if (!writer_.isOpened()) {
-                writer_.open(tmp_.string(), cv::CAP_FFMPEG,
-                             cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, size);
+                writer_.open(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
+                             size);
             }
         }
         if (!writer_.isOpened()) {
-            std::error_code ec;
-            fs::remove(tmp_, ec);
-            throw fap::InputError("cannot open a video writer for '" + out_.string() +
+            throw fap::InputError("cannot open a video writer for '" + out.string() +
                                   "' (expected a writable .mp4 or .avi path)");
         }
-    }
-    ~VideoSink() override {
-        if (writer_.isOpened()) {
-            writer_.release();
-        }
-        std::error_code ec;
-        fs::remove(tmp_, ec);
     }
     void write(const cv::Mat& bgr) override { writer_.write(bgr); }
     void commit() override {
         writer_.release();
-        fs::rename(tmp_, out_);
+        file_.commit();
     }
 
 private:
-    fs::path out_;
-    fs::path tmp_;
+    fap::AtomicOutput file_;  // declared first: the writer is closed before it is removed
     cv::VideoWriter writer_;
 };
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Where rendered frames go: a PNG directory or a video file, written under a temp name first.
+// Where rendered frames go: a PNG directory or a video file, written through a fap::AtomicOutput.
 #pragma once
 
 #include <filesystem>

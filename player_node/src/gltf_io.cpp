@@ -9,8 +9,8 @@
 #include <limits>
 #include <sstream>
 #include <string>
-#include <system_error>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fapu.hpp"
 
@@ -240,20 +240,13 @@ void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
 
     const bool binary = ends_with_glb(path);
     // tinygltf decides the format from the flag, not the name, so a temporary name is safe.
-    std::filesystem::path tmp = path;
-    tmp += ".tmp";
+    fap::AtomicOutput out(path);
     tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToFile(&model, tmp.string(), true, true, !binary, binary)) {
-        std::error_code ec;
-        std::filesystem::remove(tmp, ec);
+    if (!writer.WriteGltfSceneToFile(&model, out.temp_path().string(), true, true, !binary,
+                                     binary)) {
         throw fap::InputError("cannot write glTF '" + path.string() + "' (check the directory)");
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw fap::InputError("cannot write glTF '" + path.string() + "': rename failed");
-    }
+    out.commit();
 }
 
 FaceMesh load_gltf(const std::filesystem::path& path) {

@@ -11,7 +11,6 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -20,6 +19,7 @@
 #include <ostream>
 #include <vector>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/texture_points.hpp"
@@ -148,15 +148,7 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["fps"] = s.fps;
     const char* lp = std::getenv("LP_NUM_THREADS");
     j["lp_num_threads"] = lp != nullptr ? nlohmann::ordered_json(lp) : nlohmann::ordered_json();
-    const fs::path tmp = path.string() + ".partial";
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        out << j.dump(2) << "\n";
-        if (!out.flush()) {
-            throw fap::InputError("cannot write --stats-json '" + path.string() + "'");
-        }
-    }
-    fs::rename(tmp, path);
+    fap::write_file_atomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace

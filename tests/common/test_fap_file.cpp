@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The .fap reader and writer: every real file, round trips, and malformed input with line numbers.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -162,7 +163,10 @@ TEST(FapFile, synthetic_animation_with_fap1_and_fap2_round_trips_through_a_file)
     fap::write_fap_file(path, anim);
     const auto back = fap::read_fap_file(path);
     fs::remove(path);
-    EXPECT_FALSE(fs::exists(fs::path(path.string() + ".part")));
+    for (const auto& e : fs::directory_iterator(path.parent_path())) {
+        const std::string ours = "fapcast_test_roundtrip.partial-" + std::to_string(::getpid());
+        EXPECT_NE(e.path().filename().string().rfind(ours, 0), 0u) << "left behind: " << e.path();
+    }
     EXPECT_EQ(back.fps, 12.5);
     EXPECT_EQ(back.frames, anim.frames);
 }

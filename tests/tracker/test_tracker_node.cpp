@@ -21,7 +21,6 @@
 #include "fap/fap_file.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
-#include "node/atomic_output.hpp"
 #include "node/points_out.hpp"
 #include "node/track_csv.hpp"
 #include "node/tracker_options.hpp"
@@ -318,26 +317,6 @@ TEST(TrackCsv, undefined_points_give_empty_cells) {
     EXPECT_EQ(row.rfind("7,eye_closed,0.500,10.25,20.50,,,", 0), 0u) << row;
     EXPECT_EQ(row.substr(row.size() - 10), ",1.00,2.00") << row;
     EXPECT_EQ(std::count(row.begin(), row.end(), ','), 40);
-}
-
-TEST(AtomicOutput, nothing_under_the_final_name_until_commit) {
-    TempDir dir;
-    {
-        tracker::node::AtomicTextFile f(dir / "a.txt");
-        f.stream() << "half";
-        EXPECT_FALSE(fs::exists(dir / "a.txt"));
-    }  // destroyed without commit
-    EXPECT_FALSE(fs::exists(dir / "a.txt"));
-    EXPECT_TRUE(partial_files(dir.path()).empty());
-    tracker::node::write_text_file_atomic(dir / "b.txt", "whole\n");
-    EXPECT_EQ(read_lines(dir / "b.txt"), std::vector<std::string>{"whole"});
-    EXPECT_TRUE(partial_files(dir.path()).empty());
-    try {
-        tracker::node::write_text_file_atomic(dir / "no_such_dir" / "c.txt", "x");
-        ADD_FAILURE() << "no error for a missing folder";
-    } catch (const fap::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("no_such_dir"), std::string::npos);
-    }
 }
 
 TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {

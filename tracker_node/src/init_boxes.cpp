@@ -5,8 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <system_error>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 
 namespace tracker {
@@ -218,23 +218,7 @@ std::string format_init_boxes(const InitBoxes& b, cv::Size frame_size) {
 }
 
 void save_init_boxes(const std::filesystem::path& path, const InitBoxes& b, cv::Size frame_size) {
-    const std::string text = format_init_boxes(b, frame_size);
-    auto tmp = path;
-    tmp += ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.flush();
-        if (!out) {
-            throw fap::InputError("cannot write init boxes '" + tmp.string() + "'");
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw fap::InputError("cannot write init boxes '" + path.string() + "': rename failed");
-    }
+    fap::write_file_atomically(path, format_init_boxes(b, frame_size));
 }
 
 }  // namespace tracker

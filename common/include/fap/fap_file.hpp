@@ -43,7 +43,7 @@ private:
 /// Canonical text: "version name fps nframes", then per frame a 68-token mask line and a value
 /// line, LF endings. The name's spaces become '_'. parse_fap(format_fap(a)) == a.
 [[nodiscard]] std::string format_fap(const FapAnimation& anim);
-/// Writes format_fap(anim) to `path` (through a temporary file, renamed when complete).
+/// Writes format_fap(anim) to `path` through an AtomicFile; throws InputError naming `path`.
 void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim);
 
 }  // namespace fap

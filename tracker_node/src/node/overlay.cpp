@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "fap/error.hpp"
-#include "node/atomic_output.hpp"
 
 namespace tracker::node {
 namespace {
@@ -166,7 +165,7 @@ void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, st
 }
 
 OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, double fps)
-    : file_(std::make_unique<AtomicOutput>(path)) {
+    : file_(path) {
     const std::string ext = lower(path.extension().string());
     std::vector<int> fourccs;
     if (ext == ".mp4" || ext == ".mkv" || ext == ".mov") {
@@ -182,7 +181,7 @@ OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, d
     }
     for (const int cc : fourccs) {
         try {
-            if (writer_.open(file_->temp_path().string(), cv::CAP_FFMPEG, cc, fps, size, true)) {
+            if (writer_.open(file_.temp_path().string(), cv::CAP_FFMPEG, cc, fps, size, true)) {
                 return;
             }
         } catch (const cv::Exception&) {
@@ -193,18 +192,16 @@ OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, d
                           "': no encoder for it could be opened (FFmpeg)");
 }
 
-OverlayWriter::~OverlayWriter() = default;
-
 void OverlayWriter::write(const cv::Mat& bgr) { writer_.write(bgr); }
 
 void OverlayWriter::commit() {
     writer_.release();
     std::error_code ec;
-    if (std::filesystem::file_size(file_->temp_path(), ec) == 0 || ec) {
-        throw fap::InputError("cannot write overlay video '" + file_->final_path().string() +
+    if (std::filesystem::file_size(file_.temp_path(), ec) == 0 || ec) {
+        throw fap::InputError("cannot write overlay video '" + file_.target().string() +
                               "': the encoder wrote nothing");
     }
-    file_->commit();
+    file_.commit();
 }
 
 }  // namespace tracker::node

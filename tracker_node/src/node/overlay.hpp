@@ -3,10 +3,10 @@
 #pragma once
 
 #include <filesystem>
-#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "fap/atomic_output.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/init_boxes.hpp"
 
@@ -18,20 +18,17 @@ namespace tracker::node {
 /// mouth shape, held groups). Features the data check held are drawn in orange.
 void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, std::uint32_t frame);
 
-class AtomicOutput;
-
 /// Writes the overlay video to a temporary name, renamed by commit(). The codec follows the
 /// extension: .mp4/.mkv H.264 (mp4v if H.264 is unavailable), .webm VP8, .avi MJPG.
 /// Throws fap::InputError naming the file for another extension or when no encoder opens.
 class OverlayWriter {
 public:
     OverlayWriter(const std::filesystem::path& path, cv::Size size, double fps);
-    ~OverlayWriter();
     void write(const cv::Mat& bgr);
     void commit();
 
 private:
-    std::unique_ptr<AtomicOutput> file_;
+    fap::AtomicOutput file_;  // declared first: the writer is closed before it is removed
     cv::VideoWriter writer_;
 };
 

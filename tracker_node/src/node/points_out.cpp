@@ -5,9 +5,9 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/texture_points.hpp"
-#include "node/atomic_output.hpp"
 
 namespace tracker::node {
 
@@ -38,7 +38,7 @@ std::filesystem::path neutral_image_path(const std::filesystem::path& points_jso
 void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
                       const cv::Mat& neutral_bgr) {
     const std::filesystem::path img = neutral_image_path(points_json);
-    AtomicOutput img_out(img);
+    fap::AtomicOutput img_out(img);
     bool ok = false;
     try {
         ok = cv::imwrite(img_out.temp_path().string(), neutral_bgr);
@@ -49,7 +49,7 @@ void write_points_out(const std::filesystem::path& points_json, const fap::Featu
         throw fap::InputError("cannot write '" + img.string() + "': PNG encoding failed");
     }
     img_out.commit();
-    write_text_file_atomic(
+    fap::write_file_atomically(
             points_json, format_points_json(neutral, neutral_bgr.size(), img.filename().string()));
 }
 

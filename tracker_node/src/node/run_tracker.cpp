@@ -11,9 +11,9 @@
 #include <optional>
 #include <thread>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
-#include "node/atomic_output.hpp"
 #include "node/fap_publisher.hpp"
 #include "node/overlay.hpp"
 #include "node/points_out.hpp"
@@ -115,7 +115,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
     FaceTracker tracker(boxes, gray);
     // Every streamed output is opened first, so a bad name fails before anything is written.
     if (!o.fap_out.empty()) {
-        require_output_folder(o.fap_out);
+        fap::require_output_folder(o.fap_out);
     }
     std::unique_ptr<TrackCsvWriter> csv;
     if (!o.track_out.empty()) {
@@ -126,9 +126,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
         overlay = std::make_unique<OverlayWriter>(o.overlay, bgr.size(), stats.fps);
     }
     // The stats file is claimed up front so an unwritable name fails before the long run.
-    std::unique_ptr<AtomicTextFile> stats_file;
+    std::optional<fap::AtomicFile> stats_file;
     if (!o.stats_json.empty()) {
-        stats_file = std::make_unique<AtomicTextFile>(o.stats_json);
+        stats_file.emplace(o.stats_json);
     }
     if (!o.init_out.empty()) {
         save_init_boxes(o.init_out, tracker.boxes(), gray.size());

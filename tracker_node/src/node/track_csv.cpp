@@ -4,8 +4,6 @@
 
 #include <cstdio>
 
-#include "node/atomic_output.hpp"
-
 namespace tracker::node {
 
 const std::array<TrackedPoint, kNumCsvPoints>& csv_points() {
@@ -47,17 +45,14 @@ std::string track_csv_row(std::uint32_t frame, const TrackResult& r) {
     return row;
 }
 
-TrackCsvWriter::TrackCsvWriter(const std::filesystem::path& path)
-    : file_(std::make_unique<AtomicTextFile>(path)) {
-    file_->stream() << track_csv_header() << '\n';
+TrackCsvWriter::TrackCsvWriter(const std::filesystem::path& path) : file_(path) {
+    file_.stream() << track_csv_header() << '\n';
 }
-
-TrackCsvWriter::~TrackCsvWriter() = default;
 
 void TrackCsvWriter::write(std::uint32_t frame, const TrackResult& r) {
-    file_->stream() << track_csv_row(frame, r) << '\n';
+    file_.stream() << track_csv_row(frame, r) << '\n';
 }
 
-void TrackCsvWriter::commit() { file_->commit(); }
+void TrackCsvWriter::commit() { file_.commit(); }
 
 }  // namespace tracker::node

@@ -4,9 +4,9 @@
 
 #include <array>
 #include <filesystem>
-#include <memory>
 #include <string>
 
+#include "fap/atomic_output.hpp"
 #include "fap/feature_points.hpp"
 #include "tracker/face_tracker.hpp"
 
@@ -21,18 +21,15 @@ inline constexpr int kNumCsvPoints = 19;
 /// then x,y with 2 decimals per point; empty cells where a point is undefined.
 [[nodiscard]] std::string track_csv_row(std::uint32_t frame, const TrackResult& r);
 
-class AtomicTextFile;
-
 /// Streams rows to `path` (temp name until commit()).
 class TrackCsvWriter {
 public:
     explicit TrackCsvWriter(const std::filesystem::path& path);
-    ~TrackCsvWriter();
     void write(std::uint32_t frame, const TrackResult& r);
     void commit();
 
 private:
-    std::unique_ptr<AtomicTextFile> file_;
+    fap::AtomicFile file_;
 };
 
 }  // namespace tracker::node
