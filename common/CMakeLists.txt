@@ -18,4 +18,5 @@ target_include_directories(fap_core PUBLIC include PRIVATE src)
 target_link_libraries(fap_core PRIVATE nlohmann_json::nlohmann_json fap_warnings PUBLIC fap_sanitize)
 
 add_subdirectory(transport)
+add_subdirectory(node)
 add_subdirectory(tools)

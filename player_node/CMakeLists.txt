@@ -48,7 +48,7 @@ target_link_libraries(player_render
 add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/frame_sink.cpp)
 add_library(player::app ALIAS player_app)
 target_include_directories(player_app PUBLIC include PRIVATE src)
-target_link_libraries(player_app PUBLIC player::render player::deform player::asset
+target_link_libraries(player_app PUBLIC player::render player::deform player::asset fap::node
                       PRIVATE fap::transport CLI11::CLI11 nlohmann_json::nlohmann_json
                       opencv_imgcodecs opencv_videoio fap_warnings PUBLIC fap_sanitize)
 

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "fap/error.hpp"
+#include "fap/node/log.hpp"
 #include "player/player_app.hpp"
 
 int main(int argc, char** argv) {
@@ -13,11 +14,13 @@ int main(int argc, char** argv) {
             std::cout << options.help;
             return 0;
         }
-        const player::RenderStats stats = player::run_player(options, std::cerr);
+        const fap::node::Log log("player_node", options.log_level);
+        const player::RenderStats stats = player::run_player(options, log);
         if (stats.frames > 0) {
-            std::cerr << "player_node: " << stats.frames << " frames -> " << options.out.string()
-                      << " (render " << stats.render_ms_median << " ms/frame median, " << stats.fps
-                      << " frames/s overall)\n";
+            FAP_NODE_LOG(log, Info,
+                         stats.frames << " frames -> " << options.out.string() << " (render "
+                                      << stats.render_ms_median << " ms/frame median, " << stats.fps
+                                      << " frames/s overall)");
         }
         return 0;
     } catch (const fap::UsageError& e) {

@@ -4,7 +4,8 @@
 #include <iostream>
 
 #include "fap/error.hpp"
-#include "node/log.hpp"
+#include "fap/node/log.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "node/run_tracker.hpp"
 #include "node/tracker_options.hpp"
 
@@ -16,8 +17,8 @@ int main(int argc, char** argv) {
             std::cout << *options.help;
             return 0;
         }
-        tracker::node::stop_on_signals();
-        tracker::node::run_tracker(options, tracker::node::Log(options.log_level));
+        const fap::node::StopOnSignals stop_on_signals;
+        tracker::node::run_tracker(options, fap::node::Log("tracker_node", options.log_level));
         return 0;
     } catch (const fap::UsageError& e) {
         std::cerr << "tracker_node: error: " << e.what() << '\n';

@@ -5,23 +5,22 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
-#include <ostream>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
@@ -126,10 +125,7 @@ RenderStats summarise(const std::vector<double>& render_ms, const std::vector<do
     return s;
 }
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_stop_signal(int) { g_stop.store(true); }
-
-RenderStats run_live(const PlayerOptions& o, std::ostream& log);
+RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log);
 
 void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
@@ -153,7 +149,7 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
 
 }  // namespace
 
-RenderStats run_player(const PlayerOptions& o, std::ostream& log) {
+RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log) {
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
@@ -177,7 +173,8 @@ RenderStats run_player(const PlayerOptions& o, std::ostream& log) {
     render_ms.reserve(anim.frames.size());
     frame_ms.reserve(anim.frames.size());
     cv::Mat bgr;
-    Progress progress(log, o.progress, static_cast<int>(anim.frames.size()));
+    Progress progress(std::cerr, o.progress && log.enabled(fap::node::LogLevel::Info),
+                      static_cast<int>(anim.frames.size()));
     const auto t_start = Clock::now();
     int done = 0;
     for (const fap::FapFrame& frame : anim.frames) {
@@ -229,7 +226,7 @@ const char* config_name(fap::transport::ConfigSource c) {
     return "?";
 }
 
-RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
+RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log) {
     const Scene scene(o);
     fap::transport::Participant participant(
             static_cast<std::uint32_t>(o.domain),
@@ -243,21 +240,14 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
     fap::transport::FapReader reader(participant, ro);
     const double fps = o.fps.value_or(25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
-    log << "player_node: live on DDS domain " << o.domain << " ("
-        << config_name(participant.config_source()) << "), "
-        << (o.face_id.empty() ? std::string("all faces") : "face '" + o.face_id + "'") << ", "
-        << fps << " frames/s -> " << o.out.string() << "\n";
+    FAP_NODE_LOG(log, Info,
+                 "live on DDS domain " << o.domain << " ("
+                                       << config_name(participant.config_source()) << "), "
+                                       << (o.face_id.empty() ? std::string("all faces")
+                                                             : "face '" + o.face_id + "'")
+                                       << ", " << fps << " frames/s -> " << o.out.string());
 
-    g_stop.store(false);
-    const auto old_int = std::signal(SIGINT, on_stop_signal);
-    const auto old_term = std::signal(SIGTERM, on_stop_signal);
-    struct RestoreSignals {
-        decltype(old_int) i, t;
-        ~RestoreSignals() {
-            std::signal(SIGINT, i);
-            std::signal(SIGTERM, t);
-        }
-    } restore{old_int, old_term};
+    const fap::node::StopOnSignals stop_on_signals;
 
     std::map<std::string, LiveFace> faces;  // ordered: a face keeps its tile
     if (!o.face_id.empty()) {
@@ -276,7 +266,7 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
     auto next_tick = t_start;
     int written = 0;
     int repeated = 0;
-    while (!g_stop.load()) {
+    while (!fap::node::stop_requested()) {
         const auto now = Clock::now();
         if (now < next_tick) {
             const auto wait =
@@ -286,7 +276,7 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
         for (auto& sample : reader.take()) {
             LiveFace& f = faces[sample.face_id];
             if (f.gone || (f.frame.count() == 0 && sample.frame.count() > 0)) {
-                log << "player_node: face '" << sample.face_id << "' is live\n";
+                FAP_NODE_LOG(log, Info, "face '" << sample.face_id << "' is live");
             }
             f.frame = sample.frame;
             f.gone = false;
@@ -297,8 +287,10 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log) {
                 if (o.neutral_when_gone) {
                     it->second.frame = fap::FapFrame{};
                 }
-                log << "player_node: face '" << id << "' went away ("
-                    << (o.neutral_when_gone ? "neutral" : "holding its last pose") << ")\n";
+                FAP_NODE_LOG(log, Info,
+                             "face '" << id << "' went away ("
+                                      << (o.neutral_when_gone ? "neutral" : "holding its last pose")
+                                      << ")");
             }
         }
         if (Clock::now() < next_tick) {

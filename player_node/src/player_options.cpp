@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/node/node_options.hpp"
 #include "player/player_app.hpp"
 
 namespace player {
@@ -56,9 +57,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     std::string face_id, dds_config, on_gone = "hold";
     app.add_flag("--live", o.live, "Live mode: render the FAP frames published over DDS");
     app.add_option("--face-id", face_id, "Live: the one face to show (default: all faces, a grid)");
-    app.add_option("--dds-config", dds_config,
-                   "Live: Cyclone DDS XML config (default: CYCLONEDDS_URI, else loopback only)");
-    app.add_option("--domain", o.domain, "Live: DDS domain id, 0..230")->capture_default_str();
+    fap::node::add_dds_options(app, o.domain, dds_config, "Live: ");
     app.add_option("--duration", o.duration_s, "Live: stop after this many seconds (0 = no limit)");
     app.add_option("--frames", o.max_frames, "Live: stop after this many frames (0 = no limit)");
     app.add_option("--on-gone", on_gone,
@@ -68,6 +67,8 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
                  "Live: receive every frame (default: best effort, newest pose wins)");
     bool no_progress = false;
     app.add_flag("--no-progress", no_progress, "No progress bar (it only shows on a terminal)");
+    std::string log_level = "info";
+    fap::node::add_log_level_option(app, log_level);
 
     std::vector<std::string> args;
     for (int i = argc - 1; i > 0; --i) {
@@ -89,6 +90,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     o.texture = texture;
     o.texture_points = points;
     o.progress = !no_progress;
+    o.log_level = fap::node::parse_log_level_option(log_level);
     parse_size(size, o);
     o.face_id = face_id;
     o.dds_config = dds_config;
@@ -96,9 +98,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
         throw fap::UsageError("--on-gone must be hold or neutral, got '" + on_gone + "'");
     }
     o.neutral_when_gone = on_gone == "neutral";
-    if (o.domain < 0 || o.domain > 230) {
-        throw fap::UsageError("--domain must be in [0, 230], got " + std::to_string(o.domain));
-    }
+    fap::node::check_dds_options(app, o.domain, dds_config);
     if (!(o.duration_s >= 0) || o.max_frames < 0) {
         throw fap::UsageError("--duration and --frames must be >= 0");
     }

@@ -66,10 +66,21 @@ TEST(PlayerOptions, live_mode_flags) {
     EXPECT_NE(usage_error({"--live"}).find("--out"), std::string::npos);
 }
 
+TEST(PlayerOptions, log_level_takes_the_trackers_levels) {
+    EXPECT_EQ(parse({"--fap", "a", "--out", "d"}).log_level, fap::node::LogLevel::Info);
+    EXPECT_EQ(parse({"--fap", "a", "--out", "d", "--log-level", "warn"}).log_level,
+              fap::node::LogLevel::Warn);
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "d", "--log-level", "loud"}),
+              "--log-level must be error, warn, info or debug, got 'loud'");
+    EXPECT_EQ(usage_error({"--live", "--out", "d", "--dds-config", ""}),
+              "--dds-config needs a file name, got ''");
+}
+
 TEST(PlayerOptions, help_is_returned_not_printed) {
     const auto o = parse({"--help"});
     EXPECT_NE(o.help.find("--fap"), std::string::npos);
     EXPECT_NE(o.help.find("--texture-points"), std::string::npos);
+    EXPECT_NE(o.help.find("--log-level"), std::string::npos);
 }
 
 TEST(PlayerOptions, errors_name_the_flag_and_value) {
@@ -163,6 +174,7 @@ TEST_F(PlayerNode, renders_one_png_per_frame_and_stats) {
     const auto r = run("--fap " + three_frames().string() + " --out " + out.string() +
                        " --size 64x48 --msaa 0 --stats-json " + stats.string());
     ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("player_node: info: 3 frames -> "), std::string::npos) << r.output;
     EXPECT_TRUE(fs::exists(out / "frame_00000.png"));
     EXPECT_TRUE(fs::exists(out / "frame_00002.png"));
     EXPECT_FALSE(fs::exists(out / "frame_00003.png"));
@@ -176,8 +188,9 @@ TEST_F(PlayerNode, renders_one_png_per_frame_and_stats) {
 TEST_F(PlayerNode, writes_a_video_with_the_files_frame_count) {
     const fs::path out = dir_ / "anim.avi";
     const auto r = run("--fap " + three_frames().string() + " --out " + out.string() +
-                       " --size 64x48 --msaa 0");
+                       " --size 64x48 --msaa 0 --log-level warn");
     ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(r.output, "") << "--log-level warn keeps the info lines out";
     cv::VideoCapture cap(out.string());
     ASSERT_TRUE(cap.isOpened());
     int n = 0;

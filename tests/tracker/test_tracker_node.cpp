@@ -207,7 +207,7 @@ TEST(TrackerNodeOptions, minimal_run_gets_defaults) {
     EXPECT_EQ(o.start_frame, 0);
     EXPECT_EQ(o.face_id, "face0");
     EXPECT_FALSE(o.publish);
-    EXPECT_EQ(o.log_level, tracker::node::LogLevel::Info);
+    EXPECT_EQ(o.log_level, fap::node::LogLevel::Info);
     EXPECT_FALSE(o.help.has_value());
 }
 
@@ -235,7 +235,7 @@ TEST(TrackerNodeOptions, all_flags_are_read) {
     EXPECT_EQ(o.dds_config, fs::path("lo.xml"));
     EXPECT_EQ(o.domain, 7);
     EXPECT_EQ(o.wait_readers, 1);
-    EXPECT_EQ(o.log_level, tracker::node::LogLevel::Debug);
+    EXPECT_EQ(o.log_level, fap::node::LogLevel::Debug);
 }
 
 TEST(TrackerNodeOptions, help_lists_every_flag) {

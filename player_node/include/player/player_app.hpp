@@ -3,9 +3,10 @@
 #pragma once
 
 #include <filesystem>
-#include <iosfwd>
 #include <optional>
 #include <string>
+
+#include "fap/node/log.hpp"
 
 namespace player {
 
@@ -23,6 +24,7 @@ struct PlayerOptions {
     std::filesystem::path texture_points;  ///< --texture-points points.json (clone mode)
     int msaa = 4;                          ///< --msaa 0|2|4|8
     bool progress = true;  ///< --no-progress turns the bar off (it is tty-only anyway)
+    fap::node::LogLevel log_level = fap::node::LogLevel::Info;  ///< --log-level
     // Live mode (--live): frames arrive over DDS (loopback-only unless --dds-config says else).
     bool live = false;                 ///< --live: subscribe instead of reading --fap
     std::string face_id;               ///< --face-id: one face; empty = all faces in a grid
@@ -53,9 +55,10 @@ struct RenderStats {
 
 /// Runs the mode the options select (export the model, render --fap to --out, or --live: render
 /// DDS frames at --fps until --frames/--duration or SIGINT/SIGTERM) and returns the stats
-/// (frames = 0 for --export-model). Progress goes to `log` when it is a terminal.
+/// (frames = 0 for --export-model). Messages go to `log`; the progress bar goes to stderr when it
+/// is a terminal and `log` shows info.
 /// Throws fap::InputError for bad files, std::runtime_error for render/encode failures; on a
 /// throw no output is left under the final name.
-RenderStats run_player(const PlayerOptions& options, std::ostream& log);
+RenderStats run_player(const PlayerOptions& options, const fap::node::Log& log);
 
 }  // namespace player

@@ -22,7 +22,7 @@ struct FapPublisher::Impl {
 FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
                            const std::string& face_id, const fap::Fapu& fapu,
                            const fap::FeaturePointSet& neutral, double fps, int wait_readers,
-                           const Log& log) {
+                           const fap::node::Log& log) {
     std::optional<std::filesystem::path> config;
     if (!dds_config.empty()) {
         config = dds_config;

@@ -10,7 +10,7 @@
 #include "fap/fap_frame.hpp"
 #include "fap/fapu.hpp"
 #include "fap/feature_points.hpp"
-#include "node/log.hpp"
+#include "fap/node/log.hpp"
 
 namespace tracker::node {
 
@@ -23,7 +23,8 @@ public:
     /// Throws fap::InputError / fap::transport::TransportError when DDS refuses.
     FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
                  const std::string& face_id, const fap::Fapu& fapu,
-                 const fap::FeaturePointSet& neutral, double fps, int wait_readers, const Log& log);
+                 const fap::FeaturePointSet& neutral, double fps, int wait_readers,
+                 const fap::node::Log& log);
     ~FapPublisher();
     FapPublisher(const FapPublisher&) = delete;
     FapPublisher& operator=(const FapPublisher&) = delete;

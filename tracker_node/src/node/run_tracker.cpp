@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +13,7 @@
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "node/fap_publisher.hpp"
 #include "node/overlay.hpp"
 #include "node/points_out.hpp"
@@ -27,13 +27,6 @@ namespace tracker::node {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-volatile std::sig_atomic_t g_stop = 0;
-
-void on_stop_signal(int sig) {
-    g_stop = 1;
-    std::signal(sig, SIG_DFL);
-}
 
 double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -55,11 +48,6 @@ InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::in
 }
 
 }  // namespace
-
-void stop_on_signals() {
-    std::signal(SIGINT, on_stop_signal);
-    std::signal(SIGTERM, on_stop_signal);
-}
 
 double RunStats::fps_tracking() const {
     return track_seconds > 0 ? static_cast<double>(frames) / track_seconds : 0;
@@ -88,7 +76,7 @@ std::string format_stats_json(const RunStats& s, const std::string& input) {
     return j.dump(2) + "\n";
 }
 
-RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
+RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     const Clock::time_point t_start = Clock::now();
     std::unique_ptr<VideoSource> source = open_video_source(o.input);
     FAP_NODE_LOG(log, Info, "input " << source->describe());
@@ -161,7 +149,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const Log& log) {
         if (o.max_frames > 0 && stats.frames >= o.max_frames) {
             break;
         }
-        if (g_stop != 0) {
+        if (fap::node::stop_requested()) {
             FAP_NODE_LOG(log, Warn, "stopped by a signal after " << stats.frames << " frames");
             break;
         }

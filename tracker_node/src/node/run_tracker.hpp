@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "node/log.hpp"
+#include "fap/node/log.hpp"
 #include "node/tracker_options.hpp"
 
 namespace tracker::node {
@@ -29,12 +29,10 @@ struct RunStats {
 
 /// Runs the whole pipeline for `options` (validated by parse_tracker_options). Outputs appear
 /// under their final names only when complete. Throws fap::InputError for bad input (unreadable
-/// source, init boxes that do not fit, auto-init finding no face, unwritable outputs).
-RunStats run_tracker(const TrackerNodeOptions& options, const Log& log);
-
-/// Makes SIGINT and SIGTERM end the run after the current frame, with every output completed
-/// (a camera has no end otherwise). A second signal kills the process as usual.
-void stop_on_signals();
+/// source, init boxes that do not fit, auto-init finding no face, unwritable outputs). While a
+/// fap::node::StopOnSignals lives, SIGINT/SIGTERM end the run after the current frame, with
+/// every output completed.
+RunStats run_tracker(const TrackerNodeOptions& options, const fap::node::Log& log);
 
 /// The --stats-json text for `stats` of a run over `input`.
 [[nodiscard]] std::string format_stats_json(const RunStats& stats, const std::string& input);

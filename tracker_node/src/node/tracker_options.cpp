@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/node/node_options.hpp"
 
 namespace tracker::node {
 namespace {
@@ -26,20 +27,6 @@ std::string conversion_hint(const std::string& what,
 }
 
 }  // namespace
-
-const char* to_string(LogLevel level) {
-    switch (level) {
-        case LogLevel::Error:
-            return "error";
-        case LogLevel::Warn:
-            return "warn";
-        case LogLevel::Info:
-            return "info";
-        case LogLevel::Debug:
-            return "debug";
-    }
-    return "info";
-}
 
 TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     TrackerNodeOptions o;
@@ -81,14 +68,11 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     app.add_flag("--smooth", o.smooth,
                  "One-euro filter on the FAPs: less jitter, no lag on fast motion (default: raw)");
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
-    app.add_option("--dds-config", dds_config,
-                   "Cyclone DDS XML file used instead of the built-in loopback-only config "
-                   "(keep it on loopback)");
-    app.add_option("--domain", o.domain, "DDS domain id (0..230)")->capture_default_str();
+    fap::node::add_dds_options(app, o.domain, dds_config);
     app.add_option("--wait-readers", o.wait_readers,
                    "Before tracking, wait up to 10 s for this many FAP readers (players)")
             ->capture_default_str();
-    app.add_option("--log-level", log_level, "error, warn, info or debug")->capture_default_str();
+    fap::node::add_log_level_option(app, log_level);
 
     try {
         app.parse(argc, argv);
@@ -122,9 +106,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
         os << "--fps must be 0 (input's rate) or in [1,240], got " << o.fps;
         usage(os.str());
     }
-    if (o.domain < 0 || o.domain > 230) {
-        usage("--domain must be in [0,230], got " + std::to_string(o.domain));
-    }
+    fap::node::check_dds_options(app, o.domain, dds_config);
     if (o.wait_readers < 0 || o.wait_readers > 100) {
         usage("--wait-readers must be in [0,100], got " + std::to_string(o.wait_readers));
     }
@@ -137,25 +119,16 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
         usage("--face-id must be 1..64 printable ASCII characters without spaces, got '" +
               o.face_id + "'");
     }
-    static const std::map<std::string, LogLevel> kLevels{{"error", LogLevel::Error},
-                                                         {"warn", LogLevel::Warn},
-                                                         {"info", LogLevel::Info},
-                                                         {"debug", LogLevel::Debug}};
-    const auto level = kLevels.find(log_level);
-    if (level == kLevels.end()) {
-        usage("--log-level must be error, warn, info or debug, got '" + log_level + "'");
-    }
-    o.log_level = level->second;
+    o.log_level = fap::node::parse_log_level_option(log_level);
     if (!dds_config.empty() && !o.publish) {
         usage("--dds-config '" + dds_config + "' needs --publish");
     }
 
     // Empty values ("--fap-out ''") would silently mean "not requested": reject them.
     const std::vector<std::pair<const char*, std::string*>> paths{
-            {"--init", &init_path},        {"--init-out", &init_out},
-            {"--fap-out", &fap_out},       {"--track-out", &track_out},
-            {"--overlay", &overlay},       {"--stats-json", &stats_json},
-            {"--points-out", &points_out}, {"--dds-config", &dds_config}};
+            {"--init", &init_path},       {"--init-out", &init_out}, {"--fap-out", &fap_out},
+            {"--track-out", &track_out},  {"--overlay", &overlay},   {"--stats-json", &stats_json},
+            {"--points-out", &points_out}};
     for (const auto& [flag, value] : paths) {
         if (app.count(flag) > 0 && value->empty()) {
             usage(std::string(flag) + " needs a file name, got ''");

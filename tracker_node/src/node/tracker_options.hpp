@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
-namespace tracker::node {
+#include "fap/node/log.hpp"
 
-enum class LogLevel { Error, Warn, Info, Debug };
+namespace tracker::node {
 
 /// Everything tracker_node was asked to do. Paths that are empty mean "not requested".
 struct TrackerNodeOptions {
@@ -32,7 +32,7 @@ struct TrackerNodeOptions {
     std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
     std::int32_t domain = 0;           ///< DDS domain id, 0..230
     int wait_readers = 0;              ///< wait (up to 10 s) for this many FAP readers
-    LogLevel log_level = LogLevel::Info;
+    fap::node::LogLevel log_level = fap::node::LogLevel::Info;
     std::optional<std::string> help;  ///< set when --help was given: print it, exit 0
 };
 
@@ -40,8 +40,5 @@ struct TrackerNodeOptions {
 /// Throws fap::UsageError naming the flag and the offending value for anything malformed:
 /// unknown flags, non-numbers, out-of-range values, --init with --auto-init, no output at all.
 [[nodiscard]] TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv);
-
-/// "error", "warn", "info", "debug".
-[[nodiscard]] const char* to_string(LogLevel level);
 
 }  // namespace tracker::node
