@@ -44,13 +44,6 @@ target_link_libraries(player_asset PUBLIC player_model
 # Only player_render touches GL; player_app draws through player::render_api and player_node hands
 # it the OSMesa backend. Nothing above depends on them.
 
-# player_texture_points: the clone-mode photo feature-point JSON (also for the tracker's --points-out)
-add_library(player_texture_points STATIC src/texture_points.cpp)
-add_library(player::texture_points ALIAS player_texture_points)
-target_include_directories(player_texture_points PUBLIC include PRIVATE src)
-target_link_libraries(player_texture_points PUBLIC fap::core
-                      PRIVATE nlohmann_json::nlohmann_json fap_warnings PUBLIC fap_sanitize)
-
 # player_render_api: the Renderer interface the player's loop draws through, and NullRenderer (a
 # backend that draws nothing), so the loop runs and is tested without OSMesa.
 add_library(player_render_api STATIC src/renderer.cpp src/null_renderer.cpp)
@@ -63,7 +56,7 @@ target_link_libraries(player_render_api PUBLIC player::model opencv_core PRIVATE
 add_library(player_clone STATIC src/clone_texture.cpp)
 add_library(player::clone ALIAS player_clone)
 target_include_directories(player_clone PUBLIC include PRIVATE src)
-target_link_libraries(player_clone PUBLIC player::model player::texture_points opencv_core
+target_link_libraries(player_clone PUBLIC player::model fap::core opencv_core
                       PRIVATE opencv_imgproc Eigen3::Eigen fap_warnings PUBLIC fap_sanitize)
 
 # player_render: the OSMesa backend of the Renderer interface (the only GL code).
@@ -79,7 +72,7 @@ target_link_libraries(player_render PUBLIC PkgConfig::OSMesa player::render_api
 add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/frame_sink.cpp)
 add_library(player::app ALIAS player_app)
 target_include_directories(player_app PUBLIC include PRIVATE src)
-target_link_libraries(player_app PUBLIC player::render_api player::deform player::asset
+target_link_libraries(player_app PUBLIC player::render_api player::deform player::asset fap::node
                       PRIVATE player::clone fap::transport CLI11::CLI11 nlohmann_json::nlohmann_json
                       opencv_imgcodecs opencv_videoio fap_warnings PUBLIC fap_sanitize)
 

@@ -26,7 +26,6 @@ target_link_libraries(tracker_core
 add_library(tracker_node_app STATIC
   src/node/tracker_options.cpp
   src/node/video_source.cpp
-  src/node/atomic_output.cpp
   src/node/track_csv.cpp
   src/node/overlay.cpp
   src/node/points_out.cpp
@@ -35,8 +34,8 @@ add_library(tracker_node_app STATIC
 )
 target_include_directories(tracker_node_app PUBLIC src)
 target_link_libraries(tracker_node_app
-  PUBLIC tracker::core fap::core opencv_core opencv_videoio fap_sanitize
-  PRIVATE fap::transport player::texture_points opencv_imgproc opencv_imgcodecs CLI11::CLI11
+  PUBLIC tracker::core fap::core fap::node opencv_core opencv_videoio fap_sanitize
+  PRIVATE fap::transport opencv_imgproc opencv_imgcodecs CLI11::CLI11
           nlohmann_json::nlohmann_json fap_warnings)
 add_executable(tracker_node main.cpp)
 target_link_libraries(tracker_node PRIVATE tracker_node_app fap_warnings)

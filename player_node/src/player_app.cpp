@@ -5,23 +5,23 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
-#include <ostream>
 #include <vector>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/node/stop_signals.hpp"
+#include "fap/texture_points.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
 #include "frame_sink.hpp"
@@ -30,7 +30,6 @@
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
 #include "player/renderer.hpp"
-#include "player/texture_points.hpp"
 
 namespace player {
 namespace fs = std::filesystem;
@@ -91,7 +90,7 @@ struct Scene {
                 throw fap::InputError("--texture '" + o.texture.string() +
                                       "': cannot read it as an image");
             }
-            clone = make_clone_texture(head, photo, read_texture_points(o.texture_points));
+            clone = make_clone_texture(head, photo, fap::read_texture_points(o.texture_points));
         }
     }
 
@@ -127,10 +126,8 @@ RenderStats summarise(const std::vector<double>& render_ms, const std::vector<do
     return s;
 }
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_stop_signal(int) { g_stop.store(true); }
-
-RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFactory& factory);
+RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
+                     const RendererFactory& factory);
 
 void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
@@ -149,20 +146,13 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["fps"] = s.fps;
     const char* lp = std::getenv("LP_NUM_THREADS");
     j["lp_num_threads"] = lp != nullptr ? nlohmann::ordered_json(lp) : nlohmann::ordered_json();
-    const fs::path tmp = path.string() + ".partial";
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        out << j.dump(2) << "\n";
-        if (!out.flush()) {
-            throw fap::InputError("cannot write --stats-json '" + path.string() + "'");
-        }
-    }
-    fs::rename(tmp, path);
+    fap::write_file_atomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace
 
-RenderStats run_player(const PlayerOptions& o, std::ostream& log, const RendererFactory& factory) {
+RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
+                       const RendererFactory& factory) {
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
@@ -186,7 +176,8 @@ RenderStats run_player(const PlayerOptions& o, std::ostream& log, const Renderer
     render_ms.reserve(anim.frames.size());
     frame_ms.reserve(anim.frames.size());
     cv::Mat bgr;
-    Progress progress(log, o.progress, static_cast<int>(anim.frames.size()));
+    Progress progress(std::cerr, o.progress && log.enabled(fap::node::LogLevel::Info),
+                      static_cast<int>(anim.frames.size()));
     const auto t_start = Clock::now();
     int done = 0;
     for (const fap::FapFrame& frame : anim.frames) {
@@ -238,7 +229,8 @@ const char* config_name(fap::transport::ConfigSource c) {
     return "?";
 }
 
-RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFactory& factory) {
+RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
+                     const RendererFactory& factory) {
     const Scene scene(o);
     fap::transport::Participant participant(
             static_cast<std::uint32_t>(o.domain),
@@ -252,21 +244,14 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFa
     fap::transport::FapReader reader(participant, ro);
     const double fps = o.fps.value_or(25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
-    log << "player_node: live on DDS domain " << o.domain << " ("
-        << config_name(participant.config_source()) << "), "
-        << (o.face_id.empty() ? std::string("all faces") : "face '" + o.face_id + "'") << ", "
-        << fps << " frames/s -> " << o.out.string() << "\n";
+    FAP_NODE_LOG(log, Info,
+                 "live on DDS domain " << o.domain << " ("
+                                       << config_name(participant.config_source()) << "), "
+                                       << (o.face_id.empty() ? std::string("all faces")
+                                                             : "face '" + o.face_id + "'")
+                                       << ", " << fps << " frames/s -> " << o.out.string());
 
-    g_stop.store(false);
-    const auto old_int = std::signal(SIGINT, on_stop_signal);
-    const auto old_term = std::signal(SIGTERM, on_stop_signal);
-    struct RestoreSignals {
-        decltype(old_int) i, t;
-        ~RestoreSignals() {
-            std::signal(SIGINT, i);
-            std::signal(SIGTERM, t);
-        }
-    } restore{old_int, old_term};
+    const fap::node::StopOnSignals stop_on_signals;
 
     std::map<std::string, LiveFace> faces;  // ordered: a face keeps its tile
     if (!o.face_id.empty()) {
@@ -285,7 +270,7 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFa
     auto next_tick = t_start;
     int written = 0;
     int repeated = 0;
-    while (!g_stop.load()) {
+    while (!fap::node::stop_requested()) {
         const auto now = Clock::now();
         if (now < next_tick) {
             const auto wait =
@@ -295,7 +280,7 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFa
         for (auto& sample : reader.take()) {
             LiveFace& f = faces[sample.face_id];
             if (f.gone || (f.frame.count() == 0 && sample.frame.count() > 0)) {
-                log << "player_node: face '" << sample.face_id << "' is live\n";
+                FAP_NODE_LOG(log, Info, "face '" << sample.face_id << "' is live");
             }
             f.frame = sample.frame;
             f.gone = false;
@@ -306,8 +291,10 @@ RenderStats run_live(const PlayerOptions& o, std::ostream& log, const RendererFa
                 if (o.neutral_when_gone) {
                     it->second.frame = fap::FapFrame{};
                 }
-                log << "player_node: face '" << id << "' went away ("
-                    << (o.neutral_when_gone ? "neutral" : "holding its last pose") << ")\n";
+                FAP_NODE_LOG(log, Info,
+                             "face '" << id << "' went away ("
+                                      << (o.neutral_when_gone ? "neutral" : "holding its last pose")
+                                      << ")");
             }
         }
         if (Clock::now() < next_tick) {

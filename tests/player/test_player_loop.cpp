@@ -16,6 +16,7 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/node/log.hpp"
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
 #include "player/null_renderer.hpp"
@@ -116,7 +117,8 @@ protected:
         return p;
     }
     player::RenderStats run() {
-        std::ostringstream log;
+        std::ostringstream out;
+        const fap::node::Log log("player_node", fap::node::LogLevel::Warn, out);
         return player::run_player(options_, log, [this](int w, int h, int msaa) {
             return std::make_unique<LoggingRenderer>(log_, w, h, msaa);
         });

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "fap/node/log.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
 #include "player/null_renderer.hpp"
@@ -131,7 +132,8 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
     o.progress = false;
     std::mutex mutex;
     std::vector<std::array<int, 3>> made;  // width, height, msaa of each renderer
-    std::ostringstream log;
+    std::ostringstream out;
+    const fap::node::Log log("player_node", fap::node::LogLevel::Info, out);
     player::RenderStats stats;
     std::exception_ptr failure;
     std::thread loop([&] {
@@ -169,13 +171,13 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
         }
     }
     loop.join();
-    ASSERT_FALSE(failure) << log.str();
+    ASSERT_FALSE(failure) << out.str();
     EXPECT_EQ(stats.frames, 60);
-    ASSERT_GE(made.size(), 2u) << log.str();
+    ASSERT_GE(made.size(), 2u) << out.str();
     EXPECT_EQ(made.front(), (std::array<int, 3>{64, 48, 0}));
     EXPECT_EQ(made.back(), (std::array<int, 3>{32, 48, 0}));
-    EXPECT_NE(log.str().find("face 'grid-alice' is live"), std::string::npos) << log.str();
-    EXPECT_NE(log.str().find("face 'grid-bob' went away"), std::string::npos) << log.str();
+    EXPECT_NE(out.str().find("face 'grid-alice' is live"), std::string::npos) << out.str();
+    EXPECT_NE(out.str().find("face 'grid-bob' went away"), std::string::npos) << out.str();
     std::size_t pngs = 0;
     for (const auto& e : fs::directory_iterator(o.out)) {
         pngs += e.path().extension() == ".png" ? 1U : 0U;

@@ -19,13 +19,12 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
-#include "node/atomic_output.hpp"
 #include "node/points_out.hpp"
 #include "node/track_csv.hpp"
 #include "node/tracker_options.hpp"
 #include "node/video_source.hpp"
-#include "player/texture_points.hpp"
 #include "tracker/init_boxes.hpp"
 
 namespace fs = std::filesystem;
@@ -208,7 +207,7 @@ TEST(TrackerNodeOptions, minimal_run_gets_defaults) {
     EXPECT_EQ(o.start_frame, 0);
     EXPECT_EQ(o.face_id, "face0");
     EXPECT_FALSE(o.publish);
-    EXPECT_EQ(o.log_level, tracker::node::LogLevel::Info);
+    EXPECT_EQ(o.log_level, fap::node::LogLevel::Info);
     EXPECT_FALSE(o.help.has_value());
 }
 
@@ -236,7 +235,7 @@ TEST(TrackerNodeOptions, all_flags_are_read) {
     EXPECT_EQ(o.dds_config, fs::path("lo.xml"));
     EXPECT_EQ(o.domain, 7);
     EXPECT_EQ(o.wait_readers, 1);
-    EXPECT_EQ(o.log_level, tracker::node::LogLevel::Debug);
+    EXPECT_EQ(o.log_level, fap::node::LogLevel::Debug);
 }
 
 TEST(TrackerNodeOptions, help_lists_every_flag) {
@@ -320,26 +319,6 @@ TEST(TrackCsv, undefined_points_give_empty_cells) {
     EXPECT_EQ(std::count(row.begin(), row.end(), ','), 40);
 }
 
-TEST(AtomicOutput, nothing_under_the_final_name_until_commit) {
-    TempDir dir;
-    {
-        tracker::node::AtomicTextFile f(dir / "a.txt");
-        f.stream() << "half";
-        EXPECT_FALSE(fs::exists(dir / "a.txt"));
-    }  // destroyed without commit
-    EXPECT_FALSE(fs::exists(dir / "a.txt"));
-    EXPECT_TRUE(partial_files(dir.path()).empty());
-    tracker::node::write_text_file_atomic(dir / "b.txt", "whole\n");
-    EXPECT_EQ(read_lines(dir / "b.txt"), std::vector<std::string>{"whole"});
-    EXPECT_TRUE(partial_files(dir.path()).empty());
-    try {
-        tracker::node::write_text_file_atomic(dir / "no_such_dir" / "c.txt", "x");
-        ADD_FAILURE() << "no error for a missing folder";
-    } catch (const fap::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("no_such_dir"), std::string::npos);
-    }
-}
-
 TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {
     TempDir dir;
     fap::FeaturePointSet pts;
@@ -355,8 +334,8 @@ TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {
     EXPECT_EQ(j["points"].size(), 2u);
     EXPECT_DOUBLE_EQ(j["points"]["3.5"][0].get<double>(), 150.5);
     EXPECT_DOUBLE_EQ(j["points"]["3.5"][1].get<double>(), 80.25);
-    // The player's own reader accepts it.
-    const player::TexturePoints tp = player::read_texture_points(dir / "pts.json");
+    // The reader the player uses accepts it.
+    const fap::TexturePoints tp = fap::read_texture_points(dir / "pts.json");
     EXPECT_EQ(tp.image, "pts_neutral.png");
     EXPECT_EQ(tp.points.count(), 2);
     EXPECT_DOUBLE_EQ(tp.points.at(fap::fp("8.4")).x, 100);

@@ -1,19 +1,19 @@
 // SPDX-License-Identifier: MIT
-// --points-out through the player's own texture-points writer, so the schema cannot drift.
+// --points-out through fap_core's texture-points writer, the schema the player reads.
 #include "node/points_out.hpp"
 
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
-#include "node/atomic_output.hpp"
-#include "player/texture_points.hpp"
+#include "fap/texture_points.hpp"
 
 namespace tracker::node {
 
 std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size size,
                                const std::string& image_name) {
-    player::TexturePoints tp;
+    fap::TexturePoints tp;
     tp.image = image_name;
     tp.width = size.width;
     tp.height = size.height;
@@ -26,7 +26,7 @@ std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size siz
         // Two decimals: sub-pixel is meaningful, more is noise.
         tp.points.set(info.id, {std::round(p->x * 100) / 100, std::round(p->y * 100) / 100, 0});
     }
-    return player::format_texture_points(tp);
+    return fap::format_texture_points(tp);
 }
 
 std::filesystem::path neutral_image_path(const std::filesystem::path& points_json) {
@@ -38,7 +38,7 @@ std::filesystem::path neutral_image_path(const std::filesystem::path& points_jso
 void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
                       const cv::Mat& neutral_bgr) {
     const std::filesystem::path img = neutral_image_path(points_json);
-    AtomicOutput img_out(img);
+    fap::AtomicOutput img_out(img);
     bool ok = false;
     try {
         ok = cv::imwrite(img_out.temp_path().string(), neutral_bgr);
@@ -49,7 +49,7 @@ void write_points_out(const std::filesystem::path& points_json, const fap::Featu
         throw fap::InputError("cannot write '" + img.string() + "': PNG encoding failed");
     }
     img_out.commit();
-    write_text_file_atomic(
+    fap::write_file_atomically(
             points_json, format_points_json(neutral, neutral_bgr.size(), img.filename().string()));
 }
 
