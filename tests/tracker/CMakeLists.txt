@@ -55,6 +55,14 @@ if(LIBAV_FOUND)
     set_tests_properties(eval_robustness.tune_${init} PROPERTIES
                          LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 900)
   endforeach()
+  # --check itself: a limit nobody meets is named and fails the run with exit 3.
+  add_test(NAME eval_robustness.check_reports_a_missed_threshold
+           COMMAND sh -c [[out=$("$0" --conditions clean --max-frames 25 --check "$1"); rc=$?
+                           echo "$out"; [ $rc -eq 77 ] && exit 77
+                           [ $rc -eq 3 ] && echo "$out" | grep -q "FAIL clean pupils_median_iod"]]
+                   $<TARGET_FILE:eval_robustness> ${FAP_TEST_DATA}/robustness_check_must_fail.json)
+  set_tests_properties(eval_robustness.check_reports_a_missed_threshold PROPERTIES
+                       LABELS integration SKIP_RETURN_CODE 77)
 
   # --- test_degraded_video: the degradations map points as they move pixels; deterministic ---
   add_executable(test_degraded_video test_degraded_video.cpp degraded_video.cpp)

@@ -5,7 +5,6 @@
 // condition and fed to that condition's own tracker, so all conditions run in one pass. The
 // tracker is fapcast's (eval_robustness) or dlib's 68-point model (eval_robustness_dlib).
 #include <CLI/CLI.hpp>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -126,7 +125,6 @@ public:
         : condition_(c), degrader_(c, in_size, face_centre), score_(kFps) {}
 
     [[nodiscard]] const Degradation& condition() const { return condition_; }
-    [[nodiscard]] const tracker::test::FrameDegrader& degrader() const { return degrader_; }
 
     /// Starts the tracker on (degraded) frame 0; records the error instead of throwing.
     void init(const cv::Mat& gray0, const std::vector<cv::Point2f>& gt0, bool auto_init) {
@@ -181,7 +179,7 @@ public:
         if (!scored || gt == nullptr || frame == kExcludedFrame) {
             return;
         }
-        ++states_[static_cast<std::size_t>(r.state)];
+        ++states_[std::string(tracker::to_string(r.state))];
         const GtFrame g = to_gt_frame(degrader_.map(*gt));
         const fap::tools::TrackedPoints pts = tracked_points(r);
         score_.add(g, &pts, r.state == TrackState::Lost);
@@ -214,8 +212,12 @@ public:
         j["brows_median_iod"] = fraction("brows");
         j["inner_lip_gap_median_iod"] = number_or_null(score_.inner_lip_gap().median_iod / 100);
         j["pupils_defined"] = score_.group("pupils").coverage();
-        for (std::size_t s = 0; s < states_.size(); ++s) {
-            j["states"][std::string(tracker::to_string(static_cast<TrackState>(s)))] = states_[s];
+        for (const TrackState s :
+             {TrackState::Tracking, TrackState::EyeClosed, TrackState::Held, TrackState::Lost}) {
+            j["states"][std::string(tracker::to_string(s))] = 0;  // the table's columns
+        }
+        for (const auto& [state, n] : states_) {
+            j["states"][state] = n;
         }
         if (condition_.kind == DegradationKind::Absence) {
             nlohmann::ordered_json a;
@@ -267,7 +269,7 @@ private:
     std::string error_;
     cv::Mat degraded_, black_;
     TrackingScore score_;
-    std::array<std::size_t, 4> states_{};
+    std::map<std::string, std::size_t> states_;  // by to_string(TrackState)
     AbsenceFigures absence_;
     std::string snap_dir_;
     int snap_every_ = 0;
@@ -298,13 +300,20 @@ void print_markdown(const nlohmann::ordered_json& out) {
             continue;
         }
         const auto& s = c["states"];
-        std::printf("| %s | %s | %s | %s | %s | %s %% | %d / %d / %d / %d |\n", name.c_str(),
+        std::string other;  // states a newer tracker may add
+        for (const auto& [state, n] : s.items()) {
+            if (state != "tracking" && state != "eye_closed" && state != "held" &&
+                state != "lost") {
+                other += " + " + state + " " + n.dump();
+            }
+        }
+        std::printf("| %s | %s | %s | %s | %s | %s %% | %d / %d / %d / %d%s |\n", name.c_str(),
                     cell(c["pupils_median_iod"]).c_str(), cell(c["lip_corners_median_iod"]).c_str(),
                     cell(c["brows_median_iod"]).c_str(),
                     cell(c["inner_lip_gap_median_iod"]).c_str(),
                     cell(100.0 * c["pupils_defined"].get<double>(), "%.1f").c_str(),
                     s["tracking"].get<int>(), s["eye_closed"].get<int>(), s["held"].get<int>(),
-                    s["lost"].get<int>());
+                    s["lost"].get<int>(), other.c_str());
     }
     for (const auto& [name, c] : out["conditions"].items()) {
         if (!c.contains("absence")) {
@@ -551,7 +560,7 @@ int main(int argc, char** argv) {
         out["video"] = video.string();
         out["half"] = half;
         out["frames"] = std::to_string(first_scored) + "-" + std::to_string(frame - 1);
-        out["init"] = init;
+        out["init"] = subject == "fapcast" ? init : "its own detector";  // dlib needs no boxes
         out["frames_decoded"] = frame;
         out["threads"] = cv::getNumThreads();
         out["run_time_s"] = seconds;
