@@ -38,14 +38,10 @@ const std::vector<Degradation>& degradations() {
             {"roll8", K::Roll,
              "head roll: frame rotated 8 degrees counter-clockwise about the face centre"},
             {"absence", K::Absence,
-             "face gone 2 s: 50 black frames inserted before frames 1000 and 3500"},
+             "face gone 2 s: 50 black frames inserted once in each half (franck: before frames "
+             "1000 and 3500)"},
     };
     return kDegradations;
-}
-
-const std::vector<int>& absence_gap_starts() {
-    static const std::vector<int> kStarts{1000, 3500};  // one in each half
-    return kStarts;
 }
 
 /// An H.264 encoder and decoder in a loop: each frame comes back as a video-call receiver sees it.

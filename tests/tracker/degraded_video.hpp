@@ -22,9 +22,8 @@ struct Degradation {
 /// The conditions, in table order. Each is at least as hard as issue 8's table says.
 const std::vector<Degradation>& degradations();
 
-/// `absence`: this many black frames are inserted before each of absence_gap_starts().
+/// `absence`: this many black frames are inserted (where is the harness's choice).
 inline constexpr int kAbsenceFrames = 50;  // 2 s at 25 fps
-const std::vector<int>& absence_gap_starts();
 
 /// Degrades one condition's frames (CV_8UC1 in, CV_8UC1 out) and maps points of the source frame
 /// into the degraded one. Stateful (noise generator, H.264 codec state): one per condition and

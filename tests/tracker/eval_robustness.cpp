@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -45,7 +46,9 @@ constexpr int kCheckFailedReturnCode = 3;
 constexpr int kReportFirst = 2500;    // tune = 0-2499, report = 2500-4997
 constexpr int kExcludedFrame = 3977;  // broken GT (eval_tracking's default --exclude)
 constexpr int kAfterReturnFrames = 500;
-constexpr double kReacquiredIod = 0.05;  // both pupils within 5 % of the IOD
+const std::vector<int> kFranckGapStarts{1000, 3500};  // `absence`: one gap in each half
+const std::vector<int> kVideoGapStarts{250};          // --video: after 10 s
+constexpr double kReacquiredIod = 0.05;               // both pupils within 5 % of the IOD
 constexpr double kFps = 25;
 
 // --- one condition's tracker and figures --------------------------------------------------------
@@ -71,20 +74,36 @@ fap::tools::TrackedPoints tracked_points(const TrackResult& r) {
     return out;
 }
 
-/// The face of `frame` (degraded) zoomed to about 400 px, GT points green, tracked points red.
-void write_snapshot(const std::string& path, const cv::Mat& frame, const GtFrame& g,
+/// The face of `frame` (degraded) zoomed to about 400 px, GT points green (when there is a GT),
+/// tracked points red. Without a GT the crop is around the tracked points, or the whole frame.
+void write_snapshot(const std::string& path, const cv::Mat& frame, const GtFrame* g,
                     const TrackResult& r, const std::string& label) {
-    const double iod = fap::tools::gt_iod(g);
-    Pt c{0, 0};
-    for (const Pt& p : g) {
-        c.x += p.x / static_cast<double>(g.size());
-        c.y += p.y / static_cast<double>(g.size());
+    std::vector<Pt> around;
+    double iod = 0;
+    if (g != nullptr) {
+        around = *g;
+        iod = fap::tools::gt_iod(*g);
+    } else {
+        for (const auto& p : r.points) {
+            if (p) {
+                around.push_back({p->x, p->y});
+            }
+        }
+        const auto& a = r.point(TrackedPoint::LeftPupil);
+        const auto& b = r.point(TrackedPoint::RightPupil);
+        iod = a && b ? cv::norm(*a - *b) : 0;
     }
-    const cv::Rect roi =
-            cv::Rect(static_cast<int>(c.x - 1.3 * iod), static_cast<int>(c.y - 1.3 * iod),
-                     static_cast<int>(2.6 * iod), static_cast<int>(2.6 * iod)) &
-            cv::Rect(0, 0, frame.cols, frame.rows);
-    const double zoom = 400.0 / std::max(1, roi.width);
+    cv::Rect roi(0, 0, frame.cols, frame.rows);
+    if (!around.empty() && iod > 0) {
+        Pt c{0, 0};
+        for (const Pt& p : around) {
+            c.x += p.x / static_cast<double>(around.size());
+            c.y += p.y / static_cast<double>(around.size());
+        }
+        roi &= cv::Rect(static_cast<int>(c.x - 1.3 * iod), static_cast<int>(c.y - 1.3 * iod),
+                        static_cast<int>(2.6 * iod), static_cast<int>(2.6 * iod));
+    }
+    const double zoom = 400.0 / std::max(1, std::max(roi.width, roi.height));
     cv::Mat big;
     cv::resize(frame(roi), big, cv::Size(), zoom, zoom, cv::INTER_CUBIC);
     cv::cvtColor(big, big, cv::COLOR_GRAY2BGR);
@@ -94,8 +113,10 @@ void write_snapshot(const std::string& path, const cv::Mat& frame, const GtFrame
                              static_cast<int>((p.y - roi.y + 0.5) * zoom)),
                    3, colour, -1);
     };
-    for (const auto& feat : fap::tools::scored_features()) {
-        mark(feat.point(g), {0, 255, 0});
+    if (g != nullptr) {
+        for (const auto& feat : fap::tools::scored_features()) {
+            mark(feat.point(*g), {0, 255, 0});
+        }
     }
     for (const auto& p : r.points) {
         if (p) {
@@ -113,6 +134,7 @@ void write_snapshot(const std::string& path, const cv::Mat& frame, const GtFrame
 struct AbsenceFigures {
     int before_frame = 0;
     int lost_in_gap = 0;
+    std::optional<int> found_frames;      // frames after the return until the state is not Lost
     std::optional<int> reacquire_frames;  // frames after the return until the pupils are back
     std::vector<double> pupil_errors;     // IOD fractions, defined pupils, 500 frames after
     int pupils_scored = 0;                // pupils evaluated in those frames (defined or not)
@@ -121,17 +143,23 @@ struct AbsenceFigures {
 
 class ConditionRun {
 public:
-    ConditionRun(const Degradation& c, cv::Size in_size, cv::Point2f face_centre)
-        : condition_(c), degrader_(c, in_size, face_centre), score_(kFps) {}
+    /// `gap_starts`: the source frames `absence` inserts its black frames before.
+    ConditionRun(const Degradation& c, cv::Size in_size, cv::Point2f face_centre,
+                 const std::vector<int>& gap_starts)
+        : condition_(c),
+          degrader_(c, in_size, face_centre),
+          gap_starts_(gap_starts),
+          score_(kFps) {}
 
     [[nodiscard]] const Degradation& condition() const { return condition_; }
 
-    /// Starts the tracker on (degraded) frame 0; records the error instead of throwing.
-    void init(const cv::Mat& gray0, const std::vector<cv::Point2f>& gt0, bool auto_init) {
+    /// Starts the tracker on (degraded) frame 0 with boxes from its GT `gt0`, or from auto_init
+    /// when `gt0` is null; records the error instead of throwing.
+    void init(const cv::Mat& gray0, const std::vector<cv::Point2f>* gt0) {
         degrader_.apply(gray0, degraded_);
         const auto boxes = [&] {
-            if (!auto_init) {
-                return tracker::test::boxes_from_gt(degrader_.map(gt0));
+            if (gt0 != nullptr) {
+                return tracker::test::boxes_from_gt(degrader_.map(*gt0));
             }
             const auto b = tracker::auto_init(degraded_);
             if (!b) {
@@ -152,16 +180,14 @@ public:
         snap_every_ = every;
     }
 
-    /// Tracks source frame `frame` (after the inserted black frames, for `absence`); scores it when
-    /// `scored` and its GT is valid.
+    /// Tracks source frame `frame` (after the inserted black frames, for `absence`); counts it
+    /// when `scored`, and scores it against `gt` when there is one.
     void step(const cv::Mat& gray, int frame, const std::vector<cv::Point2f>* gt, bool scored) {
         if (!tracker_) {
             return;
         }
         if (condition_.kind == DegradationKind::Absence &&
-            std::find(tracker::test::absence_gap_starts().begin(),
-                      tracker::test::absence_gap_starts().end(),
-                      frame) != tracker::test::absence_gap_starts().end()) {
+            std::find(gap_starts_.begin(), gap_starts_.end(), frame) != gap_starts_.end()) {
             black_.create(degrader_.size(), CV_8UC1);
             black_.setTo(0);
             if (scored) {
@@ -176,20 +202,28 @@ public:
         }
         degrader_.apply(gray, degraded_);
         const TrackResult r = tracker_->track(degraded_);
-        if (!scored || gt == nullptr || frame == kExcludedFrame) {
+        if (!scored || frame == kExcludedFrame) {
             return;
         }
+        ++frames_;
         ++states_[std::string(tracker::to_string(r.state))];
-        const GtFrame g = to_gt_frame(degrader_.map(*gt));
-        const fap::tools::TrackedPoints pts = tracked_points(r);
-        score_.add(g, &pts, r.state == TrackState::Lost);
+        for (const TrackedPoint p : {TrackedPoint::LeftPupil, TrackedPoint::RightPupil}) {
+            pupils_defined_ += r.point(p) ? 1 : 0;
+        }
+        std::optional<GtFrame> g;
+        if (gt != nullptr) {
+            g = to_gt_frame(degrader_.map(*gt));
+            const fap::tools::TrackedPoints pts = tracked_points(r);
+            score_.add(*g, &pts, r.state == TrackState::Lost);
+        }
         if (snap_every_ > 0 && frame % snap_every_ == 0) {
             write_snapshot(snap_dir_ + "/" + condition_.name + "_" + std::to_string(frame) + ".png",
-                           degraded_, g, r, condition_.name + " " + std::to_string(frame));
+                           degraded_, g ? &*g : nullptr, r,
+                           condition_.name + " " + std::to_string(frame));
         }
         if (condition_.kind == DegradationKind::Absence && absence_.before_frame > 0 &&
             frame - absence_.before_frame < kAfterReturnFrames) {
-            after_return(r, g, frame - absence_.before_frame);
+            after_return(r, g ? &*g : nullptr, frame - absence_.before_frame);
         }
     }
 
@@ -205,13 +239,15 @@ public:
         const auto fraction = [&](const std::string& group) {
             return number_or_null(score_.group(group).median_iod / 100);
         };
-        j["frames_scored"] = score_.frames();
+        j["frames_scored"] = frames_;
         j["pupils_median_iod"] = fraction("pupils");
         j["pupils_p90_iod"] = number_or_null(score_.group("pupils").p90_iod / 100);
         j["lip_corners_median_iod"] = fraction("lip_corners");
         j["brows_median_iod"] = fraction("brows");
         j["inner_lip_gap_median_iod"] = number_or_null(score_.inner_lip_gap().median_iod / 100);
-        j["pupils_defined"] = score_.group("pupils").coverage();
+        j["pupils_defined"] =
+                frames_ ? static_cast<double>(pupils_defined_) / static_cast<double>(2 * frames_)
+                        : 0.0;
         for (const TrackState s :
              {TrackState::Tracking, TrackState::EyeClosed, TrackState::Held, TrackState::Lost}) {
             j["states"][std::string(tracker::to_string(s))] = 0;  // the table's columns
@@ -224,6 +260,7 @@ public:
             a["gap_before_frame"] = absence_.before_frame;
             a["gap_frames"] = tracker::test::kAbsenceFrames;
             a["gap_lost_frames"] = absence_.lost_in_gap;
+            a["found_frames"] = absence_.found_frames.value_or(kAfterReturnFrames);
             a["reacquired"] = absence_.reacquire_frames.has_value();
             a["reacquire_frames"] = absence_.reacquire_frames.value_or(kAfterReturnFrames);
             a["after_return_pupils_p90_iod"] =
@@ -235,16 +272,24 @@ public:
             a["after_return_held_frames"] = absence_.held;
             j["absence"] = a;
         }
-        nlohmann::ordered_json detail;
-        score_.write_json(detail);
-        j["eval_tracking"] = detail;
+        if (score_.frames() > 0) {
+            nlohmann::ordered_json detail;
+            score_.write_json(detail);
+            j["eval_tracking"] = detail;
+        }
         return j;
     }
 
 private:
-    void after_return(const TrackResult& r, const GtFrame& g, int since_return) {
+    void after_return(const TrackResult& r, const GtFrame* g, int since_return) {
         absence_.held += r.state == TrackState::Held ? 1 : 0;
-        const double iod = fap::tools::gt_iod(g);
+        if (r.state != TrackState::Lost && !absence_.found_frames) {
+            absence_.found_frames = since_return;
+        }
+        if (g == nullptr) {
+            return;
+        }
+        const double iod = fap::tools::gt_iod(*g);
         bool back = true;
         for (const auto& [p, gi] :
              {std::pair{TrackedPoint::LeftPupil, 36}, std::pair{TrackedPoint::RightPupil, 31}}) {
@@ -254,7 +299,7 @@ private:
                 back = false;
                 continue;
             }
-            const double e = fap::tools::distance({q->x, q->y}, fap::tools::gt_at(g, gi)) / iod;
+            const double e = fap::tools::distance({q->x, q->y}, fap::tools::gt_at(*g, gi)) / iod;
             absence_.pupil_errors.push_back(e);
             back = back && e <= kReacquiredIod;
         }
@@ -265,11 +310,13 @@ private:
 
     const Degradation& condition_;
     tracker::test::FrameDegrader degrader_;
+    std::vector<int> gap_starts_;
     std::unique_ptr<tracker::test::TrackerUnderTest> tracker_;
     std::string error_;
     cv::Mat degraded_, black_;
     TrackingScore score_;
-    std::map<std::string, std::size_t> states_;  // by to_string(TrackState)
+    std::size_t frames_ = 0, pupils_defined_ = 0;  // scored frames, defined pupils in them
+    std::map<std::string, std::size_t> states_;    // by to_string(TrackState)
     AbsenceFigures absence_;
     std::string snap_dir_;
     int snap_every_ = 0;
@@ -320,19 +367,24 @@ void print_markdown(const nlohmann::ordered_json& out) {
             continue;
         }
         const auto& a = c["absence"];
-        const std::string back =
-                !a["reacquired"].get<bool>()
-                        ? "never in " + std::to_string(kAfterReturnFrames) + " frames"
-                        : "after " + std::to_string(a["reacquire_frames"].get<int>()) + " frames";
+        const auto after = [&](const char* key) {
+            return a[key].get<int>() >= kAfterReturnFrames
+                           ? "never in " + std::to_string(kAfterReturnFrames) + " frames"
+                           : "after " + std::to_string(a[key].get<int>()) + " frames";
+        };
+        std::string pupils;  // needs the GT
+        if (c.contains("eval_tracking")) {
+            pupils = "; pupils within 5 % IOD again " + after("reacquire_frames") + ", their p90 " +
+                     cell(a["after_return_pupils_p90_iod"]) +
+                     " IOD over the 500 frames after the return (defined " +
+                     cell(100.0 * a["after_return_pupils_defined"].get<double>(), "%.1f") + " %)";
+        }
         std::printf(
-                "\n%s: %d black frames before frame %d, %d of them Lost; pupils within 5 %% IOD "
-                "again: %s; over the %d frames after the return: pupils p90 %s IOD "
-                "(defined %s %%), %d frames held\n",
+                "\n%s: %d black frames before frame %d, %d of them Lost; face found again %s%s; "
+                "%d of the %d frames after the return held\n",
                 name.c_str(), a["gap_frames"].get<int>(), a["gap_before_frame"].get<int>(),
-                a["gap_lost_frames"].get<int>(), back.c_str(), kAfterReturnFrames,
-                cell(a["after_return_pupils_p90_iod"]).c_str(),
-                cell(100.0 * a["after_return_pupils_defined"].get<double>(), "%.1f").c_str(),
-                a["after_return_held_frames"].get<int>());
+                a["gap_lost_frames"].get<int>(), after("found_frames").c_str(), pupils.c_str(),
+                a["after_return_held_frames"].get<int>(), kAfterReturnFrames);
     }
 }
 
@@ -441,7 +493,8 @@ int main(int argc, char** argv) {
                  help_conditions +
                  "\nExit codes: 0 done, 1 error, 2 usage, 3 a --check threshold failed, 77 the "
                  "data is absent."};
-    std::string data = FAP_SHARED_DATA, init = "gt", half = "tune", json_path, check_path, snap_dir;
+    std::string data = FAP_SHARED_DATA, init = "gt", half = "tune", json_path, check_path, snap_dir,
+                other_video;
     std::vector<std::string> only;
     int max_frames = 0, snap_every = 250;
     app.add_option("--data", data, "Shared data folder (video/franck.webm, talking_face_gt/)")
@@ -454,6 +507,9 @@ int main(int argc, char** argv) {
                    "always starts at frame 0")
             ->check(CLI::IsMember({"tune", "report"}))
             ->capture_default_str();
+    app.add_option("--video", other_video,
+                   "Any other video instead of franck (no GT: auto_init, every frame counted, "
+                   "states and snapshots only; absence before frame 250)");
     app.add_option("--conditions", only, "Run only these conditions (default: all)");
     app.add_option("--max-frames", max_frames,
                    "Stop after this many source frames (0: the whole half)")
@@ -473,8 +529,17 @@ int main(int argc, char** argv) {
             throw CLI::ValidationError("--check",
                                        "the thresholds guard fapcast's tracker, not " + subject);
         }
+        if (!other_video.empty()) {
+            for (const char* franck_only : {"--init", "--half", "--check"}) {
+                if (app.count(franck_only) > 0) {
+                    throw CLI::ValidationError(franck_only, "needs franck's GT; --video has none");
+                }
+            }
+            init = "auto";
+        }
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        const int rc = app.exit(e);  // prints help, or the error
+        return rc == 0 ? 0 : 2;
     }
     try {
         std::vector<const Degradation*> selected;
@@ -492,46 +557,71 @@ int main(int argc, char** argv) {
                 return 2;
             }
         }
-        const std::filesystem::path video = std::filesystem::path(data) / "video" / "franck.webm";
+        const std::filesystem::path video =
+                other_video.empty() ? std::filesystem::path(data) / "video" / "franck.webm"
+                                    : std::filesystem::path(other_video);
         const std::filesystem::path gt_path =
                 std::filesystem::path(data) / "talking_face_gt" / "franck_gt68_webm360.txt";
-        if (!std::filesystem::exists(video) || !std::filesystem::exists(gt_path)) {
+        if (other_video.empty() &&
+            (!std::filesystem::exists(video) || !std::filesystem::exists(gt_path))) {
             std::cerr << tool << ": skipped: no " << video << " or " << gt_path << '\n';
             return kSkippedReturnCode;
         }
-        const auto gt = tracker::test::load_franck_gt(gt_path.string());
-        if (gt.empty()) {
-            throw fap::InputError("cannot parse GT '" + gt_path.string() + "'");
+        if (!std::filesystem::exists(video)) {
+            throw fap::InputError("--video '" + video.string() + "' does not exist");
+        }
+        std::vector<std::vector<cv::Point2f>> gt;
+        if (other_video.empty()) {
+            gt = tracker::test::load_franck_gt(gt_path.string());
+            if (gt.empty()) {
+                throw fap::InputError("cannot parse GT '" + gt_path.string() + "'");
+            }
         }
         cv::VideoCapture cap(video.string());
         cv::Mat bgr, gray;
         if (!cap.isOpened() || !cap.read(bgr)) {
-            throw fap::InputError("cannot decode video '" + video.string() + "'");
+            throw fap::InputError("cannot decode video '" + video.string() +
+                                  "' (check the path and codec)");
         }
+        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
         const bool report = half == "report";
-        const int first_scored = report ? kReportFirst : 0;
-        int end = report ? static_cast<int>(gt.size()) : kReportFirst;
+        const int first_scored = report && !gt.empty() ? kReportFirst : 0;
+        int end = gt.empty() ? std::numeric_limits<int>::max()
+                             : (report ? static_cast<int>(gt.size()) : kReportFirst);
         if (max_frames > 0) {
             end = std::min(end, max_frames);
         }
+        // The centre `roll8` turns about: of the GT points, else of auto_init's boxes.
         cv::Point2f face_centre(0, 0);
-        for (const cv::Point2f& p : gt[0]) {
-            face_centre += p / static_cast<float>(gt[0].size());
+        if (!gt.empty()) {
+            for (const cv::Point2f& p : gt[0]) {
+                face_centre += p / static_cast<float>(gt[0].size());
+            }
+        } else if (const auto boxes = tracker::auto_init(gray)) {
+            const auto centre = [](const cv::Rect& r) {
+                return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
+                                   static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
+            };
+            face_centre = (centre(boxes->left_pupil) + centre(boxes->right_pupil) +
+                           centre(boxes->mouth)) /
+                          3.0f;
+        } else {
+            throw fap::InputError("auto_init found no face on frame 0 of '" + video.string() + "'");
         }
 
         const auto t0 = std::chrono::steady_clock::now();
-        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
         std::vector<ConditionRun> runs;
         runs.reserve(selected.size());
         for (const Degradation* c : selected) {
-            runs.emplace_back(*c, gray.size(), face_centre);
+            runs.emplace_back(*c, gray.size(), face_centre,
+                              gt.empty() ? kVideoGapStarts : kFranckGapStarts);
             if (!snap_dir.empty()) {
                 runs.back().snapshots(snap_dir, snap_every);
             }
         }
         cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
             for (int i = r.start; i < r.end; ++i) {
-                runs[static_cast<std::size_t>(i)].init(gray, gt[0], init == "auto");
+                runs[static_cast<std::size_t>(i)].init(gray, init == "auto" ? nullptr : &gt[0]);
             }
         });
         int frame = 0;
@@ -558,7 +648,7 @@ int main(int argc, char** argv) {
         nlohmann::ordered_json out;
         out["tracker"] = subject;
         out["video"] = video.string();
-        out["half"] = half;
+        out["half"] = gt.empty() ? "all (no GT)" : half;
         out["frames"] = std::to_string(first_scored) + "-" + std::to_string(frame - 1);
         out["init"] = subject == "fapcast" ? init : "its own detector";  // dlib needs no boxes
         out["frames_decoded"] = frame;
