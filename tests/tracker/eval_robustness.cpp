@@ -255,7 +255,8 @@ public:
         for (const auto& [state, n] : states_) {
             j["states"][state] = n;
         }
-        if (condition_.kind == DegradationKind::Absence) {
+        // The gap's figures, when the run reached it (--max-frames may stop before).
+        if (condition_.kind == DegradationKind::Absence && absence_.before_frame > 0) {
             nlohmann::ordered_json a;
             a["gap_before_frame"] = absence_.before_frame;
             a["gap_frames"] = tracker::test::kAbsenceFrames;
