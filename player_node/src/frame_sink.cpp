@@ -66,12 +66,29 @@ public:
         }
     }
     void write(const cv::Mat& bgr) override {
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%05d.png", index_++);
-        const fs::path p = dir_.temp_path() / name;
+        const fs::path p = next_path();
         // Level 1: frames are large and many; size matters less than time.
         if (!cv::imwrite(p.string(), bgr, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
             throw fap::InputError("cannot write '" + p.string() + "'");
+        }
+        last_ = p;
+    }
+    // A repeated frame is a hard link to the last file (a copy where links fail): encoding the
+    // same PNG again made a slow player slower still, and its video fell off the wall clock.
+    void repeat_last(const cv::Mat& bgr) override {
+        if (last_.empty()) {
+            write(bgr);
+            return;
+        }
+        const fs::path p = next_path();
+        std::error_code ec;
+        fs::create_hard_link(last_, p, ec);
+        if (ec) {
+            ec.clear();
+            fs::copy_file(last_, p, ec);
+        }
+        if (ec) {
+            throw fap::InputError("cannot write '" + p.string() + "': " + ec.message());
         }
     }
     void commit() override {
@@ -86,8 +103,15 @@ public:
     }
 
 private:
+    fs::path next_path() {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05d.png", index_++);
+        return dir_.temp_path() / name;
+    }
+
     fap::AtomicOutput dir_;
     int index_ = 0;
+    fs::path last_;  // the last frame encoded
 };
 
 class VideoSink final : public FrameSink {

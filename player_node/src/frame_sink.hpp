@@ -14,6 +14,8 @@ class FrameSink {
 public:
     virtual ~FrameSink() = default;
     virtual void write(const cv::Mat& bgr) = 0;
+    /// The last frame written, once more (a live player's missed tick).
+    virtual void repeat_last(const cv::Mat& bgr) { write(bgr); }
     virtual void commit() = 0;
 };
 

@@ -331,9 +331,12 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
         const double behind = std::chrono::duration<double>(Clock::now() - next_tick) / period;
         if (behind >= 1.0) {
             const auto missed = static_cast<long>(behind);
-            const long fill = std::min(missed, static_cast<long>(std::ceil(fps)));
+            long fill = std::min(missed, static_cast<long>(std::ceil(fps)));
+            if (o.duration_s > 0) {  // never more ticks than the run lasts
+                fill = std::min(fill, static_cast<long>(o.duration_s * fps) + 1 - written);
+            }
             for (long i = 0; i < fill && (o.max_frames == 0 || written < o.max_frames); ++i) {
-                sink->write(canvas);
+                sink->repeat_last(canvas);
                 ++written;
                 ++repeated;
             }

@@ -1,17 +1,26 @@
 # SPDX-License-Identifier: MIT
 # Player tests, one executable per area.
 
-# --- test_player_render: OSMesa renderer, clone texture, player_node CLI (CPU only, runs in CI) ---
-add_executable(test_player_render test_render.cpp test_render_clone.cpp test_render_head.cpp
-  test_render_cli.cpp)
+# --- test_player_render: OSMesa renderer, clone texture, default head in pixels (unit) ---
+add_executable(test_player_render test_render.cpp test_render_clone.cpp test_render_head.cpp)
 target_include_directories(test_player_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_player_render PRIVATE player::app player::render player::clone player::deform
-  nlohmann_json::nlohmann_json opencv_videoio GTest::gtest_main fap_warnings)
+target_link_libraries(test_player_render PRIVATE player::render player::clone player::deform
+  player::asset GTest::gtest_main fap_warnings)
 target_compile_definitions(test_player_render PRIVATE
+  FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}")
+gtest_discover_tests(test_player_render PROPERTIES LABELS unit
+  ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1" DISCOVERY_TIMEOUT 30)
+
+# --- test_player_cli: the built player_node run as a user runs it (integration) ---
+add_executable(test_player_cli test_render_cli.cpp)
+target_include_directories(test_player_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_player_cli PRIVATE player::app player::render player::deform
+  nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio GTest::gtest_main fap_warnings)
+target_compile_definitions(test_player_cli PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}"
   FAP_PLAYER_NODE="$<TARGET_FILE:player_node>")
-add_dependencies(test_player_render player_node)
-gtest_discover_tests(test_player_render PROPERTIES LABELS unit
+add_dependencies(test_player_cli player_node)
+gtest_discover_tests(test_player_cli PROPERTIES LABELS integration
   ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1" DISCOVERY_TIMEOUT 30)
 
 # --- test_player_model: default head, deformer, expression tables, glTF I/O ---
