@@ -16,7 +16,7 @@ TemplateMatch match_template_near(const cv::Mat& gray, const cv::Mat& templ,
     const int py = static_cast<int>(std::lround(predicted_top_left.y));
     cv::Rect win(px - radius, py - radius, templ.cols + 2 * radius, templ.rows + 2 * radius);
     win &= cv::Rect(0, 0, gray.cols, gray.rows);
-    if (win.width < templ.cols || win.height < templ.rows) {
+    if (templ.empty() || win.width < templ.cols || win.height < templ.rows) {
         return out;
     }
     cv::matchTemplate(gray(win), templ, score_buf, cv::TM_CCOEFF_NORMED);
