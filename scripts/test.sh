@@ -15,12 +15,14 @@ export MESA_SHADER_CACHE_DISABLE=true
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --timeout 300 "$@"
 
 if [ "${FAP_SANITIZER_PASS:-1}" != 0 ]; then
-  # Memory errors and undefined behaviour abort the test (-fno-sanitize-recover=all); leaks fail it.
+  # Memory errors and undefined behaviour abort the test (-fno-sanitize-recover=all); leaks fail it
+  # (but libOSMesa's own, tests/data/lsan_suppressions.txt).
   start=$SECONDS
   san_dir="${BUILD_DIR}-asan-ubsan"
   BUILD_DIR=$san_dir CMAKE_ARGS="$base_cmake_args -DFAP_BUILD_BENCH=OFF -DFAP_SANITIZE=address,undefined" \
     scripts/setup.sh
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    LSAN_OPTIONS="suppressions=$PWD/tests/data/lsan_suppressions.txt:print_suppressions=0" \
     ctest --test-dir "$san_dir" --output-on-failure -j2 --timeout 600 -L unit "$@"
   echo "test.sh: sanitizer pass (build + unit suites under ASan+UBSan) took $((SECONDS - start)) s"
 fi

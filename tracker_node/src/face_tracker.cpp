@@ -85,6 +85,7 @@ float probe_peak(float a, float b, float c) {
     }
     return std::clamp(0.5f * (a - c) / den, -1.0f, 1.0f);
 }
+
 // Noise level (gray levels) above which frames are smoothed, and the smoothing (px, Gaussian
 // sigma; tuned on franck 0-2499 with sigma-10 noise).
 constexpr float kNoisyVideo = 5.0f;
