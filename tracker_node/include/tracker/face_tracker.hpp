@@ -22,7 +22,8 @@ enum class TrackState : std::uint8_t {
     Tracking,   ///< face found, every feature measured or checked
     EyeClosed,  ///< face found, at least one eye closed (its pupil is undefined)
     Held,       ///< face found, but the data check rejected some features; they hold old values
-    Lost,       ///< face not found near its last place; points hold neutral, FAPs are neutral
+    Lost,       ///< no face: the nose not found near its last place, or the face region no longer
+                ///< like the init face (a cut, a black frame, the face gone); FAPs are neutral
 };
 enum class EyeState : std::uint8_t { Open, Closed, Unknown };
 
