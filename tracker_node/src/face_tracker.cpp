@@ -208,7 +208,12 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     // widths and smoothness costs are in pixels): a face much smaller or bigger is tracked on a
     // copy resampled to that size, which also keeps the cost of a big face bounded.
     k = iod_img > kMaxNativeIod || iod_img < kMinNativeIod ? iod_img / kCanonicalIod : 1.0f;
-    const cv::Rect nose = to_work(boxes.nose) & cv::Rect(0, 0, frame_size.width, frame_size.height);
+    // The work image's size, as make_work's cv::resize gives it (the image is not made yet: its
+    // intensity mapping needs the face region, which is placed from the nose).
+    const double f = 1.0 / k;
+    const cv::Size work_size(cv::saturate_cast<int>(frame_size.width * f),
+                             cv::saturate_cast<int>(frame_size.height * f));
+    const cv::Rect nose = to_work(boxes.nose) & cv::Rect(cv::Point(0, 0), work_size);
     nose_tl0 = nose_tl = {static_cast<float>(nose.x), static_cast<float>(nose.y)};
     anchor_off = detail::center(cv::Rect(0, 0, nose.width, nose.height));
     // The face region whose gray levels are normalised: brows to below the mouth, eye to eye.
@@ -400,8 +405,7 @@ TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
     }
     // The nose alone is a small patch that also matches a cheek or a hand; the whole face
     // region must still look like the person's face.
-    similarity = signature.similarity(g, face_placement());
-    const bool face_there = similarity >= kPresentSimilarity;
+    const bool face_there = signature.similarity(g, face_placement()) >= kPresentSimilarity;
     if (!nose_found || !face_there) {
         if (++fail_count >= opt.lost_frames_to_reset) {
             lost = true;  // from the next frame on, the whole frame is searched

@@ -124,8 +124,7 @@ struct FaceTracker::Impl {
     std::array<cv::Point2f, kNumTrackedPoints> rel{};
     MouthFit last_mouth;
     bool have_mouth = false;
-    int fail_count = 0;    // consecutive frames the nose was not found or the face not there
-    float similarity = 1;  // of the face region to the signature, this frame
+    int fail_count = 0;  // consecutive frames the nose was not found or the face not there
     bool lost = false;
     std::uint32_t frame = 0;
     cv::Mat score_buf;
