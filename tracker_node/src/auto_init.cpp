@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
-// auto_init: Haar face + eye cascades (Debian opencv-data) and face proportions -> init boxes.
+// auto_init: Haar face cascade (Debian opencv-data), the pupil pair in it, proportions -> init
+// boxes.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#include <vector>
 
 #include "fap/error.hpp"
 #include "tracker/init_boxes.hpp"
@@ -39,6 +42,83 @@ cv::Rect box_at(cv::Point2f c, float w, float h) {
             std::max(2, static_cast<int>(std::lround(h)))};
 }
 
+// The pupils of the face in `face`: the pair of dark round blobs (pupil energy maxima) in the
+// upper face that best combines their energies with a plausible eye layout (distance near the
+// proportions', eye line within 20 degrees of level, its centre near where the proportions put
+// it). A blob with a strong blob just under it is a brow over its eye and counts less. Searching
+// pairs instead of each eye near its proportional place finds the eyes of a rolled head.
+std::array<cv::Point2f, 2> find_eye_pair(const cv::Mat& gray, const cv::Rect& face,
+                                         cv::Point2f guess_l, cv::Point2f guess_r) {
+    const float d0 = std::hypot(guess_l.x - guess_r.x, guess_l.y - guess_r.y);
+    PupilModel m;
+    m.radius = std::max(2.0f, 0.095f * d0);
+    const cv::Rect region = cv::Rect(face.x + face.width / 10, face.y + face.height / 5,
+                                     face.width * 8 / 10, face.height * 2 / 5) &
+                            cv::Rect(0, 0, gray.cols, gray.rows);
+    // Energies on the region, then local maxima at least 0.15 d0 apart, the strongest first.
+    cv::Mat e(region.size(), CV_32F);
+    for (int y = 0; y < region.height; ++y) {
+        for (int x = 0; x < region.width; ++x) {
+            e.at<float>(y, x) = pupil_energy(gray, {region.x + x, region.y + y}, m);
+        }
+    }
+    struct Blob {
+        cv::Point2f at;
+        float energy;
+    };
+    std::vector<Blob> blobs;
+    const int nms = std::max(2, static_cast<int>(std::lround(0.15f * d0)));
+    cv::Mat local_max;
+    cv::dilate(e, local_max, cv::getStructuringElement(cv::MORPH_RECT, {2 * nms + 1, 2 * nms + 1}));
+    for (int y = 0; y < region.height; ++y) {
+        for (int x = 0; x < region.width; ++x) {
+            const float v = e.at<float>(y, x);
+            if (v > 0 && v >= local_max.at<float>(y, x)) {
+                blobs.push_back({cv::Point2f(static_cast<float>(region.x + x),
+                                             static_cast<float>(region.y + y)),
+                                 v});
+            }
+        }
+    }
+    std::sort(blobs.begin(), blobs.end(),
+              [](const Blob& a, const Blob& b) { return a.energy > b.energy; });
+    if (blobs.size() > 12) {
+        blobs.resize(12);
+    }
+    const float top = blobs.empty() ? 1.0f : blobs.front().energy;
+    // A blob with a strong blob just under it is a brow over its eye.
+    const auto over_an_eye = [&](const Blob& b) {
+        return std::any_of(blobs.begin(), blobs.end(), [&](const Blob& o) {
+            const cv::Point2f dv = (o.at - b.at) / d0;
+            return dv.y > 0.15f && dv.y < 0.45f && std::abs(dv.x) < 0.15f &&
+                   o.energy > 0.5f * b.energy;
+        });
+    };
+    const cv::Point2f mid0 = 0.5f * (guess_l + guess_r);
+    float best = -1e9f;
+    std::array<cv::Point2f, 2> pair{guess_l, guess_r};
+    for (const Blob& l : blobs) {
+        for (const Blob& r : blobs) {
+            const cv::Point2f v = l.at - r.at;  // the subject's left eye is on the image right
+            const float dist = std::hypot(v.x, v.y);
+            if (v.x <= 0 || dist < 0.6f * d0 || dist > 1.4f * d0 || std::abs(v.y) > 0.36f * v.x) {
+                continue;
+            }
+            const cv::Point2f mid_off = (0.5f * (l.at + r.at) - mid0) / d0;
+            const float score = (l.energy + r.energy) / top - 2.0f * std::abs(dist / d0 - 1) -
+                                2.0f * std::abs(mid_off.x) - 3.0f * std::abs(mid_off.y) -
+                                0.5f * static_cast<float>(over_an_eye(l) + over_an_eye(r));
+            if (score > best) {
+                best = score;
+                pair = {l.at, r.at};
+            }
+        }
+    }
+    const int search = std::max(2, static_cast<int>(std::lround(0.05f * d0)));
+    return {find_pupil(gray, pair[0], search, m).center,
+            find_pupil(gray, pair[1], search, m).center};
+}
+
 }  // namespace
 
 std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::path& cascade_dir) {
@@ -47,7 +127,6 @@ std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::p
     }
     const auto root = cascade_root(cascade_dir);
     cv::CascadeClassifier face_c = load_cascade(root / "haarcascade_frontalface_alt2.xml");
-    cv::CascadeClassifier eye_c = load_cascade(root / "haarcascade_eye.xml");
 
     cv::Mat eq;
     cv::equalizeHist(gray, eq);
@@ -67,28 +146,10 @@ std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::p
                       static_cast<float>(face.y) + 0.38f * fh);
     cv::Point2f eye_l(static_cast<float>(face.x) + 0.69f * fw,
                       static_cast<float>(face.y) + 0.38f * fh);
-    std::vector<cv::Rect> eyes;
-    const cv::Rect upper(face.x, face.y + face.height / 5, face.width, face.height * 2 / 5);
-    eye_c.detectMultiScale(eq(upper), eyes, 1.1, 3, 0, cv::Size(face.width / 8, face.width / 8));
-    for (const cv::Rect& e : eyes) {
-        const cv::Point2f c(
-                static_cast<float>(upper.x + e.x) + 0.5f * static_cast<float>(e.width),
-                static_cast<float>(upper.y + e.y) + 0.5f * static_cast<float>(e.height));
-        // Use a detection only if it agrees with the proportions (the cascade also fires on brows).
-        if (std::hypot(c.x - eye_r.x, c.y - eye_r.y) < 0.12f * fw) {
-            eye_r = c;
-        } else if (std::hypot(c.x - eye_l.x, c.y - eye_l.y) < 0.12f * fw) {
-            eye_l = c;
-        }
-    }
-    // Refine each eye to the darkest round blob (the iris) with the pupil energy.
-    float d = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y);
-    PupilModel m;
-    m.radius = std::max(2.0f, 0.095f * d);
-    const int search = std::max(3, static_cast<int>(std::lround(0.12f * d)));
-    eye_r = find_pupil(gray, eye_r, search, m).center;
-    eye_l = find_pupil(gray, eye_l, search, m).center;
-    d = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y);
+    const std::array<cv::Point2f, 2> eyes = find_eye_pair(gray, face, eye_l, eye_r);
+    eye_l = eyes[0];
+    eye_r = eyes[1];
+    const float d = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y);
     if (d < 0.25f * fw || d > 0.7f * fw) {
         return std::nullopt;
     }

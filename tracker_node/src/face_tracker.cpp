@@ -236,8 +236,10 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
 
     cv::Point2f pl;
     cv::Point2f pr;
-    eyes[detail::kLeft].pupil = learn_pupil(g, to_work(boxes.left_pupil), &pl);
-    eyes[detail::kRight].pupil = learn_pupil(g, to_work(boxes.right_pupil), &pr);
+    const float box_iod = norm(detail::center(to_work(boxes.left_pupil)) -
+                               detail::center(to_work(boxes.right_pupil)));
+    eyes[detail::kLeft].pupil = learn_pupil(g, to_work(boxes.left_pupil), box_iod, &pl);
+    eyes[detail::kRight].pupil = learn_pupil(g, to_work(boxes.right_pupil), box_iod, &pr);
     iod0 = std::max(8.0f, norm(pl - pr));
     eye_angle0 = std::atan2(pl.y - pr.y, pl.x - pr.x);
     const cv::Point2f a0 = anchor();

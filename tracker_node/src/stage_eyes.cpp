@@ -14,6 +14,10 @@ namespace {
 // bottom of the iris, so only these arcs keep their edge when the eye is half closed (Fig. 6).
 constexpr int kArcSamples = 5;
 constexpr std::array<float, kArcSamples> kArcAngles = {-0.87f, -0.44f, 0.0f, 0.44f, 0.87f};
+// Iris radius as a fraction of the inter-ocular distance: 5.5-6 mm of about 62 mm. Chosen on
+// franck 0-2499: a wider range lets a blurred (compressed) eye pick the spread dark blob.
+constexpr float kIrisRadiusMin = 0.09f;
+constexpr float kIrisRadiusMax = 0.095f;
 
 }  // namespace
 
@@ -93,7 +97,7 @@ PupilFit find_pupil(const cv::Mat& gray, cv::Point2f predicted, int radius, cons
     return fit;
 }
 
-PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, cv::Point2f* center_out) {
+PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, float iod, cv::Point2f* center_out) {
     PupilModel best_model;
     float best_norm = -1e9f;
     cv::Point2f best_center(static_cast<float>(box.x) + static_cast<float>(box.width) / 2.0f,
@@ -101,9 +105,14 @@ PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, cv::Point2f* center_ou
     const float r0 = 0.5f * static_cast<float>(std::min(box.width, box.height));
     const int search = std::max(2, static_cast<int>(std::lround(0.5f * r0)));
     const cv::Point2f c0 = best_center;
-    for (float f = 0.6f; f <= 1.31f; f += 0.1f) {
+    // The radius comes from the face's size, not the contrast alone: on a blurred (compressed,
+    // defocused) eye the dark blob spreads and the widest circle would win.
+    const float r_lo = std::max(2.0f, kIrisRadiusMin * iod);
+    const float r_hi = std::max(r_lo, kIrisRadiusMax * iod);
+    const float r_step = std::max(0.05f, (r_hi - r_lo) / 7.0f);
+    for (float rad = r_lo; rad <= r_hi + 0.01f; rad += r_step) {
         PupilModel m;
-        m.radius = std::max(2.0f, r0 * f);
+        m.radius = rad;
         const PupilFit fit = find_pupil(gray, c0, search, m);
         // Larger circles see more contrast; normalise so the radius is not biased upward.
         const float norm = fit.energy * std::sqrt(m.radius);

@@ -34,7 +34,7 @@ float sq(float v) { return v * v; }
 
 // A lip-line column beyond the sharpest depth drop still belongs to the line while its depth is
 // above this fraction of the line's depth (tuned on franck 0-2499).
-constexpr float kCornerEndFraction = 0.5f;
+constexpr float kCornerEndFraction = 0.7f;
 // A parted mouth widens the lip-line valley: its extent is measured where the profile climbs back
 // over this fraction of the valley depth (tuned on franck 0-2499 against the GT inner-lip gap).
 constexpr float kGapLevel = 0.4f;
@@ -357,7 +357,7 @@ LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir, in
     }
     const detail::LineEnd e =
             detail::find_line_end(path, window, ref, ref / std::max(1.0f, prior_px * prior_px),
-                                  predicted_k, kCornerEndFraction);
+                                  predicted_k, kCornerEndFraction, /*squared_drop=*/true);
     if (e.step == 0 && !e.valid) {
         return fit;
     }

@@ -170,6 +170,8 @@ inline void trace_dark_path(const cv::Mat& g, cv::Point2f start, int dir, int ma
 /// over `window` columns inside against `window` outside (the inside capped at `ref_depth`),
 /// minus a quadratic prior `prior` * (k - predicted_k)^2, then extended outwards while the depth
 /// stays above `end_fraction` of the inside depth (a line that thins out still counts).
+/// `squared_drop` measures the drop in squared depth (over ref_depth): the end of a deep line
+/// then beats the fading of a shallow one beyond it (a blurred lip line running into a crease).
 struct LineEnd {
     float k =
             0;  ///< column index along the path, sub-pixel, at the boundary of the last dark column
@@ -179,7 +181,7 @@ struct LineEnd {
     bool valid = false;
 };
 inline LineEnd find_line_end(const DarkPath& p, int window, float ref_depth, float prior,
-                             float predicted_k, float end_fraction) {
+                             float predicted_k, float end_fraction, bool squared_drop = false) {
     LineEnd e;
     const int cols = p.cols;
     std::array<float, kMaxPathCols> st{};
@@ -199,7 +201,10 @@ inline LineEnd find_line_end(const DarkPath& p, int window, float ref_depth, flo
         outside /= static_cast<float>(window);
         const float dk = static_cast<float>(k) - predicted_k;
         const auto ku = static_cast<std::size_t>(k);
-        st[ku] = std::min(in, ref) - outside - prior * dk * dk;
+        const float cin = std::min(in, ref);
+        const float drop = squared_drop ? (cin * std::abs(cin) - outside * std::abs(outside)) / ref
+                                        : cin - outside;
+        st[ku] = drop - prior * dk * dk;
         in_d[ku] = in;
         out_d[ku] = outside;
         if (st[ku] > best) {

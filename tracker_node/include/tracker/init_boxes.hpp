@@ -61,11 +61,12 @@ void save_init_boxes(const std::filesystem::path& path, const InitBoxes& boxes,
 /// The JSON text save_init_boxes writes.
 [[nodiscard]] std::string format_init_boxes(const InitBoxes& boxes, cv::Size frame_size = {});
 
-/// Finds the face automatically on a frontal, neutral CV_8UC1 frame: OpenCV's Haar face and eye
-/// cascades (Debian opencv-data) plus face proportions, then refines the pupils to the darkest
-/// round blob. `cascade_dir` defaults to /usr/share/opencv4/haarcascades (env FAP_HAAR_DIR
-/// overrides). Returns nullopt if no face (or no plausible eye pair) is found; throws InputError if
-/// the cascades cannot be loaded or `gray` is not a non-empty CV_8UC1 image.
+/// Finds the face automatically on a frontal, neutral CV_8UC1 frame: OpenCV's Haar face cascade
+/// (Debian opencv-data), in it the pair of dark round blobs (pupil energy) that best fits an eye
+/// layout, then the other boxes from face proportions. `cascade_dir` defaults to
+/// /usr/share/opencv4/haarcascades (env FAP_HAAR_DIR overrides). Returns nullopt if no face (or no
+/// plausible eye pair) is found; throws InputError if the cascade cannot be loaded or `gray` is
+/// not a non-empty CV_8UC1 image.
 [[nodiscard]] std::optional<InitBoxes> auto_init(const cv::Mat& gray,
                                                  const std::filesystem::path& cascade_dir = {});
 

@@ -48,9 +48,11 @@ struct PupilFit {
 /// Highest pupil energy within +-radius px of `predicted` (integer grid + parabolic sub-pixel).
 [[nodiscard]] PupilFit find_pupil(const cv::Mat& gray, cv::Point2f predicted, int radius,
                                   const PupilModel& m);
-/// Learns radius and weights from a pupil box on the neutral frame (4.1): the radius with the
-/// best normalised energy near the box centre, the weight from the pupil/skin contrast.
-[[nodiscard]] PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, cv::Point2f* center_out);
+/// Learns the radius and the open-eye energy from a pupil box on the neutral frame (4.1): the
+/// radius with the best normalised energy near the box centre, within the iris sizes of a face
+/// whose inter-ocular distance is `iod` pixels (the pupil boxes' distance).
+[[nodiscard]] PupilModel learn_pupil(const cv::Mat& gray, cv::Rect box, float iod,
+                                     cv::Point2f* center_out);
 
 // ---- Eyebrows (4.3.2) -------------------------------------------------------------------------
 
