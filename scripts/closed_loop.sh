@@ -3,7 +3,9 @@
 # Closed loop: render a real .fap on the clone with player_node, track the render with
 # tracker_node, and compare the recovered FAPs with the file's (per group: correlation, MAE).
 # Usage: scripts/closed_loop.sh FAP_FILE [OUT_DIR]     (env: BUILD_DIR=build, SIZE=360x288)
-# The clone's face comes from frame 0 of the demo clip (scripts/fetch_media.sh).
+# The clone's face comes from frame 0 of the demo clip (scripts/fetch_media.sh; CLIP=FILE uses
+# that video instead). COMPARE_ARGS are passed to compare_fap (e.g. its --require checks, whose
+# miss makes this script exit 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,7 +17,8 @@ for exe in tracker_node player_node compare_fap; do
   [ -x "$bin/$exe" ] || { echo "closed_loop: error: $bin/$exe is missing (build first)" >&2; exit 1; }
 done
 mkdir -p "$out"
-clip=$(scripts/fetch_media.sh)
+clip=${CLIP:-$(scripts/fetch_media.sh)}
+[ -f "$clip" ] || { echo "closed_loop: error: no clip '$clip'" >&2; exit 2; }
 
 # 1. The clone texture: the clip's first frame and its feature points.
 "$bin/tracker_node" --input "$clip" --auto-init --max-frames 1 --points-out "$out/face.json" \
@@ -28,5 +31,5 @@ clip=$(scripts/fetch_media.sh)
   --track-out "$out/recovered.csv" --overlay "$out/render_overlay.mp4" --log-level warn
 # 4. Compare, with each file's first frame as its baseline.
 "$bin/compare_fap" "$fap" "$out/recovered.fap" --baseline-first --per-fap \
-  --json "$out/compare.json" | tee "$out/compare.txt"
+  --json "$out/compare.json" ${COMPARE_ARGS:-} | tee "$out/compare.txt"
 echo "closed_loop: outputs in $out/"

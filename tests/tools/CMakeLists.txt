@@ -6,3 +6,5 @@ target_link_libraries(eval_tracking PRIVATE fap::core CLI11::CLI11 nlohmann_json
 add_executable(compare_fap compare_fap.cpp)
 target_link_libraries(compare_fap PRIVATE fap::core CLI11::CLI11 nlohmann_json::nlohmann_json
                       fap_warnings fap_sanitize)
+add_executable(head_pose_fap head_pose_fap.cpp)
+target_link_libraries(head_pose_fap PRIVATE fap::core CLI11::CLI11 fap_warnings fap_sanitize)

@@ -4,6 +4,7 @@
 // Frames are paired by record order (reference frame i + offset with candidate frame i). Only
 // FAPs masked in both frames of a pair count. --baseline-first subtracts each file's first-frame
 // value, for a candidate whose neutral is the reference's first frame (a tracker run on a render).
+// --require FAP:corr>=X / FAP:mae<=X makes it a check: exit 3 naming each figure that misses.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
@@ -12,9 +13,11 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fap_table.hpp"
 #include "tool_json.hpp"
@@ -69,6 +72,52 @@ nlohmann::ordered_json to_json(const Figures& f) {
             {"mean_cand", num(f.mean_b)}};
 }
 
+// One --require: "49:corr>=0.9" or "49:mae<=5236" (mae in the FAP's units).
+struct Requirement {
+    int fap = 0;
+    bool corr = true;  // else mae
+    double limit = 0;
+    std::string text;
+};
+
+Requirement parse_requirement(const std::string& s) {
+    Requirement r;
+    r.text = s;
+    const auto colon = s.find(':');
+    const auto bad = [&] {
+        return fap::UsageError("--require '" + s +
+                               "': expected FAP:corr>=X or FAP:mae<=X, e.g. 49:corr>=0.9");
+    };
+    if (colon == std::string::npos) {
+        throw bad();
+    }
+    try {
+        std::size_t used = 0;
+        r.fap = std::stoi(s.substr(0, colon), &used);
+        if (used != colon || r.fap < 3 || r.fap > fap::kNumFaps) {
+            throw bad();
+        }
+        const std::string rest = s.substr(colon + 1);
+        std::string num;
+        if (rest.rfind("corr>=", 0) == 0) {
+            r.corr = true;
+            num = rest.substr(6);
+        } else if (rest.rfind("mae<=", 0) == 0) {
+            r.corr = false;
+            num = rest.substr(5);
+        } else {
+            throw bad();
+        }
+        r.limit = std::stod(num, &used);
+        if (used != num.size() || !std::isfinite(r.limit)) {
+            throw bad();
+        }
+    } catch (const std::logic_error&) {
+        throw bad();
+    }
+    return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,10 +136,23 @@ int main(int argc, char** argv) {
                  "Subtract each file's first-frame value (candidate neutral = reference frame 0)");
     app.add_flag("--per-fap", per_fap, "Also print one row per FAP");
     app.add_option("--json", json_path, "Also write the figures as JSON");
+    std::vector<std::string> require_specs;
+    app.add_option("--require", require_specs,
+                   "A figure that must be met, FAP:corr>=X or FAP:mae<=X (mae in the FAP's units); "
+                   "repeatable. Any miss (or a FAP with no pairs) exits 3");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
+    }
+    std::vector<Requirement> requirements;
+    try {
+        for (const std::string& spec : require_specs) {
+            requirements.push_back(parse_requirement(spec));
+        }
+    } catch (const fap::UsageError& e) {
+        std::cerr << "compare_fap: usage error: " << e.what() << '\n';
+        return 2;
     }
     try {
         const fap::FapAnimation ref = fap::read_fap_file(ref_path);
@@ -169,7 +231,16 @@ int main(int argc, char** argv) {
         if (!json_path.empty()) {
             fap::tools::write_json_atomic(json_path, out);
         }
-        return 0;
+        int missed = 0;
+        for (const Requirement& q : requirements) {
+            const Figures f = figures(per[static_cast<std::size_t>(q.fap)]);
+            const double v = q.corr ? f.corr : f.mae;
+            const bool ok = f.n > 0 && std::isfinite(v) && (q.corr ? v >= q.limit : v <= q.limit);
+            std::printf("%s %s (measured %s %.4g over %zu pairs)\n", ok ? "ok  " : "FAIL",
+                        q.text.c_str(), q.corr ? "corr" : "mae", v, f.n);
+            missed += ok ? 0 : 1;
+        }
+        return missed > 0 ? 3 : 0;
     } catch (const std::exception& e) {
         std::cerr << "compare_fap: error: " << e.what() << '\n';
         return 1;
