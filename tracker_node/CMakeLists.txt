@@ -11,6 +11,7 @@ add_library(tracker_core STATIC
   src/intensity_normalizer.cpp
   src/track_eyes.cpp
   src/track_mouth.cpp
+  src/head_pose.cpp
   src/fap_conversion.cpp
   src/fap_smoother.cpp
 )

@@ -20,6 +20,19 @@ target_link_libraries(test_tracker_core PRIVATE tracker::core fap::core opencv_i
                       opencv_videoio GTest::gtest_main fap_warnings)
 target_compile_definitions(test_tracker_core PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
 gtest_discover_tests(test_tracker_core PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+# --- test_head_pose: the head model, the pose fit, and to_faps with the pose out (src/head_pose.*) ---
+add_executable(test_head_pose test_head_pose.cpp)
+target_include_directories(test_head_pose PRIVATE ${PROJECT_SOURCE_DIR}/tracker_node/src)
+target_link_libraries(test_head_pose PRIVATE tracker::core fap::core GTest::gtest_main fap_warnings)
+gtest_discover_tests(test_head_pose PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+# --- closed_loop.head_pose: a known head-pose animation rendered on the clone, tracked back, and
+# FAPs 48/49/50/23/24 checked against thresholds (scripts/closed_loop_head_pose.sh; ~15 s) ---
+add_test(NAME closed_loop.head_pose
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/closed_loop_head_pose.sh
+                 ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_head_pose)
+set_tests_properties(closed_loop.head_pose PROPERTIES
+                     LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 180
+                     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR};CLIP=${FAP_SHARED_DATA}/video/franck.webm;LP_NUM_THREADS=1;MESA_SHADER_CACHE_DISABLE=true")
 # eval_franck: developer harness, per-feature errors against the FG-NET GT (not run by ctest).
 add_executable(eval_franck eval_franck.cpp)
 target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcodecs opencv_imgproc opencv_videoio

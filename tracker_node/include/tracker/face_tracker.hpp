@@ -27,8 +27,17 @@ enum class TrackState : std::uint8_t {
 };
 enum class EyeState : std::uint8_t { Open, Closed, Unknown };
 
-[[nodiscard]] std::string_view to_string(TrackState s);  ///< "tracking", "eye_closed", ...
-[[nodiscard]] std::string_view to_string(EyeState s);    ///< "open", "closed", "unknown"
+/// Whether this frame's 3-D head pose was measured.
+enum class HeadPoseState : std::uint8_t {
+    None,      ///< no pose (Lost, or nothing measured yet): FAPs 48/49 unmasked
+    Measured,  ///< fitted to this frame's rigid points
+    Held,      ///< the last pose, kept: a pupil undefined (a blink) or a fit that explains
+               ///< nothing (a point far off); the angles and the pose removal use the last pose
+};
+
+[[nodiscard]] std::string_view to_string(TrackState s);     ///< "tracking", "eye_closed", ...
+[[nodiscard]] std::string_view to_string(EyeState s);       ///< "open", "closed", "unknown"
+[[nodiscard]] std::string_view to_string(HeadPoseState s);  ///< "none", "measured", "held"
 
 /// The MPEG-4 feature points the tracker measures, in this order (index = TrackedPoint value).
 enum class TrackedPoint : std::uint8_t {
@@ -59,6 +68,34 @@ inline constexpr int kNumTrackedPoints = 20;
 /// All tracked points in enum order, for loops (CSV columns, overlays).
 [[nodiscard]] const std::array<TrackedPoint, kNumTrackedPoints>& tracked_points();
 
+/// 3-D head pose against the neutral (init) frame, from the points rigid to the head (pupils,
+/// nose base, brow ends) fitted to a 3-D model of the neutral face (the init frame's points at a
+/// generic head's depths), with a perspective camera of an assumed focal length. The angles have
+/// the signs of FAPs 48-50 (face axes: x the subject's left, y up, z towards the camera; the
+/// rotation is yaw * pitch * roll), all 0 on the init frame.
+struct HeadPose {
+    HeadPoseState state = HeadPoseState::None;
+    /// This frame's fit, what the other points are measured against.
+    float yaw_rad = 0;    ///< FAP 49: + the head turns to the subject's left (nose to image right)
+    float pitch_rad = 0;  ///< FAP 48: + the head tilts down
+    float roll_rad = 0;   ///< FAP 50: + counter-clockwise on screen (as head_roll_rad)
+    /// The same angles smoothed over time (a one-euro filter): what FAPs 48-50 carry.
+    float smooth_yaw_rad = 0;
+    float smooth_pitch_rad = 0;
+    float smooth_roll_rad = 0;
+    /// Translation of the neutral pupils' midpoint, face axes, in pixels at the neutral depth
+    /// (z + = nearer the camera).
+    cv::Point3f translation{0, 0, 0};
+    float residual_px = 0;  ///< rms reprojection error of the rigid points (weighted)
+    float focal_px = 0;     ///< the camera the pose is for: focal length and principal point
+    cv::Point2f centre{0, 0};
+    /// Turned beyond +-30 degrees of yaw, the far side (its eye, brow, lip corner) is not
+    /// followed; pitched beyond +-25 degrees, the lids cover the pupils. Those FAPs are unmasked.
+    bool left_hidden = false;
+    bool right_hidden = false;
+    bool eyes_covered = false;
+};
+
 /// Result of FaceTracker::track for one frame. Positions are image pixels (x right, y down) of the
 /// frame passed in, sub-pixel. A point is nullopt when it is undefined this frame (closed eye's
 /// pupil, or everything while Lost).
@@ -82,6 +119,8 @@ struct TrackResult {
     bool held_left_eye = false;
     bool held_right_eye = false;
     bool held_brows = false;
+    /// 3-D head pose (FAPs 48-50); every FAP but those is measured in the head's frame with it.
+    HeadPose head_pose;
 
     [[nodiscard]] const std::optional<cv::Point2f>& point(TrackedPoint p) const {
         return points[static_cast<std::size_t>(p)];
@@ -96,6 +135,10 @@ struct TrackerOptions {
     float search_scale = 1.0f;     ///< multiplies every search window (bigger = slower, robuster)
     int lost_frames_to_reset = 3;  ///< frames of failed nose match before state becomes Lost
     float min_nose_score = 0.45f;  ///< normalised correlation below which the nose match fails
+    bool head_pose = true;         ///< estimate the 3-D head pose (TrackResult::head_pose)
+    /// Focal length (px) assumed for the head pose; 0: the frame's width (a webcam's ~53 degree
+    /// horizontal field of view). The angles depend on it only weakly.
+    float focal_px = 0;
 };
 
 /// Marker-free face feature tracker after Goto et al. (MiraLab): nose template for global motion,
@@ -144,15 +187,19 @@ private:
 };
 
 /// Converts one TrackResult to MPEG-4 FAPs (section 4.4): each point's displacement from its
-/// neutral position, after removing head translation/roll/scale, in FAPU: value = d / X0 * 1024.
-/// Image y down -> face +y up; image x right -> face +x (a non-mirrored camera shows the subject's
-/// left on the image right, and MPEG-4 +x is the subject's left). Emits open_jaw (3),
-/// inner lip 4, 5, 8..13 (from 2.2/2.3 and the corners), outer lip 51..60, eyelids 19..22, eyeball
-/// yaw/pitch 23..26 (from the pupil against the eye), eyebrows 31..38, head roll 50 (and pitch 48
-/// / yaw 49 are not estimated: left unmasked). Values are clamped to each FAP's legal range
-/// (fap_info(n).min_value()..max_abs_value()). Undefined points leave their FAPs unmasked; a Lost
-/// frame gives all the above FAPs masked with value 0 (neutral). `neutral` is in image pixels as
-/// returned by FaceTracker::neutral_points().
+/// neutral position in the face's own plane, with the head pose taken out, in FAPU:
+/// value = d / X0 * 1024. With a head pose (result.head_pose not None) the displacement is the
+/// one that, on the neutral face model turned by the pose, lands on the tracked point (a yawed
+/// mouth is not a wider mouth, a head turn is not a glance); without one, head translation, roll
+/// and scale are removed in the image plane. Image y down -> face +y up; image x right -> face +x
+/// (a non-mirrored camera shows the subject's left on the image right, and MPEG-4 +x is the
+/// subject's left). Emits open_jaw (3), inner lip 4, 5, 8..13 (from 2.2/2.3 and the corners),
+/// outer lip 51..60, eyelids 19..22, eyeball yaw/pitch 23..26 (the pupil against the head),
+/// eyebrows 31..38, and head pitch 48, yaw 49 (unmasked without a pose) and roll 50. Values are
+/// clamped to each FAP's legal range (fap_info(n).min_value()..max_abs_value()). Undefined points
+/// leave their FAPs unmasked, and so do the far side's eye, brow and lip corner beyond 30 degrees
+/// of yaw (and the eyeballs beyond 25 of pitch); a Lost frame gives all the above FAPs masked with
+/// value 0 (neutral). `neutral` is in image pixels as returned by FaceTracker::neutral_points().
 [[nodiscard]] fap::FapFrame to_faps(const TrackResult& result, const fap::FeaturePointSet& neutral,
                                     const fap::Fapu& fapu);
 
