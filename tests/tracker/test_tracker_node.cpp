@@ -190,7 +190,8 @@ const char* const kCsvHeader =
         "frame,state,confidence,fp3_5_x,fp3_5_y,fp3_6_x,fp3_6_y,fp3_1_x,fp3_1_y,fp3_2_x,fp3_2_y,"
         "fp3_3_x,fp3_3_y,fp3_4_x,fp3_4_y,fp4_1_x,fp4_1_y,fp4_2_x,fp4_2_y,fp4_3_x,fp4_3_y,"
         "fp4_4_x,fp4_4_y,fp4_5_x,fp4_5_y,fp4_6_x,fp4_6_y,fp8_1_x,fp8_1_y,fp8_2_x,fp8_2_y,"
-        "fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y,fp9_15_x,fp9_15_y";
+        "fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y,fp9_15_x,fp9_15_y,"
+        "yaw,pitch,roll,pose,pose_hidden,pose_rms_px";
 
 }  // namespace
 
@@ -315,8 +316,22 @@ TEST(TrackCsv, undefined_points_give_empty_cells) {
     r.point(tracker::TrackedPoint::NoseBase) = cv::Point2f(1, 2);
     const std::string row = tracker::node::track_csv_row(7, r);
     EXPECT_EQ(row.rfind("7,eye_closed,0.500,10.25,20.50,,,", 0), 0u) << row;
-    EXPECT_EQ(row.substr(row.size() - 10), ",1.00,2.00") << row;
-    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 40);
+    EXPECT_EQ(row.substr(row.size() - 20), ",1.00,2.00,,,,none,,") << row;
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 46);
+}
+
+TEST(TrackCsv, head_pose_columns_are_degrees_state_and_hidden_sides) {
+    tracker::TrackResult r;
+    r.state = tracker::TrackState::Tracking;
+    r.head_pose.state = tracker::HeadPoseState::Held;
+    r.head_pose.smooth_yaw_rad = static_cast<float>(-32.5 * CV_PI / 180);
+    r.head_pose.smooth_pitch_rad = static_cast<float>(10 * CV_PI / 180);
+    r.head_pose.smooth_roll_rad = static_cast<float>(-4 * CV_PI / 180);
+    r.head_pose.right_hidden = true;
+    r.head_pose.residual_px = 0.75f;
+    const std::string row = tracker::node::track_csv_row(3, r);
+    EXPECT_EQ(row.substr(row.size() - 35), ",-32.50,10.00,-4.00,held,right,0.75") << row;
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 46);
 }
 
 TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {
@@ -606,7 +621,7 @@ TEST(EvalTracking, known_errors_are_reported) {
                 csv << ",,";
             }
         }
-        csv << '\n';
+        csv << ",,,,none,,\n";  // no head pose
     }
     csv.close();
     const auto r = run(EVAL_TRACKING_PATH,

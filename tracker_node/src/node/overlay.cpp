@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "head_pose.hpp"
 
 namespace tracker::node {
 namespace {
@@ -99,6 +100,30 @@ void pupil(cv::Mat& img, const std::optional<cv::Point2f>& p,
     }
 }
 
+// The head's axes from the nose base, half an IOD long (orthographic): x the subject's left in
+// red, y up in green, z towards the camera in blue; orange while the pose is held.
+void head_axes(cv::Mat& img, const TrackResult& r) {
+    const HeadPose& hp = r.head_pose;
+    const auto& nb = r.point(P::NoseBase);
+    const auto& lp = r.point(P::LeftPupil);
+    const auto& rp = r.point(P::RightPupil);
+    if (hp.state == HeadPoseState::None || !nb) {
+        return;
+    }
+    const float len = 0.5f * (lp && rp ? std::hypot(lp->x - rp->x, lp->y - rp->y) : 30.0f);
+    const cv::Matx33d rot =
+            detail::pose_rotation(hp.smooth_yaw_rad, hp.smooth_pitch_rad, hp.smooth_roll_rad);
+    const bool held = hp.state == HeadPoseState::Held;
+    const std::array<cv::Scalar, 3> colours = {cv::Scalar{0, 0, 255}, cv::Scalar{0, 220, 0},
+                                               cv::Scalar{255, 80, 0}};
+    for (int a = 0; a < 3; ++a) {
+        const cv::Point2f tip(*nb + len * cv::Point2f(static_cast<float>(rot(0, a)),
+                                                      -static_cast<float>(rot(1, a))));
+        cv::arrowedLine(img, px(*nb), px(tip), held ? kHeld : colours[static_cast<std::size_t>(a)],
+                        1, cv::LINE_AA, 0, 0.15);
+    }
+}
+
 std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(),
                    [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
@@ -148,14 +173,23 @@ void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, st
           P::LowerLipInner},
          lip_c);
     dots(bgr, r, {P::NoseBase, P::Chin}, kNose);
+    head_axes(bgr, r);
 
-    char text[160];
+    char pose_text[64] = "";
+    if (r.head_pose.state != HeadPoseState::None) {
+        constexpr double kDeg = 180.0 / CV_PI;
+        std::snprintf(pose_text, sizeof pose_text, " ypr %.0f/%.0f/%.0f%s",
+                      r.head_pose.smooth_yaw_rad * kDeg, r.head_pose.smooth_pitch_rad * kDeg,
+                      r.head_pose.smooth_roll_rad * kDeg,
+                      r.head_pose.state == HeadPoseState::Held ? " pose held" : "");
+    }
+    char text[200];
     std::snprintf(
-            text, sizeof text, "#%u %s %.2f mouth:%s%s%s", frame,
+            text, sizeof text, "#%u %s %.2f mouth:%s%s%s%s", frame,
             std::string(to_string(r.state)).c_str(), static_cast<double>(r.confidence),
             std::string(r.mouth_shape).c_str(),
             (r.held_mouth || r.held_brows || r.held_left_eye || r.held_right_eye) ? " held" : "",
-            r.state == TrackState::Lost ? " LOST" : "");
+            pose_text, r.state == TrackState::Lost ? " LOST" : "");
     const double scale = std::max(0.35, bgr.cols / 900.0);
     const cv::Point org(4, 4 + cvRound(22 * scale));
     cv::putText(bgr, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, {0, 0, 0}, 3, cv::LINE_AA);

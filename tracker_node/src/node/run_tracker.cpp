@@ -100,7 +100,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     stats.fps = o.fps > 0 ? o.fps : (source->fps() > 0 ? source->fps() : 25.0);
 
     const InitBoxes boxes = obtain_boxes(o, gray, o.start_frame);
-    FaceTracker tracker(boxes, gray);
+    TrackerOptions topt;
+    topt.head_pose = o.head_pose;
+    topt.focal_px = static_cast<float>(o.focal_px);
+    FaceTracker tracker(boxes, gray, topt);
     // Every streamed output is opened first, so a bad name fails before anything is written.
     if (!o.fap_out.empty()) {
         fap::require_output_folder(o.fap_out);

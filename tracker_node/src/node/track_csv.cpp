@@ -24,6 +24,9 @@ std::string track_csv_header() {
         const std::string name = "fp" + std::to_string(id.group) + "_" + std::to_string(id.index);
         h += "," + name + "_x," + name + "_y";
     }
+    // The head pose (FAPs 48-50, degrees, smoothed), its state, what is not followed, and the
+    // fit's rms error (px).
+    h += ",yaw,pitch,roll,pose,pose_hidden,pose_rms_px";
     return h;
 }
 
@@ -42,6 +45,27 @@ std::string track_csv_row(std::uint32_t frame, const TrackResult& r) {
             row += ",,";
         }
     }
+    const HeadPose& hp = r.head_pose;
+    if (hp.state == HeadPoseState::None) {
+        row += ",,,,none,,";
+        return row;
+    }
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    std::snprintf(buf, sizeof buf, ",%.2f,%.2f,%.2f,", hp.smooth_yaw_rad * kDeg,
+                  hp.smooth_pitch_rad * kDeg, hp.smooth_roll_rad * kDeg);
+    row += buf;
+    row += to_string(hp.state);
+    std::string hidden;
+    for (const auto& [on, what] :
+         {std::pair{hp.left_hidden, "left"}, std::pair{hp.right_hidden, "right"},
+          std::pair{hp.eyes_covered, "eyes"}}) {
+        if (on) {
+            hidden += hidden.empty() ? what : std::string("+") + what;
+        }
+    }
+    row += "," + hidden;
+    std::snprintf(buf, sizeof buf, ",%.2f", static_cast<double>(hp.residual_px));
+    row += buf;
     return row;
 }
 

@@ -51,8 +51,11 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
                    "Face id: DDS key and .fap name (1..64 printable ASCII, no spaces)")
             ->capture_default_str();
     app.add_option("--fap-out", fap_out, "Write the FAPs as an ASCII .fap file");
-    app.add_option("--track-out", track_out, "Write per-frame pixel positions as CSV");
-    app.add_option("--overlay", overlay, "Write the input video with the tracked features drawn");
+    app.add_option("--track-out", track_out,
+                   "Write per-frame pixel positions, head yaw/pitch/roll (degrees) and pose state "
+                   "as CSV");
+    app.add_option("--overlay", overlay,
+                   "Write the input video with the tracked features and the head axes drawn");
     app.add_option("--stats-json", stats_json, "Write run statistics (frames, fps, lost) as JSON");
     app.add_option("--points-out", points_out,
                    "Write the neutral face's feature points (player texture-points JSON, plus the "
@@ -67,6 +70,15 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
                  "Pace the frames at the frame rate, as a camera would (for a file or folder)");
     app.add_flag("--smooth", o.smooth,
                  "One-euro filter on the FAPs: less jitter, no lag on fast motion (default: raw)");
+    bool no_head_pose = false;
+    app.add_flag("--no-head-pose", no_head_pose,
+                 "Do not estimate the head's yaw and pitch (FAPs 48/49 unmasked; the other FAPs "
+                 "measured in the image plane, roll from the pupil line)");
+    app.add_option("--focal", o.focal_px,
+                   "Camera focal length in pixels for the head pose (0 = the frame's width, a "
+                   "webcam's ~53 degree field of view)")
+            ->check(CLI::Range(0.0, 1e6))
+            ->capture_default_str();
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
     fap::node::add_dds_options(app, o.domain, dds_config);
     app.add_option("--wait-readers", o.wait_readers,
@@ -76,6 +88,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
 
     try {
         app.parse(argc, argv);
+        o.head_pose = !no_head_pose;
     } catch (const CLI::CallForHelp&) {
         o.help = app.help();
         return o;
@@ -83,6 +96,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
         throw fap::UsageError(conversion_hint(e.what(), {{"--max-frames", "an integer >= 0"},
                                                          {"--start-frame", "an integer >= 0"},
                                                          {"--fps", "a number"},
+                                                         {"--focal", "a number >= 0"},
                                                          {"--domain", "an integer 0..230"},
                                                          {"--wait-readers", "an integer >= 0"}}) +
                               " (see --help)");

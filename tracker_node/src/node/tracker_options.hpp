@@ -28,6 +28,8 @@ struct TrackerNodeOptions {
     double fps = 0;                    ///< 0 = the input's own rate (25 when it has none)
     bool realtime = false;             ///< pace a file input at its frame rate (live demos)
     bool smooth = false;               ///< one-euro filter on the FAPs (--smooth)
+    bool head_pose = true;             ///< estimate head yaw/pitch/roll (--no-head-pose: off)
+    double focal_px = 0;               ///< camera focal length for the head pose, 0 = frame width
     bool publish = false;              ///< send over DDS (loopback only)
     std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
     std::int32_t domain = 0;           ///< DDS domain id, 0..230
