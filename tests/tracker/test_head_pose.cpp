@@ -107,8 +107,15 @@ TEST(HeadPose, RecoversKnownPoses) {
     for (const auto& [y, p, r] : {std::array{20.0, 0.0, 0.0}, std::array{-30.0, 10.0, 5.0},
                                   std::array{10.0, -20.0, -8.0}, std::array{0.0, 20.0, 0.0}}) {
         const HeadPose truth = pose(y, p, r, {4, -3, 10});
-        const auto fit = e.fit(seen(m, truth), HeadPose{});
+        // From rest, the pull towards the last pose costs a little of a sudden turn (< 2 deg)...
+        auto fit = e.fit(seen(m, truth), HeadPose{});
         ASSERT_TRUE(fit);
+        EXPECT_NEAR(fit->yaw_rad / kDeg, y, 2.0);
+        // ... and a head that stays there is fitted exactly within a few frames.
+        for (int frame = 0; frame < 12; ++frame) {
+            fit = e.fit(seen(m, truth), *fit);
+            ASSERT_TRUE(fit);
+        }
         EXPECT_NEAR(fit->yaw_rad / kDeg, y, 0.05) << y << " " << p << " " << r;
         EXPECT_NEAR(fit->pitch_rad / kDeg, p, 0.05) << y << " " << p << " " << r;
         EXPECT_NEAR(fit->roll_rad / kDeg, r, 0.05) << y << " " << p << " " << r;

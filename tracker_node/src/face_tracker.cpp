@@ -362,7 +362,9 @@ bool pose_frame_points(const detail::HeadModel& m, const HeadPose& pose, float i
     if (!lp || !rp || !nb) {
         return false;
     }
-    const auto img = [&](const cv::Point3d& q) { return cv::Point2f(m.project(pose, q)); };
+    const cv::Matx33d rot = detail::pose_rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
+    const cv::Point3d t(pose.translation);
+    const auto img = [&](const cv::Point3d& q) { return cv::Point2f(m.project(rot, t, q)); };
     const cv::Point2f v = img(*lp) - img(*rp);
     const float th = std::atan2(v.y, v.x) - eye_angle0;
     const float sc = norm(v) / iod0_img;

@@ -16,6 +16,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Huber threshold of a point's reprojection error, in ES0: a point off by more counts less.
 constexpr double kHuberEs = 0.03;
+// The angles' pull towards the last frame's pose: 1 rad costs an error of this (ES0) at a point.
+constexpr double kPriorEs = 0.1;
 // A fit whose weighted rms error exceeds this (ES0) does not explain the points: held.
 constexpr double kMaxRmsEs = 0.08;
 // Angles beyond this are not a head this tracker follows: held.
@@ -138,11 +140,15 @@ HeadModel::HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoi
 }
 
 cv::Point2d HeadModel::project(const HeadPose& pose, const cv::Point3d& m) const {
-    const cv::Matx33d r = pose_rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
-    const cv::Vec3d q = r * cv::Vec3d(m.x, m.y, m.z);
-    const cv::Point3d pc(pivot_cam_.x + q[0] + pose.translation.x,
-                         pivot_cam_.y - q[1] - pose.translation.y,
-                         pivot_cam_.z - q[2] - pose.translation.z);
+    return project(pose_rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad),
+                   cv::Point3d(pose.translation), m);
+}
+
+cv::Point2d HeadModel::project(const cv::Matx33d& rot, const cv::Point3d& t,
+                               const cv::Point3d& m) const {
+    const cv::Vec3d q = rot * cv::Vec3d(m.x, m.y, m.z);
+    const cv::Point3d pc(pivot_cam_.x + q[0] + t.x, pivot_cam_.y - q[1] - t.y,
+                         pivot_cam_.z - q[2] - t.z);
     const double z = std::max(pc.z, 1e-3 * f_);
     return {c_.x + f_ * pc.x / z, c_.y + f_ * pc.y / z};
 }
@@ -156,11 +162,13 @@ std::optional<cv::Point2d> HeadModel::face_displacement(const HeadPose& pose, Tr
     // Newton on the 2x2 map d -> project(m + (d, 0)); the map is nearly linear, two steps suffice.
     cv::Point2d d(0, 0);
     constexpr double h = 0.5;  // px
+    const cv::Matx33d rot = pose_rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
+    const cv::Point3d t(pose.translation);
     for (int it = 0; it < 2; ++it) {
         const cv::Point3d md(m->x + d.x, m->y + d.y, m->z);
-        const cv::Point2d p0 = project(pose, md);
-        const cv::Point2d px = project(pose, md + cv::Point3d(h, 0, 0));
-        const cv::Point2d py = project(pose, md + cv::Point3d(0, h, 0));
+        const cv::Point2d p0 = project(rot, t, md);
+        const cv::Point2d px = project(rot, t, md + cv::Point3d(h, 0, 0));
+        const cv::Point2d py = project(rot, t, md + cv::Point3d(0, h, 0));
         const cv::Matx22d j((px.x - p0.x) / h, (py.x - p0.x) / h, (px.y - p0.y) / h,
                             (py.y - p0.y) / h);
         const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
@@ -202,13 +210,18 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
         obs[n++] = {*m, cv::Point2d(*img), w};
     }
     const double huber = kHuberEs * model_.es0();
+    // The pupils and the nose alone (6 numbers for 6 unknowns) fit almost any pose exactly, so the
+    // angles also pay for leaving the last frame's: 1 rad costs what an error of 0.1 ES0 at one
+    // point does. It steers the directions the points leave open (the brows held), little else.
+    const double prior = kPriorEs * kPriorEs * model_.es0() * model_.es0();
+    const std::array<double, 6> x0 = to_params(start);
     std::array<double, 6> x = to_params(start);
     HeadPose pose = start;
     const auto residuals = [&](const std::array<double, 6>& v, std::array<cv::Point2d, 20>& res) {
-        HeadPose q;
-        from_params(v, q);
+        const cv::Matx33d rot = pose_rotation(v[0], v[1], v[2]);
+        const cv::Point3d t(v[3], v[4], v[5]);
         for (std::size_t i = 0; i < n; ++i) {
-            res[i] = model_.project(q, obs[i].m) - obs[i].img;
+            res[i] = model_.project(rot, t, obs[i].m) - obs[i].img;
         }
     };
     std::array<cv::Point2d, 20> res{};
@@ -249,6 +262,10 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
                             wx * jx[k] * jx[l] + wy * jy[k] * jy[l];
                 }
             }
+        }
+        for (int k = 0; k < 3; ++k) {
+            a(k, k) += prior;
+            b(k) += prior * (x0[static_cast<std::size_t>(k)] - x[static_cast<std::size_t>(k)]);
         }
         for (int k = 0; k < 6; ++k) {
             a(k, k) += 1e-9 + 1e-6 * a(k, k);  // Levenberg damping against a flat direction

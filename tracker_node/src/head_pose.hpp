@@ -51,6 +51,9 @@ public:
     /// Image position of a face-axes model point under the pose (rotation about the pivot, then
     /// the pivot's translation).
     [[nodiscard]] cv::Point2d project(const HeadPose& pose, const cv::Point3d& m) const;
+    /// The same with the pose's rotation matrix (pose_rotation) and translation given.
+    [[nodiscard]] cv::Point2d project(const cv::Matx33d& rot, const cv::Point3d& t,
+                                      const cv::Point3d& m) const;
     /// The displacement (dx, dy) in the face plane (face axes, neutral pixels) that takes point
     /// p's model position to image position `img` under the pose; nullopt without a model point.
     [[nodiscard]] std::optional<cv::Point2d> face_displacement(const HeadPose& pose, TrackedPoint p,
