@@ -265,7 +265,6 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
         rel0[i] = *pts[i] - a0;
     }
     rel = rel0;
-    rel0_flat = rel0;
 
     TrackResult n;
     n.state = TrackState::Tracking;
@@ -344,81 +343,6 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
     const cv::Point2d centre(0.5 * (frame_size.width - 1), 0.5 * (frame_size.height - 1));
     head_pose = detail::HeadPoseEstimator(
             detail::HeadModel(neutral_result.points, fapu.es0, focal, centre));
-    pose_q0 = {};
-    pose_neutral(HeadPose{});
-}
-
-namespace {
-
-// Each model point under `pose`, in the frame the tracker's head frame would give a rigid face:
-// origin the nose base, levelled and scaled by the pupil line (image pixels at neutral scale).
-// False without both pupils and the nose base in the model.
-bool pose_frame_points(const detail::HeadModel& m, const HeadPose& pose, float iod0_img,
-                       float eye_angle0,
-                       std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& out) {
-    const auto& lp = m.point(P::LeftPupil);
-    const auto& rp = m.point(P::RightPupil);
-    const auto& nb = m.point(P::NoseBase);
-    if (!lp || !rp || !nb) {
-        return false;
-    }
-    const cv::Matx33d rot = detail::pose_rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
-    const cv::Point3d t(pose.translation);
-    const auto img = [&](const cv::Point3d& q) { return cv::Point2f(m.project(rot, t, q)); };
-    const cv::Point2f v = img(*lp) - img(*rp);
-    const float th = std::atan2(v.y, v.x) - eye_angle0;
-    const float sc = norm(v) / iod0_img;
-    if (!(sc > 0.1f)) {
-        return false;
-    }
-    const cv::Point2f o = img(*nb);
-    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
-        const auto& q = m.point(static_cast<P>(i));
-        out[i] = q ? std::optional<cv::Point2f>(detail::rotate(img(*q) - o, -th) / sc)
-                   : std::nullopt;
-    }
-    return true;
-}
-
-}  // namespace
-
-void FaceTracker::Impl::pose_neutral(const HeadPose& pose) {
-    rel0 = rel0_flat;
-    const detail::HeadModel& m = head_pose.model();
-    if (!opt.head_pose || !m.valid()) {
-        return;
-    }
-    const float iod0_img = iod0 * k;
-    if (!pose_q0[idx(P::NoseBase)] &&
-        !pose_frame_points(m, HeadPose{}, iod0_img, eye_angle0, pose_q0)) {
-        return;
-    }
-    // Only a pose measured on the last frame: a held one may be the reason the features are held
-    // (a wrong pose expects them elsewhere), and must not keep itself.
-    if (pose.state != HeadPoseState::Measured) {
-        return;
-    }
-    std::array<std::optional<cv::Point2f>, kNumTrackedPoints> q{};
-    if (!pose_frame_points(m, pose, iod0_img, eye_angle0, q)) {
-        return;
-    }
-    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
-        const P p = static_cast<P>(i);
-        // The brows and lids expect the turned face. The pupils keep the init's neutral: they
-        // measure the pose, and a pose that expected them elsewhere locked itself in (franck's
-        // head turn at frame 230: yaw stuck at -31 degrees, pupils off by 25 % IOD). The mouth
-        // keeps it too: its searches have their own checks against the nose, and the turned
-        // neutral cost franck's held-out lip corners 0.027 -> 0.034 IOD (GT init).
-        const bool mouth = p == P::UpperLipOuter || p == P::LowerLipOuter ||
-                           p == P::LeftLipCorner || p == P::RightLipCorner ||
-                           p == P::UpperLipInner || p == P::LowerLipInner || p == P::Chin;
-        if (p == P::LeftPupil || p == P::RightPupil || mouth) {
-            continue;
-        }
-        if (q[i] && pose_q0[i]) {
-            rel0[i] = rel0_flat[i] + (*q[i] - *pose_q0[i]) / k;
-        }
-    }
 }
 
 TrackResult FaceTracker::Impl::to_output(const PointArray& pts, TrackResult r) const {
@@ -529,8 +453,6 @@ TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
 }
 
 void FaceTracker::Impl::measure(TrackResult& r) {
-    // The neutral this frame's searches expect: the init's, turned by the last head pose.
-    pose_neutral(head_pose.last());
     PointArray pts{};
     // The IOD the searches are sized by is the one predicted at the start of the frame, before
     // the pupils update the scale.

@@ -113,10 +113,6 @@ struct FaceTracker::Impl {
     int mouth_len = 0;
     std::array<detail::CornerModel, 2> corners;
     std::array<cv::Point2f, kNumTrackedPoints> rel0{};  // neutral offsets from the anchor
-    // rel0 is the neutral as the head's 3-D pose shows it in this image-plane head frame (see
-    // pose_neutral); rel0_flat the init's, at pose 0.
-    std::array<cv::Point2f, kNumTrackedPoints> rel0_flat{};
-    std::array<std::optional<cv::Point2f>, kNumTrackedPoints> pose_q0{};  // pose_neutral's base
     TrackResult neutral_result;
     float rebase_shift = 0;  // largest init-vs-track disagreement on the first frame (px)
     fap::Fapu fapu;
@@ -172,11 +168,6 @@ struct FaceTracker::Impl {
     cv::Point2f learn_nose_base(const cv::Rect& nose, PointArray& pts);
     void learn_mouth(PointArray& pts);
     void rebase(const cv::Mat& gray);
-    /// Sets rel0 to the neutral offsets a rigid neutral face at `pose` shows in the head frame
-    /// (the nose-anchored frame the pupil line levels and scales): under yaw the nose is off the
-    /// eyes' midline, under pitch nearer to or farther from them. The searches, their priors and
-    /// the data check then expect the turned face, not the frontal one. Pose None: the init's.
-    void pose_neutral(const HeadPose& pose);
 
     // Per frame.
     TrackResult step(const cv::Mat& gray);
