@@ -38,6 +38,18 @@ std::string_view to_string(EyeState s) {
     return "unknown";
 }
 
+std::string_view to_string(HeadPoseState s) {
+    switch (s) {
+        case HeadPoseState::None:
+            return "none";
+        case HeadPoseState::Measured:
+            return "measured";
+        case HeadPoseState::Held:
+            return "held";
+    }
+    return "unknown";
+}
+
 fap::FeaturePointId feature_point_of(TrackedPoint p) {
     static constexpr std::array<fap::FeaturePointId, kNumTrackedPoints> kIds = {
             {{3, 5}, {3, 6}, {3, 1}, {3, 2}, {3, 3}, {3, 4}, {4, 1}, {4, 2}, {4, 3},  {4, 4},
@@ -328,6 +340,11 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
     const double mw0 = std::abs(o(P::LeftLipCorner).x - o(P::RightLipCorner).x);
     fapu = fap::Fapu::from_distances(std::max(1.0, irisd0), std::max(1.0, es0), std::max(1.0, ens0),
                                      std::max(1.0, mns0), std::max(1.0, mw0));
+    // The head model: this neutral at a generic head's depths, seen by the assumed camera.
+    const double focal = opt.focal_px > 0 ? opt.focal_px : static_cast<double>(frame_size.width);
+    const cv::Point2d centre(0.5 * (frame_size.width - 1), 0.5 * (frame_size.height - 1));
+    head_pose = detail::HeadPoseEstimator(
+            detail::HeadModel(neutral_result.points, fapu.es0, focal, centre));
 }
 
 TrackResult FaceTracker::Impl::to_output(const PointArray& pts, TrackResult r) const {
@@ -488,6 +505,12 @@ TrackResult FaceTracker::track(const cv::Mat& gray) {
                               std::to_string(impl_->frame_size.height));
     }
     TrackResult r = impl_->step(gray);
+    if (impl_->opt.head_pose) {
+        const detail::HeadModel& m = impl_->head_pose.model();
+        r.head_pose = impl_->head_pose.update(r);
+        r.head_pose.focal_px = static_cast<float>(m.focal());
+        r.head_pose.centre = cv::Point2f(m.centre());
+    }
     ++impl_->frame;
     return r;
 }

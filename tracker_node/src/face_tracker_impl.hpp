@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "face_signature.hpp"
+#include "head_pose.hpp"
 #include "intensity_normalizer.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/stages.hpp"
@@ -115,6 +116,7 @@ struct FaceTracker::Impl {
     TrackResult neutral_result;
     float rebase_shift = 0;  // largest init-vs-track disagreement on the first frame (px)
     fap::Fapu fapu;
+    detail::HeadPoseEstimator head_pose;  // the neutral's 3-D model and the per-frame pose fit
 
     // Running state: the head frame (nose anchor, rotation, scale) and each point's offset in it.
     cv::Point2f nose_tl;
