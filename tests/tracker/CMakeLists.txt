@@ -52,6 +52,18 @@ if(LIBAV_FOUND)
     target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
   endfunction()
   add_robustness_tool(eval_robustness tracker_under_test_fapcast.cpp)
+  # degrade_video: one condition's degraded copy as PNG frames, for tracker_node / player_node.
+  add_executable(degrade_video degrade_video.cpp degraded_video.cpp)
+  target_link_libraries(degrade_video PRIVATE PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs
+                        opencv_videoio CLI11::CLI11 fap_warnings)
+  add_test(NAME degrade_video.writes_the_frames
+           COMMAND bash -c "v='${FAP_SHARED_DATA}/video/franck.webm'; [ -f \"$v\" ] || exit 77; \
+d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \
+$<TARGET_FILE:degrade_video> \"$v\" \"$d/f\" --condition absence --max-frames 3 --absence-at 1 && \
+[ $(ls \"$d/f\" | wc -l) -eq 53 ] && \
+{ $<TARGET_FILE:degrade_video> \"$v\" \"$d/g\" --condition fog; [ $? -eq 2 ]; }")
+  set_tests_properties(degrade_video.writes_the_frames PROPERTIES LABELS integration
+                       SKIP_RETURN_CODE 77)
   find_package(dlib CONFIG QUIET)
   if(dlib_FOUND AND EXISTS /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
     add_robustness_tool(eval_robustness_dlib tracker_under_test_dlib.cpp dlib::dlib)

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+// degrade_video: writes a degraded copy of a video (eval_robustness's conditions: dim room,
+// low-bit-rate H.264, noise, face size, roll, absence) as a folder of gray PNG frames, so a
+// user can run tracker_node and player_node on exactly what the harness scores.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+
+#include "degraded_video.hpp"
+
+namespace {
+
+std::string frame_name(const std::filesystem::path& dir, int n) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%06d.png", n);
+    return (dir / buf).string();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using tracker::test::DegradationKind;
+    CLI::App app{
+            "degrade_video: a degraded copy of a video as gray PNG frames <OUT_DIR>/000000.png, "
+            "... (for tracker_node --input OUT_DIR). The roll turns about the frame centre; "
+            "absence inserts 50 black frames before --absence-at."};
+    std::string input;
+    std::filesystem::path out_dir;
+    std::string condition;
+    int max_frames = 0;
+    int absence_at = 250;
+    std::string names;
+    for (const auto& d : tracker::test::degradations()) {
+        names += (names.empty() ? "" : ", ") + d.name;
+    }
+    app.add_option("input", input, "Video file")->required()->check(CLI::ExistingFile);
+    app.add_option("out_dir", out_dir, "Folder for the frames (created; must not hold frames)")
+            ->required();
+    app.add_option("--condition", condition, "One of: " + names)->required();
+    app.add_option("--max-frames", max_frames, "Stop after this many source frames (0: all)")
+            ->check(CLI::NonNegativeNumber);
+    app.add_option("--absence-at", absence_at, "absence: source frame the black frames precede")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+    CLI11_PARSE(app, argc, argv);
+
+    const tracker::test::Degradation* deg = nullptr;
+    for (const auto& d : tracker::test::degradations()) {
+        deg = d.name == condition ? &d : deg;
+    }
+    if (deg == nullptr) {
+        std::fprintf(stderr, "degrade_video: error: --condition '%s' is not one of: %s\n",
+                     condition.c_str(), names.c_str());
+        return 2;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec || std::filesystem::exists(frame_name(out_dir, 0))) {
+        std::fprintf(stderr, "degrade_video: error: cannot use '%s' as the frame folder (%s)\n",
+                     out_dir.string().c_str(),
+                     ec ? ec.message().c_str() : "it already holds frames");
+        return 1;
+    }
+    cv::VideoCapture cap(input);
+    cv::Mat frame;
+    if (!cap.isOpened() || !cap.read(frame)) {
+        std::fprintf(stderr, "degrade_video: error: cannot read a frame from '%s'\n",
+                     input.c_str());
+        return 1;
+    }
+    try {
+        const cv::Size size = frame.size();
+        tracker::test::FrameDegrader degrader(
+                *deg, size,
+                {0.5f * static_cast<float>(size.width), 0.5f * static_cast<float>(size.height)});
+        cv::Mat gray;
+        cv::Mat out;
+        int written = 0;
+        const auto write = [&](const cv::Mat& img) {
+            const std::string path = frame_name(out_dir, written);
+            if (!cv::imwrite(path, img)) {
+                throw std::runtime_error("cannot write '" + path + "'");
+            }
+            ++written;
+        };
+        for (int n = 0; !frame.empty() && (max_frames == 0 || n < max_frames); ++n) {
+            if (deg->kind == DegradationKind::Absence && n == absence_at) {
+                for (int i = 0; i < tracker::test::kAbsenceFrames; ++i) {
+                    write(cv::Mat::zeros(degrader.size(), CV_8UC1));
+                }
+            }
+            cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+            degrader.apply(gray, out);
+            write(out);
+            if (!cap.read(frame)) {
+                frame.release();
+            }
+        }
+        std::printf("degrade_video: %d frames (%s: %s) -> %s\n", written, deg->name.c_str(),
+                    deg->what.c_str(), out_dir.string().c_str());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "degrade_video: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
