@@ -3,6 +3,7 @@
 add_library(fap_transport STATIC
   src/dds_util.cpp
   src/participant.cpp
+  src/security.cpp
   src/endpoint.cpp
   src/sample_conversion.cpp
   src/fap_stream.cpp

@@ -24,6 +24,7 @@
 #include "fap/texture_points.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
+#include "fap/transport/security.hpp"
 #include "frame_sink.hpp"
 #include "player/clone_texture.hpp"
 #include "player/deformer.hpp"
@@ -234,7 +235,8 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     const Scene scene(o);
     fap::transport::Participant participant(
             static_cast<std::uint32_t>(o.domain),
-            o.dds_config.empty() ? std::nullopt : std::optional(o.dds_config));
+            o.dds_config.empty() ? std::nullopt : std::optional(o.dds_config),
+            o.secure_dir.empty() ? std::nullopt : std::optional(o.secure_dir));
     fap::transport::ReaderOptions ro;
     ro.delivery =
             o.reliable ? fap::transport::Delivery::Reliable : fap::transport::Delivery::BestEffort;
@@ -245,11 +247,15 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     const double fps = o.fps.value_or(25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
     FAP_NODE_LOG(log, Info,
-                 "live on DDS domain " << o.domain << " ("
-                                       << config_name(participant.config_source()) << "), "
-                                       << (o.face_id.empty() ? std::string("all faces")
-                                                             : "face '" + o.face_id + "'")
-                                       << ", " << fps << " frames/s -> " << o.out.string());
+                 "live on DDS domain "
+                         << o.domain << " (" << config_name(participant.config_source())
+                         << (participant.secure()
+                                     ? ", DDS Security on: --secure '" + o.secure_dir.string() + "'"
+                                     : std::string(", DDS Security off"))
+                         << "), "
+                         << (o.face_id.empty() ? std::string("all faces")
+                                               : "face '" + o.face_id + "'")
+                         << ", " << fps << " frames/s -> " << o.out.string());
 
     const fap::node::StopOnSignals stop_on_signals;
 
@@ -350,6 +356,12 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
         }
     }
     sink->commit();
+    if (participant.secure()) {
+        const auto rejected = fap::transport::security_rejections();
+        FAP_NODE_LOG(log, Info,
+                     "DDS Security refused " << rejected.participants << " remote participant(s) ("
+                                             << rejected.events << " log lines)");
+    }
     RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
     s.frames = written;
     s.frames_repeated = repeated;

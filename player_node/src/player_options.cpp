@@ -54,10 +54,11 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--texture-points", points,
                    "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
     app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2, 4 or 8")->capture_default_str();
-    std::string face_id, dds_config, on_gone = "hold";
+    std::string face_id, dds_config, secure_dir, on_gone = "hold";
     app.add_flag("--live", o.live, "Live mode: render the FAP frames published over DDS");
     app.add_option("--face-id", face_id, "Live: the one face to show (default: all faces, a grid)");
     fap::node::add_dds_options(app, o.domain, dds_config, "Live: ");
+    fap::node::add_secure_option(app, secure_dir, "Live: ");
     app.add_option("--duration", o.duration_s, "Live: stop after this many seconds (0 = no limit)");
     app.add_option("--frames", o.max_frames, "Live: stop after this many frames (0 = no limit)");
     app.add_option("--on-gone", on_gone,
@@ -99,16 +100,18 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     }
     o.neutral_when_gone = on_gone == "neutral";
     fap::node::check_dds_options(app, o.domain, dds_config);
+    fap::node::check_secure_option(app, secure_dir);
+    o.secure_dir = secure_dir;
     if (!(o.duration_s >= 0) || o.max_frames < 0) {
         throw fap::UsageError("--duration and --frames must be >= 0");
     }
-    const bool live_only = !o.face_id.empty() || !o.dds_config.empty() || o.duration_s > 0 ||
-                           o.max_frames > 0 || o.reliable || app.count("--domain") > 0 ||
-                           app.count("--on-gone") > 0;
+    const bool live_only = !o.face_id.empty() || !o.dds_config.empty() || !o.secure_dir.empty() ||
+                           o.duration_s > 0 || o.max_frames > 0 || o.reliable ||
+                           app.count("--domain") > 0 || app.count("--on-gone") > 0;
     if (live_only && !o.live) {
         throw fap::UsageError(
-                "--face-id, --dds-config, --domain, --duration, --frames, --on-gone and --reliable "
-                "need --live");
+                "--face-id, --dds-config, --secure, --domain, --duration, --frames, --on-gone and "
+                "--reliable need --live");
     }
     if (app.count("--fps") > 0) {
         if (!(fps >= 1 && fps <= 240)) {

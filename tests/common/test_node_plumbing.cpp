@@ -86,6 +86,26 @@ TEST(NodeOptions, bad_values_name_the_flag_and_value) {
               "--log-level must be error, warn, info or debug, got 'loud'");
 }
 
+TEST(NodeOptions, secure_takes_a_directory_and_lists_its_files) {
+    CLI::App app{"test", "test"};
+    std::string secure;
+    fap::node::add_secure_option(app, secure, "Live: ");
+    const std::string help = app.help();
+    for (const char* f : {"--secure DIR", "Live: DDS Security", "identity_ca.pem", "identity.pem",
+                          "identity_key.pem", "permissions_ca.pem", "governance.p7s",
+                          "permissions.p7s", "scripts/make_security.sh"}) {
+        EXPECT_NE(help.find(f), std::string::npos) << f << " in " << help;
+    }
+    std::vector<const char*> argv{"test", "--secure", ""};
+    app.parse(static_cast<int>(argv.size()), argv.data());
+    EXPECT_THROW(fap::node::check_secure_option(app, secure), fap::UsageError);
+    app.clear();
+    argv = {"test", "--secure", "pki/tracker"};
+    app.parse(static_cast<int>(argv.size()), argv.data());
+    EXPECT_EQ(secure, "pki/tracker");
+    EXPECT_NO_THROW(fap::node::check_secure_option(app, secure));
+}
+
 TEST(NodeOptions, help_names_the_mode_and_the_range) {
     CLI::App app{"test", "test"};
     int domain = 0;

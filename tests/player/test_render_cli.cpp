@@ -76,6 +76,18 @@ TEST(PlayerOptions, log_level_takes_the_trackers_levels) {
               "--dds-config needs a file name, got ''");
 }
 
+TEST(PlayerOptions, secure_is_a_live_option) {
+    EXPECT_EQ(parse({"--live", "--out", "d", "--secure", "pki/player"}).secure_dir,
+              std::filesystem::path("pki/player"));
+    EXPECT_EQ(usage_error({"--live", "--out", "d", "--secure", ""}),
+              "--secure needs a directory, got ''");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--secure", "pki"}).find("--secure"),
+              std::string::npos);
+    const std::string help = parse({"--help"}).help;
+    EXPECT_NE(help.find("--secure DIR"), std::string::npos) << help;
+    EXPECT_NE(help.find("permissions.p7s"), std::string::npos) << help;
+}
+
 TEST(PlayerOptions, help_is_returned_not_printed) {
     const auto o = parse({"--help"});
     EXPECT_NE(o.help.find("--fap"), std::string::npos);

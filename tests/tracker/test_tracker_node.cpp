@@ -243,9 +243,10 @@ TEST(TrackerNodeOptions, help_lists_every_flag) {
     const auto o = parse({"--help"});
     ASSERT_TRUE(o.help.has_value());
     for (const char* flag :
-         {"--input", "--init", "--auto-init", "--init-out", "--face-id", "--fap-out", "--track-out",
-          "--overlay", "--max-frames", "--start-frame", "--stats-json", "--points-out", "--publish",
-          "--dds-config", "--domain", "--log-level", "--fps", "--realtime", "--wait-readers"}) {
+         {"--input",      "--init",       "--auto-init", "--init-out",   "--face-id",
+          "--fap-out",    "--track-out",  "--overlay",   "--max-frames", "--start-frame",
+          "--stats-json", "--points-out", "--publish",   "--dds-config", "--domain",
+          "--secure",     "--log-level",  "--fps",       "--realtime",   "--wait-readers"}) {
         EXPECT_NE(o.help->find(flag), std::string::npos) << flag;
     }
 }
@@ -274,6 +275,8 @@ TEST(TrackerNodeOptions, errors_name_the_flag_and_value) {
             {{"--face-id", "a b"}, {"--face-id", "a b"}},
             {{"--dds-config", "x.xml"}, {"--dds-config", "x.xml", "--publish"}},
             {{"--wait-readers", "2"}, {"--wait-readers", "2", "--publish"}},
+            {{"--secure", "pki"}, {"--secure", "pki", "--publish"}},
+            {{"--publish", "--secure", ""}, {"--secure", "''"}},
             {{"--track-out", "o.fap"}, {"--fap-out", "--track-out", "o.fap"}},
             {{"--overlay", "a.webm"}, {"--overlay", "a.webm", "--input"}},
             {{"--track-out", ""}, {"--track-out", "''"}},

@@ -15,3 +15,16 @@ target_compile_definitions(test_transport PRIVATE
   FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>" FAP_TEST_DATA="${FAP_TEST_DATA}")
 add_dependencies(test_transport fap_transport_peer)
 gtest_discover_tests(test_transport PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+
+# DDS Security (--secure): real secure/plain/forged peers and both nodes; makes its PKI with
+# scripts/make_security.sh and skips without openssl or Cyclone's security plugins.
+add_executable(test_transport_secure test_transport_secure.cpp)
+target_link_libraries(test_transport_secure PRIVATE fap::transport GTest::gtest_main ${CMAKE_DL_LIBS}
+  fap_warnings)
+target_compile_definitions(test_transport_secure PRIVATE
+  FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>"
+  FAP_PLAYER_NODE="$<TARGET_FILE:player_node>" FAP_TRACKER_NODE="$<TARGET_FILE:tracker_node>"
+  FAP_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/scripts/make_security.sh")
+add_dependencies(test_transport_secure fap_transport_peer player_node tracker_node)
+gtest_discover_tests(test_transport_secure PROPERTIES LABELS integration TIMEOUT 90
+  DISCOVERY_TIMEOUT 30)

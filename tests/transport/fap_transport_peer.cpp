@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Peer process for the transport tests: subscribes and checks pattern frames, or publishes them.
+// Peer process for the transport tests: subscribes and checks pattern frames, or publishes them,
+// optionally with DDS Security (--secure DIR). An endpoint that security refuses prints
+// "refused: <why>" and exits 3.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +17,9 @@
 
 namespace {
 
+// DDS_RETCODE_NOT_ALLOWED_BY_SECURITY (dds/ddsrt/retcode.h); this peer sees no dds_* header.
+constexpr int kNotAllowedBySecurity = -13;
+
 using namespace std::chrono_literals;
 namespace ft = fap::transport;
 
@@ -21,6 +27,7 @@ struct Args {
     std::string mode;
     std::uint32_t domain = 0;
     std::string face;
+    std::string secure;        // --secure DIR; empty: plain
     std::uint32_t frames = 0;  // publish: 0 = until killed
     int period_ms = 10;
     int timeout_ms = 10000;
@@ -47,6 +54,8 @@ Args parse(int argc, char** argv) {
         const std::string value = argv[++i];
         if (key == "--domain") {
             a.domain = static_cast<std::uint32_t>(std::stoul(value));
+        } else if (key == "--secure") {
+            a.secure = value;
         } else if (key == "--face") {
             a.face = value;
         } else if (key == "--frames") {
@@ -66,9 +75,14 @@ Args parse(int argc, char** argv) {
     return a;
 }
 
+ft::Participant join(const Args& a) {
+    return ft::Participant(a.domain, std::nullopt,
+                           a.secure.empty() ? std::nullopt : std::optional(a.secure));
+}
+
 // Prints what it received; exit 0 only for all frames, in order, bit-exact.
 int subscribe(const Args& a) {
-    ft::Participant participant(a.domain);
+    ft::Participant participant = join(a);
     ft::FapReader reader(participant, {ft::Delivery::Reliable, a.face});
     std::cout << "ready" << std::endl;
     std::uint32_t received = 0;
@@ -89,11 +103,13 @@ int subscribe(const Args& a) {
     }
     std::cout << "received=" << received << " in_order=" << in_order << " exact=" << exact
               << std::endl;
+    std::cout << "rejected_participants=" << ft::security_rejections().participants << std::endl;
     return received == a.frames && in_order && exact ? 0 : 1;
 }
 
+// Prints what it sent and the most readers it reached ("published=N max_matched_readers=M").
 int publish(const Args& a) {
-    ft::Participant participant(a.domain);
+    ft::Participant participant = join(a);
     ft::FaceDescriptionWriter describer(participant);
     if (a.describe) {
         describer.publish(fap::transport::testing::pattern_description(a.face));
@@ -104,7 +120,9 @@ int publish(const Args& a) {
         std::cerr << "fap_transport_peer: no " << a.wait_readers << " readers within 10 s\n";
         return 1;
     }
+    int max_matched = 0;  // readers come and go; the most this writer ever reached
     for (std::uint32_t n = 0; a.frames == 0 || n < a.frames; ++n) {
+        max_matched = std::max(max_matched, writer.matched_readers());
         if (!writer.publish(fap::transport::testing::pattern_frame(n))) {
             std::cerr << "fap_transport_peer: frame " << n << " timed out\n";
             return 1;
@@ -112,6 +130,7 @@ int publish(const Args& a) {
         std::this_thread::sleep_for(std::chrono::milliseconds(a.period_ms));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(a.hold_ms));
+    std::cout << "published=" << a.frames << " max_matched_readers=" << max_matched << std::endl;
     return 0;
 }
 
@@ -127,6 +146,13 @@ int main(int argc, char** argv) {
             return publish(a);
         }
         throw fap::UsageError("unknown mode '" + a.mode + "', expected subscribe | publish");
+    } catch (const ft::TransportError& e) {
+        if (e.return_code() == kNotAllowedBySecurity) {
+            std::cout << "refused: " << e.what() << std::endl;
+            return 3;
+        }
+        std::cerr << "fap_transport_peer: error: " << e.what() << '\n';
+        return 1;
     } catch (const fap::UsageError& e) {
         std::cerr << "fap_transport_peer: error: " << e.what() << '\n';
         return 2;

@@ -37,4 +37,20 @@ void check_dds_options(const CLI::App& app, int domain, const std::string& dds_c
     }
 }
 
+void add_secure_option(CLI::App& app, std::string& secure_dir, const std::string& help_prefix) {
+    app.add_option("--secure", secure_dir,
+                   help_prefix +
+                           "DDS Security (authenticated, access-controlled, encrypted) with the "
+                           "files in DIR: identity_ca.pem, identity.pem, identity_key.pem, "
+                           "permissions_ca.pem, governance.p7s, permissions.p7s "
+                           "(scripts/make_security.sh makes test ones; default: off)")
+            ->type_name("DIR");
+}
+
+void check_secure_option(const CLI::App& app, const std::string& secure_dir) {
+    if (app.count("--secure") > 0 && secure_dir.empty()) {
+        throw UsageError("--secure needs a directory, got ''");
+    }
+}
+
 }  // namespace fap::node

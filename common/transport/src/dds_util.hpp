@@ -55,13 +55,15 @@ struct ParticipantAccess {
 
 /// What every writer/reader keeps alive: the participant handle (and its domain).
 struct ParticipantState {
-    ParticipantState(std::uint32_t domain, ConfigSource source, Entity participant_handle);
+    ParticipantState(std::uint32_t domain, ConfigSource source, bool is_secure,
+                     Entity participant_handle);
     ~ParticipantState();
     ParticipantState(const ParticipantState&) = delete;
     ParticipantState& operator=(const ParticipantState&) = delete;
 
     std::uint32_t domain_id;
     ConfigSource config_source;
+    bool secure;
     Entity participant;
 };
 

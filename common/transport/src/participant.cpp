@@ -11,6 +11,8 @@
 
 #include "dds_util.hpp"
 #include "fap/error.hpp"
+#include "fap/transport/security.hpp"
+#include "security_log.hpp"
 
 namespace fap::transport {
 
@@ -36,8 +38,9 @@ namespace {
 // creates it (dds_create_domain) and the last one deletes it.
 struct DomainEntry {
     ConfigSource source = ConfigSource::BuiltinLoopback;
-    std::string config;  // what was passed to dds_create_domain, or the CYCLONEDDS_URI value
-    Entity domain;       // 0 when Cyclone created it implicitly from CYCLONEDDS_URI
+    std::string config;      // what was passed to dds_create_domain, or the CYCLONEDDS_URI value
+    std::string secure_dir;  // empty: no DDS Security
+    Entity domain;           // 0 when Cyclone created it implicitly from CYCLONEDDS_URI
     int participants = 0;
 };
 
@@ -75,11 +78,44 @@ std::string file_config(const std::filesystem::path& file) {
     return "file://" + path;
 }
 
+// The participant QoS that loads Cyclone's three security plugins with the files of a
+// --secure DIR (DDS Security 1.1 property names, dds_security_api_defs.h). Debian's libddsc
+// finds the plugins in its own library directory by these names.
+Qos security_qos(const SecurityFiles& files) {
+    const auto file = [](const std::filesystem::path& p) { return "file:" + p.string(); };
+    // Each plugin: its library, then its init and finalize functions.
+    const std::pair<std::string, std::string> props[] = {
+            {"auth.library.path", "dds_security_auth"},
+            {"auth.library.init", "init_authentication"},
+            {"auth.library.finalize", "finalize_authentication"},
+            {"auth.identity_ca", file(files.identity_ca)},
+            {"auth.identity_certificate", file(files.identity)},
+            {"auth.private_key", file(files.identity_key)},
+            {"access.library.path", "dds_security_ac"},
+            {"access.library.init", "init_access_control"},
+            {"access.library.finalize", "finalize_access_control"},
+            {"access.permissions_ca", file(files.permissions_ca)},
+            {"access.governance", file(files.governance)},
+            {"access.permissions", file(files.permissions)},
+            {"crypto.library.path", "dds_security_crypto"},
+            {"crypto.library.init", "init_crypto"},
+            {"crypto.library.finalize", "finalize_crypto"},
+    };
+    Qos qos(dds_create_qos());
+    for (const auto& [name, value] : props) {
+        dds_qset_prop(qos.get(), ("dds.sec." + name).c_str(), value.c_str());
+    }
+    return qos;
+}
+
 }  // namespace
 
-ParticipantState::ParticipantState(std::uint32_t domain, ConfigSource source,
+ParticipantState::ParticipantState(std::uint32_t domain, ConfigSource source, bool is_secure,
                                    Entity participant_handle)
-    : domain_id(domain), config_source(source), participant(std::move(participant_handle)) {}
+    : domain_id(domain),
+      config_source(source),
+      secure(is_secure),
+      participant(std::move(participant_handle)) {}
 
 ParticipantState::~ParticipantState() {
     participant.reset();
@@ -97,8 +133,8 @@ std::shared_ptr<ParticipantState> ParticipantAccess::state(Participant& particip
 
 }  // namespace detail
 
-Participant::Participant(std::uint32_t domain_id,
-                         std::optional<std::filesystem::path> config_file) {
+Participant::Participant(std::uint32_t domain_id, std::optional<std::filesystem::path> config_file,
+                         std::optional<std::filesystem::path> secure_dir) {
     using detail::DomainEntry;
     if (domain_id > 230) {
         throw InputError("--domain " + std::to_string(domain_id) +
@@ -114,6 +150,13 @@ Participant::Participant(std::uint32_t domain_id,
         source = ConfigSource::Environment;
         config = env;
     }
+    std::optional<SecurityFiles> security;
+    std::string secure_name;
+    if (secure_dir) {
+        security = security_files(*secure_dir);
+        secure_name = secure_dir->string();
+        detail::count_security_rejections();
+    }
 
     const std::lock_guard lock(detail::registry_mutex);
     auto& domains = detail::registry();
@@ -122,6 +165,7 @@ Participant::Participant(std::uint32_t domain_id,
         DomainEntry entry;
         entry.source = source;
         entry.config = config;
+        entry.secure_dir = secure_name;
         if (source != ConfigSource::Environment) {
             entry.domain =
                     detail::Entity(detail::check(dds_create_domain(domain_id, config.c_str()),
@@ -135,19 +179,40 @@ Participant::Participant(std::uint32_t domain_id,
                         detail::source_name(it->second.source) +
                         " in this process; cannot join it with " + detail::source_name(source),
                 DDS_RETCODE_PRECONDITION_NOT_MET);
+    } else if (it->second.secure_dir != secure_name) {
+        // Cyclone keeps one set of security plugins per domain; one process, one policy.
+        throw TransportError("domain " + std::to_string(domain_id) +
+                                     " already has a participant in this process with " +
+                                     (it->second.secure_dir.empty()
+                                              ? std::string("no --secure")
+                                              : "--secure '" + it->second.secure_dir + "'") +
+                                     "; cannot join it with " +
+                                     (secure_name.empty() ? std::string("no --secure")
+                                                          : "--secure '" + secure_name + "'"),
+                             DDS_RETCODE_PRECONDITION_NOT_MET);
     }
 
-    const dds_entity_t handle = dds_create_participant(domain_id, nullptr, nullptr);
+    const detail::Qos qos = security ? detail::security_qos(*security) : detail::Qos();
+    const dds_entity_t handle = dds_create_participant(domain_id, qos.get(), nullptr);
     if (handle < 0) {
         if (it->second.participants == 0) {
             domains.erase(it);
         }
-        detail::check(handle, "dds_create_participant(domain " + std::to_string(domain_id) +
-                                      ") (see Cyclone's log; too many participants on this "
-                                      "host exhaust the participant indices)");
+        detail::check(handle,
+                      "dds_create_participant(domain " + std::to_string(domain_id) + ")" +
+                              (security ? " with --secure '" + secure_name +
+                                                  "' (Cyclone's log above says which file its "
+                                                  "security plugins rejected: e.g. a "
+                                                  "certificate not signed by identity_ca.pem, a "
+                                                  "document not signed by permissions_ca.pem, "
+                                                  "no grant for this identity)"
+                                        : std::string(" (see Cyclone's log; too many "
+                                                      "participants on this host exhaust the "
+                                                      "participant indices)")));
     }
     ++it->second.participants;
-    state_ = std::make_shared<detail::ParticipantState>(domain_id, source, detail::Entity(handle));
+    state_ = std::make_shared<detail::ParticipantState>(domain_id, source, security.has_value(),
+                                                        detail::Entity(handle));
 }
 
 Participant::~Participant() = default;
@@ -162,6 +227,11 @@ std::uint32_t Participant::domain_id() const {
 ConfigSource Participant::config_source() const {
     FAP_REQUIRE(state_ != nullptr, "use of a moved-from Participant");
     return state_->config_source;
+}
+
+bool Participant::secure() const {
+    FAP_REQUIRE(state_ != nullptr, "use of a moved-from Participant");
+    return state_->secure;
 }
 
 }  // namespace fap::transport

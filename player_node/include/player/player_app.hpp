@@ -31,6 +31,7 @@ struct PlayerOptions {
     std::string face_id;               ///< --face-id: one face; empty = all faces in a grid
     std::filesystem::path dds_config;  ///< --dds-config: Cyclone XML file
     int domain = 0;                    ///< --domain 0..230
+    std::filesystem::path secure_dir;  ///< --secure DIR: DDS Security files; empty = off
     double duration_s = 0;             ///< --duration: stop after this many seconds (0 = no limit)
     int max_frames = 0;  ///< --frames: stop after this many output frames (0 = no limit)
     bool neutral_when_gone = false;  ///< --on-gone neutral|hold: pose of a face whose writer left

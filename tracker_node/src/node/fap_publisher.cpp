@@ -15,27 +15,36 @@ struct FapPublisher::Impl {
     fap::transport::FapWriter frames;
 
     Impl(std::uint32_t domain, const std::optional<std::filesystem::path>& config,
-         const std::string& face_id)
-        : participant(domain, config), description(participant), frames(participant, face_id) {}
+         const std::optional<std::filesystem::path>& secure, const std::string& face_id)
+        : participant(domain, config, secure),
+          description(participant),
+          frames(participant, face_id) {}
 };
 
 FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
-                           const std::string& face_id, const fap::Fapu& fapu,
-                           const fap::FeaturePointSet& neutral, double fps, int wait_readers,
-                           const fap::node::Log& log) {
+                           const std::filesystem::path& secure_dir, const std::string& face_id,
+                           const fap::Fapu& fapu, const fap::FeaturePointSet& neutral, double fps,
+                           int wait_readers, const fap::node::Log& log) {
     std::optional<std::filesystem::path> config;
     if (!dds_config.empty()) {
         config = dds_config;
     }
-    impl_ = std::make_unique<Impl>(domain, config, face_id);
+    std::optional<std::filesystem::path> secure;
+    if (!secure_dir.empty()) {
+        secure = secure_dir;
+    }
+    impl_ = std::make_unique<Impl>(domain, config, secure, face_id);
     const auto source = impl_->participant.config_source();
-    FAP_NODE_LOG(log, Info,
-                 "DDS domain " << domain << ", config "
-                               << (source == fap::transport::ConfigSource::BuiltinLoopback
-                                           ? "built-in loopback-only"
-                                   : source == fap::transport::ConfigSource::ConfigFile
-                                           ? "file '" + dds_config.string() + "'"
-                                           : std::string("CYCLONEDDS_URI")));
+    FAP_NODE_LOG(
+            log, Info,
+            "DDS domain " << domain << ", config "
+                          << (source == fap::transport::ConfigSource::BuiltinLoopback
+                                      ? "built-in loopback-only"
+                              : source == fap::transport::ConfigSource::ConfigFile
+                                      ? "file '" + dds_config.string() + "'"
+                                      : std::string("CYCLONEDDS_URI"))
+                          << (secure ? ", DDS Security on (--secure '" + secure_dir.string() + "')"
+                                     : std::string(", DDS Security off")));
     fap::transport::FaceDescription d;
     d.face_id = face_id;
     d.display_name = "tracker_node " + face_id;
@@ -54,6 +63,10 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
 }
 
 FapPublisher::~FapPublisher() = default;
+
+void FapPublisher::check_secure_dir(const std::filesystem::path& secure_dir) {
+    (void)fap::transport::security_files(secure_dir);
+}
 
 bool FapPublisher::publish(const fap::FapFrame& frame) { return impl_->frames.publish(frame); }
 

@@ -15,19 +15,23 @@
 namespace tracker::node {
 
 /// Owns the DDS participant and writers of one tracked face (fap_transport; the built-in
-/// loopback-only config unless `dds_config` is given).
+/// loopback-only config unless `dds_config` is given; DDS Security when `secure_dir` is).
 class FapPublisher {
 public:
     /// Joins `domain`, publishes the face description (transient-local, so late players get it)
     /// and creates the reliable FAP writer. Then waits up to 10 s for `wait_readers` FAP readers.
     /// Throws fap::InputError / fap::transport::TransportError when DDS refuses.
     FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
-                 const std::string& face_id, const fap::Fapu& fapu,
-                 const fap::FeaturePointSet& neutral, double fps, int wait_readers,
-                 const fap::node::Log& log);
+                 const std::filesystem::path& secure_dir, const std::string& face_id,
+                 const fap::Fapu& fapu, const fap::FeaturePointSet& neutral, double fps,
+                 int wait_readers, const fap::node::Log& log);
     ~FapPublisher();
     FapPublisher(const FapPublisher&) = delete;
     FapPublisher& operator=(const FapPublisher&) = delete;
+
+    /// Checks the files of a --secure DIR before any work is done (the participant is only
+    /// created after the init). Throws fap::InputError naming the file and what was expected.
+    static void check_secure_dir(const std::filesystem::path& secure_dir);
 
     /// Sends one frame; false when a reliable reader held it back too long and it was dropped.
     bool publish(const fap::FapFrame& frame);

@@ -77,6 +77,9 @@ std::string format_stats_json(const RunStats& s, const std::string& input) {
 }
 
 RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
+    if (o.publish && !o.secure_dir.empty()) {
+        FapPublisher::check_secure_dir(o.secure_dir);
+    }
     const Clock::time_point t_start = Clock::now();
     std::unique_ptr<VideoSource> source = open_video_source(o.input);
     FAP_NODE_LOG(log, Info, "input " << source->describe());
@@ -139,8 +142,8 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     std::unique_ptr<FapPublisher> publisher;
     if (o.publish) {
         publisher = std::make_unique<FapPublisher>(static_cast<std::uint32_t>(o.domain),
-                                                   o.dds_config, o.face_id, fapu, neutral,
-                                                   stats.fps, o.wait_readers, log);
+                                                   o.dds_config, o.secure_dir, o.face_id, fapu,
+                                                   neutral, stats.fps, o.wait_readers, log);
     }
     fap::FapAnimation anim;
     anim.name = o.face_id;

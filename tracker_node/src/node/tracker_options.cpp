@@ -36,7 +36,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             "tracker_node"};
     app.set_help_flag("-h,--help", "Print this help and exit");
     std::string init_path, init_out, fap_out, track_out, overlay, stats_json, points_out,
-            dds_config;
+            dds_config, secure_dir;
     std::string log_level = "info";
     app.add_option(
                "-i,--input", o.input,
@@ -81,6 +81,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             ->capture_default_str();
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
     fap::node::add_dds_options(app, o.domain, dds_config);
+    fap::node::add_secure_option(app, secure_dir);
     app.add_option("--wait-readers", o.wait_readers,
                    "Before tracking, wait up to 10 s for this many FAP readers (players)")
             ->capture_default_str();
@@ -121,6 +122,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
         usage(os.str());
     }
     fap::node::check_dds_options(app, o.domain, dds_config);
+    fap::node::check_secure_option(app, secure_dir);
     if (o.wait_readers < 0 || o.wait_readers > 100) {
         usage("--wait-readers must be in [0,100], got " + std::to_string(o.wait_readers));
     }
@@ -136,6 +138,9 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.log_level = fap::node::parse_log_level_option(log_level);
     if (!dds_config.empty() && !o.publish) {
         usage("--dds-config '" + dds_config + "' needs --publish");
+    }
+    if (!secure_dir.empty() && !o.publish) {
+        usage("--secure '" + secure_dir + "' needs --publish");
     }
 
     // Empty values ("--fap-out ''") would silently mean "not requested": reject them.
@@ -156,6 +161,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.stats_json = stats_json;
     o.points_out = points_out;
     o.dds_config = dds_config;
+    o.secure_dir = secure_dir;
 
     // Two outputs on one name would overwrite each other at the final rename.
     const std::vector<std::pair<const char*, std::filesystem::path>> outs{

@@ -33,6 +33,7 @@ struct TrackerNodeOptions {
     bool publish = false;              ///< send over DDS (loopback only)
     std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
     std::int32_t domain = 0;           ///< DDS domain id, 0..230
+    std::filesystem::path secure_dir;  ///< --secure DIR: DDS Security files; empty = off
     int wait_readers = 0;              ///< wait (up to 10 s) for this many FAP readers
     fap::node::LogLevel log_level = fap::node::LogLevel::Info;
     std::optional<std::string> help;  ///< set when --help was given: print it, exit 0

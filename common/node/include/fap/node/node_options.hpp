@@ -21,4 +21,11 @@ void add_dds_options(CLI::App& app, int& domain, std::string& dds_config,
 /// After parsing: throws UsageError for a --domain outside 0..230 or an empty --dds-config.
 void check_dds_options(const CLI::App& app, int domain, const std::string& dds_config);
 
+/// Adds "--secure DIR" (DDS Security: authentication, access control, encryption; the help
+/// lists the files DIR must hold) bound to `secure_dir`; `help_prefix` as for add_dds_options.
+void add_secure_option(CLI::App& app, std::string& secure_dir, const std::string& help_prefix = "");
+/// After parsing: throws UsageError for an empty --secure. The files themselves are checked
+/// when the participant is created (fap::transport::security_files, an InputError naming them).
+void check_secure_option(const CLI::App& app, const std::string& secure_dir);
+
 }  // namespace fap::node

@@ -46,15 +46,23 @@ struct ParticipantAccess;
 /// All participants of one process share one configuration per domain id: asking for a
 /// different one while another participant of that domain lives throws TransportError.
 ///
+/// `secure_dir` (the nodes' `--secure DIR`, see security.hpp) turns on DDS Security for this
+/// participant through its QoS: Cyclone's authentication (dds_security_auth), access control
+/// (dds_security_ac) and cryptography (dds_security_crypto) plugins, with the network config
+/// unchanged (loopback by default). It then talks only to participants that authenticate with
+/// the same identity CA and whose permissions the same permissions CA signed.
+///
 ///     fap::transport::Participant participant;  // domain 0, loopback only
 ///     fap::transport::FapWriter writer(participant, "alice");
 ///     writer.publish(frame);
 class Participant {
 public:
-    /// Joins `domain_id` (0..230). Throws InputError for an unreadable config file or a bad
-    /// domain id, TransportError when Cyclone refuses (e.g. no free participant index).
+    /// Joins `domain_id` (0..230). Throws InputError for an unreadable config file, a bad
+    /// domain id or a bad `secure_dir` (naming the file), TransportError when Cyclone refuses
+    /// (e.g. no free participant index, a certificate or document its plugins reject).
     explicit Participant(std::uint32_t domain_id = 0,
-                         std::optional<std::filesystem::path> config_file = std::nullopt);
+                         std::optional<std::filesystem::path> config_file = std::nullopt,
+                         std::optional<std::filesystem::path> secure_dir = std::nullopt);
     ~Participant();
     Participant(Participant&&) noexcept;
     Participant& operator=(Participant&&) noexcept;
@@ -63,6 +71,8 @@ public:
 
     [[nodiscard]] std::uint32_t domain_id() const;
     [[nodiscard]] ConfigSource config_source() const;
+    /// True when created with a `secure_dir` (DDS Security on).
+    [[nodiscard]] bool secure() const;
 
 private:
     friend struct detail::ParticipantAccess;

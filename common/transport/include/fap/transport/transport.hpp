@@ -7,3 +7,4 @@
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
 #include "fap/transport/qos.hpp"
+#include "fap/transport/security.hpp"

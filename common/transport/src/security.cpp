@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: MIT
+// security_files: finds and sanity-checks the files of a --secure DIR before Cyclone sees them.
+#include "fap/transport/security.hpp"
+
+#include <dds/dds.h>
+
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <string_view>
+#include <system_error>
+
+#include "fap/error.hpp"
+#include "security_log.hpp"
+
+namespace fap::transport {
+namespace {
+
+// Enough of a file to tell a PEM certificate from a key or an S/MIME document.
+std::string head_of(const std::filesystem::path& file, std::size_t max) {
+    std::ifstream in(file, std::ios::binary);
+    std::string text(max, '\0');
+    in.read(text.data(), static_cast<std::streamsize>(max));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    return text;
+}
+
+std::filesystem::path checked(const std::filesystem::path& dir, const char* name, const char* what,
+                              const char* marker) {
+    const std::filesystem::path file = dir / name;
+    const std::string shown = "--secure '" + dir.string() + "': '" + file.string() + "'";
+    const std::string expected = std::string(" (expected ") + what + ")";
+    std::error_code ec;
+    const auto status = std::filesystem::status(file, ec);
+    if (!std::filesystem::exists(status)) {
+        throw InputError(shown + " is missing" + expected);
+    }
+    if (!std::filesystem::is_regular_file(status)) {
+        throw InputError(shown + " is not a regular file" + expected);
+    }
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+        throw InputError(shown + " cannot be read (permissions?)" + expected);
+    }
+    if (head_of(file, 64 * 1024).find(marker) == std::string::npos) {
+        throw InputError(shown + " has no '" + marker + "'" + expected);
+    }
+    return std::filesystem::absolute(file, ec);
+}
+
+struct RejectionLog {
+    std::mutex mutex;
+    std::set<std::string> guids;
+    std::size_t events = 0;
+};
+
+RejectionLog& rejection_log() {
+    static RejectionLog log;
+    return log;
+}
+
+// Cyclone 0.10.2's own words when its security plugins refuse a remote participant
+// (ddsi_security_omg.c, ddsi_handshake.c): bad identity, failed handshake, permissions not
+// signed by our permissions CA or not granting the domain.
+bool is_rejection(std::string_view m) {
+    for (const std::string_view key :
+         {"permissions from plugin", "participant permissions", "not allowed", "handshake (",
+          "Could not authenticate", "validate remote identity failed", "Begin handshake",
+          "Process handshake failed"}) {
+        if (m.find(key) != std::string_view::npos) {
+            return true;
+        }
+    }
+    return false;
+}
+
+void on_cyclone_log(void* /*user*/, const dds_log_data_t* data) {
+    // Cyclone's default sink: the line as is, to stderr.
+    std::fwrite(data->message - data->hdrsize, 1, data->size + data->hdrsize, stderr);
+    if (data->size == 0 || data->message[data->size - 1] != '\n') {
+        std::fputc('\n', stderr);  // some security messages end without one
+    }
+    const std::string_view message(data->message, data->size);
+    if (!is_rejection(message)) {
+        return;
+    }
+    // The remote participant: "rguid=G" in handshake lines, else the first GUID of the line.
+    static const std::regex guid("([0-9a-f]+:[0-9a-f]+:[0-9a-f]+:[0-9a-f]+)");
+    std::string text(message);
+    const auto r = text.find("rguid=");
+    std::smatch m;
+    auto& log = rejection_log();
+    const std::lock_guard lock(log.mutex);
+    ++log.events;
+    if (std::regex_search(text.cbegin() + (r == std::string::npos ? 0 : static_cast<long>(r)),
+                          text.cend(), m, guid)) {
+        log.guids.insert(m[1].str());
+    }
+}
+
+}  // namespace
+
+namespace detail {
+
+void count_security_rejections() {
+    static std::once_flag once;
+    std::call_once(once, [] { dds_set_log_sink(&on_cyclone_log, nullptr); });
+}
+
+}  // namespace detail
+
+SecurityRejections security_rejections() {
+    auto& log = rejection_log();
+    const std::lock_guard lock(log.mutex);
+    return {log.guids.size(), log.events};
+}
+
+const std::string& security_dir_contents() {
+    static const std::string text =
+            "identity_ca.pem (identity CA certificate), identity.pem + identity_key.pem (this "
+            "participant's certificate and key), permissions_ca.pem (permissions CA "
+            "certificate), governance.p7s and permissions.p7s (S/MIME signed by the "
+            "permissions CA); scripts/make_security.sh makes test ones";
+    return text;
+}
+
+SecurityFiles security_files(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (dir.empty()) {
+        throw InputError("--secure needs a directory, got ''");
+    }
+    if (!std::filesystem::exists(dir, ec)) {
+        throw InputError("--secure '" + dir.string() + "': no such directory (expected " +
+                         security_dir_contents() + ")");
+    }
+    if (!std::filesystem::is_directory(dir, ec)) {
+        throw InputError("--secure '" + dir.string() + "': not a directory (expected " +
+                         security_dir_contents() + ")");
+    }
+    constexpr const char* kCert = "-----BEGIN CERTIFICATE-----";
+    constexpr const char* kSmime = "multipart/signed";
+    SecurityFiles f;
+    f.identity_ca = checked(dir, "identity_ca.pem", "the identity CA's certificate, PEM", kCert);
+    f.identity = checked(dir, "identity.pem",
+                         "this participant's identity certificate, PEM, signed by the identity CA",
+                         kCert);
+    f.identity_key = checked(dir, "identity_key.pem",
+                             "the private key of identity.pem, PEM, not password protected",
+                             "PRIVATE KEY-----");
+    f.permissions_ca =
+            checked(dir, "permissions_ca.pem", "the permissions CA's certificate, PEM", kCert);
+    f.governance = checked(dir, "governance.p7s",
+                           "the governance document, S/MIME signed by the permissions CA", kSmime);
+    f.permissions = checked(
+            dir, "permissions.p7s",
+            "this identity's permissions document, S/MIME signed by the permissions CA", kSmime);
+    return f;
+}
+
+}  // namespace fap::transport
