@@ -30,3 +30,8 @@ add_dependencies(bench_transport bench_transport_peer)
 # --- player deform: Deformer::apply per frame on the default head (with / without normals) ---
 add_executable(bench_deform bench_deform.cpp)
 target_link_libraries(bench_deform PRIVATE player::deform benchmark::benchmark fap_warnings)
+
+# --- transport security: latency and bytes on lo per frame at 25 fps, plain vs --secure
+#     (run by tests/bench/security_cost.sh) ---
+add_executable(bench_security bench_security.cpp)
+target_link_libraries(bench_security PRIVATE fap::transport fap_warnings)

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# The cost of DDS Security at 25 fps on loopback: one-way latency per FAP frame and bytes on lo
+# per frame, plain vs --secure (governance: discovery, liveliness, metadata and data encrypted),
+# a tracker identity publishing to a player identity. Runs in a private network namespace when
+# root (then lo carries only this benchmark's packets); otherwise on the shared lo, where other
+# DDS traffic inflates the byte counts (the script says so).
+# Usage: tests/bench/security_cost.sh BUILD_DIR [SECONDS] [RUNS]    (defaults: 10 s, 3 runs)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+build=${1:?usage: security_cost.sh BUILD_DIR [SECONDS] [RUNS]}
+seconds=${2:-10}
+runs=${3:-3}
+exe=$(cd "$build" && pwd)/bin/bench_security
+[ -x "$exe" ] || { echo "security_cost: error: $exe not built (cmake --build $build --target bench_security)" >&2; exit 1; }
+
+if [ "${FAP_IN_NETNS:-0}" != 1 ] && [ "$(id -u)" -eq 0 ] && command -v unshare >/dev/null; then
+  exec env FAP_IN_NETNS=1 unshare -n bash -c 'ip link set lo up && exec "$0" "$@"' "$0" "$@"
+fi
+if [ "${FAP_IN_NETNS:-0}" = 1 ]; then
+  echo "# private network namespace: lo carries this benchmark only"
+else
+  echo "# WARNING: not root, shared lo: byte counts include other processes' traffic"
+fi
+
+pki=$(mktemp -d)
+trap 'rm -rf "$pki"' EXIT
+"$here/../../scripts/make_security.sh" "$pki" >/dev/null
+frames=$((seconds * 25))
+domain=$((1 + $$ % 99))
+echo "# $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# $frames frames at 25 fps per run, $runs runs per mode"
+for run in $(seq "$runs"); do
+  for mode in plain secure; do
+    sub_args=() pub_args=()
+    if [ "$mode" = secure ]; then
+      sub_args=(--secure "$pki/player")
+      pub_args=(--secure "$pki/tracker")
+    fi
+    out=$(mktemp)
+    "$exe" sub --domain "$domain" --frames "$frames" "${sub_args[@]}" >"$out" 2>/dev/null &
+    sub_pid=$!
+    wire=$("$exe" pub --domain "$domain" --frames "$frames" --fps 25 "${pub_args[@]}" 2>&1)
+    wait "$sub_pid" || true
+    printf '%-6s run %d: %s | %s\n' "$mode" "$run" "$(grep latency_us "$out" || echo 'no latency line')" "$wire"
+    rm -f "$out"
+  done
+done
