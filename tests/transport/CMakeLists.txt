@@ -24,7 +24,8 @@ target_link_libraries(test_transport_secure PRIVATE fap::transport GTest::gtest_
 target_compile_definitions(test_transport_secure PRIVATE
   FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>"
   FAP_PLAYER_NODE="$<TARGET_FILE:player_node>" FAP_TRACKER_NODE="$<TARGET_FILE:tracker_node>"
-  FAP_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/scripts/make_security.sh")
+  FAP_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/scripts/make_security.sh"
+  FAP_SHARED_DATA="${FAP_SHARED_DATA}")
 add_dependencies(test_transport_secure fap_transport_peer player_node tracker_node)
 gtest_discover_tests(test_transport_secure PROPERTIES LABELS integration TIMEOUT 90
   DISCOVERY_TIMEOUT 30)

@@ -235,6 +235,49 @@ TEST_F(Secure, player_node_and_the_tracker_identity) {
     }
 }
 
+TEST_F(Secure, tracker_node_reaches_the_secure_player_node_only) {
+    // The real sender: tracker_node --publish --secure on 50 frames of franck.webm in real time,
+    // to a secure player_node and a plain one on the same domain and face.
+    const fs::path clip = fs::path(FAP_SHARED_DATA) / "video" / "franck.webm";
+    if (!fs::exists(clip)) {
+        GTEST_SKIP() << clip << " not found (FAP_SHARED_DATA)";
+    }
+    const fs::path work = pki_ / "nodes";
+    fs::create_directories(work);
+    const std::string face = unique_face("franck");
+    const std::string common = " --domain " + std::to_string(test_domain()) + " --face-id " + face;
+    const auto player_cmd = [&](const std::string& name, const std::string& secure) {
+        return std::string(FAP_PLAYER_NODE) + " --live" + secure + common +
+               " --duration 6 --fps 10 --size 64x48 --msaa 0 --no-progress --out " +
+               (work / (name + ".mp4")).string() + " > " + (work / (name + ".log")).string() +
+               " 2>&1";
+    };
+    std::atomic<int> secure_status{-1}, plain_status{-1};
+    std::thread secure_player([&] {
+        secure_status = std::system(player_cmd("secure", " --secure " + dir("player")).c_str());
+    });
+    std::thread plain_player([&] { plain_status = std::system(player_cmd("plain", "").c_str()); });
+    const std::string tracker = std::string(FAP_TRACKER_NODE) + " --input " + clip.string() +
+                                " --auto-init --max-frames 50 --realtime --publish --wait-readers 1"
+                                " --secure " +
+                                dir("tracker") + common + " > " + (work / "tracker.log").string() +
+                                " 2>&1";
+    const int tracker_status = std::system(tracker.c_str());
+    secure_player.join();
+    plain_player.join();
+    const std::string tracker_log = slurp(work / "tracker.log");
+    const std::string secure_log = slurp(work / "secure.log");
+    const std::string plain_log = slurp(work / "plain.log");
+    EXPECT_EQ(tracker_status, 0) << tracker_log;
+    EXPECT_NE(tracker_log.find("DDS Security on"), std::string::npos) << tracker_log;
+    EXPECT_NE(tracker_log.find("done: 50 frames"), std::string::npos) << tracker_log;
+    EXPECT_EQ(secure_status.load(), 0) << secure_log;
+    EXPECT_EQ(plain_status.load(), 0) << plain_log;
+    const std::string live = "face '" + face + "' is live";
+    EXPECT_NE(secure_log.find(live), std::string::npos) << secure_log;
+    EXPECT_EQ(plain_log.find(live), std::string::npos) << plain_log;
+}
+
 TEST_F(Secure, the_nodes_name_a_bad_secure_dir_and_fail) {
     const fs::path broken = pki_ / "broken";
     fs::create_directories(broken);
