@@ -86,7 +86,14 @@ AtomicFile::AtomicFile(AtomicOutput output) : output_(std::move(output)) {
 }
 
 void AtomicFile::commit() {
-    FAP_REQUIRE(out_.is_open(), "commit() once, and not after abort()");
+    if (out_.is_open()) {
+        finish();
+    }
+    output_.commit();
+}
+
+void AtomicFile::finish() {
+    FAP_REQUIRE(out_.is_open(), "finish() once, and not after abort()");
     const bool failed_before_flush = out_.fail();
     errno = 0;
     out_.flush();
@@ -101,7 +108,6 @@ void AtomicFile::commit() {
                        : std::string(" (disk full?)");
         fail(output_.target(), why);
     }
-    output_.commit();
 }
 
 void AtomicFile::abort() noexcept {

@@ -316,52 +316,192 @@ FapAnimation read_fap_file(const std::filesystem::path& path) {
     return parse_fap(ss.str(), path.string());
 }
 
-std::string format_fap(const FapAnimation& anim) {
+namespace {
+
+std::string header_line(const FapAnimation& anim, const std::string& frame_count) {
     std::string name = anim.name.empty() ? "fapcast" : anim.name;
     for (char& c : name) {
         if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
             c = '_';
         }
     }
+    return (anim.version.empty() ? "2.1" : anim.version) + " " + name + " " +
+           format_number(anim.fps) + " " + frame_count + "\n";
+}
+
+void append_frame(std::string& out, const FapFrame& f) {
+    for (int n = 1; n <= kNumFaps; ++n) {
+        out += f.has(n) ? '1' : '0';
+        out += n < kNumFaps ? ' ' : '\n';
+    }
+    out += std::to_string(f.frame_number);
+    auto put = [&out](long long v) {
+        out += ' ';
+        out += std::to_string(v);
+    };
+    if (f.has(1)) {
+        put(f.viseme.select1);
+        put(f.viseme.select2);
+        put(f.viseme.blend);
+        put(f.viseme.def ? 1 : 0);
+    }
+    if (f.has(2)) {
+        put(f.expression.select1);
+        put(f.expression.intensity1);
+        put(f.expression.select2);
+        put(f.expression.intensity2);
+        put(f.expression.init_face ? 1 : 0);
+        put(f.expression.def ? 1 : 0);
+    }
+    for (int n = 3; n <= kNumFaps; ++n) {
+        if (f.has(n)) {
+            put(f.value(n));
+        }
+    }
+    out += '\n';
+}
+
+constexpr std::string_view kPartialMark =
+        "# fapcast partial recording: the frame count below is a placeholder; "
+        "fap_tool recover turns this file into a .fap\n";
+
+}  // namespace
+
+void check_fap_header(const FapAnimation& anim, const std::string& source) {
+    if (!anim.version.empty() && (anim.version.size() > 32 || !parse_real(anim.version))) {
+        throw InputError(source + ": version '" + anim.version +
+                         "' is not a number such as 2.1, which a .fap header needs");
+    }
+    if (!(anim.fps > 0 && anim.fps <= 10000)) {
+        throw InputError(source + ": fps " + format_number(anim.fps) +
+                         " is outside (0, 10000], which a .fap header needs");
+    }
+}
+
+std::string format_fap(const FapAnimation& anim) {
+    check_fap_header(anim, "cannot format a .fap animation");
     std::string out;
     out.reserve(64 + anim.frames.size() * 400);
-    out += (anim.version.empty() ? "2.1" : anim.version) + " " + name + " " +
-           format_number(anim.fps) + " " + std::to_string(anim.frames.size()) + "\n";
+    out += header_line(anim, std::to_string(anim.frames.size()));
     for (const FapFrame& f : anim.frames) {
-        for (int n = 1; n <= kNumFaps; ++n) {
-            out += f.has(n) ? '1' : '0';
-            out += n < kNumFaps ? ' ' : '\n';
-        }
-        out += std::to_string(f.frame_number);
-        auto put = [&out](long long v) {
-            out += ' ';
-            out += std::to_string(v);
-        };
-        if (f.has(1)) {
-            put(f.viseme.select1);
-            put(f.viseme.select2);
-            put(f.viseme.blend);
-            put(f.viseme.def ? 1 : 0);
-        }
-        if (f.has(2)) {
-            put(f.expression.select1);
-            put(f.expression.intensity1);
-            put(f.expression.select2);
-            put(f.expression.intensity2);
-            put(f.expression.init_face ? 1 : 0);
-            put(f.expression.def ? 1 : 0);
-        }
-        for (int n = 3; n <= kNumFaps; ++n) {
-            if (f.has(n)) {
-                put(f.value(n));
-            }
-        }
-        out += '\n';
+        append_frame(out, f);
     }
     return out;
 }
 
+FapAnimation recover_fap(std::string_view text, const std::string& source) {
+    // The header is the first line that is neither blank nor a comment; every later such line is
+    // a mask or a value line. Only whole pairs that end in a newline are kept.
+    std::size_t pos = 0;
+    bool header_seen = false;
+    std::size_t records = 0;
+    std::size_t cut = 0;  // end of the last complete frame in `text`
+    std::size_t header_start = 0;
+    std::size_t header_end = 0;
+    std::string header;
+    while (pos < text.size()) {
+        const std::size_t nl = text.find('\n', pos);
+        if (nl == std::string_view::npos) {
+            break;  // a line cut short by the crash
+        }
+        std::string_view line = text.substr(pos, nl - pos);
+        const std::size_t first = line.find_first_not_of(" \t\r");
+        const bool skip = first == std::string_view::npos || line[first] == '#';
+        if (!skip) {
+            if (!header_seen) {
+                header_seen = true;
+                header = std::string(line);
+                header_start = pos;
+                header_end = nl + 1;
+            } else if (++records % 2 == 0) {
+                cut = nl + 1;
+            }
+        }
+        pos = nl + 1;
+    }
+    if (!header_seen) {
+        throw FapParseError(source, 1, "expected a header 'version name fps nframes' to recover");
+    }
+    while (!header.empty() &&
+           (header.back() == '\r' || header.back() == ' ' || header.back() == '\t')) {
+        header.pop_back();
+    }
+    const std::size_t last_space = header.find_last_of(" \t");
+    if (last_space == std::string::npos) {
+        throw FapParseError(source, 1, "expected a header 'version name fps nframes' to recover");
+    }
+    std::string out;
+    // Comments and blank lines before the header stay, so line numbers in errors still match.
+    out.append(text.substr(0, header_start));
+    out += header.substr(0, last_space + 1) + std::to_string(records / 2) + "\n";
+    if (cut > header_end) {
+        out.append(text.substr(header_end, cut - header_end));
+    }
+    return parse_fap(out, source);
+}
+
+FapAnimation recover_fap_file(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        throw InputError("cannot recover '" + path.string() + "': it is a directory");
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw InputError("cannot open '" + path.string() + "' for reading");
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) {
+        throw InputError("cannot read '" + path.string() + "'");
+    }
+    return recover_fap(ss.str(), path.string());
+}
+
+FapRecorder::FapRecorder(const std::filesystem::path& target, std::string name, double fps)
+    : partial_(target) {
+    anim_.name = std::move(name);
+    anim_.fps = fps;
+    check_fap_header(anim_, "cannot record '" + target.string() + "'");
+    partial_.stream() << kPartialMark << header_line(anim_, "0");
+    flush();
+}
+
+const std::filesystem::path& FapRecorder::partial_path() const { return partial_.temp_path(); }
+
+void FapRecorder::append(const FapFrame& frame) {
+    std::string text;
+    append_frame(text, frame);
+    partial_.stream() << text;
+    anim_.frames.push_back(frame);
+    flush();
+}
+
+void FapRecorder::flush() {
+    // One write(2) per frame: what the kernel has survives a kill -9 of this process.
+    partial_.stream().flush();
+    if (!partial_.stream()) {
+        throw InputError("cannot write '" + partial_.target().string() + "': writing '" +
+                         partial_.temp_path().string() + "' failed (disk full?)");
+    }
+}
+
+void FapRecorder::finish() {
+    FAP_REQUIRE(!final_, "finish() once");
+    final_.emplace(partial_.target());
+    final_->stream() << format_fap(anim_);
+    final_->finish();
+}
+
+void FapRecorder::commit() {
+    if (!final_) {
+        finish();
+    }
+    final_->commit();
+    partial_.abort();
+}
+
 void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim) {
+    check_fap_header(anim, "cannot write '" + path.string() + "'");
     write_file_atomically(path, format_fap(anim));
 }
 

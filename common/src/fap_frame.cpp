@@ -2,7 +2,9 @@
 // FapFrame accessors and range checks against the FAP table.
 #include "fap/fap_frame.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <type_traits>
 
 #include "fap/error.hpp"
 
@@ -78,6 +80,35 @@ std::vector<std::string> range_violations(const FapFrame& frame) {
         }
     }
     return out;
+}
+
+int clamp_to_table(FapFrame& frame) {
+    int changed = 0;
+    auto clamp = [&changed](auto& v, int lo, int hi) {
+        const int c = std::clamp(static_cast<int>(v), lo, hi);
+        if (c != static_cast<int>(v)) {
+            v = static_cast<std::remove_reference_t<decltype(v)>>(c);
+            ++changed;
+        }
+    };
+    if (frame.has(1)) {
+        clamp(frame.viseme.select1, 0, kNumVisemes - 1);
+        clamp(frame.viseme.select2, 0, kNumVisemes - 1);
+        clamp(frame.viseme.blend, 0, 63);
+    }
+    if (frame.has(2)) {
+        clamp(frame.expression.select1, 0, kNumExpressions - 1);
+        clamp(frame.expression.intensity1, 0, 63);
+        clamp(frame.expression.select2, 0, kNumExpressions - 1);
+        clamp(frame.expression.intensity2, 0, 63);
+    }
+    for (int n = 3; n <= kNumFaps; ++n) {
+        if (frame.has(n)) {
+            const FapInfo& f = fap_info(n);
+            clamp(frame.values[static_cast<std::size_t>(n - 1)], f.min_value(), f.max_abs_value());
+        }
+    }
+    return changed;
 }
 
 }  // namespace fap

@@ -97,7 +97,7 @@ std::string format_texture_points(const TexturePoints& points) {
         }
     }
     doc["points"] = pts;
-    return doc.dump(2) + "\n";
+    return doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void write_texture_points(const std::filesystem::path& path, const TexturePoints& points) {

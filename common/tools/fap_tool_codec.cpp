@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
@@ -37,6 +39,14 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
     write_file_atomically(
             path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+// The output is renamed onto its name when complete: with in == out that would replace the input.
+void require_distinct(const std::string& in, const std::string& out) {
+    std::error_code ec;
+    if (in == out || std::filesystem::equivalent(in, out, ec)) {
+        throw UsageError("the output '" + out + "' is the input; write to another file");
+    }
 }
 
 CodecConfig make_config(int quant, int intra_period) {
@@ -136,6 +146,7 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         cmd->callback([&run, o] {
             run = [o] {
                 const CodecConfig config = make_config(o->quant, o->intra_period);
+                require_distinct(o->in, o->out);
                 write_bytes(o->out, encode_animation(read_fap_file(o->in), config));
                 return 0;
             };
@@ -148,7 +159,31 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         cmd->add_option("out", o->out, "the .fap file to write")->required();
         cmd->callback([&run, o] {
             run = [o] {
+                require_distinct(o->in, o->out);
                 write_fap_file(o->out, decode_animation(read_bytes(o->in), o->in));
+                return 0;
+            };
+        });
+    }
+    {
+        auto o = std::make_shared<Options>();
+        auto* cmd = app.add_subcommand(
+                "recover",
+                "Turn a recording cut short (tracker_node's partial file after a crash, "
+                "NAME.partial-PID-N.fap, or a truncated .fap) into a valid .fap holding every "
+                "complete frame; prints the frame count kept as JSON.");
+        cmd->add_option("in", o->in, "the partial or truncated file")->required();
+        cmd->add_option("out", o->out, "the .fap file to write")->required();
+        cmd->callback([&run, o] {
+            run = [o] {
+                require_distinct(o->in, o->out);
+                const FapAnimation anim = recover_fap_file(o->in);
+                write_fap_file(o->out, anim);
+                nlohmann::ordered_json j;
+                j["file"] = o->out;
+                j["frames"] = anim.frames.size();
+                std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+                          << "\n";
                 return 0;
             };
         });
@@ -165,7 +200,9 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         add_codec_options(cmd, *o);
         cmd->callback([&run, o] {
             run = [o] {
-                std::cout << bitrate(o->in, make_config(o->quant, o->intra_period)).dump(2) << "\n";
+                std::cout << bitrate(o->in, make_config(o->quant, o->intra_period))
+                                     .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+                          << "\n";
                 return 0;
             };
         });

@@ -11,7 +11,7 @@ using Runner = std::function<int()>;
 
 /// `fap_tool info FILE.fap`: JSON summary of an animation.
 void add_info_command(CLI::App& app, Runner& run);
-/// `fap_tool encode|decode|bitrate`: the FAP coder (fap_tool_codec.cpp).
+/// `fap_tool encode|decode|recover|bitrate`: the FAP coder and recovery (fap_tool_codec.cpp).
 void add_codec_commands(CLI::App& app, Runner& run);
 
 }  // namespace fap::tool

@@ -73,7 +73,9 @@ void add_info_command(CLI::App& app, Runner& run) {
     cmd->add_option("file", *path, "the .fap file")->required();
     cmd->callback([&run, path] {
         run = [path] {
-            std::cout << summarize(read_fap_file(*path)).dump(2) << "\n";
+            std::cout << summarize(read_fap_file(*path))
+                                 .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+                      << "\n";
             return 0;
         };
     });

@@ -10,7 +10,8 @@ add_executable(test_common
   test_atomic_output.cpp
   test_node_plumbing.cpp
 )
-target_link_libraries(test_common PRIVATE fap::core fap::node GTest::gtest_main fap_warnings)
+target_link_libraries(test_common PRIVATE fap::core fap::node nlohmann_json::nlohmann_json GTest::gtest_main
+                      fap_warnings)
 target_compile_definitions(test_common PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}"
   FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>")

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Tests of the FAP coder: round trips on every real file, error bounds, corrupt input, framing.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -8,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -638,6 +641,121 @@ TEST(FapTool, encode_decode_and_bitrate_work_on_files) {
     EXPECT_NE(err.find("--quant"), std::string::npos) << err;
     EXPECT_NE(run_tool("bitrate " + (dir / "missing.fap").string(), &err), 0);
     EXPECT_NE(err.find("missing.fap"), std::string::npos) << err;
+    fs::remove_all(dir);
+}
+
+// A synthetic animation a .fap file can hold (no times, no FAP 2 fields) and a fresh folder.
+FapAnimation fap_file_animation(std::uint32_t seed, int frames) {
+    FapAnimation anim = synthetic(seed, frames);
+    for (FapFrame& f : anim.frames) {
+        f.mask[1] = false;
+        f.expression = {};
+    }
+    return anim;
+}
+
+fs::path fresh_dir(const std::string& name) {
+    const fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+// Issue 11: a decoded header the .fap reader would reject is refused, not written; and an
+// output that is the input is a usage error that leaves the input as it was.
+TEST(FapTool, decode_refuses_headers_a_fap_file_cannot_hold_and_never_overwrites_its_input) {
+    const fs::path dir = fresh_dir("fap_codec_hdr");
+    FapAnimation anim = fap_file_animation(5, 10);
+    const std::string out = (dir / "out.fap").string();
+    std::string err;
+    for (const auto& [version, fps] : {std::pair<std::string, double>{"v2.1 beta", 25.0},
+                                       std::pair<std::string, double>{"2.1", 1e300}}) {
+        FapAnimation bad = anim;
+        bad.version = version;
+        bad.fps = fps;
+        const std::string coded = (dir / "bad.fapc").string();
+        {
+            std::ofstream f(coded, std::ios::binary);
+            const auto bytes = encode_animation(bad, CodecConfig{1, 25});
+            f.write(reinterpret_cast<const char*>(bytes.data()),
+                    static_cast<std::streamsize>(bytes.size()));
+        }
+        EXPECT_EQ(WEXITSTATUS(run_tool("decode " + coded + " " + out, &err)), 1) << err;
+        EXPECT_NE(err.find("out.fap"), std::string::npos) << err;
+        EXPECT_NE(err.find(fps > 1e6 ? "fps" : "version"), std::string::npos) << err;
+        EXPECT_FALSE(fs::exists(out));
+    }
+
+    const std::string in = (dir / "in.fap").string();
+    write_fap_file(in, anim);
+    const std::string before = [&] {
+        std::ifstream f(in, std::ios::binary);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        return ss.str();
+    }();
+    for (const std::string& cmd :
+         {"encode " + in + " " + in, "decode " + in + " " + in, "recover " + in + " " + in,
+          "encode " + in + " " + (dir / "." / "in.fap").string()}) {
+        EXPECT_EQ(WEXITSTATUS(run_tool(cmd, &err)), 2) << cmd << ": " << err;
+        EXPECT_NE(err.find("is the input"), std::string::npos) << err;
+    }
+    std::ifstream f(in, std::ios::binary);
+    std::stringstream after;
+    after << f.rdbuf();
+    EXPECT_EQ(after.str(), before);
+    fs::remove_all(dir);
+}
+
+// Issue 11: `fap_tool recover` turns a file cut at any byte into a valid .fap of its whole frames.
+TEST(FapTool, recover_keeps_every_complete_frame_of_a_cut_file) {
+    const fs::path dir = fresh_dir("fap_codec_recover");
+    FapAnimation anim = fap_file_animation(8, 12);
+    const std::string text = format_fap(anim);
+    const std::string cut = text.substr(0, text.size() * 2 / 3);
+    {
+        std::ofstream f(dir / "cut.fap", std::ios::binary);
+        f << cut;
+    }
+    std::string out;
+    EXPECT_NE(run_tool("info " + (dir / "cut.fap").string(), &out), 0);  // the reader refuses it
+    ASSERT_EQ(run_tool("recover " + (dir / "cut.fap").string() + " " + (dir / "back.fap").string(),
+                       &out),
+              0)
+            << out;
+    const FapAnimation back = read_fap_file(dir / "back.fap");
+    ASSERT_GT(back.frames.size(), 0U);
+    ASSERT_LT(back.frames.size(), anim.frames.size());
+    EXPECT_NE(out.find("\"frames\": " + std::to_string(back.frames.size())), std::string::npos);
+    const FapAnimation parsed = parse_fap(text, "full");
+    for (std::size_t i = 0; i < back.frames.size(); ++i) {
+        EXPECT_EQ(back.frames[i], parsed.frames[i]) << i;
+    }
+    EXPECT_EQ(WEXITSTATUS(run_tool(
+                      "recover " + (dir / "none.fap").string() + " " + (dir / "x.fap").string(),
+                      &out)),
+              1);
+    EXPECT_NE(out.find("none.fap"), std::string::npos) << out;
+    EXPECT_EQ(
+            WEXITSTATUS(run_tool("recover " + dir.string() + " " + (dir / "x.fap").string(), &out)),
+            1);
+    EXPECT_NE(out.find("is a directory"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(dir / "x.fap"));
+    fs::remove_all(dir);
+}
+
+// Issue 11: a name that is not UTF-8 (a Latin-1 .fap header) still gives valid JSON.
+TEST(FapTool, info_of_a_latin1_name_is_valid_json) {
+    const fs::path dir = fresh_dir("fap_codec_latin1");
+    FapAnimation anim = fap_file_animation(9, 3);
+    anim.name = "caf\xe9";
+    write_fap_file(dir / "caf\xe9.fap", anim);
+    std::string out;
+    ASSERT_EQ(run_tool("info '" + (dir / "caf\xe9.fap").string() + "'", &out), 0) << out;
+    const auto j = nlohmann::json::parse(out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << out;
+    EXPECT_EQ(j["frames"], 3);
+    EXPECT_EQ(j["name"], "caf\xef\xbf\xbd");  // U+FFFD stands in for the byte
     fs::remove_all(dir);
 }
 

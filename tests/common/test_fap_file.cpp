@@ -336,4 +336,96 @@ TEST(FapTool, usage_errors_exit_2_and_help_exits_0) {
     EXPECT_NE(help.output.find("info"), std::string::npos) << help.output;
 }
 
+// Issue 11: a recording cut at any byte (kill -9) gives back exactly its complete frames.
+TEST(FapRecover, a_file_cut_at_any_byte_keeps_its_whole_frames) {
+    fap::FapAnimation anim;
+    anim.name = "cut";
+    for (int i = 0; i < 6; ++i) {
+        fap::FapFrame f;
+        f.frame_number = static_cast<std::uint32_t>(i);
+        f.set(3, 100 * i);
+        f.set(19, -7 * i);
+        anim.frames.push_back(f);
+    }
+    const std::string text = "# a comment\n" + fap::format_fap(anim);
+    const fap::FapAnimation full = fap::parse_fap(text, "full");
+    std::size_t last = 0;
+    for (std::size_t cut = text.find('\n', 12) + 1; cut <= text.size(); ++cut) {
+        const fap::FapAnimation back = fap::recover_fap(text.substr(0, cut), "cut");
+        // Complete frames are those whose value line ends (with its newline) before the cut.
+        std::size_t whole = 0;
+        std::size_t nl = text.find('\n', 12);
+        for (std::size_t k = 0; k < 2 * full.frames.size(); ++k) {
+            nl = text.find('\n', nl + 1);
+            if (nl < cut && k % 2 == 1) {
+                whole = (k + 1) / 2;
+            }
+        }
+        ASSERT_EQ(back.frames.size(), whole) << "cut at byte " << cut;
+        EXPECT_GE(back.frames.size(), last);
+        last = back.frames.size();
+        for (std::size_t i = 0; i < back.frames.size(); ++i) {
+            EXPECT_EQ(back.frames[i], full.frames[i]);
+        }
+    }
+    EXPECT_EQ(last, full.frames.size());
+    EXPECT_THROW((void)fap::recover_fap("# only a comment\n", "c"), fap::FapParseError);
+    // What is kept must still parse: a damaged value is an error with its line, not dropped.
+    std::string damaged = text;
+    damaged.replace(damaged.find("\n0 ") + 1, 1, "x");
+    EXPECT_THROW((void)fap::recover_fap(damaged, "damaged"), fap::FapParseError);
+}
+
+// Issue 11: the recorder's partial holds every appended frame at once (no buffering that a
+// kill -9 would lose), is refused by the reader, and commit() leaves only the canonical file.
+TEST(FapRecorder, the_partial_holds_every_frame_and_commit_leaves_only_the_file) {
+    const fs::path dir = fs::temp_directory_path() / ("fap_rec_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fap::FapAnimation anim;
+    anim.name = "rec";
+    {
+        fap::FapRecorder rec(dir / "r.fap", "rec", 25.0);
+        EXPECT_EQ(rec.partial_path().parent_path(), dir);
+        for (int i = 0; i < 5; ++i) {
+            fap::FapFrame f;
+            f.frame_number = static_cast<std::uint32_t>(i);
+            f.set(3, 50 * i);
+            rec.append(f);
+            anim.frames.push_back(f);
+            // Read while the recorder is open, as after a crash.
+            const std::string now = slurp(rec.partial_path());
+            EXPECT_EQ(fap::recover_fap(now, "partial").frames.size(),
+                      static_cast<std::size_t>(i + 1));
+            EXPECT_THROW((void)fap::parse_fap(now, "partial"), fap::FapParseError);
+        }
+        EXPECT_FALSE(fs::exists(dir / "r.fap"));
+        rec.commit();
+        EXPECT_FALSE(fs::exists(rec.partial_path()));
+    }
+    EXPECT_EQ(slurp(dir / "r.fap"), fap::format_fap(anim));
+    {
+        fap::FapRecorder dropped(dir / "d.fap", "d", 25.0);
+        dropped.append(anim.frames[0]);
+    }  // destroyed without commit: an error path leaves nothing
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+    EXPECT_THROW(fap::FapRecorder(dir / "no" / "x.fap", "x", 25.0), fap::InputError);
+    EXPECT_THROW(fap::FapRecorder(dir / "x.fap", "x", 1e300), fap::InputError);
+    fs::remove_all(dir);
+}
+
+// Issue 11: no writer emits a header the reader rejects.
+TEST(FapFile, the_writer_refuses_a_header_the_reader_would_reject) {
+    fap::FapAnimation a;
+    a.version = "beta";
+    EXPECT_THROW((void)fap::format_fap(a), fap::InputError);
+    a.version = "2.1";
+    for (const double fps : {0.0, -1.0, 1e300, 20000.0}) {
+        a.fps = fps;
+        EXPECT_THROW((void)fap::format_fap(a), fap::InputError) << fps;
+    }
+    a.fps = 10000;
+    EXPECT_NO_THROW((void)fap::parse_fap(fap::format_fap(a), "ok"));
+}
+
 }  // namespace

@@ -40,4 +40,27 @@ TEST(FapFrame, range_violations_name_the_fap_and_the_limit) {
     EXPECT_NE(v[2].find("1801"), std::string::npos) << v[2];
 }
 
+// Issue 11: what a receiver does with a flood of out-of-range values.
+TEST(FapFrame, clamp_to_table_brings_every_field_into_range_and_counts_them) {
+    fap::FapFrame f;
+    f.set(3, 32767);    // open_jaw, unidirectional
+    f.set(19, -32768);  // close_t_l_eyelid
+    f.set(48, 100);     // in range: untouched
+    fap::Viseme v;
+    v.select1 = 200;
+    v.blend = 99;
+    f.set_viseme(v);
+    ASSERT_FALSE(fap::range_violations(f).empty());
+    EXPECT_EQ(fap::clamp_to_table(f), 4);
+    EXPECT_TRUE(fap::range_violations(f).empty());
+    EXPECT_EQ(f.value(3), fap::fap_info(3).max_abs_value());
+    EXPECT_EQ(f.value(19), fap::fap_info(19).min_value());
+    EXPECT_EQ(f.value(48), 100);
+    EXPECT_EQ(fap::clamp_to_table(f), 0);
+    fap::FapFrame neg;
+    neg.set(3, -5);
+    EXPECT_EQ(fap::clamp_to_table(neg), 1);
+    EXPECT_EQ(neg.value(3), 0);
+}
+
 }  // namespace

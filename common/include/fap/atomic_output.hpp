@@ -63,10 +63,14 @@ public:
 
     [[nodiscard]] std::ostream& stream() { return out_; }
     [[nodiscard]] const std::filesystem::path& target() const { return output_.target(); }
+    [[nodiscard]] const std::filesystem::path& temp_path() const { return output_.temp_path(); }
 
     /// Flushes and closes the stream, then renames. Throws InputError naming the target when any
     /// write failed (disk full, I/O error), so a short file is never put in place.
     void commit();
+    /// The first half of commit(): flush, close and check, without the rename (so that several
+    /// outputs can all be complete before any appears). commit() then only renames.
+    void finish();
     /// Closes and removes the temporary; never throws.
     void abort() noexcept;
 

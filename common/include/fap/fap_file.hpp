@@ -3,10 +3,12 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_frame.hpp"
 
@@ -45,5 +47,46 @@ private:
 [[nodiscard]] std::string format_fap(const FapAnimation& anim);
 /// Writes format_fap(anim) to `path` through an AtomicFile; throws InputError naming `path`.
 void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim);
+
+/// Throws InputError (prefixed with `source`) unless the header is one parse_fap accepts: a
+/// numeric version (or none: "2.1") and an fps in (0, 10000]. format_fap checks it, so no
+/// writer emits a file the reader rejects.
+void check_fap_header(const FapAnimation& anim, const std::string& source);
+
+/// The frames of a recording cut short (a FapRecorder's partial file after a crash, or a .fap
+/// truncated at any byte): the header's frame count is ignored, every complete frame (mask and
+/// value line, each ending in a newline) is kept, a cut-off last frame is dropped. The frames
+/// kept must still parse; otherwise FapParseError names `source` and the line.
+[[nodiscard]] FapAnimation recover_fap(std::string_view text, const std::string& source);
+/// recover_fap on a file's contents; throws InputError naming `path` when it cannot be read.
+[[nodiscard]] FapAnimation recover_fap_file(const std::filesystem::path& path);
+
+/// Records an animation frame by frame so that a crash (kill -9, power cut of the process)
+/// loses at most the frame in flight: each frame is appended to a partial file beside the
+/// target (AtomicOutput's temporary, "t.partial-<pid>-<n>.fap") and handed to the kernel at
+/// once; commit() writes the canonical file under the target's name and removes the partial.
+/// Destroyed without commit() (an error), it removes the partial. After a crash the partial
+/// stays, and recover_fap_file (`fap_tool recover`) turns it into a .fap.
+class FapRecorder {
+public:
+    /// Throws InputError naming `target` when its folder does not exist or `fps` is out of range.
+    FapRecorder(const std::filesystem::path& target, std::string name, double fps);
+    /// Appends one frame; throws InputError naming the target when the write fails (disk full).
+    void append(const FapFrame& frame);
+    [[nodiscard]] const std::filesystem::path& partial_path() const;
+    [[nodiscard]] std::size_t frames() const { return anim_.frames.size(); }
+    /// Writes the whole animation to a temporary beside the target and checks it (commit()'s
+    /// first half); throws InputError naming the target when it cannot be written.
+    void finish();
+    /// finish() if not done, then renames the file onto the target and removes the partial.
+    void commit();
+
+private:
+    void flush();
+
+    AtomicFile partial_;
+    FapAnimation anim_;
+    std::optional<AtomicFile> final_;
+};
 
 }  // namespace fap

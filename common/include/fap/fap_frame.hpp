@@ -58,4 +58,8 @@ struct FapFrame {
 /// Empty when the frame is fine.
 [[nodiscard]] std::vector<std::string> range_violations(const FapFrame& frame);
 
+/// Clamps every field range_violations would name into its range (what a receiver does with
+/// a frame from the network before it deforms a face with it); returns how many fields changed.
+int clamp_to_table(FapFrame& frame);
+
 }  // namespace fap
