@@ -4,6 +4,7 @@
 add_library(fap_core STATIC
   src/error.cpp
   src/atomic_output.cpp
+  src/read_file.cpp
   src/fap_table.cpp
   src/feature_points.cpp
   src/fapu.cpp
@@ -19,4 +20,5 @@ target_link_libraries(fap_core PRIVATE nlohmann_json::nlohmann_json fap_warnings
 
 add_subdirectory(transport)
 add_subdirectory(node)
+add_subdirectory(media)
 add_subdirectory(tools)

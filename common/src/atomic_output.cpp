@@ -77,11 +77,16 @@ void AtomicOutput::abort() noexcept {
 AtomicFile::AtomicFile(fs::path target) : AtomicFile(AtomicOutput(std::move(target))) {}
 
 AtomicFile::AtomicFile(AtomicOutput output) : output_(std::move(output)) {
+    std::error_code ec;
+    if (fs::is_directory(output_.target(), ec)) {
+        fail(output_.target(), "it is a directory; expected a file name");
+    }
     errno = 0;
     out_.open(output_.temp_path(), std::ios::binary | std::ios::trunc);
     if (!out_) {
-        fail(output_.target(), "cannot create '" + output_.temp_path().string() +
-                                       "': " + std::generic_category().message(errno));
+        fail(output_.target(),
+             "cannot create '" + output_.temp_path().string() +
+                     "': " + (errno != 0 ? std::generic_category().message(errno) : "open failed"));
     }
 }
 

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "fap/atomic_output.hpp"
+#include "fap/read_file.hpp"
 
 namespace fap {
 namespace {
@@ -303,17 +304,7 @@ FapAnimation parse_fap(std::string_view text, const std::string& source) {
 }
 
 FapAnimation read_fap_file(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError("cannot open .fap file '" + path.string() +
-                         "': " + std::error_code(errno, std::generic_category()).message());
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) {
-        throw InputError("cannot read .fap file '" + path.string() + "'");
-    }
-    return parse_fap(ss.str(), path.string());
+    return parse_fap(read_file(path, ".fap file"), path.string());
 }
 
 namespace {
@@ -441,20 +432,7 @@ FapAnimation recover_fap(std::string_view text, const std::string& source) {
 }
 
 FapAnimation recover_fap_file(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) {
-        throw InputError("cannot recover '" + path.string() + "': it is a directory");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError("cannot open '" + path.string() + "' for reading");
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) {
-        throw InputError("cannot read '" + path.string() + "'");
-    }
-    return recover_fap(ss.str(), path.string());
+    return recover_fap(read_file(path, "recording"), path.string());
 }
 
 FapRecorder::FapRecorder(const std::filesystem::path& target, std::string name, double fps)

@@ -9,6 +9,7 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
+#include "fap/read_file.hpp"
 
 namespace fap {
 namespace {
@@ -76,13 +77,7 @@ TexturePoints parse_texture_points(std::string_view json_text, const std::string
 }
 
 TexturePoints read_texture_points(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError("cannot read texture points '" + path.string() + "'");
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse_texture_points(text.str(), path.string());
+    return parse_texture_points(read_file(path, "texture points"), path.string());
 }
 
 std::string format_texture_points(const TexturePoints& points) {

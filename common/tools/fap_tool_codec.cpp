@@ -17,22 +17,15 @@
 #include "fap/error.hpp"
 #include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/read_file.hpp"
 #include "fap_tool_commands.hpp"
 
 namespace fap::tool {
 namespace {
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError("cannot open '" + path + "' for reading");
-    }
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                    std::istreambuf_iterator<char>());
-    if (in.bad()) {
-        throw InputError("cannot read '" + path + "'");
-    }
-    return bytes;
+    const std::string text = read_file(path, "FAP stream");
+    return {text.begin(), text.end()};
 }
 
 // Atomically, so a failed run never leaves a partial file under `path`.

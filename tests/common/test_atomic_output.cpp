@@ -179,11 +179,22 @@ TEST_F(AtomicOutputTest, a_failing_rename_is_an_input_error_not_a_filesystem_err
     const fs::path target = dir_ / "taken";
     fs::create_directory(target);
     std::ofstream(target / "keep") << "a non-empty folder cannot be replaced by a file";
-    fap::AtomicFile f(target);
-    f.stream() << "x";
-    const std::string msg = input_error([&] { f.commit(); });
+    fap::AtomicOutput out(target);
+    std::ofstream(out.temp_path()) << "x";
+    const std::string msg = input_error([&] { out.commit(); });
     EXPECT_NE(msg.find("cannot write '" + target.string() + "'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("renaming"), std::string::npos) << msg;
+}
+
+// Issue 11: a file output named like an existing folder fails before anything is written (it
+// used to fail at the rename, after the whole run).
+TEST_F(AtomicOutputTest, a_file_onto_a_folder_fails_up_front_naming_it) {
+    const fs::path target = dir_ / "taken";
+    fs::create_directory(target);
+    const std::string msg = input_error([&] { fap::AtomicFile f(target); });
+    EXPECT_EQ(msg,
+              "cannot write '" + target.string() + "': it is a directory; expected a file name");
+    EXPECT_EQ(entries().size(), 1U);  // only the folder
 }
 
 TEST_F(AtomicOutputTest, a_failing_write_is_detected_at_commit) {

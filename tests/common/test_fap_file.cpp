@@ -428,4 +428,24 @@ TEST(FapFile, the_writer_refuses_a_header_the_reader_would_reject) {
     EXPECT_NO_THROW((void)fap::parse_fap(fap::format_fap(a), "ok"));
 }
 
+// Issue 11, defect 8: a folder given as an input is named as one, not read as an empty file.
+TEST(FapFile, a_folder_as_input_is_named_as_a_folder) {
+    const fs::path dir = fs::temp_directory_path();
+    try {
+        (void)fap::read_fap_file(dir);
+        ADD_FAILURE() << "no error";
+    } catch (const fap::InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "cannot read .fap file '" + dir.string() + "': it is a directory, not a file");
+    }
+    try {
+        (void)fap::read_fap_file(dir / "no-such.fap");
+        ADD_FAILURE() << "no error";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no-such.fap': No such file or directory"),
+                  std::string::npos)
+                << e.what();
+    }
+}
+
 }  // namespace

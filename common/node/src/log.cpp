@@ -2,7 +2,6 @@
 // Log: each message goes out as one whole line, so two threads' lines do not mix mid-line.
 #include "fap/node/log.hpp"
 
-#include <cstdlib>
 #include <iostream>
 #include <utility>
 
@@ -40,15 +39,6 @@ void Log::write(LogLevel level, const std::string& message) const {
     if (enabled(level)) {
         *out_ << (program_ + ": " + to_string(level) + ": " + message + "\n") << std::flush;
     }
-}
-
-void quiet_media_library_logs(const Log& log) {
-    if (log.enabled(LogLevel::Debug)) {
-        return;
-    }
-    constexpr int kNoOverwrite = 0;
-    ::setenv("OPENCV_LOG_LEVEL", "ERROR", kNoOverwrite);
-    ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", kNoOverwrite);  // AV_LOG_QUIET
 }
 
 }  // namespace fap::node

@@ -36,12 +36,6 @@ private:
     std::ostream* out_;
 };
 
-/// Keeps OpenCV's and FFmpeg's own stderr lines (a GStreamer warning, "moov atom not found")
-/// from coming before the node's one-line error: below LogLevel::Debug they are silenced
-/// through the variables the libraries read when they start (OPENCV_LOG_LEVEL,
-/// OPENCV_FFMPEG_LOGLEVEL), unless the user set those. Call it before any video is opened.
-void quiet_media_library_logs(const Log& log);
-
 }  // namespace fap::node
 
 /// FAP_NODE_LOG(log, Info, "frames " << n): the stream is only built when the level is on.
