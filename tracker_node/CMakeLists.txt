@@ -36,7 +36,7 @@ add_library(tracker_node_app STATIC
 target_include_directories(tracker_node_app PUBLIC src)
 target_link_libraries(tracker_node_app
   PUBLIC tracker::core fap::core fap::node opencv_core opencv_videoio fap_sanitize
-  PRIVATE fap::transport opencv_imgproc opencv_imgcodecs CLI11::CLI11
+  PRIVATE fap::transport fap::media opencv_imgproc opencv_imgcodecs CLI11::CLI11
           nlohmann_json::nlohmann_json fap_warnings)
 add_executable(tracker_node main.cpp)
 target_link_libraries(tracker_node PRIVATE tracker_node_app fap_warnings)

@@ -9,9 +9,10 @@ target_link_libraries(test_tracker_node PRIVATE tracker_node_app tracker::core f
 target_compile_definitions(test_tracker_node PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}"
   TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>"
+  FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>"
   EVAL_TRACKING_PATH="$<TARGET_FILE:eval_tracking>"
   COMPARE_FAP_PATH="$<TARGET_FILE:compare_fap>")
-add_dependencies(test_tracker_node tracker_node eval_tracking compare_fap)
+add_dependencies(test_tracker_node tracker_node fap_tool eval_tracking compare_fap)
 gtest_discover_tests(test_tracker_node PROPERTIES LABELS integration DISCOVERY_TIMEOUT 30)
 
 # --- test_tracker_core: stages, FaceTracker on synthetic faces, to_faps, init boxes, franck ---

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // tracker_node: option parsing, output adapters, and runs of the built binary and eval tools.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -9,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -503,9 +506,11 @@ TEST(TrackerNodeBinary, bad_output_name_fails_before_writing_anything) {
     TempDir dir;
     const fs::path video = write_synthetic_video(dir.path(), 3);
     tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    fs::create_directory(dir / "folder");  // a file output named like a folder (issue 11)
     for (const std::vector<std::string>& bad :
          {std::vector<std::string>{"--overlay", (dir / "o.xyz").string()},
-          std::vector<std::string>{"--fap-out", (dir / "nodir" / "t.fap").string()}}) {
+          std::vector<std::string>{"--fap-out", (dir / "nodir" / "t.fap").string()},
+          std::vector<std::string>{"--fap-out", (dir / "folder").string()}}) {
         std::vector<std::string> args{"--input",      video.string(),
                                       "--init",       (dir / "boxes.json").string(),
                                       "--points-out", (dir / "p.json").string(),
@@ -530,6 +535,185 @@ TEST(TrackerNodeBinary, usage_errors_exit_2) {
     const auto h = run(TRACKER_NODE_PATH, {"--help"});
     EXPECT_EQ(h.code, 0);
     EXPECT_NE(h.output.find("--auto-init"), std::string::npos);
+}
+
+// Frames in a .fap text: its value lines (every other non-comment line after the header).
+std::size_t fap_frames_in(const fs::path& p) {
+    std::size_t lines = 0;
+    for (const auto& l : read_lines(p)) {
+        if (!l.empty() && l[0] != '#') {
+            ++lines;
+        }
+    }
+    return lines > 0 ? (lines - 1) / 2 : 0;
+}
+
+// Issue 11, item 2: kill -9 of a live recording keeps every frame it had written: the partial
+// beside the target holds them and `fap_tool recover` makes it a valid .fap, frame for frame the
+// same as an uninterrupted run over the same frames.
+TEST(TrackerNodeBinary, kill_9_mid_recording_keeps_every_frame_written) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 150);  // 6 s at 25 fps
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    const std::string exe = TRACKER_NODE_PATH;
+    const std::string boxes = (dir / "boxes.json").string();
+    const std::string rec = (dir / "rec.fap").string();
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        ::execl(exe.c_str(), exe.c_str(), "--input", video.c_str(), "--init", boxes.c_str(),
+                "--realtime", "--fap-out", rec.c_str(), "--log-level", "error",
+                static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    // Wait until the partial holds at least one second (25 frames), then kill -9 at once.
+    fs::path partial;
+    std::size_t seen = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (seen < 25 && std::chrono::steady_clock::now() < deadline) {
+        const auto p = partial_files(dir.path());
+        if (!p.empty()) {
+            partial = p.front();
+            seen = fap_frames_in(partial);
+        }
+        ::usleep(5000);
+    }
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the tracker ended before it was killed";
+    ASSERT_GE(seen, 25U) << "the partial never held a second of frames";
+    EXPECT_FALSE(fs::exists(rec));  // nothing complete was claimed
+    ASSERT_EQ(fs::path(partial).parent_path(), dir.path());
+
+    const auto info = run(FAP_TOOL_PATH, {"info", partial.string()});
+    EXPECT_NE(info.code, 0) << "the partial must not pass for a complete file: " << info.output;
+    const auto r = run(FAP_TOOL_PATH, {"recover", partial.string(), rec});
+    ASSERT_EQ(r.code, 0) << r.output;
+    const fap::FapAnimation back = fap::read_fap_file(rec);
+    EXPECT_GE(back.frames.size(), seen);  // every frame seen before the kill is kept
+    EXPECT_EQ(back.fps, 25.0);
+    std::cout << "kill -9 after " << seen << " frames on disk: recovered " << back.frames.size()
+              << " frames\n";
+
+    // The same frames as a run that was not interrupted.
+    const auto full = run(TRACKER_NODE_PATH, {"--input", video.string(), "--init", boxes,
+                                              "--max-frames", std::to_string(back.frames.size()),
+                                              "--fap-out", (dir / "full.fap").string()});
+    ASSERT_EQ(full.code, 0) << full.output;
+    const fap::FapAnimation want = fap::read_fap_file(dir / "full.fap");
+    ASSERT_EQ(want.frames.size(), back.frames.size());
+    for (std::size_t i = 0; i < want.frames.size(); ++i) {
+        EXPECT_EQ(back.frames[i].values, want.frames[i].values) << "frame " << i;
+        EXPECT_EQ(back.frames[i].mask, want.frames[i].mask) << "frame " << i;
+    }
+}
+
+// Runs `exe` with every file it writes limited in size (RLIMIT_FSIZE, 16 blocks: 8 KiB in dash,
+// 16 KiB in bash): a write past it fails with EFBIG as one on a full disk fails with ENOSPC;
+// SIGXFSZ is ignored so that the write returns the error.
+ProcessResult run_on_a_full_disk(const std::string& exe, const std::vector<std::string>& args) {
+    std::vector<std::string> sh{"-c", "trap '' XFSZ; ulimit -f 16; exec \"$@\"", "sh", exe};
+    sh.insert(sh.end(), args.begin(), args.end());
+    return run("/bin/sh", sh);
+}
+
+// Issue 11, defects 1 and 6: every streamed writer on a full disk fails with a one-line error
+// naming its file, exit 1, and leaves nothing under any final name (earlier outputs included)
+// and no temporary.
+TEST(TrackerNodeBinary, full_disk_fails_every_writer_and_leaves_nothing) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 60);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    for (const char* out :
+         {"--fap-out=t.fap", "--overlay=o.avi", "--overlay=o.mp4", "--track-out=t.csv"}) {
+        const std::string flag(out);
+        const std::string name = flag.substr(flag.find('=') + 1);
+        const auto r = run_on_a_full_disk(
+                TRACKER_NODE_PATH,
+                {"--input", video.string(), "--init", (dir / "boxes.json").string(),
+                 flag.substr(0, flag.find('=')), (dir / name).string(), "--init-out",
+                 (dir / "b.json").string(), "--stats-json", (dir / "s.json").string()});
+        EXPECT_EQ(r.code, 1) << out << ": " << r.output;
+        EXPECT_NE(r.output.find("tracker_node: error: cannot write"), std::string::npos)
+                << r.output;
+        EXPECT_NE(r.output.find(name), std::string::npos) << r.output;
+        for (const char* f : {"t.fap", "o.avi", "o.mp4", "t.csv", "b.json", "s.json"}) {
+            EXPECT_FALSE(fs::exists(dir / f)) << out << " left " << f;
+        }
+        EXPECT_TRUE(partial_files(dir.path()).empty()) << out;
+    }
+}
+
+// Issue 11, defects 4 and 8: a Latin-1 input name still gives valid JSON stats, and a file
+// that is not a video gives one line, with no FFmpeg/GStreamer chatter before it.
+TEST(TrackerNodeBinary, latin1_names_give_valid_json_and_bad_video_one_line) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 4);
+    const fs::path latin1 = dir / "caf\xe9.avi";
+    fs::rename(video, latin1);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    const auto r = run(TRACKER_NODE_PATH,
+                       {"--input", latin1.string(), "--init", (dir / "boxes.json").string(),
+                        "--stats-json", (dir / "s.json").string(), "--log-level", "error"});
+    ASSERT_EQ(r.code, 0) << r.output;
+    const nlohmann::json j = read_json(dir / "s.json");
+    EXPECT_EQ(j["frames"], 4);
+    EXPECT_NE(j["input"].get<std::string>().find("caf\xef\xbf\xbd.avi"), std::string::npos);
+
+    std::ofstream(dir / "bad.mp4") << "not a video";
+    const auto bad = run(TRACKER_NODE_PATH, {"--input", (dir / "bad.mp4").string(), "--auto-init",
+                                             "--fap-out", (dir / "t.fap").string()});
+    EXPECT_EQ(bad.code, 1);
+    EXPECT_EQ(bad.output, "tracker_node: error: cannot open video '" + (dir / "bad.mp4").string() +
+                                  "': not a video OpenCV can decode (mp4, webm, avi, ...)\n");
+}
+
+// Issue 11, defect 5: a black video with valid init boxes is not "tracked" (it was: 100 frames,
+// 0 lost, points above the image); the error names the frame, the file and the box.
+TEST(TrackerNodeBinary, a_black_video_is_refused_not_tracked) {
+    TempDir dir;
+    const fs::path video = dir / "black.avi";
+    {
+        cv::VideoWriter w(video.string(), cv::CAP_FFMPEG,
+                          cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, {240, 200});
+        for (int i = 0; i < 10; ++i) {
+            w.write(cv::Mat(200, 240, CV_8UC3, cv::Scalar(0, 0, 0)));
+        }
+    }
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    const auto r = run(TRACKER_NODE_PATH,
+                       {"--input", video.string(), "--init", (dir / "boxes.json").string(),
+                        "--fap-out", (dir / "t.fap").string(), "--log-level", "error"});
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("frame 0 of '" + video.string() + "' is flat in the left_pupil box"),
+              std::string::npos)
+            << r.output;
+    EXPECT_FALSE(fs::exists(dir / "t.fap"));
+    EXPECT_TRUE(partial_files(dir.path()).empty());
+}
+
+// Issue 11, defect 5: an odd-sized input is not cropped to even in the overlay video (H.264
+// needs even sizes): the overlay gets a black column and row, and keeps every input pixel.
+TEST(TrackerNodeBinary, an_odd_sized_input_keeps_every_pixel_in_the_overlay) {
+    TempDir dir;
+    const fs::path video = dir / "odd";  // a folder of PNGs: a video codec would crop it
+    fs::create_directory(video);
+    for (int i = 0; i < 6; ++i) {
+        cv::Mat f;
+        cv::copyMakeBorder(synthetic_face(0, 0, 0), f, 0, 1, 0, 1, cv::BORDER_REPLICATE);
+        cv::imwrite((video / ("f" + std::to_string(i) + ".png")).string(), f);
+    }
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {241, 201});
+    const auto r = run(TRACKER_NODE_PATH,
+                       {"--input", video.string(), "--init", (dir / "boxes.json").string(),
+                        "--overlay", (dir / "o.mp4").string(), "--log-level", "error"});
+    ASSERT_EQ(r.code, 0) << r.output;
+    cv::VideoCapture cap((dir / "o.mp4").string());
+    cv::Mat f;
+    ASSERT_TRUE(cap.read(f));
+    EXPECT_EQ(f.cols, 242);
+    EXPECT_EQ(f.rows, 202);
 }
 
 TEST(TrackerNodeBinary, publish_sends_description_and_every_frame_over_loopback) {

@@ -8,6 +8,7 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
+#include "fap/read_file.hpp"
 
 namespace tracker {
 namespace {
@@ -181,14 +182,7 @@ InitBoxes parse_init_boxes(const std::string& text, const std::string& source) {
 }
 
 InitBoxes load_init_boxes(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw fap::InputError("cannot open init boxes '" + path.string() +
-                              "' (expected a readable JSON file)");
-    }
-    std::ostringstream os;
-    os << in.rdbuf();
-    return parse_init_boxes(os.str(), path.string());
+    return parse_init_boxes(fap::read_file(path, "init boxes (a JSON file)"), path.string());
 }
 
 std::string format_init_boxes(const InitBoxes& b, cv::Size frame_size) {
@@ -214,7 +208,7 @@ std::string format_init_boxes(const InitBoxes& b, cv::Size frame_size) {
         markers.push_back(to_json(r));
     }
     root["jaw_markers"] = markers;
-    return root.dump(2) + "\n";
+    return root.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void save_init_boxes(const std::filesystem::path& path, const InitBoxes& b, cv::Size frame_size) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/media/video_check.hpp"
 #include "head_pose.hpp"
 
 namespace tracker::node {
@@ -213,9 +214,13 @@ OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, d
         throw fap::InputError("--overlay '" + path.string() + "': unknown video extension '" + ext +
                               "', expected .mp4, .mkv, .mov, .webm or .avi");
     }
+    // H.264 and VP8 need even sizes, and the encoder would crop an odd frame without a word:
+    // the frame gets a black column / row instead, so every input pixel is in the video.
+    pad_ = {size.width % 2, size.height % 2};
+    const cv::Size even(size.width + pad_.width, size.height + pad_.height);
     for (const int cc : fourccs) {
         try {
-            if (writer_.open(file_.temp_path().string(), cv::CAP_FFMPEG, cc, fps, size, true)) {
+            if (writer_.open(file_.temp_path().string(), cv::CAP_FFMPEG, cc, fps, even, true)) {
                 return;
             }
         } catch (const cv::Exception&) {
@@ -226,16 +231,28 @@ OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, d
                           "': no encoder for it could be opened (FFmpeg)");
 }
 
-void OverlayWriter::write(const cv::Mat& bgr) { writer_.write(bgr); }
+void OverlayWriter::write(const cv::Mat& bgr) {
+    if (pad_.width + pad_.height > 0) {
+        cv::copyMakeBorder(bgr, padded_, 0, pad_.height, 0, pad_.width, cv::BORDER_CONSTANT);
+        writer_.write(padded_);
+    } else {
+        writer_.write(bgr);
+    }
+    ++written_;
+}
 
 void OverlayWriter::commit() {
-    writer_.release();
-    std::error_code ec;
-    if (std::filesystem::file_size(file_.temp_path(), ec) == 0 || ec) {
-        throw fap::InputError("cannot write overlay video '" + file_.target().string() +
-                              "': the encoder wrote nothing");
+    if (!finished_) {
+        finish();
     }
     file_.commit();
+}
+
+void OverlayWriter::finish() {
+    finished_ = true;
+    writer_.release();
+    // The encoder ignores write errors (a full disk): only a file that reads back is kept.
+    fap::media::require_video_reads_back(file_.temp_path(), file_.target(), written_);
 }
 
 }  // namespace tracker::node

@@ -25,11 +25,16 @@ class OverlayWriter {
 public:
     OverlayWriter(const std::filesystem::path& path, cv::Size size, double fps);
     void write(const cv::Mat& bgr);
+    void finish();  ///< close the encoder and check the file reads back whole, no rename
     void commit();
 
 private:
     fap::AtomicOutput file_;  // declared first: the writer is closed before it is removed
     cv::VideoWriter writer_;
+    long long written_ = 0;
+    cv::Size pad_;  ///< columns, rows added to make an odd frame even
+    cv::Mat padded_;
+    bool finished_ = false;
 };
 
 }  // namespace tracker::node

@@ -35,22 +35,31 @@ std::filesystem::path neutral_image_path(const std::filesystem::path& points_jso
     return img;
 }
 
-void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
-                      const cv::Mat& neutral_bgr) {
-    const std::filesystem::path img = neutral_image_path(points_json);
-    fap::AtomicOutput img_out(img);
+PointsOutWriter::PointsOutWriter(const std::filesystem::path& points_json,
+                                 const fap::FeaturePointSet& neutral, const cv::Mat& neutral_bgr)
+    : image_(neutral_image_path(points_json)), json_(points_json) {
+    const std::filesystem::path& img = image_.target();
     bool ok = false;
     try {
-        ok = cv::imwrite(img_out.temp_path().string(), neutral_bgr);
+        ok = cv::imwrite(image_.temp_path().string(), neutral_bgr);
     } catch (const cv::Exception& e) {
         throw fap::InputError("cannot write '" + img.string() + "': " + e.what());
     }
     if (!ok) {
         throw fap::InputError("cannot write '" + img.string() + "': PNG encoding failed");
     }
-    img_out.commit();
-    fap::write_file_atomically(
-            points_json, format_points_json(neutral, neutral_bgr.size(), img.filename().string()));
+    json_.stream() << format_points_json(neutral, neutral_bgr.size(), img.filename().string());
+    json_.finish();
+}
+
+void PointsOutWriter::commit() {
+    image_.commit();
+    json_.commit();
+}
+
+void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
+                      const cv::Mat& neutral_bgr) {
+    PointsOutWriter(points_json, neutral, neutral_bgr).commit();
 }
 
 }  // namespace tracker::node

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "fap/atomic_output.hpp"
 #include "fap/feature_points.hpp"
 
 namespace tracker::node {
@@ -19,8 +20,21 @@ namespace tracker::node {
 /// The neutral frame's file name next to `points_json`: "pts.json" -> "pts_neutral.png".
 [[nodiscard]] std::filesystem::path neutral_image_path(const std::filesystem::path& points_json);
 
-/// Writes the neutral frame image (PNG, next to the JSON) and then the JSON referencing it,
-/// both atomically. Throws fap::InputError naming the file that could not be written.
+/// The neutral frame image (PNG, next to the JSON) and the JSON referencing it, written to
+/// temporaries by the constructor and put in place by commit(). Throws fap::InputError naming
+/// the file that could not be written.
+class PointsOutWriter {
+public:
+    PointsOutWriter(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
+                    const cv::Mat& neutral_bgr);
+    void commit();
+
+private:
+    fap::AtomicOutput image_;
+    fap::AtomicFile json_;
+};
+
+/// PointsOutWriter(...).commit().
 void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
                       const cv::Mat& neutral_bgr);
 

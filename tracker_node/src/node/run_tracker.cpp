@@ -9,10 +9,12 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/media/video_check.hpp"
 #include "fap/node/stop_signals.hpp"
 #include "node/fap_publisher.hpp"
 #include "node/overlay.hpp"
@@ -32,10 +34,32 @@ double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// A face cannot be found where the frame is flat (a black or blank video, a covered camera):
+// every energy is zero there and the tracker would "track" noise. A few grey levels of spread
+// in each pupil box and the mouth box is the least a face gives.
+void require_contrast(const InitBoxes& b, const cv::Mat& gray, const TrackerNodeOptions& o,
+                      std::int64_t frame) {
+    constexpr double kMinStdDev = 2.0;
+    for (const auto& [name, box] :
+         {std::pair{"left_pupil", b.left_pupil}, std::pair{"right_pupil", b.right_pupil},
+          std::pair{"mouth", b.mouth}}) {
+        cv::Scalar mean;
+        cv::Scalar dev;
+        cv::meanStdDev(gray(box & cv::Rect(0, 0, gray.cols, gray.rows)), mean, dev);
+        if (dev[0] < kMinStdDev) {
+            throw fap::InputError("frame " + std::to_string(frame) + " of '" + o.input +
+                                  "' is flat in the " + name + " box (grey level " +
+                                  std::to_string(static_cast<int>(mean[0])) +
+                                  ", no contrast): no face to track there");
+        }
+    }
+}
+
 InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::int64_t frame) {
     if (!o.auto_init) {
         InitBoxes b = load_init_boxes(o.init_path);
         validate_init_boxes(b, gray.size());
+        require_contrast(b, gray, o, frame);
         return b;
     }
     std::optional<InitBoxes> b = auto_init(gray);
@@ -73,11 +97,12 @@ std::string format_stats_json(const RunStats& s, const std::string& input) {
     j["wall_seconds"] = s.wall_seconds;
     j["fps_tracking"] = s.fps_tracking();
     j["fps_end_to_end"] = s.fps_end_to_end();
-    return j.dump(2) + "\n";
+    return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     const Clock::time_point t_start = Clock::now();
+    fap::media::quiet_library_logs(log.enabled(fap::node::LogLevel::Debug));
     std::unique_ptr<VideoSource> source = open_video_source(o.input);
     FAP_NODE_LOG(log, Info, "input " << source->describe());
 
@@ -105,8 +130,13 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     topt.focal_px = static_cast<float>(o.focal_px);
     FaceTracker tracker(boxes, gray, topt);
     // Every streamed output is opened first, so a bad name fails before anything is written.
+    std::optional<fap::FapRecorder> recorder;
     if (!o.fap_out.empty()) {
-        fap::require_output_folder(o.fap_out);
+        recorder.emplace(o.fap_out, o.face_id, stats.fps);
+        FAP_NODE_LOG(log, Info,
+                     "recording to '" << recorder->partial_path().string()
+                                      << "' until the end (after a crash, fap_tool recover "
+                                         "turns it into a .fap)");
     }
     std::unique_ptr<TrackCsvWriter> csv;
     if (!o.track_out.empty()) {
@@ -121,8 +151,12 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     if (!o.stats_json.empty()) {
         stats_file.emplace(o.stats_json);
     }
+    // Outputs known now are written to temporaries now and put in place with the others.
+    std::optional<fap::AtomicFile> init_file;
     if (!o.init_out.empty()) {
-        save_init_boxes(o.init_out, tracker.boxes(), gray.size());
+        init_file.emplace(o.init_out);
+        init_file->stream() << format_init_boxes(tracker.boxes(), gray.size());
+        init_file->finish();
     }
     const fap::FeaturePointSet neutral = tracker.neutral_points();
     FapSmoother smoother;
@@ -132,8 +166,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
                                               << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
                                               << fapu.mw0 << "; init vs tracked neutral up to "
                                               << tracker.neutral_rebase_px() << " px");
+    std::optional<PointsOutWriter> points;
     if (!o.points_out.empty()) {
-        write_points_out(o.points_out, neutral, bgr);
+        points.emplace(o.points_out, neutral, bgr);
     }
 
     std::unique_ptr<FapPublisher> publisher;
@@ -142,10 +177,6 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
                                                    o.dds_config, o.face_id, fapu, neutral,
                                                    stats.fps, o.wait_readers, log);
     }
-    fap::FapAnimation anim;
-    anim.name = o.face_id;
-    anim.fps = stats.fps;
-
     const Clock::time_point t_loop = Clock::now();
     Clock::time_point t_report = t_loop;
     do {
@@ -208,8 +239,8 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
                 ++stats.frames_dropped;
             }
         }
-        if (!o.fap_out.empty()) {
-            anim.frames.push_back(faps);
+        if (recorder) {
+            recorder->append(faps);
         }
         ++stats.frames;
         if (seconds_since(t_report) >= 5.0) {
@@ -222,18 +253,38 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
         }
     } while (source->read(bgr));
 
+    // Every output is complete and checked in its temporary before any is renamed, so a
+    // failure of one (a full disk) leaves none of them, nor a temporary, behind.
+    if (csv) {
+        csv->finish();
+    }
+    if (overlay) {
+        overlay->finish();
+    }
+    if (recorder) {
+        recorder->finish();
+    }
+    stats.wall_seconds = seconds_since(t_start);
+    if (stats_file) {
+        stats_file->stream() << format_stats_json(stats, o.input);
+        stats_file->finish();
+    }
+    if (init_file) {
+        init_file->commit();
+    }
+    if (points) {
+        points->commit();
+    }
     if (csv) {
         csv->commit();
     }
     if (overlay) {
         overlay->commit();
     }
-    if (!o.fap_out.empty()) {
-        fap::write_fap_file(o.fap_out, anim);
+    if (recorder) {
+        recorder->commit();
     }
-    stats.wall_seconds = seconds_since(t_start);
     if (stats_file) {
-        stats_file->stream() << format_stats_json(stats, o.input);
         stats_file->commit();
     }
     FAP_NODE_LOG(log, Info,

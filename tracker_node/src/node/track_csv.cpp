@@ -77,6 +77,8 @@ void TrackCsvWriter::write(std::uint32_t frame, const TrackResult& r) {
     file_.stream() << track_csv_row(frame, r) << '\n';
 }
 
+void TrackCsvWriter::finish() { file_.finish(); }
+
 void TrackCsvWriter::commit() { file_.commit(); }
 
 }  // namespace tracker::node

@@ -26,6 +26,7 @@ class TrackCsvWriter {
 public:
     explicit TrackCsvWriter(const std::filesystem::path& path);
     void write(std::uint32_t frame, const TrackResult& r);
+    void finish();  ///< flush and check, no rename (AtomicFile::finish)
     void commit();
 
 private:

@@ -50,7 +50,10 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     app.add_option("--face-id", o.face_id,
                    "Face id: DDS key and .fap name (1..64 printable ASCII, no spaces)")
             ->capture_default_str();
-    app.add_option("--fap-out", fap_out, "Write the FAPs as an ASCII .fap file");
+    app.add_option("--fap-out", fap_out,
+                   "Write the FAPs as an ASCII .fap file (recorded frame by frame into "
+                   "NAME.partial-PID-N.fap; after a crash `fap_tool recover` turns that into a "
+                   ".fap)");
     app.add_option("--track-out", track_out,
                    "Write per-frame pixel positions, head yaw/pitch/roll (degrees) and pose state "
                    "as CSV");
