@@ -73,7 +73,8 @@ add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/fram
 add_library(player::app ALIAS player_app)
 target_include_directories(player_app PUBLIC include PRIVATE src)
 target_link_libraries(player_app PUBLIC player::render_api player::deform player::asset fap::node
-                      PRIVATE player::clone fap::transport CLI11::CLI11 nlohmann_json::nlohmann_json
+                      PRIVATE player::clone fap::transport fap::media CLI11::CLI11
+                      nlohmann_json::nlohmann_json
                       opencv_imgcodecs opencv_videoio fap_warnings PUBLIC fap_sanitize)
 
 add_executable(player_node main.cpp)

@@ -5,13 +5,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
+#include "fap/media/video_check.hpp"
 
 namespace player::detail {
 namespace fs = std::filesystem;
@@ -67,9 +70,18 @@ public:
     }
     void write(const cv::Mat& bgr) override {
         const fs::path p = next_path();
-        // Level 1: frames are large and many; size matters less than time.
-        if (!cv::imwrite(p.string(), bgr, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
-            throw fap::InputError("cannot write '" + p.string() + "'");
+        // Level 1: frames are large and many; size matters less than time. Encoded in memory and
+        // written here, so a full disk is one error of ours (not libpng's line on stderr too).
+        if (!cv::imencode(".png", bgr, png_, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+            throw fap::InputError("cannot write '" + p.string() + "': PNG encoding failed");
+        }
+        std::ofstream f(p, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(png_.data()),
+                static_cast<std::streamsize>(png_.size()));
+        f.close();
+        if (!f) {
+            throw fap::InputError("cannot write '" + dir_.target().string() + "': writing '" +
+                                  p.string() + "' failed (disk full?)");
         }
         last_ = p;
     }
@@ -111,7 +123,8 @@ private:
 
     fap::AtomicOutput dir_;
     int index_ = 0;
-    fs::path last_;  // the last frame encoded
+    fs::path last_;                   // the last frame encoded
+    std::vector<unsigned char> png_;  // reused
 };
 
 class VideoSink final : public FrameSink {
@@ -136,15 +149,22 @@ public:
                                   "' (expected a writable .mp4 or .avi path)");
         }
     }
-    void write(const cv::Mat& bgr) override { writer_.write(bgr); }
+    void write(const cv::Mat& bgr) override {
+        writer_.write(bgr);
+        ++frames_;
+    }
+    // OpenCV's writer reports no write error (a full disk included): the file is read back
+    // before it is put in place.
     void commit() override {
         writer_.release();
+        fap::media::require_video_reads_back(file_.temp_path(), file_.target(), frames_);
         file_.commit();
     }
 
 private:
     fap::AtomicOutput file_;  // declared first: the writer is closed before it is removed
     cv::VideoWriter writer_;
+    long long frames_ = 0;
 };
 
 }  // namespace

@@ -80,14 +80,27 @@ std::vector<double> read_accessor(const tinygltf::Model& model, int index, int n
     if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != ncomp) {
         fail(path, what + ": expected " + std::to_string(ncomp) + " components per element");
     }
-    std::vector<double> out(acc.count * static_cast<std::size_t>(ncomp), 0.0);
+    // Nothing is allocated before the count is known to be backed by data (or, for an accessor
+    // without a view, to be a face's size): a count of 2e9 is an error, not std::bad_alloc.
+    constexpr std::size_t kMaxElements = 1U << 24;
+    if (acc.count > kMaxElements) {
+        fail(path, what + ": accessor count " + std::to_string(acc.count) + " is beyond the " +
+                           std::to_string(kMaxElements) + " elements a face model may have");
+    }
     if (acc.bufferView < 0) {
-        return out;  // all zeros (sparse accessors without a base view are not used here)
+        // All zeros (sparse accessors without a base view are not used here).
+        return std::vector<double>(acc.count * static_cast<std::size_t>(ncomp), 0.0);
     }
     if (acc.sparse.isSparse) {
         fail(path, what + ": sparse accessors are not supported");
     }
+    if (static_cast<std::size_t>(acc.bufferView) >= model.bufferViews.size()) {
+        fail(path, what + ": buffer view " + std::to_string(acc.bufferView) + " does not exist");
+    }
     const auto& view = model.bufferViews[static_cast<std::size_t>(acc.bufferView)];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size()) {
+        fail(path, what + ": buffer " + std::to_string(view.buffer) + " does not exist");
+    }
     const auto& buf = model.buffers[static_cast<std::size_t>(view.buffer)].data;
     const int csize =
             tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(acc.componentType));
@@ -101,6 +114,7 @@ std::vector<double> read_accessor(const tinygltf::Model& model, int index, int n
         base + stride * (acc.count - 1) + static_cast<std::size_t>(csize * ncomp) > buf.size()) {
         fail(path, what + ": accessor runs past the end of its buffer");
     }
+    std::vector<double> out(acc.count * static_cast<std::size_t>(ncomp), 0.0);
     for (std::size_t i = 0; i < acc.count; ++i) {
         for (int c = 0; c < ncomp; ++c) {
             const unsigned char* p =
@@ -239,14 +253,14 @@ void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
     model.defaultScene = 0;
 
     const bool binary = ends_with_glb(path);
-    // tinygltf decides the format from the flag, not the name, so a temporary name is safe.
-    fap::AtomicOutput out(path);
+    // Serialised in memory (buffers embedded), then written through AtomicFile, which checks
+    // every write: tinygltf's own file writer ignores a full disk.
+    std::ostringstream bytes;
     tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToFile(&model, out.temp_path().string(), true, true, !binary,
-                                     binary)) {
-        throw fap::InputError("cannot write glTF '" + path.string() + "' (check the directory)");
+    if (!writer.WriteGltfSceneToStream(&model, bytes, !binary, binary)) {
+        throw fap::InputError("cannot write glTF '" + path.string() + "': serialising failed");
     }
-    out.commit();
+    fap::write_file_atomically(path, bytes.str());
 }
 
 FaceMesh load_gltf(const std::filesystem::path& path) {

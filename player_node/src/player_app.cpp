@@ -9,17 +9,21 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/media/video_check.hpp"
 #include "fap/node/stop_signals.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/fap_stream.hpp"
@@ -77,6 +81,46 @@ private:
 };
 
 /// The head, its deformer and the optional clone texture: everything a renderer is set up from.
+
+// The width and height a PNG or JPEG header declares, read before decoding (a 1 MB PNG can
+// declare 30000x30000, 2.7 GB decoded); {0, 0} for other formats or an unreadable header.
+std::pair<long, long> image_header_size(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<unsigned char> b(64 * 1024);
+    in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    b.resize(static_cast<std::size_t>(in.gcount()));
+    const auto be = [&b](std::size_t at, int n) {
+        long v = 0;
+        for (int k = 0; k < n; ++k) {
+            v = v * 256 + b[at + static_cast<std::size_t>(k)];
+        }
+        return v;
+    };
+    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (b.size() >= 24 && std::equal(kPng, kPng + 8, b.begin())) {
+        return {be(16, 4), be(20, 4)};
+    }
+    if (b.size() >= 4 && b[0] == 0xff && b[1] == 0xd8) {  // JPEG: walk the markers to a SOFn
+        for (std::size_t at = 2; at + 9 < b.size() && b[at] == 0xff;) {
+            const unsigned char m = b[at + 1];
+            if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc) {
+                return {be(at + 7, 2), be(at + 5, 2)};
+            }
+            at += 2 + static_cast<std::size_t>(be(at + 2, 2));
+        }
+    }
+    return {0, 0};
+}
+
+void require_texture_size(const fs::path& path) {
+    constexpr long kMaxSide = 8192;
+    const auto [w, h] = image_header_size(path);
+    if (w > kMaxSide || h > kMaxSide) {
+        throw fap::InputError("--texture '" + path.string() + "': " + std::to_string(w) + "x" +
+                              std::to_string(h) + " pixels, expected at most " +
+                              std::to_string(kMaxSide) + " on a side");
+    }
+}
 struct Scene {
     FaceMesh head;
     Deformer deformer;
@@ -85,6 +129,7 @@ struct Scene {
     explicit Scene(const PlayerOptions& o)
         : head(o.model.empty() ? make_default_head() : load_gltf(o.model)), deformer(head) {
         if (!o.texture.empty()) {
+            require_texture_size(o.texture);
             const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
             if (photo.empty()) {
                 throw fap::InputError("--texture '" + o.texture.string() +
@@ -138,6 +183,11 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["msaa"] = o.msaa;
     j["frames"] = s.frames;
     j["frames_repeated"] = s.frames_repeated;
+    if (o.live) {
+        j["samples_received"] = s.samples_received;
+        j["samples_malformed"] = s.samples_malformed;
+        j["samples_clamped"] = s.samples_clamped;
+    }
     j["render_ms_median"] = s.render_ms_median;
     j["render_ms_p99"] = s.render_ms_p99;
     j["frame_ms_median"] = s.frame_ms_median;
@@ -146,13 +196,15 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["fps"] = s.fps;
     const char* lp = std::getenv("LP_NUM_THREADS");
     j["lp_num_threads"] = lp != nullptr ? nlohmann::ordered_json(lp) : nlohmann::ordered_json();
-    fap::write_file_atomically(path, j.dump(2) + "\n");
+    fap::write_file_atomically(
+            path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace
 
 RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
                        const RendererFactory& factory) {
+    fap::media::quiet_library_logs(log.enabled(fap::node::LogLevel::Debug));
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
@@ -270,6 +322,8 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     auto next_tick = t_start;
     int written = 0;
     int repeated = 0;
+    std::uint64_t received = 0;
+    std::uint64_t clamped = 0;
     while (!fap::node::stop_requested()) {
         const auto now = Clock::now();
         if (now < next_tick) {
@@ -278,6 +332,16 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             (void)reader.wait_for(std::max(wait, std::chrono::milliseconds(1)));
         }
         for (auto& sample : reader.take()) {
+            ++received;
+            // Values beyond the FAP table would tear the mesh: clamp them, and count it.
+            if (fap::clamp_to_table(sample.frame) > 0) {
+                if (clamped++ == 0) {
+                    FAP_NODE_LOG(log, Warn,
+                                 "face '" << sample.face_id
+                                          << "' sent values beyond the FAP table's range; "
+                                             "clamping them (counted in samples_clamped)");
+                }
+            }
             LiveFace& f = faces[sample.face_id];
             if (f.gone || (f.frame.count() == 0 && sample.frame.count() > 0)) {
                 FAP_NODE_LOG(log, Info, "face '" << sample.face_id << "' is live");
@@ -353,6 +417,9 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
     s.frames = written;
     s.frames_repeated = repeated;
+    s.samples_received = received;
+    s.samples_malformed = reader.malformed_samples();
+    s.samples_clamped = clamped;
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
     if (!o.stats_json.empty()) {
         write_stats(o.stats_json, o, s);

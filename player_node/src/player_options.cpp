@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
 // parse_player_options: player_node's command line (CLI11) as a pure function.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 #include "fap/error.hpp"
@@ -29,6 +34,40 @@ void parse_size(const std::string& text, PlayerOptions& o) {
     o.height = h;
 }
 
+std::string lower_extension(const std::filesystem::path& path) {
+    std::string e = path.extension().string();
+    std::transform(e.begin(), e.end(), e.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return e;
+}
+
+// A name the player would not write as asked is refused before any work: an unknown extension
+// must not quietly become a folder of PNGs, nor .obj become glTF, nor 641x481 become 640x480.
+void check_output_names(const PlayerOptions& o) {
+    if (!o.out.empty()) {
+        const std::string e = lower_extension(o.out);
+        const bool video = e == ".mp4" || e == ".avi";
+        std::error_code ec;
+        if (!video && !e.empty() && !std::filesystem::is_directory(o.out, ec)) {
+            throw fap::UsageError("--out '" + o.out.string() + "': unknown extension '" + e +
+                                  "', expected a directory (no extension), .mp4 or .avi");
+        }
+        if (video && (o.width % 2 != 0 || o.height % 2 != 0)) {
+            throw fap::UsageError("--size " + std::to_string(o.width) + "x" +
+                                  std::to_string(o.height) + ": a " + e +
+                                  " video needs an even width and height");
+        }
+    }
+    for (const auto& [flag, name] :
+         {std::pair{"--export-model", &o.export_model}, std::pair{"--model", &o.model}}) {
+        const std::string e = lower_extension(*name);
+        if (!name->empty() && e != ".glb" && e != ".gltf") {
+            throw fap::UsageError(std::string(flag) + " '" + name->string() +
+                                  "': expected a .glb or .gltf file, got '" + e + "'");
+        }
+    }
+}
+
 }  // namespace
 
 PlayerOptions parse_player_options(int argc, const char* const* argv) {
@@ -53,7 +92,8 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--texture", texture, "Clone mode: frontal photo of the face to wear");
     app.add_option("--texture-points", points,
                    "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
-    app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2, 4 or 8")->capture_default_str();
+    app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2 or 4 (llvmpipe's most)")
+            ->capture_default_str();
     std::string face_id, dds_config, on_gone = "hold";
     app.add_flag("--live", o.live, "Live mode: render the FAP frames published over DDS");
     app.add_option("--face-id", face_id, "Live: the one face to show (default: all faces, a grid)");
@@ -116,9 +156,10 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
         }
         o.fps = fps;
     }
-    if (o.msaa != 0 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8) {
-        throw fap::UsageError("--msaa must be 0, 2, 4 or 8, got " + std::to_string(o.msaa));
+    if (o.msaa != 0 && o.msaa != 2 && o.msaa != 4) {
+        throw fap::UsageError("--msaa must be 0, 2 or 4, got " + std::to_string(o.msaa));
     }
+    check_output_names(o);
     if (o.texture.empty() != o.texture_points.empty()) {
         throw fap::UsageError("--texture and --texture-points go together (clone mode)");
     }

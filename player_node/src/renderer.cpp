@@ -9,8 +9,8 @@ namespace player {
 void Renderer::require_size(int width, int height, int msaa_samples) {
     FAP_REQUIRE(width >= 16 && width <= 4096 && height >= 16 && height <= 4096,
                 "renderer size must be 16..4096, got " << width << "x" << height);
-    FAP_REQUIRE(msaa_samples == 0 || msaa_samples == 2 || msaa_samples == 4 || msaa_samples == 8,
-                "msaa_samples must be 0, 2, 4 or 8, got " << msaa_samples);
+    FAP_REQUIRE(msaa_samples == 0 || msaa_samples == 2 || msaa_samples == 4,
+                "msaa_samples must be 0, 2 or 4 (llvmpipe's most), got " << msaa_samples);
 }
 
 void Renderer::require_mesh(const FaceMesh& mesh) {

@@ -14,8 +14,10 @@ gtest_discover_tests(test_player_render PROPERTIES LABELS unit
 # --- test_player_cli: the built player_node run as a user runs it (integration) ---
 add_executable(test_player_cli test_render_cli.cpp)
 target_include_directories(test_player_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(ZLIB REQUIRED)  # the test writes a huge one-bit PNG itself
 target_link_libraries(test_player_cli PRIVATE player::app player::render player::deform
-  nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio GTest::gtest_main fap_warnings)
+  nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio ZLIB::ZLIB GTest::gtest_main
+  fap_warnings)
 target_compile_definitions(test_player_cli PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}"
   FAP_PLAYER_NODE="$<TARGET_FILE:player_node>")
@@ -36,8 +38,8 @@ add_executable(test_player_live test_render_live.cpp)
 target_link_libraries(test_player_live PRIVATE player::app fap::transport nlohmann_json::nlohmann_json
   opencv_imgcodecs GTest::gtest_main fap_warnings)
 target_compile_definitions(test_player_live PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE:player_node>"
-  FAP_TEST_DATA="${FAP_TEST_DATA}")
-add_dependencies(test_player_live player_node)
+  FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>" FAP_TEST_DATA="${FAP_TEST_DATA}")
+add_dependencies(test_player_live player_node fap_transport_peer)
 gtest_discover_tests(test_player_live PROPERTIES LABELS integration
   ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1" DISCOVERY_TIMEOUT 30)
 

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
+#include <string>
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
@@ -409,6 +411,38 @@ TEST(Gltf, a_fap_named_morph_target_is_driven_by_its_fap) {
     EXPECT_NEAR(pos[chin * 3], m.positions[chin * 3] + 0.001f, 1e-6);
 }
 
+// The InputError message of loading `path` ("no error" when it loads).
+std::string gltf_load_error(const std::filesystem::path& path) {
+    try {
+        (void)player::load_gltf(path);
+    } catch (const fap::InputError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+// Issue 11, defect 7: an accessor count of 2e9 is an error naming the file, not std::bad_alloc.
+TEST(Gltf, a_huge_accessor_count_is_an_input_error_not_an_allocation) {
+    const auto path = temp_path("huge.gltf");
+    player::write_gltf(player::make_default_head(), path);
+    std::string text;
+    {
+        std::ifstream in(path);
+        text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    // Every accessor claims 2e9 elements (the buffers stay as they are).
+    for (std::size_t at = text.find("\"count\": "); at != std::string::npos;
+         at = text.find("\"count\": ", at + 1)) {
+        const std::size_t end = text.find_first_not_of("0123456789", at + 9);
+        text.replace(at + 9, end - (at + 9), "2000000000");
+    }
+    std::ofstream(path) << text;
+    const std::string msg = gltf_load_error(path);
+    EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find("accessor count 2000000000"), std::string::npos) << msg;
+    std::filesystem::remove(path);
+}
+
 TEST(Gltf, a_file_without_the_feature_point_map_is_rejected_by_name) {
     FaceMesh m;
     m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
@@ -440,14 +474,9 @@ TEST(Gltf, a_file_without_the_feature_point_map_is_rejected_by_name) {
             << R"("bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
             << R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
     }
-    try {
-        (void)player::load_gltf(plain);
-        FAIL() << "expected an InputError";
-    } catch (const fap::InputError& e) {
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find(plain.string()), std::string::npos) << msg;
-        EXPECT_NE(msg.find("mpeg4_feature_points"), std::string::npos) << msg;
-    }
+    const std::string msg = gltf_load_error(plain);
+    EXPECT_NE(msg.find(plain.string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find("mpeg4_feature_points"), std::string::npos) << msg;
     std::filesystem::remove(plain);
     EXPECT_THROW((void)player::load_gltf(temp_path("does_not_exist.glb")), fap::InputError);
 }

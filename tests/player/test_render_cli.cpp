@@ -2,7 +2,11 @@
 // player_node's command line: parse_player_options errors, and the built binary end to end.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +105,26 @@ TEST(PlayerOptions, errors_name_the_flag_and_value) {
               std::string::npos);
     EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--bogus"}).find("--bogus"),
               std::string::npos);
+}
+
+// Issue 11, defect 5: what the player would not write as asked is refused up front.
+TEST(PlayerOptions, outputs_it_would_not_write_as_asked_are_usage_errors) {
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.mkv"}),
+              "--out 'x.mkv': unknown extension '.mkv', expected a directory (no extension), "
+              ".mp4 or .avi");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "x.gif"}).find("'.gif'"), std::string::npos);
+    EXPECT_EQ(usage_error({"--export-model", "head.obj"}),
+              "--export-model 'head.obj': expected a .glb or .gltf file, got '.obj'");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--model", "m.obj"}).find("--model"),
+              std::string::npos);
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.mp4", "--size", "641x480"}),
+              "--size 641x480: a .mp4 video needs an even width and height");
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "d", "--msaa", "8"}),
+              "--msaa must be 0, 2 or 4, got 8");
+    // What it does write stays accepted: folders, odd sizes as PNGs, .glb/.gltf in any case.
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "frames", "--size", "641x481"}), "no error");
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.AVI"}), "no error");
+    EXPECT_EQ(usage_error({"--export-model", "h.GLTF"}), "no error");
 }
 
 struct RunResult {
@@ -218,6 +242,108 @@ TEST_F(PlayerNode, exports_the_default_head) {
     const auto again = run("--fap " + three_frames().string() + " --out " + (dir_ / "f").string() +
                            " --size 32x32 --msaa 0 --model " + glb.string());
     EXPECT_EQ(again.code, 0) << again.output;
+}
+
+// Issue 11, defect 1: on a full disk every writer fails naming its file, exit 1, and leaves
+// nothing under the final name and no temporary. RLIMIT_FSIZE stands in for the full disk (a
+// write past it fails with EFBIG as one on a full disk fails with ENOSPC); SIGXFSZ is ignored
+// so the write returns the error. 16 blocks: 8 KiB in dash, 16 KiB in bash.
+TEST_F(PlayerNode, a_full_disk_fails_every_writer_and_leaves_nothing) {
+    std::string mask(68 * 2, ' ');
+    for (int i = 0; i < 68; ++i) {
+        mask[static_cast<std::size_t>(2 * i)] = i == 2 ? '1' : '0';
+    }
+    std::string text = "2.1 test 25 40\n";
+    for (int i = 0; i < 40; ++i) {
+        text += mask + "\n" + std::to_string(i) + " " + std::to_string(30 * i) + "\n";
+    }
+    const fs::path fap = write("forty.fap", text);
+    for (const std::string& args :
+         {"--fap " + fap.string() + " --size 320x240 --msaa 0 --out " + (dir_ / "a.mp4").string(),
+          "--fap " + fap.string() + " --size 320x240 --msaa 0 --out " + (dir_ / "a.avi").string(),
+          "--fap " + fap.string() + " --size 320x240 --msaa 0 --out " + (dir_ / "f").string(),
+          "--export-model " + (dir_ / "h.glb").string(),
+          "--export-model " + (dir_ / "h.gltf").string()}) {
+        const std::string cmd = "/bin/sh -c 'trap \"\" XFSZ; ulimit -f 16; exec \"$@\"' sh " +
+                                std::string(FAP_PLAYER_NODE) + " " + args + " 2>&1";
+        std::string output;
+        FILE* p = popen(cmd.c_str(), "r");
+        ASSERT_NE(p, nullptr);
+        char buf[512];
+        while (fgets(buf, sizeof buf, p) != nullptr) {
+            output += buf;
+        }
+        const int status = pclose(p);
+        EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << args << "\n" << output;
+        EXPECT_NE(output.find("player_node: error: cannot write '" + dir_.string()),
+                  std::string::npos)
+                << output;
+        EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+        for (const auto& e : fs::directory_iterator(dir_)) {
+            EXPECT_EQ(e.path().filename(), "forty.fap") << args << " left " << e.path();
+        }
+    }
+}
+
+// A PNG of w x h one-bit pixels, all black: small on disk (zeros deflate well), 3 bytes a pixel
+// once decoded as a colour image.
+void write_one_bit_png(const fs::path& path, std::uint32_t w, std::uint32_t h) {
+    const auto be32 = [](std::string& out, std::uint32_t v) {
+        for (int s = 24; s >= 0; s -= 8) {
+            out += static_cast<char>((v >> s) & 0xffU);
+        }
+    };
+    const auto chunk = [&](std::string& out, const char* type, const std::string& data) {
+        be32(out, static_cast<std::uint32_t>(data.size()));
+        const std::string body = std::string(type, 4) + data;
+        out += body;
+        be32(out, static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()),
+                                                   static_cast<uInt>(body.size()))));
+    };
+    std::string ihdr;
+    be32(ihdr, w);
+    be32(ihdr, h);
+    ihdr += std::string("\x01\x00\x00\x00\x00", 5);  // bit depth 1, grey, deflate, no filter/lace
+    const std::string row(1 + (w + 7) / 8, '\0');
+    z_stream z{};
+    deflateInit(&z, 9);
+    std::string idat;
+    std::vector<unsigned char> buf(1 << 16);
+    for (std::uint32_t y = 0; y <= h; ++y) {
+        z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(row.data()));
+        z.avail_in = y < h ? static_cast<uInt>(row.size()) : 0;
+        do {
+            z.next_out = buf.data();
+            z.avail_out = static_cast<uInt>(buf.size());
+            deflate(&z, y < h ? Z_NO_FLUSH : Z_FINISH);
+            idat.append(reinterpret_cast<char*>(buf.data()), buf.size() - z.avail_out);
+        } while (z.avail_out == 0);
+    }
+    deflateEnd(&z);
+    std::string png = "\x89PNG\r\n\x1a\n";
+    chunk(png, "IHDR", ihdr);
+    chunk(png, "IDAT", idat);
+    chunk(png, "IEND", "");
+    std::ofstream(path, std::ios::binary) << png;
+}
+
+// Issue 11, defect 7: a small PNG declaring 30000x30000 (2.7 GB decoded) is refused from its
+// header, naming the flag, the file and the size, before anything is decoded.
+TEST_F(PlayerNode, a_huge_texture_is_refused_from_its_header) {
+    const fs::path png = dir_ / "huge.png";
+    write_one_bit_png(png, 30000, 30000);
+    ASSERT_LT(fs::file_size(png), 2'000'000U);
+    const fs::path points = write("p.json", R"({"image": "huge.png", "width": 30000,
+        "height": 30000, "points": {"3.5": [100, 100], "3.6": [200, 100]}})");
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run("--fap " + three_frames().string() + " --out " + (dir_ / "o").string() +
+                       " --size 64x48 --msaa 0 --texture " + png.string() + " --texture-points " +
+                       points.string());
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output, "player_node: error: --texture '" + png.string() +
+                                "': 30000x30000 pixels, expected at most 8192 on a side\n");
+    EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
 }  // namespace

@@ -2,12 +2,14 @@
 // player_node --live end to end: a FapWriter in this process, player_node subscribing on loopback;
 // and run_player's live loop in this process, drawing through NullRenderers.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
@@ -16,11 +18,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "fap/fap_file.hpp"
 #include "fap/node/log.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
@@ -183,6 +187,227 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
         pngs += e.path().extension() == ".png" ? 1U : 0U;
     }
     EXPECT_EQ(pngs, 60U);
+}
+
+// --- Faults (issue 11): a publisher killed, a player killed and restarted, a flood ---
+
+// The text of `path` ("" while it does not exist).
+std::string slurp(const fs::path& path) {
+    std::ifstream in(path);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// Waits until `path` contains `text`; the time it took, or nullopt after `timeout`.
+std::optional<std::chrono::milliseconds> wait_for_text(const fs::path& path,
+                                                       const std::string& text,
+                                                       std::chrono::milliseconds timeout) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < timeout) {
+        if (slurp(path).find(text) != std::string::npos) {
+            return std::chrono::duration_cast<std::chrono::milliseconds>(
+                    std::chrono::steady_clock::now() - t0);
+        }
+        std::this_thread::sleep_for(5ms);
+    }
+    return std::nullopt;
+}
+
+// Starts `argv` with stdout and stderr to `log`; returns its pid.
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+        if (f != nullptr) {
+            ::dup2(::fileno(stdout), STDERR_FILENO);
+        }
+        std::vector<char*> args;
+        for (const auto& a : argv) {
+            args.push_back(const_cast<char*>(a.c_str()));
+        }
+        args.push_back(nullptr);
+        ::execv(args[0], args.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+int wait_exit(pid_t pid) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat d;
+    cv::absdiff(a, b, d);
+    const cv::Scalar s = cv::mean(d);
+    return (s[0] + s[1] + s[2]) / 3.0;
+}
+
+// Renders `frame` offline at the live tests' size: what the face must look like.
+cv::Mat render_offline(const fs::path& dir, const fap::FapFrame& frame) {
+    fap::FapAnimation anim;
+    anim.frames.push_back(frame);
+    anim.frames.back().frame_number = 0;
+    fap::write_fap_file(dir / "ref.fap", anim);
+    const std::string cmd = std::string(FAP_PLAYER_NODE) + " --fap " + (dir / "ref.fap").string() +
+                            " --out " + (dir / "ref").string() +
+                            " --size 64x48 --msaa 0 --log-level error";
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+    cv::Mat img = cv::imread((dir / "ref" / "frame_00000.png").string());
+    fs::remove_all(dir / "ref");
+    return img;
+}
+
+std::vector<std::string> live_player(const std::string& face, const fs::path& out,
+                                     std::vector<std::string> more) {
+    std::vector<std::string> argv{FAP_PLAYER_NODE, "--live", "--face-id", face,
+                                  "--fps",         "20",     "--size",    "64x48",
+                                  "--msaa",        "0",      "--out",     out.string()};
+    argv.insert(argv.end(), more.begin(), more.end());
+    return argv;
+}
+
+TEST_F(PlayerLive, a_publisher_killed_mid_stream_turns_the_face_neutral_within_1s) {
+    const std::string face = "killed-" + std::to_string(::getpid());
+    const fs::path out = dir_ / "killed";
+    const fs::path log = dir_ / "player.log";
+    const pid_t player = spawn(live_player(face, out,
+                                           {"--duration", "4", "--on-gone", "neutral",
+                                            "--stats-json", (dir_ / "s.json").string()}),
+                               log);
+    const pid_t publisher = spawn({FAP_TRANSPORT_PEER, "publish", "--face", face, "--frames", "0",
+                                   "--period-ms", "40", "--wait-readers", "1"},
+                                  dir_ / "publisher.log");
+    ASSERT_TRUE(wait_for_text(log, "face '" + face + "' is live", 10s)) << slurp(log);
+    std::this_thread::sleep_for(500ms);
+    ::kill(publisher, SIGKILL);
+    (void)wait_exit(publisher);
+    const auto gone = wait_for_text(log, "face '" + face + "' went away (neutral)", 3s);
+    ASSERT_TRUE(gone) << slurp(log);
+    EXPECT_LE(gone->count(), 1000) << "a killed tracker must be noticed within 1 s";
+    RecordProperty("gone_after_kill_ms", static_cast<int>(gone->count()));
+    ASSERT_EQ(wait_exit(player), 0) << slurp(log);
+    // The last frame is the neutral face again, exactly.
+    const std::size_t frames = nlohmann::json::parse(slurp(dir_ / "s.json")).at("frames");
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05zu.png", frames - 1);
+    const cv::Mat last = cv::imread((out / name).string());
+    ASSERT_FALSE(last.empty());
+    EXPECT_EQ(mean_abs_diff(last, render_offline(dir_, fap::FapFrame{})), 0.0);
+}
+
+TEST_F(PlayerLive, a_player_killed_and_restarted_gets_the_face_at_once) {
+    const std::string face = "restart-" + std::to_string(::getpid());
+    std::atomic<bool> stop{false};
+    fap::FapFrame open;
+    open.set(3, 500);
+    open.set(5, -400);
+    fap::transport::Participant participant;
+    fap::transport::FapWriter writer(participant, face);
+    std::thread publisher([&] {
+        for (std::uint32_t i = 0; !stop; ++i) {
+            open.frame_number = i;
+            (void)writer.publish(open);
+            std::this_thread::sleep_for(40ms);
+        }
+    });
+    const pid_t first = spawn(live_player(face, dir_ / "first", {}), dir_ / "first.log");
+    const bool first_live = wait_for_text(dir_ / "first.log", "is live", 10s).has_value();
+    ::kill(first, SIGKILL);
+    (void)wait_exit(first);
+    const pid_t second = spawn(live_player(face, dir_ / "second",
+                                           {"--frames", "20", "--reliable", "--stats-json",
+                                            (dir_ / "s.json").string()}),
+                               dir_ / "second.log");
+    const auto live = wait_for_text(dir_ / "second.log", "is live", 10s);
+    const int rc = wait_exit(second);
+    stop = true;
+    publisher.join();
+    ASSERT_TRUE(first_live) << slurp(dir_ / "first.log");
+    ASSERT_TRUE(live) << slurp(dir_ / "second.log");
+    ASSERT_EQ(rc, 0) << slurp(dir_ / "second.log");
+    EXPECT_LE(live->count(), 2000) << "from start to the face, start-up included";
+    RecordProperty("restart_to_face_ms", static_cast<int>(live->count()));
+    const auto stats = nlohmann::json::parse(slurp(dir_ / "s.json"));
+    EXPECT_GT(stats.at("samples_received").get<int>(), 0);
+    // Its last frame (1 s in) shows the open mouth the writer sends.
+    const cv::Mat last = cv::imread((dir_ / "second" / "frame_00019.png").string());
+    ASSERT_FALSE(last.empty());
+    fap::FapFrame want = open;
+    EXPECT_LT(mean_abs_diff(last, render_offline(dir_, want)), 0.5);
+    EXPECT_GT(mean_abs_diff(last, render_offline(dir_, fap::FapFrame{})), 0.5);
+}
+
+TEST_F(PlayerLive, a_flood_of_out_of_range_values_is_clamped_counted_and_never_garbage) {
+    const std::string face = "flood-" + std::to_string(::getpid());
+    const fs::path log = dir_ / "flood.log";
+    const pid_t player =
+            spawn(live_player(face, dir_ / "flood",
+                              {"--duration", "3", "--stats-json", (dir_ / "s.json").string()}),
+                  log);
+    fap::FapFrame wild;
+    for (int n = 3; n <= fap::kNumFaps; ++n) {
+        wild.set(n, n % 2 == 0 ? 32767 : -32768);
+    }
+    std::uint64_t sent = 0;
+    {
+        fap::transport::Participant participant;
+        fap::transport::FapWriter writer(participant, face);
+        ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << slurp(log);
+        const auto t0 = std::chrono::steady_clock::now();
+        while (std::chrono::steady_clock::now() - t0 < 1s) {  // 1 kHz for a second
+            wild.frame_number = static_cast<std::uint32_t>(sent++);
+            (void)writer.publish(wild);
+            std::this_thread::sleep_for(1ms);
+        }
+        std::this_thread::sleep_for(200ms);
+    }
+    ASSERT_EQ(wait_exit(player), 0) << slurp(log);
+    const auto stats = nlohmann::json::parse(slurp(dir_ / "s.json"));
+    const auto received = stats.at("samples_received").get<std::uint64_t>();
+    EXPECT_GT(received, 0U);
+    EXPECT_LE(received, sent);
+    EXPECT_EQ(stats.at("samples_clamped").get<std::uint64_t>(), received);
+    EXPECT_EQ(stats.at("samples_malformed").get<std::uint64_t>(), 0U);
+    EXPECT_NE(slurp(log).find("clamping them"), std::string::npos) << slurp(log);
+    // The face held is the clamped frame's face, not a torn mesh.
+    const std::size_t frames = stats.at("frames");
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05zu.png", frames - 1);
+    const cv::Mat last = cv::imread((dir_ / "flood" / name).string());
+    ASSERT_FALSE(last.empty());
+    fap::FapFrame clamped = wild;
+    (void)fap::clamp_to_table(clamped);
+    EXPECT_LT(mean_abs_diff(last, render_offline(dir_, clamped)), 0.5);
+    RecordProperty("flood_sent", static_cast<int>(sent));
+    RecordProperty("flood_received", static_cast<int>(received));
+}
+
+TEST_F(PlayerLive, stats_count_every_received_sample) {
+    const std::string face = "count-" + std::to_string(::getpid());
+    const fs::path log = dir_ / "count.log";
+    const pid_t player = spawn(live_player(face, dir_ / "count",
+                                           {"--duration", "3", "--reliable", "--stats-json",
+                                            (dir_ / "s.json").string()}),
+                               log);
+    {
+        fap::transport::Participant participant;
+        fap::transport::FapWriter writer(participant, face);
+        ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << slurp(log);
+        fap::FapFrame f;
+        for (int i = 0; i < 30; ++i) {
+            f.frame_number = static_cast<std::uint32_t>(i);
+            f.set(3, 10 * i);
+            (void)writer.publish(f);
+            std::this_thread::sleep_for(20ms);
+        }
+        std::this_thread::sleep_for(300ms);
+    }
+    ASSERT_EQ(wait_exit(player), 0) << slurp(log);
+    const auto stats = nlohmann::json::parse(slurp(dir_ / "s.json"));
+    EXPECT_EQ(stats.at("samples_received").get<int>(), 30);
+    EXPECT_EQ(stats.at("samples_clamped").get<int>(), 0);
 }
 
 }  // namespace

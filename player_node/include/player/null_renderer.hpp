@@ -12,7 +12,7 @@ namespace player {
 /// size in the look's background colour: for tests of the player's loop.
 class NullRenderer final : public Renderer {
 public:
-    /// Throws like OffscreenRenderer (FAP_REQUIRE) for sizes outside 16..4096 or msaa not 0/2/4/8.
+    /// Throws like OffscreenRenderer (FAP_REQUIRE) for sizes outside 16..4096 or msaa not 0/2/4.
     NullRenderer(int width, int height, int msaa_samples = 0);
 
     void set_mesh(const FaceMesh& mesh) override;

@@ -32,7 +32,7 @@ struct CameraSettings {
 class OffscreenRenderer final : public Renderer {
 public:
     /// Creates a GL 3.3 core OSMesa context of `width` x `height` (16..4096) pixels, with
-    /// `msaa_samples` (0, 2, 4 or 8) anti-aliasing. Throws std::runtime_error when OSMesa cannot
+    /// `msaa_samples` (0, 2 or 4) anti-aliasing. Throws std::runtime_error when OSMesa cannot
     /// create the context or a shader fails to compile (the message carries the GL log).
     /// The first renderer of a process fixes glibc's mmap/trim thresholds (64/256 MiB) so that
     /// llvmpipe's per-frame buffers are reused instead of page-faulted in again every frame.

@@ -2,6 +2,7 @@
 // player_node's options and offline loop: .fap file -> deform -> render -> PNG frames or video.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -23,7 +24,7 @@ struct PlayerOptions {
     std::optional<double> fps;             ///< --fps: video frame rate override (default: file's)
     std::filesystem::path texture;         ///< --texture photo.png (clone mode)
     std::filesystem::path texture_points;  ///< --texture-points points.json (clone mode)
-    int msaa = 4;                          ///< --msaa 0|2|4|8
+    int msaa = 4;                          ///< --msaa 0|2|4
     bool progress = true;  ///< --no-progress turns the bar off (it is tty-only anyway)
     fap::node::LogLevel log_level = fap::node::LogLevel::Info;  ///< --log-level
     // Live mode (--live): frames arrive over DDS (loopback-only unless --dds-config says else).
@@ -46,7 +47,10 @@ struct PlayerOptions {
 struct RenderStats {
     int frames = 0;           ///< frames written (live: one per tick of --fps)
     int frames_repeated = 0;  ///< live: ticks missed while rendering, filled with the last image
-    double render_ms_median = 0;  ///< deform + draw + readback
+    std::uint64_t samples_received = 0;   ///< live: FAP samples taken from DDS (every face)
+    std::uint64_t samples_malformed = 0;  ///< live: dropped by the transport (bad wire format)
+    std::uint64_t samples_clamped = 0;    ///< live: had values beyond the FAP table, clamped
+    double render_ms_median = 0;          ///< deform + draw + readback
     double render_ms_p99 = 0;
     double frame_ms_median = 0;  ///< render plus encoding/writing the frame
     double wall_s = 0;           ///< whole loop

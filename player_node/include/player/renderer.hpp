@@ -49,7 +49,7 @@ protected:
                              std::span<const float> normals);
 };
 
-/// Makes a renderer of width x height pixels with `msaa` samples (0, 2, 4, 8); the loop calls
+/// Makes a renderer of width x height pixels with `msaa` samples (0, 2, 4); the loop calls
 /// it once offline and again in live mode whenever the grid of faces changes.
 using RendererFactory = std::function<std::unique_ptr<Renderer>(int width, int height, int msaa)>;
 
