@@ -191,6 +191,11 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
 
 // --- Faults (issue 11): a publisher killed, a player killed and restarted, a flood ---
 
+// A domain of these tests' own (200..229; the grid test uses 100..199), so that a reader of
+// another test on domain 0 neither satisfies wait_for_readers nor shares the flood.
+std::uint32_t fault_domain() { return static_cast<std::uint32_t>(200 + ::getpid() % 30); }
+std::string fault_domain_arg() { return std::to_string(fault_domain()); }
+
 // The text of `path` ("" while it does not exist).
 std::string slurp(const fs::path& path) {
     std::ifstream in(path);
@@ -261,9 +266,10 @@ cv::Mat render_offline(const fs::path& dir, const fap::FapFrame& frame) {
 
 std::vector<std::string> live_player(const std::string& face, const fs::path& out,
                                      std::vector<std::string> more) {
-    std::vector<std::string> argv{FAP_PLAYER_NODE, "--live", "--face-id", face,
-                                  "--fps",         "20",     "--size",    "64x48",
-                                  "--msaa",        "0",      "--out",     out.string()};
+    std::vector<std::string> argv{
+            FAP_PLAYER_NODE,    "--live", "--face-id", face,        "--domain",
+            fault_domain_arg(), "--fps",  "20",        "--size",    "64x48",
+            "--msaa",           "0",      "--out",     out.string()};
     argv.insert(argv.end(), more.begin(), more.end());
     return argv;
 }
@@ -276,9 +282,10 @@ TEST_F(PlayerLive, a_publisher_killed_mid_stream_turns_the_face_neutral_within_1
                                            {"--duration", "4", "--on-gone", "neutral",
                                             "--stats-json", (dir_ / "s.json").string()}),
                                log);
-    const pid_t publisher = spawn({FAP_TRANSPORT_PEER, "publish", "--face", face, "--frames", "0",
-                                   "--period-ms", "40", "--wait-readers", "1"},
-                                  dir_ / "publisher.log");
+    const pid_t publisher =
+            spawn({FAP_TRANSPORT_PEER, "publish", "--domain", fault_domain_arg(), "--face", face,
+                   "--frames", "0", "--period-ms", "40", "--wait-readers", "1"},
+                  dir_ / "publisher.log");
     ASSERT_TRUE(wait_for_text(log, "face '" + face + "' is live", 10s)) << slurp(log);
     std::this_thread::sleep_for(500ms);
     ::kill(publisher, SIGKILL);
@@ -303,7 +310,7 @@ TEST_F(PlayerLive, a_player_killed_and_restarted_gets_the_face_at_once) {
     fap::FapFrame open;
     open.set(3, 500);
     open.set(5, -400);
-    fap::transport::Participant participant;
+    fap::transport::Participant participant(fault_domain());
     fap::transport::FapWriter writer(participant, face);
     std::thread publisher([&] {
         for (std::uint32_t i = 0; !stop; ++i) {
@@ -352,7 +359,7 @@ TEST_F(PlayerLive, a_flood_of_out_of_range_values_is_clamped_counted_and_never_g
     }
     std::uint64_t sent = 0;
     {
-        fap::transport::Participant participant;
+        fap::transport::Participant participant(fault_domain());
         fap::transport::FapWriter writer(participant, face);
         ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << slurp(log);
         const auto t0 = std::chrono::steady_clock::now();
@@ -392,7 +399,7 @@ TEST_F(PlayerLive, stats_count_every_received_sample) {
                                             (dir_ / "s.json").string()}),
                                log);
     {
-        fap::transport::Participant participant;
+        fap::transport::Participant participant(fault_domain());
         fap::transport::FapWriter writer(participant, face);
         ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << slurp(log);
         fap::FapFrame f;
