@@ -518,7 +518,8 @@ TEST(TrackerNodeBinary, bad_output_name_fails_before_writing_anything) {
                                       "--track-out",  (dir / "t.csv").string()};
         args.insert(args.end(), bad.begin(), bad.end());
         const auto r = run(TRACKER_NODE_PATH, args);
-        EXPECT_EQ(r.code, 1) << r.output;
+        // An extension the writer does not know is a usage error (issue 11: it exited 1).
+        EXPECT_EQ(r.code, bad[0] == "--overlay" ? 2 : 1) << r.output;
         EXPECT_NE(r.output.find(bad[1]), std::string::npos) << r.output;
         for (const char* f : {"p.json", "p_neutral.png", "b2.json", "t.csv"}) {
             EXPECT_FALSE(fs::exists(dir / f)) << bad[0] << " left " << f;

@@ -199,6 +199,16 @@ void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, st
                 cv::LINE_AA);
 }
 
+std::string overlay_extension_error(const std::filesystem::path& path) {
+    const std::string ext = lower(path.extension().string());
+    for (const char* known : {".mp4", ".mkv", ".mov", ".webm", ".avi"}) {
+        if (ext == known) {
+            return {};
+        }
+    }
+    return "unknown video extension '" + ext + "', expected .mp4, .mkv, .mov, .webm or .avi";
+}
+
 OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, double fps)
     : file_(path) {
     const std::string ext = lower(path.extension().string());
@@ -211,8 +221,8 @@ OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, d
     } else if (ext == ".avi") {
         fourccs = {cv::VideoWriter::fourcc('M', 'J', 'P', 'G')};
     } else {
-        throw fap::InputError("--overlay '" + path.string() + "': unknown video extension '" + ext +
-                              "', expected .mp4, .mkv, .mov, .webm or .avi");
+        throw fap::InputError("--overlay '" + path.string() +
+                              "': " + overlay_extension_error(path));
     }
     // H.264 and VP8 need even sizes, and the encoder would crop an odd frame without a word:
     // the frame gets a black column / row instead, so every input pixel is in the video.

@@ -18,6 +18,11 @@ namespace tracker::node {
 /// mouth shape, held groups). Features the data check held are drawn in orange.
 void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, std::uint32_t frame);
 
+/// Empty when `path` has a video extension the overlay writer knows (.mp4 .mkv .mov .webm .avi,
+/// any case); otherwise what is wrong ("unknown video extension '.xyz', expected ..."), for a
+/// usage error before the run.
+[[nodiscard]] std::string overlay_extension_error(const std::filesystem::path& path);
+
 /// Writes the overlay video to a temporary name, renamed by commit(). The codec follows the
 /// extension: .mp4/.mkv H.264 (mp4v if H.264 is unavailable), .webm VP8, .avi MJPG.
 /// Throws fap::InputError naming the file for another extension or when no encoder opens.

@@ -10,6 +10,7 @@
 
 #include "fap/error.hpp"
 #include "fap/node/node_options.hpp"
+#include "node/overlay.hpp"
 
 namespace tracker::node {
 namespace {
@@ -160,6 +161,11 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.points_out = points_out;
     o.dds_config = dds_config;
 
+    if (!o.overlay.empty()) {
+        if (const std::string why = overlay_extension_error(o.overlay); !why.empty()) {
+            usage("--overlay '" + o.overlay.string() + "': " + why);
+        }
+    }
     // Two outputs on one name would overwrite each other at the final rename.
     const std::vector<std::pair<const char*, std::filesystem::path>> outs{
             {"--init-out", o.init_out},     {"--fap-out", o.fap_out},

@@ -182,11 +182,10 @@ std::unique_ptr<VideoSource> open_video_source(const std::string& spec) {
         throw fap::InputError("cannot open video '" + spec + "': not a regular file");
     }
     cv::VideoCapture cap;
+    // FFmpeg only: it reads every container named here, and the GStreamer fallback printed a
+    // dozen GStreamer-CRITICAL lines of its own before the error for a file that is no video.
     try {
         cap.open(spec, cv::CAP_FFMPEG);
-        if (!cap.isOpened()) {
-            cap.open(spec, cv::CAP_ANY);
-        }
     } catch (const cv::Exception& e) {
         throw fap::InputError("cannot open video '" + spec + "': " + e.what());
     }
