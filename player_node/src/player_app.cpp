@@ -174,7 +174,7 @@ RenderStats summarise(const std::vector<double>& render_ms, const std::vector<do
 RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
                      const RendererFactory& factory);
 
-void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats& s) {
+std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
     j["fap_file"] = o.fap_file.string();
     j["out"] = o.out.string();
@@ -196,9 +196,34 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["fps"] = s.fps;
     const char* lp = std::getenv("LP_NUM_THREADS");
     j["lp_num_threads"] = lp != nullptr ? nlohmann::ordered_json(lp) : nlohmann::ordered_json();
-    fap::write_file_atomically(
-            path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
+
+// --stats-json, claimed when the run starts (a bad name fails before any frame is drawn) and
+// put in place together with the frames: both are complete before either is renamed, so a
+// failure of one leaves neither.
+class StatsOutput {
+public:
+    explicit StatsOutput(const PlayerOptions& o) : options_(o) {
+        if (!o.stats_json.empty()) {
+            file_.emplace(o.stats_json);
+        }
+    }
+    void commit_with(detail::FrameSink& sink, const RenderStats& s) {
+        if (file_) {
+            file_->stream() << format_stats(options_, s);
+            file_->finish();
+        }
+        sink.commit();
+        if (file_) {
+            file_->commit();
+        }
+    }
+
+private:
+    const PlayerOptions& options_;
+    std::optional<fap::AtomicFile> file_;
+};
 
 }  // namespace
 
@@ -221,6 +246,7 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
     auto renderer = scene.make_renderer(factory, o.width, o.height, o.msaa);
     const double fps = o.fps.value_or(anim.fps > 0 ? anim.fps : 25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
+    StatsOutput stats_out(o);
 
     std::vector<float> positions(scene.head.positions.size());
     std::vector<float> normals(scene.head.positions.size());
@@ -242,11 +268,8 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
         frame_ms.push_back(ms_since(t0));
         progress.update(++done);
     }
-    sink->commit();
     const RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
-    if (!o.stats_json.empty()) {
-        write_stats(o.stats_json, o, s);
-    }
+    stats_out.commit_with(*sink, s);
     return s;
 }
 
@@ -296,6 +319,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     fap::transport::FapReader reader(participant, ro);
     const double fps = o.fps.value_or(25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
+    StatsOutput stats_out(o);
     FAP_NODE_LOG(log, Info,
                  "live on DDS domain " << o.domain << " ("
                                        << config_name(participant.config_source()) << "), "
@@ -413,7 +437,6 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             break;
         }
     }
-    sink->commit();
     RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
     s.frames = written;
     s.frames_repeated = repeated;
@@ -421,9 +444,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     s.samples_malformed = reader.malformed_samples();
     s.samples_clamped = clamped;
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
-    if (!o.stats_json.empty()) {
-        write_stats(o.stats_json, o, s);
-    }
+    stats_out.commit_with(*sink, s);
     return s;
 }
 

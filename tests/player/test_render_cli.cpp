@@ -346,4 +346,20 @@ TEST_F(PlayerNode, a_huge_texture_is_refused_from_its_header) {
     EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
+// Issue 11, defect 6: a stats file that cannot be written fails the run before any frame and
+// leaves no video behind (the video used to be committed before the stats failed).
+TEST_F(PlayerNode, an_unwritable_stats_file_leaves_no_video) {
+    fs::create_directory(dir_ / "taken");
+    const auto r = run("--fap " + three_frames().string() + " --out " + (dir_ / "a.avi").string() +
+                       " --size 64x48 --msaa 0 --stats-json " + (dir_ / "taken").string());
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output, "player_node: error: cannot write '" + (dir_ / "taken").string() +
+                                "': it is a directory; expected a file name\n");
+    EXPECT_FALSE(fs::exists(dir_ / "a.avi"));
+    for (const auto& e : fs::directory_iterator(dir_)) {
+        EXPECT_TRUE(e.path().filename() == "three.fap" || e.path().filename() == "taken")
+                << "left " << e.path();
+    }
+}
+
 }  // namespace
