@@ -77,16 +77,28 @@ void AtomicOutput::abort() noexcept {
 AtomicFile::AtomicFile(fs::path target) : AtomicFile(AtomicOutput(std::move(target))) {}
 
 AtomicFile::AtomicFile(AtomicOutput output) : output_(std::move(output)) {
+    std::error_code ec;
+    if (fs::is_directory(output_.target(), ec)) {
+        fail(output_.target(), "it is a directory; expected a file name");
+    }
     errno = 0;
     out_.open(output_.temp_path(), std::ios::binary | std::ios::trunc);
     if (!out_) {
-        fail(output_.target(), "cannot create '" + output_.temp_path().string() +
-                                       "': " + std::generic_category().message(errno));
+        fail(output_.target(),
+             "cannot create '" + output_.temp_path().string() +
+                     "': " + (errno != 0 ? std::generic_category().message(errno) : "open failed"));
     }
 }
 
 void AtomicFile::commit() {
-    FAP_REQUIRE(out_.is_open(), "commit() once, and not after abort()");
+    if (out_.is_open()) {
+        finish();
+    }
+    output_.commit();
+}
+
+void AtomicFile::finish() {
+    FAP_REQUIRE(out_.is_open(), "finish() once, and not after abort()");
     const bool failed_before_flush = out_.fail();
     errno = 0;
     out_.flush();
@@ -101,7 +113,6 @@ void AtomicFile::commit() {
                        : std::string(" (disk full?)");
         fail(output_.target(), why);
     }
-    output_.commit();
 }
 
 void AtomicFile::abort() noexcept {

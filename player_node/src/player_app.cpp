@@ -9,17 +9,21 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/media/video_check.hpp"
 #include "fap/node/stop_signals.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/fap_stream.hpp"
@@ -78,6 +82,46 @@ private:
 };
 
 /// The head, its deformer and the optional clone texture: everything a renderer is set up from.
+
+// The width and height a PNG or JPEG header declares, read before decoding (a 1 MB PNG can
+// declare 30000x30000, 2.7 GB decoded); {0, 0} for other formats or an unreadable header.
+std::pair<long, long> image_header_size(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<unsigned char> b(64 * 1024);
+    in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    b.resize(static_cast<std::size_t>(in.gcount()));
+    const auto be = [&b](std::size_t at, int n) {
+        long v = 0;
+        for (int k = 0; k < n; ++k) {
+            v = v * 256 + b[at + static_cast<std::size_t>(k)];
+        }
+        return v;
+    };
+    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (b.size() >= 24 && std::equal(kPng, kPng + 8, b.begin())) {
+        return {be(16, 4), be(20, 4)};
+    }
+    if (b.size() >= 4 && b[0] == 0xff && b[1] == 0xd8) {  // JPEG: walk the markers to a SOFn
+        for (std::size_t at = 2; at + 9 < b.size() && b[at] == 0xff;) {
+            const unsigned char m = b[at + 1];
+            if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc) {
+                return {be(at + 7, 2), be(at + 5, 2)};
+            }
+            at += 2 + static_cast<std::size_t>(be(at + 2, 2));
+        }
+    }
+    return {0, 0};
+}
+
+void require_texture_size(const fs::path& path) {
+    constexpr long kMaxSide = 8192;
+    const auto [w, h] = image_header_size(path);
+    if (w > kMaxSide || h > kMaxSide) {
+        throw fap::InputError("--texture '" + path.string() + "': " + std::to_string(w) + "x" +
+                              std::to_string(h) + " pixels, expected at most " +
+                              std::to_string(kMaxSide) + " on a side");
+    }
+}
 struct Scene {
     FaceMesh head;
     Deformer deformer;
@@ -86,6 +130,7 @@ struct Scene {
     explicit Scene(const PlayerOptions& o)
         : head(o.model.empty() ? make_default_head() : load_gltf(o.model)), deformer(head) {
         if (!o.texture.empty()) {
+            require_texture_size(o.texture);
             const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
             if (photo.empty()) {
                 throw fap::InputError("--texture '" + o.texture.string() +
@@ -130,7 +175,7 @@ RenderStats summarise(const std::vector<double>& render_ms, const std::vector<do
 RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
                      const RendererFactory& factory);
 
-void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats& s) {
+std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
     j["fap_file"] = o.fap_file.string();
     j["out"] = o.out.string();
@@ -139,6 +184,11 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["msaa"] = o.msaa;
     j["frames"] = s.frames;
     j["frames_repeated"] = s.frames_repeated;
+    if (o.live) {
+        j["samples_received"] = s.samples_received;
+        j["samples_malformed"] = s.samples_malformed;
+        j["samples_clamped"] = s.samples_clamped;
+    }
     j["render_ms_median"] = s.render_ms_median;
     j["render_ms_p99"] = s.render_ms_p99;
     j["frame_ms_median"] = s.frame_ms_median;
@@ -147,13 +197,40 @@ void write_stats(const fs::path& path, const PlayerOptions& o, const RenderStats
     j["fps"] = s.fps;
     const char* lp = std::getenv("LP_NUM_THREADS");
     j["lp_num_threads"] = lp != nullptr ? nlohmann::ordered_json(lp) : nlohmann::ordered_json();
-    fap::write_file_atomically(path, j.dump(2) + "\n");
+    return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
+
+// --stats-json, claimed when the run starts (a bad name fails before any frame is drawn) and
+// put in place together with the frames: both are complete before either is renamed, so a
+// failure of one leaves neither.
+class StatsOutput {
+public:
+    explicit StatsOutput(const PlayerOptions& o) : options_(o) {
+        if (!o.stats_json.empty()) {
+            file_.emplace(o.stats_json);
+        }
+    }
+    void commit_with(detail::FrameSink& sink, const RenderStats& s) {
+        if (file_) {
+            file_->stream() << format_stats(options_, s);
+            file_->finish();
+        }
+        sink.commit();
+        if (file_) {
+            file_->commit();
+        }
+    }
+
+private:
+    const PlayerOptions& options_;
+    std::optional<fap::AtomicFile> file_;
+};
 
 }  // namespace
 
 RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
                        const RendererFactory& factory) {
+    fap::media::quiet_library_logs(log.enabled(fap::node::LogLevel::Debug));
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
@@ -170,6 +247,7 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
     auto renderer = scene.make_renderer(factory, o.width, o.height, o.msaa);
     const double fps = o.fps.value_or(anim.fps > 0 ? anim.fps : 25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
+    StatsOutput stats_out(o);
 
     std::vector<float> positions(scene.head.positions.size());
     std::vector<float> normals(scene.head.positions.size());
@@ -191,11 +269,8 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
         frame_ms.push_back(ms_since(t0));
         progress.update(++done);
     }
-    sink->commit();
     const RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
-    if (!o.stats_json.empty()) {
-        write_stats(o.stats_json, o, s);
-    }
+    stats_out.commit_with(*sink, s);
     return s;
 }
 
@@ -246,6 +321,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     fap::transport::FapReader reader(participant, ro);
     const double fps = o.fps.value_or(25.0);
     auto sink = detail::make_frame_sink(o.out, o.width, o.height, fps);
+    StatsOutput stats_out(o);
     FAP_NODE_LOG(log, Info,
                  "live on DDS domain "
                          << o.domain << " (" << config_name(participant.config_source())
@@ -276,6 +352,8 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     auto next_tick = t_start;
     int written = 0;
     int repeated = 0;
+    std::uint64_t received = 0;
+    std::uint64_t clamped = 0;
     while (!fap::node::stop_requested()) {
         const auto now = Clock::now();
         if (now < next_tick) {
@@ -284,6 +362,16 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             (void)reader.wait_for(std::max(wait, std::chrono::milliseconds(1)));
         }
         for (auto& sample : reader.take()) {
+            ++received;
+            // Values beyond the FAP table would tear the mesh: clamp them, and count it.
+            if (fap::clamp_to_table(sample.frame) > 0) {
+                if (clamped++ == 0) {
+                    FAP_NODE_LOG(log, Warn,
+                                 "face '" << sample.face_id
+                                          << "' sent values beyond the FAP table's range; "
+                                             "clamping them (counted in samples_clamped)");
+                }
+            }
             LiveFace& f = faces[sample.face_id];
             if (f.gone || (f.frame.count() == 0 && sample.frame.count() > 0)) {
                 FAP_NODE_LOG(log, Info, "face '" << sample.face_id << "' is live");
@@ -355,7 +443,6 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             break;
         }
     }
-    sink->commit();
     if (participant.secure()) {
         const auto rejected = fap::transport::security_rejections();
         FAP_NODE_LOG(log, Info,
@@ -365,10 +452,11 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
     s.frames = written;
     s.frames_repeated = repeated;
+    s.samples_received = received;
+    s.samples_malformed = reader.malformed_samples();
+    s.samples_clamped = clamped;
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
-    if (!o.stats_json.empty()) {
-        write_stats(o.stats_json, o, s);
-    }
+    stats_out.commit_with(*sink, s);
     return s;
 }
 

@@ -10,6 +10,7 @@
 
 #include "fap/error.hpp"
 #include "fap/node/node_options.hpp"
+#include "node/overlay.hpp"
 
 namespace tracker::node {
 namespace {
@@ -50,7 +51,10 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     app.add_option("--face-id", o.face_id,
                    "Face id: DDS key and .fap name (1..64 printable ASCII, no spaces)")
             ->capture_default_str();
-    app.add_option("--fap-out", fap_out, "Write the FAPs as an ASCII .fap file");
+    app.add_option("--fap-out", fap_out,
+                   "Write the FAPs as an ASCII .fap file (recorded frame by frame into "
+                   "NAME.partial-PID-N.fap; after a crash `fap_tool recover` turns that into a "
+                   ".fap)");
     app.add_option("--track-out", track_out,
                    "Write per-frame pixel positions, head yaw/pitch/roll (degrees) and pose state "
                    "as CSV");
@@ -163,6 +167,11 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.dds_config = dds_config;
     o.secure_dir = secure_dir;
 
+    if (!o.overlay.empty()) {
+        if (const std::string why = overlay_extension_error(o.overlay); !why.empty()) {
+            usage("--overlay '" + o.overlay.string() + "': " + why);
+        }
+    }
     // Two outputs on one name would overwrite each other at the final rename.
     const std::vector<std::pair<const char*, std::filesystem::path>> outs{
             {"--init-out", o.init_out},     {"--fap-out", o.fap_out},
