@@ -27,5 +27,7 @@ target_compile_definitions(test_transport_secure PRIVATE
   FAP_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/scripts/make_security.sh"
   FAP_SHARED_DATA="${FAP_SHARED_DATA}")
 add_dependencies(test_transport_secure fap_transport_peer player_node tracker_node)
-gtest_discover_tests(test_transport_secure PROPERTIES LABELS integration TIMEOUT 90
+# RUN_SERIAL: the handshakes and the 6 s windows are timed; beside the heavy suites under
+# ctest -j2 on 2 cores one run missed its window.
+gtest_discover_tests(test_transport_secure PROPERTIES LABELS integration TIMEOUT 90 RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 30)
