@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <fstream>
 #include <mutex>
-#include <regex>
 #include <set>
+#include <string>
 #include <string_view>
 #include <system_error>
 
@@ -76,6 +76,39 @@ bool is_rejection(std::string_view m) {
     return false;
 }
 
+// The first GUID in `text`: four groups of lowercase hex digits joined by ':' (empty if none).
+// (std::regex would do, but GCC 12 warns inside it under the sanitizers, and -Werror stops.)
+std::string first_guid(std::string_view text) {
+    const auto hex = [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); };
+    for (std::size_t start = 0; start < text.size(); ++start) {
+        if (!hex(text[start]) || (start > 0 && hex(text[start - 1]))) {
+            continue;
+        }
+        std::size_t i = start;
+        int groups = 0;
+        while (groups < 4) {
+            const std::size_t group_start = i;
+            while (i < text.size() && hex(text[i])) {
+                ++i;
+            }
+            if (i == group_start) {
+                break;
+            }
+            ++groups;
+            if (groups < 4) {
+                if (i >= text.size() || text[i] != ':') {
+                    break;
+                }
+                ++i;
+            }
+        }
+        if (groups == 4) {
+            return std::string(text.substr(start, i - start));
+        }
+    }
+    return {};
+}
+
 void on_cyclone_log(void* /*user*/, const dds_log_data_t* data) {
     // Cyclone's default sink: the line as is, to stderr.
     std::fwrite(data->message - data->hdrsize, 1, data->size + data->hdrsize, stderr);
@@ -87,16 +120,13 @@ void on_cyclone_log(void* /*user*/, const dds_log_data_t* data) {
         return;
     }
     // The remote participant: "rguid=G" in handshake lines, else the first GUID of the line.
-    static const std::regex guid("([0-9a-f]+:[0-9a-f]+:[0-9a-f]+:[0-9a-f]+)");
-    std::string text(message);
-    const auto r = text.find("rguid=");
-    std::smatch m;
+    const auto r = message.find("rguid=");
+    const std::string guid = first_guid(message.substr(r == std::string_view::npos ? 0 : r));
     auto& log = rejection_log();
     const std::lock_guard lock(log.mutex);
     ++log.events;
-    if (std::regex_search(text.cbegin() + (r == std::string::npos ? 0 : static_cast<long>(r)),
-                          text.cend(), m, guid)) {
-        log.guids.insert(m[1].str());
+    if (!guid.empty()) {
+        log.guids.insert(guid);
     }
 }
 
