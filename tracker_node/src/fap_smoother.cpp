@@ -4,20 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <string>
 
 #include "fap/error.hpp"
+#include "one_euro.hpp"
 
 namespace tracker {
-namespace {
 
-double alpha(double cutoff_hz, double dt_s) {
-    const double tau = 1.0 / (2.0 * std::numbers::pi * cutoff_hz);
-    return 1.0 / (1.0 + tau / dt_s);
-}
-
-}  // namespace
+using detail::one_euro_alpha;
 
 FapSmoother::FapSmoother(const FapSmootherOptions& options) : opt_(options) {
     if (!(opt_.min_cutoff_hz > 0) || !(opt_.beta >= 0) || !(opt_.d_cutoff_hz > 0)) {
@@ -48,10 +42,10 @@ void FapSmoother::apply(fap::FapFrame& f, double dt_s) {
         }
         const fap::FapInfo& info = fap::fap_info(n);
         const double range = std::max(1, info.max_abs_value());
-        const double a_d = alpha(opt_.d_cutoff_hz, dt_s);
+        const double a_d = one_euro_alpha(opt_.d_cutoff_hz, dt_s);
         s.dx = a_d * (v - s.x) / dt_s + (1 - a_d) * s.dx;
         const double cutoff = opt_.min_cutoff_hz + opt_.beta * std::abs(s.dx) / range;
-        const double a = alpha(cutoff, dt_s);
+        const double a = one_euro_alpha(cutoff, dt_s);
         s.x = a * v + (1 - a) * s.x;
         const double out = std::clamp(std::round(s.x), static_cast<double>(info.min_value()),
                                       static_cast<double>(info.max_abs_value()));

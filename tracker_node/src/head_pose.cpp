@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "one_euro.hpp"
+
 namespace tracker::detail {
 namespace {
 
@@ -28,10 +30,8 @@ constexpr double kMinCutoff = 0.08;
 constexpr double kBeta = 6.0;
 constexpr double kSpeedCutoff = 0.1;
 
-double alpha(double cutoff) {
-    const double tau = 1.0 / (2 * std::numbers::pi * cutoff);
-    return 1.0 / (1.0 + tau);
-}
+// Smoothing factor per frame (dt = 1 frame).
+double alpha(double cutoff) { return one_euro_alpha(cutoff, 1.0); }
 
 std::array<double, 6> to_params(const HeadPose& p) {
     return {p.yaw_rad, p.pitch_rad, p.roll_rad, p.translation.x, p.translation.y, p.translation.z};
