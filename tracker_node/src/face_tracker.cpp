@@ -397,9 +397,8 @@ bool FaceTracker::Impl::reacquire() {
     fail_count = 0;
     nose_tl = best_tl;
     nose_vel = {0, 0};
-    // The roll and scale stay as they were when the face left: after a short gap it is most
-    // likely back as it was (reset to level and the neutral scale, franck's held-out return
-    // read one eye as closed for 9 frames).
+    theta = 0;
+    scale = 1;
     rel = rel0;
     have_mouth = false;
     for (detail::EyeModel& e : eyes) {
