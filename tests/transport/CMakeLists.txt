@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Transport tests: conversion unit tests, and real multi-process pub/sub over loopback.
 add_executable(fap_transport_peer fap_transport_peer.cpp)
-target_link_libraries(fap_transport_peer PRIVATE fap::transport fap_warnings)
+target_link_libraries(fap_transport_peer PRIVATE fap::transport nlohmann_json::nlohmann_json fap_warnings)
 
 # White-box: the conversion test includes common/transport/src and the generated IDL header.
 add_executable(test_transport_unit test_sample_conversion.cpp)
@@ -31,3 +31,13 @@ add_dependencies(test_transport_secure fap_transport_peer player_node tracker_no
 # ctest -j2 on 2 cores one run missed its window.
 gtest_discover_tests(test_transport_secure PROPERTIES LABELS integration TIMEOUT 90 RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 30)
+
+# Multi-party: 4 sender and 4 player processes (raw and coded), every player counts every face.
+add_executable(test_multi_party test_multi_party.cpp)
+target_link_libraries(test_multi_party PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+  fap_warnings)
+target_compile_definitions(test_multi_party PRIVATE
+  FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>")
+add_dependencies(test_multi_party fap_transport_peer)
+gtest_discover_tests(test_multi_party PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+
