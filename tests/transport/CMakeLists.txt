@@ -41,3 +41,9 @@ target_compile_definitions(test_multi_party PRIVATE
 add_dependencies(test_multi_party fap_transport_peer)
 gtest_discover_tests(test_multi_party PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
+# Two hosts: sender and players in two network namespaces over a veth pair, then 5 % loss
+# (scripts/two_hosts.sh --short; root only, exit 77 = skipped). Serial: its loss runs are timed.
+add_test(NAME TwoHosts.short_run_over_a_lossy_veth
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/two_hosts.sh --short --build ${PROJECT_BINARY_DIR})
+set_tests_properties(TwoHosts.short_run_over_a_lossy_veth PROPERTIES LABELS integration
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 120)
