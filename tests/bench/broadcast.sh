@@ -111,7 +111,7 @@ pct() { awk -v t="$1" -v hz="$hz" -v s="$2" 'BEGIN { printf "%.2f", 100 * t / hz
 declare -A t0=() t1=()
 cpu_over_stream() {
   local spid=$1 pid; shift
-  t0=() t1=() w0= w1=
+  t0=() t1=() w0='' w1=''
   wait_for_line "$tmp/sender.err" streaming "$spid" || return 1
   w0=$EPOCHREALTIME
   for pid in "$@"; do t0[$pid]=$(ticks "$pid"); done
@@ -181,7 +181,7 @@ if ((renderers > 0)); then
     render_player "$duration" "$tmp/r-$k.json" >/dev/null 2>"$tmp/r-$k.err" &
     rpids+=($!); pids+=($!)
   done
-  coded_flag= sender "$renderers" >/dev/null 2>"$tmp/sender.err" &
+  coded_flag='' sender "$renderers" >/dev/null 2>"$tmp/sender.err" &
   spid=$!; pids+=($!)
   cpu_over_stream "$spid" "${rpids[@]}" || true
   wait "$spid" || { echo "broadcast: renderers: the sender failed: $(tail -n 2 "$tmp/sender.err")" >&2; status=1; }
