@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// fap_tool: inspect, convert and code MPEG-4 .fap animations from the command line.
+// fap_tool: inspect, convert, code and plot MPEG-4 .fap animations from the command line.
 #include <exception>
 #include <iostream>
 
@@ -7,11 +7,12 @@
 #include "fap_tool_commands.hpp"
 
 int main(int argc, char** argv) {
-    CLI::App app{"fap_tool: inspect, convert and code MPEG-4 facial animation (.fap) files"};
+    CLI::App app{"fap_tool: inspect, convert, code and plot MPEG-4 facial animation (.fap) files"};
     app.require_subcommand(1);
     fap::tool::Runner run;
     fap::tool::add_info_command(app, run);
     fap::tool::add_codec_commands(app, run);
+    fap::tool::add_plot_command(app, run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

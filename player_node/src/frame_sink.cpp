@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// PNG-directory and OpenCV VideoWriter sinks that only appear under their final name when complete.
+// PNG-directory and video-file sinks that only appear under their final name when complete.
 #include "frame_sink.hpp"
 
 #include <algorithm>
@@ -7,14 +7,13 @@
 #include <cstdio>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 #include <string>
 #include <system_error>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
-#include "fap/media/video_check.hpp"
+#include "fap/media/video_file_writer.hpp"
 
 namespace player::detail {
 namespace fs = std::filesystem;
@@ -127,44 +126,16 @@ private:
     std::vector<unsigned char> png_;  // reused
 };
 
+// Only .mp4 / .avi reach here (is_video_path); the player's sizes are even (player_options).
 class VideoSink final : public FrameSink {
 public:
-    VideoSink(const fs::path& out, int width, int height, double fps) : file_(out) {
-        const std::string tmp = file_.temp_path().string();
-        const cv::Size size(width, height);
-        if (lower_ext(out) == ".avi") {
-            writer_.open(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                         size);
-        } else {
-            // H.264 when FFmpeg has an encoder for it, MPEG-4 part 2 otherwise.
-            writer_.open(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps,
-                         size);
-            if (!writer_.isOpened()) {
-                writer_.open(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
-                             size);
-            }
-        }
-        if (!writer_.isOpened()) {
-            throw fap::InputError("cannot open a video writer for '" + out.string() +
-                                  "' (expected a writable .mp4 or .avi path)");
-        }
-    }
-    void write(const cv::Mat& bgr) override {
-        writer_.write(bgr);
-        ++frames_;
-    }
-    // OpenCV's writer reports no write error (a full disk included): the file is read back
-    // before it is put in place.
-    void commit() override {
-        writer_.release();
-        fap::media::require_video_reads_back(file_.temp_path(), file_.target(), frames_);
-        file_.commit();
-    }
+    VideoSink(const fs::path& out, int width, int height, double fps)
+        : file_(out, cv::Size(width, height), fps) {}
+    void write(const cv::Mat& bgr) override { file_.write(bgr); }
+    void commit() override { file_.commit(); }
 
 private:
-    fap::AtomicOutput file_;  // declared first: the writer is closed before it is removed
-    cv::VideoWriter writer_;
-    long long frames_ = 0;
+    fap::media::VideoFileWriter file_;
 };
 
 }  // namespace

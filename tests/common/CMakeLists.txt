@@ -11,9 +11,18 @@ add_executable(test_common
   test_node_plumbing.cpp
 )
 target_link_libraries(test_common PRIVATE fap::core fap::node nlohmann_json::nlohmann_json GTest::gtest_main
-                      fap_warnings)
+                      fap_test_support fap_warnings)
 target_compile_definitions(test_common PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}"
   FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>")
 add_dependencies(test_common fap_tool)
 gtest_discover_tests(test_common PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+
+# The demo's media tools (fap_tool plot, side_by_side) and the video writer they share with the nodes.
+add_executable(test_demo_tools test_demo_tools.cpp)
+target_link_libraries(test_demo_tools PRIVATE fap::core fap::media opencv_imgcodecs opencv_imgproc
+                      GTest::gtest_main fap_test_support fap_warnings)
+target_compile_definitions(test_demo_tools PRIVATE
+  FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>" SIDE_BY_SIDE_PATH="$<TARGET_FILE:side_by_side>")
+add_dependencies(test_demo_tools fap_tool side_by_side)
+gtest_discover_tests(test_demo_tools PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)

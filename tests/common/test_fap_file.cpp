@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "fap/fap_file.hpp"
+#include "run_command.hpp"
 
 namespace {
 
@@ -278,25 +279,8 @@ TEST(FapFile, unreadable_file_is_an_input_error_naming_it) {
 
 // ---- fap_tool info, run as a user would -------------------------------------------------------
 
-struct Run {
-    int status;
-    std::string output;
-};
-
-Run run_tool(const std::string& args) {
-    const std::string cmd = std::string(FAP_TOOL_PATH) + " " + args + " 2>&1";
-    Run r{-1, {}};
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) {
-        return r;
-    }
-    char buf[4096];
-    while (std::fgets(buf, sizeof buf, pipe)) {
-        r.output += buf;
-    }
-    const int st = pclose(pipe);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
+fap::testing::CommandResult run_tool(const std::string& args) {
+    return fap::testing::run_command(std::string(FAP_TOOL_PATH) + " " + args);
 }
 
 TEST(FapTool, info_prints_json_for_a_real_file) {

@@ -1,19 +1,16 @@
 // SPDX-License-Identifier: MIT
-// Overlay drawing and its video writer.
+// Overlay drawing.
 #include "node/overlay.hpp"
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include "fap/error.hpp"
-#include "fap/media/video_check.hpp"
 #include "head_pose.hpp"
 
 namespace tracker::node {
@@ -125,12 +122,6 @@ void head_axes(cv::Mat& img, const TrackResult& r) {
     }
 }
 
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    return s;
-}
-
 }  // namespace
 
 void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, std::uint32_t frame) {
@@ -197,72 +188,6 @@ void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, st
     cv::putText(bgr, text, org, cv::FONT_HERSHEY_SIMPLEX, scale,
                 r.state == TrackState::Lost ? cv::Scalar{0, 0, 255} : cv::Scalar{255, 255, 255}, 1,
                 cv::LINE_AA);
-}
-
-std::string overlay_extension_error(const std::filesystem::path& path) {
-    const std::string ext = lower(path.extension().string());
-    for (const char* known : {".mp4", ".mkv", ".mov", ".webm", ".avi"}) {
-        if (ext == known) {
-            return {};
-        }
-    }
-    return "unknown video extension '" + ext + "', expected .mp4, .mkv, .mov, .webm or .avi";
-}
-
-OverlayWriter::OverlayWriter(const std::filesystem::path& path, cv::Size size, double fps)
-    : file_(path) {
-    const std::string ext = lower(path.extension().string());
-    std::vector<int> fourccs;
-    if (ext == ".mp4" || ext == ".mkv" || ext == ".mov") {
-        fourccs = {cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
-                   cv::VideoWriter::fourcc('m', 'p', '4', 'v')};
-    } else if (ext == ".webm") {
-        fourccs = {cv::VideoWriter::fourcc('V', 'P', '8', '0')};
-    } else if (ext == ".avi") {
-        fourccs = {cv::VideoWriter::fourcc('M', 'J', 'P', 'G')};
-    } else {
-        throw fap::InputError("--overlay '" + path.string() +
-                              "': " + overlay_extension_error(path));
-    }
-    // H.264 and VP8 need even sizes, and the encoder would crop an odd frame without a word:
-    // the frame gets a black column / row instead, so every input pixel is in the video.
-    pad_ = {size.width % 2, size.height % 2};
-    const cv::Size even(size.width + pad_.width, size.height + pad_.height);
-    for (const int cc : fourccs) {
-        try {
-            if (writer_.open(file_.temp_path().string(), cv::CAP_FFMPEG, cc, fps, even, true)) {
-                return;
-            }
-        } catch (const cv::Exception&) {
-            // Try the next codec; the error below names the file if none opens.
-        }
-    }
-    throw fap::InputError("cannot write overlay video '" + path.string() +
-                          "': no encoder for it could be opened (FFmpeg)");
-}
-
-void OverlayWriter::write(const cv::Mat& bgr) {
-    if (pad_.width + pad_.height > 0) {
-        cv::copyMakeBorder(bgr, padded_, 0, pad_.height, 0, pad_.width, cv::BORDER_CONSTANT);
-        writer_.write(padded_);
-    } else {
-        writer_.write(bgr);
-    }
-    ++written_;
-}
-
-void OverlayWriter::commit() {
-    if (!finished_) {
-        finish();
-    }
-    file_.commit();
-}
-
-void OverlayWriter::finish() {
-    finished_ = true;
-    writer_.release();
-    // The encoder ignores write errors (a full disk): only a file that reads back is kept.
-    fap::media::require_video_reads_back(file_.temp_path(), file_.target(), written_);
 }
 
 }  // namespace tracker::node

@@ -15,6 +15,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/media/video_check.hpp"
+#include "fap/media/video_file_writer.hpp"
 #include "fap/node/stop_signals.hpp"
 #include "node/fap_publisher.hpp"
 #include "node/overlay.hpp"
@@ -145,9 +146,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     if (!o.track_out.empty()) {
         csv = std::make_unique<TrackCsvWriter>(o.track_out);
     }
-    std::unique_ptr<OverlayWriter> overlay;
+    std::unique_ptr<fap::media::VideoFileWriter> overlay;
     if (!o.overlay.empty()) {
-        overlay = std::make_unique<OverlayWriter>(o.overlay, bgr.size(), stats.fps);
+        overlay = std::make_unique<fap::media::VideoFileWriter>(o.overlay, bgr.size(), stats.fps);
     }
     // The stats file is claimed up front so an unwritable name fails before the long run.
     std::optional<fap::AtomicFile> stats_file;

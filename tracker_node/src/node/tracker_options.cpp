@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/media/video_file_writer.hpp"
 #include "fap/node/node_options.hpp"
-#include "node/overlay.hpp"
 
 namespace tracker::node {
 namespace {
@@ -168,7 +168,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.secure_dir = secure_dir;
 
     if (!o.overlay.empty()) {
-        if (const std::string why = overlay_extension_error(o.overlay); !why.empty()) {
+        if (const std::string why = fap::media::video_extension_error(o.overlay); !why.empty()) {
             usage("--overlay '" + o.overlay.string() + "': " + why);
         }
     }

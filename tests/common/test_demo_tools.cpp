@@ -1,0 +1,194 @@
+// SPDX-License-Identifier: MIT
+// The demo's media tools: fap_tool plot, side_by_side, and fap::media::VideoFileWriter under them.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "fap/error.hpp"
+#include "fap/fap_file.hpp"
+#include "fap/media/video_file_writer.hpp"
+#include "run_command.hpp"
+
+namespace fs = std::filesystem;
+using fap::testing::run_command;
+
+namespace {
+
+class DemoTools : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("fap_demo_tools_" + std::to_string(::getpid()) + "_" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    fs::path dir_;
+};
+
+// Uniform gray frames, frame i at level levels[i] (MJPG keeps a flat frame within a few levels).
+void write_levels(const fs::path& path, const std::vector<int>& levels, cv::Size size = {64, 48}) {
+    fap::media::VideoFileWriter w(path, size, 25.0);
+    for (const int level : levels) {
+        w.write(cv::Mat(size, CV_8UC3, cv::Scalar::all(level)));
+    }
+    w.commit();
+}
+
+std::vector<cv::Mat> read_all(const fs::path& path) {
+    cv::VideoCapture cap(path.string(), cv::CAP_FFMPEG);
+    std::vector<cv::Mat> frames;
+    for (cv::Mat f; cap.read(f);) {
+        frames.push_back(f.clone());
+    }
+    return frames;
+}
+
+}  // namespace
+
+TEST_F(DemoTools, video_writer_pads_an_odd_frame_and_appears_only_when_committed) {
+    const fs::path out = dir_ / "odd.mp4";
+    {
+        fap::media::VideoFileWriter w(out, {63, 47}, 25.0);
+        for (int i = 0; i < 5; ++i) {
+            w.write(cv::Mat(47, 63, CV_8UC3, cv::Scalar::all(128)));
+        }
+        EXPECT_FALSE(fs::exists(out));
+        w.commit();
+    }
+    const auto frames = read_all(out);
+    ASSERT_EQ(frames.size(), 5u);
+    EXPECT_EQ(frames[0].size(), cv::Size(64, 48));  // a black column and row, nothing cropped
+    {
+        fap::media::VideoFileWriter w(dir_ / "dropped.avi", {64, 48}, 25.0);
+        w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(0)));
+    }  // no commit: nothing left
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1)
+            << "only odd.mp4: neither dropped.avi nor its temporary";
+    try {
+        fap::media::VideoFileWriter w(dir_ / "x.gif", {64, 48}, 25.0);
+        FAIL() << "a .gif was accepted";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("x.gif"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("expected .mp4"), std::string::npos) << e.what();
+    }
+}
+
+TEST_F(DemoTools, plot_draws_each_fap_in_its_own_panel_over_time) {
+    fap::FapAnimation anim;
+    anim.fps = 25;
+    for (int i = 0; i < 50; ++i) {  // open_jaw rises 0 -> 490, stretch_l_cornerlip falls
+        fap::FapFrame f;
+        f.frame_number = static_cast<std::uint32_t>(i);
+        f.set(3, 10 * i);
+        f.set(6, -4 * i);
+        anim.frames.push_back(f);
+    }
+    fap::write_fap_file(dir_ / "a.fap", anim);
+    const fs::path png = dir_ / "plot.png";
+    const auto r = run_command(std::string(FAP_TOOL_PATH) + " plot " + (dir_ / "a.fap").string() +
+                               " --faps open_jaw,6 --size 600x300 --out " + png.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const cv::Mat img = cv::imread(png.string());
+    ASSERT_EQ(img.size(), cv::Size(600, 300));
+    // The curve is the first series colour; find its highest point left and right in each panel.
+    const cv::Vec3b curve(178, 114, 0);
+    const auto curve_row = [&](int x0, int x1, int y0, int y1) {
+        for (int y = y0; y < y1; ++y) {
+            for (int x = x0; x < x1; ++x) {
+                const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+                if (cv::norm(cv::Vec3i(p) - cv::Vec3i(curve)) < 60) {
+                    return y;
+                }
+            }
+        }
+        return -1;
+    };
+    const int mid = 150;  // panels split the height in two
+    const int jaw_left = curve_row(75, 120, 30, mid), jaw_right = curve_row(520, 580, 30, mid);
+    const int lip_left = curve_row(75, 120, mid, 270), lip_right = curve_row(520, 580, mid, 270);
+    ASSERT_GT(jaw_left, 0);
+    ASSERT_GT(jaw_right, 0);
+    ASSERT_GT(lip_left, 0);
+    ASSERT_GT(lip_right, 0);
+    EXPECT_GT(jaw_left, jaw_right + 40) << "open_jaw rises: its curve climbs to the right";
+    EXPECT_LT(lip_left, lip_right - 40) << "FAP 6 falls: its curve drops to the right";
+}
+
+TEST_F(DemoTools, plot_rejects_a_bad_fap_an_unknown_output_and_a_missing_file) {
+    fap::FapAnimation anim;
+    anim.frames.resize(2);
+    fap::write_fap_file(dir_ / "a.fap", anim);
+    const std::string tool = std::string(FAP_TOOL_PATH) + " plot " + (dir_ / "a.fap").string();
+    auto r = run_command(tool + " --faps 99 --out " + (dir_ / "p.png").string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("'99'"), std::string::npos) << r.output;
+    r = run_command(tool + " --faps 3 --out " + (dir_ / "p.jpg").string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    r = run_command(std::string(FAP_TOOL_PATH) + " plot " + (dir_ / "none.fap").string() +
+                    " --faps 3 --out " + (dir_ / "p.png").string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("none.fap"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "p.png"));
+}
+
+TEST_F(DemoTools, side_by_side_shows_a_live_players_frame_of_each_source_frame) {
+    // The source: 20 frames at levels 0, 10, ... 190. The live player's video: it started two
+    // frames early (neutral, source -1), repeated source 3, never showed source 5 (lost), and
+    // ended at source 15.
+    std::vector<int> source, live;
+    for (int i = 0; i < 20; ++i) {
+        source.push_back(10 * i);
+    }
+    std::vector<long> shown = {-1, -1, 0, 1, 2, 3, 3, 3, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+    std::ofstream log(dir_ / "frames.csv");
+    log << "frame,source_frame,latency_ms\n";
+    for (std::size_t j = 0; j < shown.size(); ++j) {
+        live.push_back(shown[j] < 0 ? 250 : static_cast<int>(10 * shown[j]));
+        log << j << "," << shown[j] << ",1.5\n";
+    }
+    log.close();
+    write_levels(dir_ / "source.avi", source);
+    write_levels(dir_ / "live.avi", live);
+    const fs::path out = dir_ / "both.avi";
+    const auto r =
+            run_command(std::string(SIDE_BY_SIDE_PATH) + " " + (dir_ / "source.avi").string() +
+                        " " + (dir_ / "live.avi").string() + " --labels in,live --frames-shown 2=" +
+                        (dir_ / "frames.csv").string() + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto frames = read_all(out);
+    ASSERT_EQ(frames.size(), 20u) << "one frame per source frame";
+    for (int t = 0; t < 20; ++t) {
+        const cv::Mat& f = frames[static_cast<std::size_t>(t)];
+        ASSERT_EQ(f.size(), cv::Size(128, 48));
+        const double left = f.at<cv::Vec3b>(10, 32)[0];
+        const double right = f.at<cv::Vec3b>(10, 96)[0];
+        // What the live player showed at source frame t: t itself, 4 for the lost 5, 15 after.
+        const int want = t == 5 ? 4 : std::min(t, 15);
+        EXPECT_NEAR(left, 10 * t, 6) << "frame " << t;
+        EXPECT_NEAR(right, 10 * want, 6) << "frame " << t;
+    }
+}
+
+TEST_F(DemoTools, side_by_side_refuses_a_bad_frame_log_naming_it) {
+    write_levels(dir_ / "a.avi", {0, 10});
+    std::ofstream(dir_ / "bad.csv") << "frame,shown\n0,1\n";
+    const auto r = run_command(std::string(SIDE_BY_SIDE_PATH) + " " + (dir_ / "a.avi").string() +
+                               " " + (dir_ / "a.avi").string() + " --frames-shown 2=" +
+                               (dir_ / "bad.csv").string() + " --out " + (dir_ / "o.avi").string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("bad.csv"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("source_frame"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "o.avi"));
+    const auto usage = run_command(std::string(SIDE_BY_SIDE_PATH) + " " +
+                                   (dir_ / "a.avi").string() + " " + (dir_ / "a.avi").string() +
+                                   " --frames-shown 3=x.csv --out " + (dir_ / "o.avi").string());
+    EXPECT_EQ(usage.status, 2) << usage.output;
+}
