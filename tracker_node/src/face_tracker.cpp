@@ -397,8 +397,20 @@ bool FaceTracker::Impl::reacquire() {
     fail_count = 0;
     nose_tl = best_tl;
     nose_vel = {0, 0};
-    theta = 0;
-    scale = 1;
+    // The head's roll and scale as the face region now shows them: the best of a small grid
+    // around the init's, so that the searches start where this person's features are.
+    float best_grid = -1;
+    for (const float th : {-0.12f, -0.06f, 0.0f, 0.06f, 0.12f}) {
+        for (const float sc : {0.88f, 0.94f, 1.0f, 1.06f, 1.12f}) {
+            const float sim =
+                    signature.similarity(work, place_face(face_box0, best_tl + anchor_off, th, sc));
+            if (sim > best_grid) {
+                best_grid = sim;
+                theta = th;
+                scale = sc;
+            }
+        }
+    }
     rel = rel0;
     have_mouth = false;
     for (detail::EyeModel& e : eyes) {
