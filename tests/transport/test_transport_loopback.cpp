@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -286,6 +287,143 @@ TEST_F(TransportLoopback, best_effort_reader_matches_reliable_writer) {
     }
     ASSERT_EQ(got.size(), 1U);
     EXPECT_EQ(got[0].frame, pattern_frame(5));
+}
+
+// Issue 11: two trackers with one --face-id merge into one stream. Every reader tells a face
+// whose samples come from two live writers at once, once; two faces with a writer each are not.
+TEST_F(TransportLoopback, two_writers_of_one_face_are_reported_once_and_two_faces_are_not) {
+    const std::string shared = unique_face("shared");
+    const std::string a = unique_face("solo-a");
+    const std::string b = unique_face("solo-b");
+    ft::Participant viewer(test_domain());
+    ft::FapReader frames(viewer, {});
+    ft::CodedReader coded(viewer, {});
+    // Two trackers: a participant each, one face id between them and one of their own.
+    ft::Participant first(test_domain());
+    ft::Participant second(test_domain());
+    ft::FapWriter first_shared(first, shared);
+    ft::FapWriter second_shared(second, shared);
+    ft::FapWriter first_a(first, a);
+    ft::FapWriter second_b(second, b);
+    ft::CodedWriter first_coded(first, shared);
+    ft::CodedWriter second_coded(second, shared);
+    for (const ft::FapWriter* w : {&first_shared, &second_shared, &first_a, &second_b}) {
+        ASSERT_TRUE(w->wait_for_readers(1, 5s));
+    }
+    ASSERT_TRUE(first_coded.wait_for_readers(1, 5s) && second_coded.wait_for_readers(1, 5s));
+    for (std::uint32_t n = 0; n < 5; ++n) {
+        for (ft::FapWriter* w : {&first_shared, &second_shared, &first_a, &second_b}) {
+            ASSERT_TRUE(w->publish(pattern_frame(n)));
+        }
+        const std::vector<std::uint8_t> payload{1, 2, static_cast<std::uint8_t>(n)};
+        ASSERT_TRUE(first_coded.publish(payload) && second_coded.publish(payload));
+    }
+    std::size_t got = 0;
+    std::size_t got_coded = 0;
+    const auto deadline = Clock::now() + 5s;
+    while ((got < 20 || got_coded < 10) && Clock::now() < deadline) {
+        if (frames.wait_for(20ms)) {
+            got += frames.take().size();
+        }
+        if (coded.wait_for(20ms)) {
+            got_coded += coded.take().size();
+        }
+    }
+    ASSERT_EQ(got, 20U);
+    ASSERT_EQ(got_coded, 10U);
+    EXPECT_EQ(frames.faces_with_several_writers(), std::vector<std::string>{shared});
+    EXPECT_EQ(coded.faces_with_several_writers(), std::vector<std::string>{shared});
+    // Once per face: more frames from both are no news.
+    ASSERT_TRUE(first_shared.publish(pattern_frame(9)) && second_shared.publish(pattern_frame(9)));
+    for (int i = 0; i < 10 && got < 22; ++i) {
+        (void)frames.wait_for(20ms);
+        got += frames.take().size();
+    }
+    EXPECT_EQ(got, 22U);
+    EXPECT_TRUE(frames.faces_with_several_writers().empty());
+}
+
+// The face description is how a tracker hears of another publisher of its face id: a reader
+// created before both descriptions and one created after (transient-local) both report it.
+TEST_F(TransportLoopback, two_description_writers_of_one_face_are_reported_to_early_and_late) {
+    const std::string shared = unique_face("desc-shared");
+    const std::string other = unique_face("desc-other");
+    ft::Participant first(test_domain());
+    ft::FaceDescriptionReader early(first, {ft::Delivery::Reliable, shared});
+    ft::FaceDescriptionWriter first_writer(first);
+    first_writer.publish(pattern_description(shared));
+    first_writer.publish(pattern_description(other));
+    ft::Participant second(test_domain());
+    ft::FaceDescriptionWriter second_writer(second);
+    second_writer.publish(pattern_description(shared));
+    ft::Participant third(test_domain());
+    ft::FaceDescriptionReader late(third, {});
+    std::vector<std::string> early_seen;
+    std::vector<std::string> late_seen;
+    const auto deadline = Clock::now() + 5s;
+    while ((early_seen.empty() || late_seen.empty()) && Clock::now() < deadline) {
+        (void)early.wait_for(20ms);
+        (void)early.take();
+        (void)late.wait_for(20ms);
+        (void)late.take();
+        for (auto& f : early.faces_with_several_writers()) {
+            early_seen.push_back(f);
+        }
+        for (auto& f : late.faces_with_several_writers()) {
+            late_seen.push_back(f);
+        }
+    }
+    EXPECT_EQ(early_seen, std::vector<std::string>{shared});
+    EXPECT_EQ(late_seen, std::vector<std::string>{shared});
+}
+
+// A tracker that crashed (kill -9) and was started again, or was stopped and started again, is
+// one publisher at a time, not two.
+TEST_F(TransportLoopback, a_writer_replaced_after_it_went_away_is_not_reported) {
+    const std::string face = unique_face("replaced");
+    ft::Participant participant(test_domain());
+    ft::FapReader reader(participant, {ft::Delivery::Reliable, face});
+    const auto receive_then_lose = [&](const std::function<void()>& end_writer) {
+        std::size_t frames = 0;
+        const auto deadline = Clock::now() + 5s;
+        while (frames < 3 && Clock::now() < deadline) {
+            (void)reader.wait_for(20ms);
+            frames += reader.take().size();
+        }
+        EXPECT_GE(frames, 3U);
+        end_writer();
+        int lost = 0;
+        const auto lost_by = Clock::now() + 3s;
+        while (lost == 0 && Clock::now() < lost_by) {
+            (void)reader.wait_for(20ms);
+            (void)reader.take();
+            lost += reader.liveliness().lost;
+        }
+        EXPECT_EQ(lost, 1);
+    };
+    ChildProcess crashed(FAP_TRANSPORT_PEER,
+                         peer_args("publish", face, {"--frames", "0", "--period-ms", "10"}));
+    ASSERT_EQ(crashed.read_line(10s), "ready");
+    receive_then_lose([&] {
+        crashed.kill(SIGKILL);
+        (void)crashed.wait(2s);
+    });
+    auto restarted = std::make_unique<ft::FapWriter>(participant, face);
+    for (std::uint32_t n = 0; n < 3; ++n) {
+        ASSERT_TRUE(restarted->publish(pattern_frame(n)));
+    }
+    receive_then_lose([&] { restarted.reset(); });
+    ft::FapWriter again(participant, face);
+    for (std::uint32_t n = 0; n < 3; ++n) {
+        ASSERT_TRUE(again.publish(pattern_frame(n)));
+    }
+    std::size_t frames = 0;
+    for (int i = 0; i < 50 && frames < 3; ++i) {
+        (void)reader.wait_for(20ms);
+        frames += reader.take().size();
+    }
+    EXPECT_EQ(frames, 3U);
+    EXPECT_TRUE(reader.faces_with_several_writers().empty());
 }
 
 TEST_F(TransportLoopback, config_file_and_conflicting_config_in_one_process) {

@@ -91,5 +91,8 @@ std::vector<CodedSample> CodedReader::take(std::size_t max_samples) {
 
 std::vector<std::string> CodedReader::faces_gone() { return impl_->core.faces_gone(); }
 WriterLiveliness CodedReader::liveliness() { return impl_->core.liveliness(); }
+std::vector<std::string> CodedReader::faces_with_several_writers() {
+    return impl_->core.faces_with_several_writers();
+}
 
 }  // namespace fap::transport

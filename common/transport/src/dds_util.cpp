@@ -86,6 +86,12 @@ Qos description_qos() {
     return qos;
 }
 
+Qos description_reader_qos() {
+    Qos qos = description_qos();
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+    return qos;
+}
+
 void validate_face_id(std::string_view face_id, std::string_view role) {
     bool printable = true;
     for (const char c : face_id) {

@@ -44,6 +44,9 @@ using Qos = std::unique_ptr<dds_qos_t, QosDeleter>;
 [[nodiscard]] Qos stream_writer_qos(const WriterOptions& options);
 [[nodiscard]] Qos stream_reader_qos(Delivery delivery);
 [[nodiscard]] Qos description_qos();
+/// The description reader's: description_qos() but KEEP_ALL, so a description from a second
+/// writer of one face is never overwritten by the first's before it is taken.
+[[nodiscard]] Qos description_reader_qos();
 
 /// Throws InputError unless `face_id` is 1..kMaxFaceIdLength printable ASCII characters.
 void validate_face_id(std::string_view face_id, std::string_view role);

@@ -79,6 +79,10 @@ void ReaderCore::on_liveliness_changed(dds_entity_t /*reader*/,
         } else {
             core->liveliness_.lost -= status.alive_count_change;
         }
+        // Cyclone calls this once per writer's change, naming that writer.
+        if (status.alive_count_change < 0) {
+            core->writers_lost_.push_back(status.last_publication_handle);
+        }
         core->liveliness_dirty_ = true;
     }
     (void)dds_set_guardcondition(core->guard_.get(), true);
@@ -100,6 +104,7 @@ void ReaderCore::pump(const OnSample& on_sample) {
                 continue;
             }
             if (info.valid_data) {
+                note_writer(face, info.publication_handle);
                 on_sample(sample);
             }
             if (info.instance_state != DDS_IST_ALIVE &&
@@ -112,7 +117,42 @@ void ReaderCore::pump(const OnSample& on_sample) {
             check(dds_return_loan(reader_.get(), samples.data(), n), "dds_return_loan");
         }
         if (static_cast<std::size_t>(n) < kBatch) {
-            return;
+            break;
+        }
+    }
+    update_writers_of_faces();
+}
+
+void ReaderCore::note_writer(std::string_view face, dds_instance_handle_t writer) {
+    auto it = writers_of_face_.find(face);
+    if (it == writers_of_face_.end()) {
+        it = writers_of_face_.try_emplace(std::string(face)).first;
+    }
+    if (std::find(it->second.begin(), it->second.end(), writer) == it->second.end()) {
+        it->second.push_back(writer);
+    }
+}
+
+void ReaderCore::update_writers_of_faces() {
+    // After the take: a writer lost since its last sample was taken is no longer counted, so
+    // a tracker replaced by a new one (crash and restart) is not two publishers.
+    std::vector<dds_instance_handle_t> lost;
+    {
+        const std::lock_guard lock(mutex_);
+        lost.swap(writers_lost_);
+    }
+    for (auto it = writers_of_face_.begin(); it != writers_of_face_.end();) {
+        std::erase_if(it->second, [&](dds_instance_handle_t w) {
+            return std::find(lost.begin(), lost.end(), w) != lost.end();
+        });
+        it = it->second.empty() ? writers_of_face_.erase(it) : std::next(it);
+    }
+    for (const auto& [face, writers] : writers_of_face_) {
+        if (writers.size() >= 2 &&
+            std::find(several_writers_reported_.begin(), several_writers_reported_.end(), face) ==
+                    several_writers_reported_.end()) {
+            several_writers_reported_.push_back(face);
+            several_writers_new_.push_back(face);
         }
     }
 }
@@ -145,6 +185,10 @@ bool ReaderCore::wait_for(std::chrono::milliseconds timeout, const OnSample& on_
 }
 
 std::vector<std::string> ReaderCore::faces_gone() { return std::exchange(gone_, {}); }
+
+std::vector<std::string> ReaderCore::faces_with_several_writers() {
+    return std::exchange(several_writers_new_, {});
+}
 
 WriterLiveliness ReaderCore::liveliness() {
     const std::lock_guard lock(mutex_);

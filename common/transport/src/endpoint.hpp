@@ -6,6 +6,7 @@
 #include <chrono>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -55,18 +56,32 @@ public:
 
     [[nodiscard]] std::vector<std::string> faces_gone();
     [[nodiscard]] WriterLiveliness liveliness();
+    /// Faces whose samples (taken so far) came from two or more live writers at once since the
+    /// previous call; each face at most once per reader.
+    [[nodiscard]] std::vector<std::string> faces_with_several_writers();
 
 private:
     static void on_liveliness_changed(dds_entity_t reader, dds_liveliness_changed_status_t status,
                                       void* self);
     [[nodiscard]] bool take_new_events();
+    /// Records that a sample of `face` came from `writer` (its publication handle).
+    void note_writer(std::string_view face, dds_instance_handle_t writer);
+    /// Drops the writers whose liveliness was lost from every face, then reports the faces that
+    /// still have several.
+    void update_writers_of_faces();
 
     std::shared_ptr<ParticipantState> state_;
     ReaderOptions options_;
     FaceIdOf face_id_of_;
     std::mutex mutex_;  // guards liveliness_ / liveliness_dirty_ (written by Cyclone's thread)
     WriterLiveliness liveliness_;
-    bool liveliness_dirty_ = false;  // changed since wait_for() last reported it
+    bool liveliness_dirty_ = false;                    // changed since wait_for() last reported it
+    std::vector<dds_instance_handle_t> writers_lost_;  // by the listener, until the next pump
+    // The live writers each face's samples came from (publication handles), for telling two
+    // publishers of one face id apart from one that was replaced.
+    std::map<std::string, std::vector<dds_instance_handle_t>, std::less<>> writers_of_face_;
+    std::vector<std::string> several_writers_reported_;
+    std::vector<std::string> several_writers_new_;
     std::vector<std::string> gone_;
     bool gone_unreported_ = false;  // gone_ grew since wait_for() last reported it
     Entity topic_;

@@ -43,7 +43,7 @@ int FaceDescriptionWriter::matched_readers() const {
 struct FaceDescriptionReader::Impl {
     Impl(Participant& participant, ReaderOptions options)
         : core(participant, fapcast_FaceDescription_desc, kFaceDescriptionTopic,
-               detail::description_qos(), std::move(options),
+               detail::description_reader_qos(), std::move(options),
                [](const void* s) {
                    return detail::face_id_of(
                            static_cast<const fapcast_FaceDescription*>(s)->face_id);
@@ -93,5 +93,8 @@ std::vector<FaceDescription> FaceDescriptionReader::take() {
 }
 
 std::vector<std::string> FaceDescriptionReader::faces_gone() { return impl_->core.faces_gone(); }
+std::vector<std::string> FaceDescriptionReader::faces_with_several_writers() {
+    return impl_->core.faces_with_several_writers();
+}
 
 }  // namespace fap::transport

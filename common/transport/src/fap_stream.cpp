@@ -80,6 +80,9 @@ std::vector<FapSample> FapReader::take(std::size_t max_samples) {
 
 std::vector<std::string> FapReader::faces_gone() { return impl_->core.faces_gone(); }
 WriterLiveliness FapReader::liveliness() { return impl_->core.liveliness(); }
+std::vector<std::string> FapReader::faces_with_several_writers() {
+    return impl_->core.faces_with_several_writers();
+}
 std::uint64_t FapReader::malformed_samples() const { return impl_->malformed; }
 
 }  // namespace fap::transport

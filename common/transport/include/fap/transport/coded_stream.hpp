@@ -58,6 +58,11 @@ public:
     [[nodiscard]] std::vector<CodedSample> take(std::size_t max_samples = 256);
     [[nodiscard]] std::vector<std::string> faces_gone();
     [[nodiscard]] WriterLiveliness liveliness();
+    /// Faces whose samples came from two or more live writers at once (two publishers with
+    /// one face id: their streams merge into one face) since the previous call; each face at
+    /// most once per reader. A writer replaced after it went away does not count. Reflects the
+    /// samples taken so far (take() / wait_for()).
+    [[nodiscard]] std::vector<std::string> faces_with_several_writers();
 
 private:
     struct Impl;

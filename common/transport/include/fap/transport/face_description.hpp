@@ -54,11 +54,16 @@ public:
 
     /// Blocks until a description arrives or a face goes away, or `timeout` passes.
     [[nodiscard]] bool wait_for(std::chrono::milliseconds timeout);
-    /// New descriptions since the previous call. Throws InputError naming the face and field
-    /// for a malformed description (bad FAPU, unknown feature point id, fps <= 0).
+    /// New descriptions since the previous call, oldest first. Throws InputError naming the
+    /// face and field for a malformed description (bad FAPU, unknown feature point id, fps <= 0).
     [[nodiscard]] std::vector<FaceDescription> take();
     /// Faces whose description writer has gone since the previous call.
     [[nodiscard]] std::vector<std::string> faces_gone();
+    /// Faces whose samples came from two or more live writers at once (two publishers with
+    /// one face id: their streams merge into one face) since the previous call; each face at
+    /// most once per reader. A writer replaced after it went away does not count. Reflects the
+    /// samples taken so far (take() / wait_for()).
+    [[nodiscard]] std::vector<std::string> faces_with_several_writers();
 
 private:
     struct Impl;

@@ -71,6 +71,11 @@ public:
     [[nodiscard]] std::vector<std::string> faces_gone();
     /// Alive writers now, and those that appeared / were lost since the previous call.
     [[nodiscard]] WriterLiveliness liveliness();
+    /// Faces whose samples came from two or more live writers at once (two publishers with
+    /// one face id: their streams merge into one face) since the previous call; each face at
+    /// most once per reader. A writer replaced after it went away does not count. Reflects the
+    /// samples taken so far (take() / wait_for()).
+    [[nodiscard]] std::vector<std::string> faces_with_several_writers();
     /// Samples dropped because they violated the wire format (e.g. mask bits beyond FAP 68).
     [[nodiscard]] std::uint64_t malformed_samples() const;
 

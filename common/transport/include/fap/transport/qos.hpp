@@ -55,10 +55,12 @@ inline constexpr std::chrono::milliseconds kMaxBlockingTime{100};
 inline constexpr std::chrono::milliseconds kLivelinessLease{500};
 
 // ---------------------------------------------------------------------------------------------
-// Face description QoS: RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1 on writer and reader. The
-// writer keeps the latest description per face and hands it to every reader that matches
-// later, so a player that starts after the tracker gets it right after discovery (~10 ms on lo).
-// When the writer goes away (clean exit: disposed; crash: lease expiry) the face is gone.
+// Face description QoS: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST 1 on the writer. The writer keeps
+// the latest description per face and hands it to every reader that matches later, so a player
+// that starts after the tracker gets it right after discovery (~10 ms on lo). The reader keeps
+// all (KEEP_ALL) until taken: two writers of one face id (two trackers) both reach it, which is
+// how a tracker hears of the other. When the writer goes away (clean exit: disposed; crash:
+// lease expiry) the face is gone.
 // ---------------------------------------------------------------------------------------------
 
 // ---------------------------------------------------------------------------------------------
