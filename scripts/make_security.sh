@@ -3,7 +3,8 @@
 # Makes a test PKI for DDS Security (`--secure DIR`) with openssl: an identity CA, a permissions CA,
 # one governance document (discovery, liveliness and every fapcast topic encrypted; only
 # authenticated, permitted participants may join) and one directory per participant:
-#   OUT_DIR/tracker   may publish the fapcast topics (a tracker_node --publish)
+#   OUT_DIR/tracker   may publish the fapcast topics and read the face descriptions (a
+#                     tracker_node --publish)
 #   OUT_DIR/player    may subscribe to them (player_node --live); it may not publish
 #   OUT_DIR/mallory   a genuine identity whose genuine permissions let it join the domain but
 #                     deny every fapcast topic
@@ -110,7 +111,10 @@ permissions() {  # who, then the grant's rules on stdin
   echo ' </permissions>'
   echo '</dds>'
 }
-rule allow 'fapcast_*' publish | permissions tracker >"$ca/permissions_tracker.xml"
+# A tracker also reads the face descriptions: that is how it hears of another tracker publishing
+# its face id.
+{ rule allow 'fapcast_*' publish; rule allow 'fapcast_FaceDescription' subscribe; } |
+  permissions tracker >"$ca/permissions_tracker.xml"
 rule allow 'fapcast_*' subscribe | permissions player >"$ca/permissions_player.xml"
 # mallory may join the domain (a topic of its own) but is denied every fapcast topic.
 { rule deny 'fapcast_*' publish subscribe; rule allow 'lobby_*' publish subscribe; } |

@@ -188,6 +188,7 @@ std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
         j["samples_received"] = s.samples_received;
         j["samples_malformed"] = s.samples_malformed;
         j["samples_clamped"] = s.samples_clamped;
+        j["faces_with_several_writers"] = s.faces_with_several_writers;
     }
     j["render_ms_median"] = s.render_ms_median;
     j["render_ms_p99"] = s.render_ms_p99;
@@ -293,6 +294,19 @@ std::pair<int, int> grid_for(std::size_t n) {
     return {cols, std::max(rows, 1)};
 }
 
+// Warns once per face that has two publishers at once; returns how many faces were new.
+std::uint64_t warn_of_faces_with_several_writers(fap::transport::FapReader& reader,
+                                                 const fap::node::Log& log) {
+    const auto faces = reader.faces_with_several_writers();
+    for (const auto& id : faces) {
+        FAP_NODE_LOG(log, Warn,
+                     "face '" << id
+                              << "' has two or more publishers at once: their frames are merged "
+                                 "into one face (each tracker needs its own --face-id)");
+    }
+    return faces.size();
+}
+
 const char* config_name(fap::transport::ConfigSource c) {
     switch (c) {
         case fap::transport::ConfigSource::BuiltinLoopback:
@@ -354,6 +368,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     int repeated = 0;
     std::uint64_t received = 0;
     std::uint64_t clamped = 0;
+    std::uint64_t several_writers = 0;
     while (!fap::node::stop_requested()) {
         const auto now = Clock::now();
         if (now < next_tick) {
@@ -379,6 +394,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             f.frame = sample.frame;
             f.gone = false;
         }
+        several_writers += warn_of_faces_with_several_writers(reader, log);
         for (const auto& id : reader.faces_gone()) {
             if (auto it = faces.find(id); it != faces.end() && !it->second.gone) {
                 it->second.gone = true;
@@ -455,6 +471,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     s.samples_received = received;
     s.samples_malformed = reader.malformed_samples();
     s.samples_clamped = clamped;
+    s.faces_with_several_writers = several_writers;
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
     stats_out.commit_with(*sink, s);
     return s;

@@ -417,4 +417,71 @@ TEST_F(PlayerLive, stats_count_every_received_sample) {
     EXPECT_EQ(stats.at("samples_clamped").get<int>(), 0);
 }
 
+// Issue 11: two publishers of one face id (two trackers started with the same --face-id) merge
+// into one face. The live loop warns once naming the face and counts it in the stats JSON; two
+// faces with a publisher each are not counted.
+TEST_F(PlayerLive, two_publishers_of_one_face_are_warned_once_and_counted) {
+    const auto domain = static_cast<std::uint32_t>(100 + ::getpid() % 100);
+    const fs::path config = fs::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml";
+    const std::string shared = "dup-" + std::to_string(::getpid());
+    const std::string solo_a = "solo-a-" + std::to_string(::getpid());
+    const std::string solo_b = "solo-b-" + std::to_string(::getpid());
+    player::PlayerOptions o;
+    o.live = true;
+    o.domain = static_cast<int>(domain);
+    o.dds_config = config;
+    o.out = dir_ / "dup";
+    o.stats_json = dir_ / "dup.json";
+    o.width = 64;
+    o.height = 48;
+    o.msaa = 0;
+    o.fps = 20.0;
+    o.max_frames = 40;
+    o.progress = false;
+    std::ostringstream out;
+    const fap::node::Log log("player_node", fap::node::LogLevel::Info, out);
+    std::exception_ptr failure;
+    std::thread loop([&] {
+        try {
+            (void)player::run_player(o, log, [](int w, int h, int msaa) {
+                return std::make_unique<player::NullRenderer>(w, h, msaa);
+            });
+        } catch (...) {
+            failure = std::current_exception();
+        }
+    });
+    {
+        // Two trackers: a participant each, one face id shared and one of their own.
+        fap::transport::Participant first(domain, config);
+        fap::transport::Participant second(domain, config);
+        fap::transport::FapWriter first_shared(first, shared);
+        fap::transport::FapWriter second_shared(second, shared);
+        fap::transport::FapWriter first_solo(first, solo_a);
+        fap::transport::FapWriter second_solo(second, solo_b);
+        for (const auto* w : {&first_shared, &second_shared, &first_solo, &second_solo}) {
+            EXPECT_TRUE(w->wait_for_readers(1, 20s)) << "the live loop never subscribed";
+        }
+        fap::FapFrame f;
+        for (int i = 0; i < 10; ++i) {
+            f.frame_number = static_cast<std::uint32_t>(i);
+            for (auto* w : {&first_shared, &second_shared, &first_solo, &second_solo}) {
+                f.set(3, w == &second_shared ? 400 : 0);  // the two streams disagree
+                (void)w->publish(f);
+            }
+            std::this_thread::sleep_for(50ms);
+        }
+    }
+    loop.join();
+    ASSERT_FALSE(failure) << out.str();
+    const auto stats = nlohmann::json::parse(slurp(o.stats_json));
+    EXPECT_EQ(stats.at("faces_with_several_writers").get<int>(), 1) << out.str();
+    const std::string text = out.str();
+    const std::string warning = "face '" + shared + "' has two or more publishers at once";
+    const auto at = text.find(warning);
+    EXPECT_NE(at, std::string::npos) << text;
+    EXPECT_EQ(text.find(warning, at + 1), std::string::npos) << "warned more than once: " << text;
+    EXPECT_EQ(text.find("face '" + solo_a + "' has two"), std::string::npos) << text;
+    EXPECT_EQ(text.find("face '" + solo_b + "' has two"), std::string::npos) << text;
+}
+
 }  // namespace

@@ -18,6 +18,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fap/error.hpp"
@@ -768,6 +769,43 @@ TEST(TrackerNodeBinary, publish_sends_description_and_every_frame_over_loopback)
     EXPECT_DOUBLE_EQ(desc[0].fps, 25);
     EXPECT_GT(desc[0].fapu.es0, 0);
     EXPECT_TRUE(desc[0].neutral.has(fap::fp("3.5")));
+}
+
+// Issue 11: two trackers publishing one --face-id used to merge into one stream without a word.
+// Each of them now warns once naming the face and says so in its stats; trackers with faces of
+// their own (on the same domain, at the same time) do not.
+TEST(TrackerNodeBinary, two_trackers_with_one_face_id_both_warn_and_two_ids_do_not) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 100);  // 4 s with --realtime
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    const std::string domain = std::to_string(150 + ::getpid() % 50);
+    const std::string tag = std::to_string(::getpid());
+    const std::vector<std::string> faces{"twin-" + tag, "twin-" + tag, "solo-a-" + tag,
+                                         "solo-b-" + tag};
+    std::vector<ProcessResult> results(faces.size());
+    std::vector<std::thread> trackers;
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+        trackers.emplace_back([&, i] {
+            results[i] = run(TRACKER_NODE_PATH,
+                             {"--input", video.string(), "--init", (dir / "boxes.json").string(),
+                              "--realtime", "--publish", "--domain", domain, "--face-id", faces[i],
+                              "--stats-json", (dir / (std::to_string(i) + ".json")).string(),
+                              "--log-level", "warn"});
+        });
+    }
+    for (auto& t : trackers) {
+        t.join();
+    }
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+        const auto& r = results[i];
+        ASSERT_EQ(r.code, 0) << r.output;
+        const std::string warning = "another publisher is sending face '" + faces[i] + "' too";
+        const bool shared = i < 2;
+        EXPECT_EQ(r.output.find(warning) != std::string::npos, shared) << faces[i] << r.output;
+        EXPECT_EQ(r.output.find("another publisher"), r.output.rfind("another publisher"))
+                << "warned more than once: " << r.output;
+        EXPECT_EQ(read_json(dir / (std::to_string(i) + ".json")).at("face_id_shared"), shared);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

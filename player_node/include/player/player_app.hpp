@@ -51,7 +51,10 @@ struct RenderStats {
     std::uint64_t samples_received = 0;   ///< live: FAP samples taken from DDS (every face)
     std::uint64_t samples_malformed = 0;  ///< live: dropped by the transport (bad wire format)
     std::uint64_t samples_clamped = 0;    ///< live: had values beyond the FAP table, clamped
-    double render_ms_median = 0;          ///< deform + draw + readback
+    /// live: faces whose samples came from two or more publishers at once (one face id used by
+    /// two trackers: their frames interleave)
+    std::uint64_t faces_with_several_writers = 0;
+    double render_ms_median = 0;  ///< deform + draw + readback
     double render_ms_p99 = 0;
     double frame_ms_median = 0;  ///< render plus encoding/writing the frame
     double wall_s = 0;           ///< whole loop

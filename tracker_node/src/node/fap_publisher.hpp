@@ -36,6 +36,10 @@ public:
     /// Sends one frame; false when a reliable reader held it back too long and it was dropped.
     bool publish(const fap::FapFrame& frame);
     [[nodiscard]] int matched_readers() const;
+    /// True once: the first time a description of this face id from another live publisher
+    /// (a second tracker_node with the same --face-id) has arrived. Never blocks; call it once
+    /// per frame.
+    [[nodiscard]] bool another_publisher_of_face_id();
 
 private:
     struct Impl;

@@ -93,6 +93,7 @@ std::string format_stats_json(const RunStats& s, const std::string& input) {
     j["frames_held"] = s.frames_held;
     j["frames_published"] = s.frames_published;
     j["frames_dropped"] = s.frames_dropped;
+    j["face_id_shared"] = s.face_id_shared;
     j["track_seconds"] = s.track_seconds;
     j["wall_seconds"] = s.wall_seconds;
     j["fps_tracking"] = s.fps_tracking();
@@ -240,6 +241,14 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
                 ++stats.frames_published;
             } else {
                 ++stats.frames_dropped;
+            }
+            if (publisher->another_publisher_of_face_id()) {
+                stats.face_id_shared = true;
+                FAP_NODE_LOG(log, Warn,
+                             "another publisher is sending face '"
+                                     << o.face_id
+                                     << "' too: players merge the two streams into one face "
+                                        "(give each tracker its own --face-id)");
             }
         }
         if (recorder) {

@@ -18,6 +18,7 @@ struct RunStats {
     std::int64_t frames_held = 0;        ///< state Held
     std::int64_t frames_published = 0;
     std::int64_t frames_dropped = 0;  ///< publish() gave up (slow reliable reader)
+    bool face_id_shared = false;      ///< another publisher of our --face-id was heard of
     double track_seconds = 0;         ///< time inside FaceTracker::track + to_faps
     double wall_seconds = 0;          ///< first decoded frame to last output written
     double fps = 0;                   ///< frame rate of the FAP stream
