@@ -162,7 +162,7 @@ std::vector<double> read_accessor(const tinygltf::Model& model, int index, int n
 
 }  // namespace
 
-void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
+std::string format_gltf(const FaceMesh& mesh, bool binary) {
     const std::size_t nv = mesh.vertex_count();
     FAP_REQUIRE(mesh.positions.size() == nv * 3 && mesh.parts.size() == nv,
                 "FaceMesh sizes disagree: positions " << mesh.positions.size() << ", parts "
@@ -252,30 +252,47 @@ void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
     model.scenes.push_back(scene);
     model.defaultScene = 0;
 
-    const bool binary = ends_with_glb(path);
-    // Serialised in memory (buffers embedded), then written through AtomicFile, which checks
-    // every write: tinygltf's own file writer ignores a full disk.
     std::ostringstream bytes;
     tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToStream(&model, bytes, !binary, binary)) {
-        throw fap::InputError("cannot write glTF '" + path.string() + "': serialising failed");
-    }
-    fap::write_file_atomically(path, bytes.str());
+    FAP_REQUIRE(writer.WriteGltfSceneToStream(&model, bytes, !binary, binary),
+                "tinygltf could not serialise a model built in memory");
+    return bytes.str();
 }
 
-FaceMesh load_gltf(const std::filesystem::path& path) {
-    tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    std::string err, warn;
-    if (!std::filesystem::is_regular_file(path)) {
-        fail(path, "no such file");
+void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
+    // Serialised in memory (buffers embedded), then written through AtomicFile, which checks
+    // every write: tinygltf's own file writer ignores a full disk.
+    fap::write_file_atomically(path, format_gltf(mesh, ends_with_glb(path)));
+}
+
+namespace {
+
+// fapcast takes no colours from a glTF: its images are left undecoded.
+bool skip_image(tinygltf::Image* /*image*/, const int /*index*/, std::string* /*err*/,
+                std::string* /*warn*/, int /*req_width*/, int /*req_height*/,
+                const unsigned char* /*bytes*/, int /*size*/, void* /*user*/) {
+    return true;
+}
+
+void skip_images(tinygltf::TinyGLTF& loader) { loader.SetImageLoader(&skip_image, nullptr); }
+
+// A model read from memory names no files: a buffer outside it is an error, never a read. Every
+// name "exists", so that tinygltf asks read_no_file, whose message says why it is refused.
+bool any_file_exists(const std::string& /*path*/, void* /*user*/) { return true; }
+std::string same_path(const std::string& path, void* /*user*/) { return path; }
+bool read_no_file(std::vector<unsigned char>* /*out*/, std::string* err, const std::string& path,
+                  void* /*user*/) {
+    if (err != nullptr) {
+        *err += "'" + path + "' is outside the bytes given (external files are not read)";
     }
-    const bool ok = ends_with_glb(path)
-                            ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
-                            : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
-    if (!ok) {
-        fail(path, "not a valid glTF 2.0 file: " + (err.empty() ? warn : err));
-    }
+    return false;
+}
+bool write_no_file(std::string* /*err*/, const std::string& /*path*/,
+                   const std::vector<unsigned char>& /*bytes*/, void* /*user*/) {
+    return false;
+}
+
+FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::path& path) {
     const tinygltf::Mesh* gm = nullptr;
     for (const auto& m : model.meshes) {
         if (m.extras.IsObject() && m.extras.Has(kFpKey)) {
@@ -462,6 +479,47 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
         compute_normals(mesh.positions, mesh.indices, mesh.normals);
     }
     return mesh;
+}
+
+}  // namespace
+
+FaceMesh load_gltf(const std::filesystem::path& path) {
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    skip_images(loader);
+    std::string err, warn;
+    if (!std::filesystem::is_regular_file(path)) {
+        fail(path, "no such file");
+    }
+    const bool ok = ends_with_glb(path)
+                            ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
+                            : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+    if (!ok) {
+        fail(path, "not a valid glTF 2.0 file: " + (err.empty() ? warn : err));
+    }
+    return face_from_model(model, path);
+}
+
+FaceMesh parse_gltf(std::string_view bytes, const std::string& source) {
+    if (bytes.size() > std::numeric_limits<unsigned int>::max()) {
+        fail(source, std::to_string(bytes.size()) + " bytes are beyond glTF's 4 GiB");
+    }
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    skip_images(loader);
+    loader.SetFsCallbacks({&any_file_exists, &same_path, &read_no_file, &write_no_file, nullptr});
+    std::string err, warn;
+    const auto size = static_cast<unsigned int>(bytes.size());
+    const bool ok =
+            bytes.starts_with("glTF")
+                    ? loader.LoadBinaryFromMemory(
+                              &model, &err, &warn,
+                              reinterpret_cast<const unsigned char*>(bytes.data()), size, "")
+                    : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), size, "");
+    if (!ok) {
+        fail(source, "not a valid glTF 2.0 file: " + (err.empty() ? warn : err));
+    }
+    return face_from_model(model, source);
 }
 
 }  // namespace player

@@ -392,6 +392,46 @@ TEST(Gltf, round_trip_keeps_everything) {
     }
 }
 
+// The from-bytes reader (fuzzing, tests) reads what the writer writes, as load_gltf does, and
+// never a file: a buffer outside the bytes is an error naming the source.
+TEST(Gltf, bytes_read_like_the_file_and_name_no_other_file) {
+    const FaceMesh m = head();
+    for (const bool binary : {true, false}) {
+        const auto path = temp_path(binary ? "bytes.glb" : "bytes.gltf");
+        player::write_gltf(m, path);
+        const FaceMesh from_file = player::load_gltf(path);
+        std::ifstream in(path, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        EXPECT_EQ(bytes, player::format_gltf(m, binary));
+        const FaceMesh r = player::parse_gltf(bytes, "memory");
+        EXPECT_EQ(r.positions, from_file.positions) << binary;
+        EXPECT_EQ(r.indices, from_file.indices) << binary;
+        EXPECT_EQ(r.parts, from_file.parts) << binary;
+        EXPECT_EQ(r.feature_vertex, from_file.feature_vertex) << binary;
+        std::filesystem::remove(path);
+    }
+    // A .gltf whose buffer is a file that exists and holds the right bytes.
+    const auto bin = temp_path("outside.bin");
+    {
+        const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        std::ofstream(bin, std::ios::binary).write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    }
+    const std::string json =
+            R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":")" + bin.string() +
+            R"("}],"bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,)"
+            R"("componentType":5126,"count":3,"type":"VEC3"}],"meshes":[{"primitives":[{)"
+            R"("attributes":{"POSITION":0}}],"extras":{"mpeg4_feature_points":{"3.5":0}}}]})";
+    try {
+        (void)player::parse_gltf(json, "memory");
+        ADD_FAILURE() << "a buffer outside the bytes was read";
+    } catch (const fap::InputError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("glTF 'memory'"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("external files are not read"), std::string::npos) << msg;
+    }
+    std::filesystem::remove(bin);
+}
+
 TEST(Gltf, a_fap_named_morph_target_is_driven_by_its_fap) {
     FaceMesh m = head();
     const auto chin = static_cast<std::size_t>(m.vertex_of(fap::fp("2.1")));
