@@ -35,7 +35,8 @@ TexturePoints parse_texture_points(std::string_view json_text, const std::string
     nlohmann::json doc;
     try {
         doc = nlohmann::json::parse(json_text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
+        // parse_error, and out_of_range for a number beyond a double (1e999)
         fail(source, std::string("not valid JSON: ") + e.what());
     }
     if (!doc.is_object()) {

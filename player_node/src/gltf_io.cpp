@@ -69,14 +69,19 @@ int add_accessor(tinygltf::Model& model, int view, int component, int type, std:
     throw fap::InputError("glTF '" + path.string() + "': " + what);
 }
 
+const tinygltf::Accessor& accessor_at(const tinygltf::Model& model, int index,
+                                      const std::filesystem::path& path, const std::string& what) {
+    if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
+        fail(path, what + ": accessor " + std::to_string(index) + " does not exist");
+    }
+    return model.accessors[static_cast<std::size_t>(index)];
+}
+
 /// Reads accessor `index` as `ncomp` doubles per element (any numeric component type, strided,
 /// normalised integers not rescaled).
 std::vector<double> read_accessor(const tinygltf::Model& model, int index, int ncomp,
                                   const std::filesystem::path& path, const std::string& what) {
-    if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
-        fail(path, what + ": accessor " + std::to_string(index) + " does not exist");
-    }
-    const auto& acc = model.accessors[static_cast<std::size_t>(index)];
+    const auto& acc = accessor_at(model, index, path, what);
     if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != ncomp) {
         fail(path, what + ": expected " + std::to_string(ncomp) + " components per element");
     }
@@ -158,6 +163,20 @@ std::vector<double> read_accessor(const tinygltf::Model& model, int index, int n
         }
     }
     return out;
+}
+
+/// read_accessor for a per-vertex attribute: one element per vertex of the primitive, or an
+/// error (a shorter array would be read past its end by the deformer and renderer).
+std::vector<double> read_vertex_attribute(const tinygltf::Model& model, int index, int ncomp,
+                                          std::size_t vertices, const std::filesystem::path& path,
+                                          const std::string& what) {
+    auto values = read_accessor(model, index, ncomp, path, what);
+    if (values.size() != vertices * static_cast<std::size_t>(ncomp)) {
+        fail(path, what + ": " + std::to_string(values.size() / static_cast<std::size_t>(ncomp)) +
+                           " elements, expected one per vertex (" + std::to_string(vertices) +
+                           ", as POSITION)");
+    }
+    return values;
 }
 
 }  // namespace
@@ -341,7 +360,7 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
         if (pos_it == prim.attributes.end()) {
             fail(path, where + ": no POSITION attribute");
         }
-        if (model.accessors[static_cast<std::size_t>(pos_it->second)].componentType !=
+        if (accessor_at(model, pos_it->second, path, where + " POSITION").componentType !=
             TINYGLTF_COMPONENT_TYPE_FLOAT) {
             fail(path, where + ": POSITION must be float");
         }
@@ -352,7 +371,8 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
             mesh.positions.push_back(static_cast<float>(v));
         }
         if (const auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-            for (const double v : read_accessor(model, it->second, 3, path, where + " NORMAL")) {
+            for (const double v :
+                 read_vertex_attribute(model, it->second, 3, nv, path, where + " NORMAL")) {
                 mesh.normals.push_back(static_cast<float>(v));
             }
         } else {
@@ -361,7 +381,7 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
         if (const auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
             mesh.uvs.resize(base * 2, 0.0f);
             for (const double v :
-                 read_accessor(model, it->second, 2, path, where + " TEXCOORD_0")) {
+                 read_vertex_attribute(model, it->second, 2, nv, path, where + " TEXCOORD_0")) {
                 mesh.uvs.push_back(static_cast<float>(v));
             }
         } else if (!mesh.uvs.empty()) {
@@ -370,14 +390,16 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
         // Missing detail fields paint nothing (-1) on that primitive.
         if (const auto it = prim.attributes.find(kDetailAttr); it != prim.attributes.end()) {
             mesh.detail.resize(base * 2, -1.0f);
-            for (const double v : read_accessor(model, it->second, 2, path, where + " _DETAIL")) {
+            for (const double v :
+                 read_vertex_attribute(model, it->second, 2, nv, path, where + " _DETAIL")) {
                 mesh.detail.push_back(static_cast<float>(v));
             }
         } else if (!mesh.detail.empty()) {
             mesh.detail.resize(mesh.positions.size() / 3 * 2, -1.0f);
         }
         if (const auto it = prim.attributes.find(kPartAttr); it != prim.attributes.end()) {
-            for (const double v : read_accessor(model, it->second, 1, path, where + " _PART")) {
+            for (const double v :
+                 read_vertex_attribute(model, it->second, 1, nv, path, where + " _PART")) {
                 const auto k = static_cast<long>(v);
                 if (!part_map.empty()) {
                     if (k < 0 || k >= static_cast<long>(part_map.size())) {
@@ -428,7 +450,7 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
             deltas.resize(base * 3, 0.0f);
             if (const auto it = prim.targets[t].find("POSITION"); it != prim.targets[t].end()) {
                 for (const double v :
-                     read_accessor(model, it->second, 3, path, where + " target")) {
+                     read_vertex_attribute(model, it->second, 3, nv, path, where + " target")) {
                     deltas.push_back(static_cast<float>(v));
                 }
             }

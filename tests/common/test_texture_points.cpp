@@ -42,6 +42,8 @@ TEST(TexturePoints, rejects_bad_documents_with_the_source_and_key) {
               std::string::npos);
     EXPECT_NE(message(R"({"width": 10, "height": 10, "points": {"3.5": [11, 1]}})").find("outside"),
               std::string::npos);
+    // Found by fuzz_texture_points: nlohmann's out_of_range (not a parse_error) escaped.
+    EXPECT_NE(message(R"({"width": 1e999})").find("pts.json: not valid JSON"), std::string::npos);
 }
 
 }  // namespace

@@ -483,6 +483,38 @@ TEST(Gltf, a_huge_accessor_count_is_an_input_error_not_an_allocation) {
     std::filesystem::remove(path);
 }
 
+// Found by fuzz_gltf: an attribute with fewer elements than POSITION was accepted (the renderer
+// then read past its end), and a POSITION naming no accessor was read out of bounds.
+TEST(Gltf, attributes_must_have_one_element_per_vertex_and_accessors_must_exist) {
+    std::string json = player::format_gltf(head(), false);
+    // The first accessor is POSITION's: one vertex fewer than NORMAL and the others have.
+    const auto count = json.find("\"count\": ");
+    ASSERT_NE(count, std::string::npos);
+    const std::size_t end = json.find_first_not_of("0123456789", count + 9);
+    const long n = std::stol(json.substr(count + 9, end - (count + 9)));
+    json.replace(count + 9, end - (count + 9), std::to_string(n - 1));
+    try {
+        (void)player::parse_gltf(json, "short.gltf");
+        ADD_FAILURE() << "a mesh with one vertex fewer than its normals was accepted";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("NORMAL: " + std::to_string(n) +
+                                             " elements, expected one per vertex"),
+                  std::string::npos)
+                << e.what();
+    }
+    const std::string first = "\"POSITION\": 0";
+    const auto position = json.find(first);
+    ASSERT_NE(position, std::string::npos);
+    json.replace(position, first.size(), "\"POSITION\": 99");
+    try {
+        (void)player::parse_gltf(json, "missing.gltf");
+        ADD_FAILURE() << "POSITION naming no accessor was accepted";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("accessor 99 does not exist"), std::string::npos)
+                << e.what();
+    }
+}
+
 TEST(Gltf, a_file_without_the_feature_point_map_is_rejected_by_name) {
     FaceMesh m;
     m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};

@@ -591,6 +591,9 @@ TEST(InitBoxes, clear_errors_for_bad_json) {
         "mouth":[128,152,64,40]})";
     EXPECT_NE(message(swapped).find("left_pupil must be right of right_pupil"), std::string::npos);
     EXPECT_NE(message(R"({"version":2})").find("unsupported version"), std::string::npos);
+    // Found by fuzz_init_boxes: a number beyond a double escaped as nlohmann's out_of_range.
+    EXPECT_NE(message(R"({"nose":[1e999,0,1,1]})").find("boxes.json': malformed JSON"),
+              std::string::npos);
     EXPECT_THROW((void)load_init_boxes("/nonexistent/boxes.json"), fap::InputError);
 }
 

@@ -126,6 +126,8 @@ InitBoxes parse_init_boxes(const std::string& text, const std::string& source) {
     } catch (const json::parse_error& e) {
         throw fap::InputError("init boxes '" + source + "': malformed JSON at byte " +
                               std::to_string(e.byte) + ": " + e.what());
+    } catch (const json::exception& e) {  // out_of_range: a number beyond a double (1e999)
+        throw fap::InputError("init boxes '" + source + "': malformed JSON: " + e.what());
     }
     if (!root.is_object()) {
         throw fap::InputError("init boxes '" + source + "': expected a JSON object, got " +
