@@ -5,8 +5,10 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -67,6 +69,21 @@ int add_accessor(tinygltf::Model& model, int view, int component, int type, std:
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
     throw fap::InputError("glTF '" + path.string() + "': " + what);
+}
+
+/// `v` as an index below `limit`; nullopt for NaN, a fraction, a negative or a too large value
+/// (which a cast to an integer would make undefined).
+std::optional<std::size_t> whole_below(double v, std::size_t limit) {
+    if (!(v >= 0 && v < static_cast<double>(limit)) || v != std::floor(v)) {
+        return std::nullopt;
+    }
+    return static_cast<std::size_t>(v);
+}
+
+std::string number(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
 }
 
 const tinygltf::Accessor& accessor_at(const tinygltf::Model& model, int index,
@@ -400,32 +417,41 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
         if (const auto it = prim.attributes.find(kPartAttr); it != prim.attributes.end()) {
             for (const double v :
                  read_vertex_attribute(model, it->second, 1, nv, path, where + " _PART")) {
-                const auto k = static_cast<long>(v);
                 if (!part_map.empty()) {
-                    if (k < 0 || k >= static_cast<long>(part_map.size())) {
-                        fail(path, where + ": _PART value " + std::to_string(k) +
-                                           " has no entry in " + kPartsKey);
+                    const auto k = whole_below(v, part_map.size());
+                    if (!k) {
+                        fail(path, where + ": _PART value " + number(v) + " has no entry in " +
+                                           kPartsKey);
                     }
-                    mesh.parts.push_back(part_map[static_cast<std::size_t>(k)]);
+                    mesh.parts.push_back(part_map[*k]);
                 } else {
-                    if (k < 0 || k >= kNumParts) {
-                        fail(path, where + ": _PART value " + std::to_string(k) + " out of 0.." +
+                    const auto k = whole_below(v, kNumParts);
+                    if (!k) {
+                        fail(path, where + ": _PART value " + number(v) + " out of 0.." +
                                            std::to_string(kNumParts - 1));
                     }
-                    mesh.parts.push_back(static_cast<Part>(k));
+                    mesh.parts.push_back(static_cast<Part>(*k));
                 }
             }
         } else {
             mesh.parts.resize(mesh.positions.size() / 3, Part::Skin);
         }
         if (prim.indices >= 0) {
+            const int type =
+                    accessor_at(model, prim.indices, path, where + " indices").componentType;
+            if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+                fail(path, where + ": indices of component type " + std::to_string(type) +
+                                   ", expected unsigned integers (5121, 5123 or 5125)");
+            }
             for (const double v : read_accessor(model, prim.indices, 1, path, where + " indices")) {
-                if (v < 0 || v >= static_cast<double>(nv)) {
-                    fail(path, where + ": index " + std::to_string(static_cast<long>(v)) +
-                                       " out of range (" + std::to_string(nv) + " vertices)");
+                const auto i = whole_below(v, nv);
+                if (!i) {
+                    fail(path, where + ": index " + number(v) + " out of range (" +
+                                       std::to_string(nv) + " vertices)");
                 }
-                mesh.indices.push_back(
-                        static_cast<std::uint32_t>(base + static_cast<std::size_t>(v)));
+                mesh.indices.push_back(static_cast<std::uint32_t>(base + *i));
             }
         } else {
             for (std::size_t i = 0; i < nv; ++i) {
@@ -477,13 +503,13 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
         if (!v.IsNumber()) {
             fail(path, std::string(kFpKey) + "." + key + " must be a vertex index");
         }
-        const long idx = v.IsInt() ? v.Get<int>() : static_cast<long>(v.GetNumberAsDouble());
-        if (idx < 0 || idx >= nvert) {
-            fail(path, std::string(kFpKey) + "." + key + " = " + std::to_string(idx) +
+        const auto idx = whole_below(v.GetNumberAsDouble(), mesh.vertex_count());
+        if (!idx) {
+            fail(path, std::string(kFpKey) + "." + key + " = " + number(v.GetNumberAsDouble()) +
                                " is not a vertex index (0.." + std::to_string(nvert - 1) + ")");
         }
         mesh.feature_vertex[static_cast<std::size_t>(*fap::feature_point_index(*id))] =
-                static_cast<std::int32_t>(idx);
+                static_cast<std::int32_t>(*idx);
     }
     std::string missing;
     for (const char* id : {"3.1", "3.3", "3.5", "3.6", "9.15", "2.2", "8.3", "8.4"}) {
