@@ -99,6 +99,10 @@ std::optional<long long> parse_integer(std::string_view t) {
     return v;
 }
 
+// What a header's version may be: a number such as 2.1, of at most this many characters; the
+// reader and the writer hold to the same rule, so whatever is read can be written again.
+constexpr std::size_t kMaxVersionLength = 32;
+
 std::optional<double> parse_real(std::string_view t) {
     if (!t.empty() && t.front() == '+') {
         t.remove_prefix(1);
@@ -147,8 +151,11 @@ private:
             fail("expected header 'version name fps nframes' (4 fields), found " +
                  std::to_string(tokens_.size()) + " field(s)");
         }
-        if (!parse_real(tokens_[0])) {
-            fail("expected a numeric version such as 2.1 as the first header field, found " +
+        if (tokens_[0].size() > kMaxVersionLength || !parse_real(tokens_[0])) {
+            fail("expected a numeric version such as 2.1 (at most " +
+                 std::to_string(kMaxVersionLength) +
+                 " characters) as the first header field, "
+                 "found " +
                  quoted(tokens_[0]));
         }
         anim.version = std::string(tokens_[0]);
@@ -359,7 +366,8 @@ constexpr std::string_view kPartialMark =
 }  // namespace
 
 void check_fap_header(const FapAnimation& anim, const std::string& source) {
-    if (!anim.version.empty() && (anim.version.size() > 32 || !parse_real(anim.version))) {
+    if (!anim.version.empty() &&
+        (anim.version.size() > kMaxVersionLength || !parse_real(anim.version))) {
         throw InputError(source + ": version '" + anim.version +
                          "' is not a number such as 2.1, which a .fap header needs");
     }

@@ -217,6 +217,9 @@ TEST(FapFile, malformed_input_is_rejected_with_file_and_line) {
             {"only comments", "# nothing\n# here\n", 3, "empty file"},
             {"header too short", "2.1 name 25\n", 1, "4 fields"},
             {"version not a number", "v2 name 25 1\n" + m3 + "\n0 1\n", 1, "version"},
+            // Found by fuzz_fap_reader: read, then refused by the writer (format_fap).
+            {"version of 33 characters", std::string(33, '1') + " name 25 1\n" + m3 + "\n0 1\n", 1,
+             "at most 32 characters"},
             {"fps not a number", "2.1 name fast 1\n", 1, "fps"},
             {"fps zero", "2.1 name 0 1\n", 1, "fps"},
             {"negative frame count", "2.1 name 25 -1\n", 1, "frame count"},
