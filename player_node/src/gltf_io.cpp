@@ -71,6 +71,13 @@ int add_accessor(tinygltf::Model& model, int view, int component, int type, std:
     throw fap::InputError("glTF '" + path.string() + "': " + what);
 }
 
+// What a face model may hold in all, checked from the accessors' counts before anything is read,
+// so that a file of a few hundred bytes (accessors without a buffer read as zeros) cannot make the
+// player allocate gigabytes. The default head has about 7k vertices and 12.5k triangles.
+constexpr std::size_t kMaxVertices = 1U << 20;        // every primitive together
+constexpr std::size_t kMaxIndices = 3U << 22;         // 4M triangles
+constexpr std::size_t kMaxTargetVertices = 1U << 24;  // morph targets x vertices
+
 /// `v` as an index below `limit`; nullopt for NaN, a fraction, a negative or a too large value
 /// (which a cast to an integer would make undefined).
 std::optional<std::size_t> whole_below(double v, std::size_t limit) {
@@ -381,6 +388,19 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
             TINYGLTF_COMPONENT_TYPE_FLOAT) {
             fail(path, where + ": POSITION must be float");
         }
+        const std::size_t vertices =
+                mesh.vertex_count() + accessor_at(model, pos_it->second, path, where).count;
+        if (vertices > kMaxVertices) {
+            fail(path, where + ": " + std::to_string(vertices) + " vertices in all, beyond the " +
+                               std::to_string(kMaxVertices) + " a face model may have");
+        }
+        const std::size_t targets = std::max(mesh.morph_targets.size(), prim.targets.size());
+        if (targets * vertices > kMaxTargetVertices) {
+            fail(path, where + ": " + std::to_string(targets) + " morph targets of " +
+                               std::to_string(vertices) + " vertices, beyond the " +
+                               std::to_string(kMaxTargetVertices) +
+                               " target vertices a face model may have");
+        }
         const auto pos = read_accessor(model, pos_it->second, 3, path, where + " POSITION");
         const std::size_t base = mesh.vertex_count();
         const std::size_t nv = pos.size() / 3;
@@ -444,6 +464,12 @@ FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::pa
                 type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
                 fail(path, where + ": indices of component type " + std::to_string(type) +
                                    ", expected unsigned integers (5121, 5123 or 5125)");
+            }
+            const std::size_t indices =
+                    mesh.indices.size() + accessor_at(model, prim.indices, path, where).count;
+            if (indices > kMaxIndices) {
+                fail(path, where + ": " + std::to_string(indices) + " indices in all, beyond the " +
+                                   std::to_string(kMaxIndices) + " a face model may have");
             }
             for (const double v : read_accessor(model, prim.indices, 1, path, where + " indices")) {
                 const auto i = whole_below(v, nv);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -479,8 +480,33 @@ TEST(Gltf, a_huge_accessor_count_is_an_input_error_not_an_allocation) {
     std::ofstream(path) << text;
     const std::string msg = gltf_load_error(path);
     EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("accessor count 2000000000"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("2000000000 vertices in all"), std::string::npos) << msg;
     std::filesystem::remove(path);
+}
+
+// A 400-byte file whose four primitives share one accessor of 16M vertices without a buffer (read
+// as zeros) made the player allocate 2.3 GB and take 73 s: the totals of a face are bounded from
+// the accessors' counts, before anything is read.
+TEST(Gltf, a_tiny_file_cannot_claim_millions_of_vertices) {
+    const std::string map =
+            R"("extras":{"mpeg4_feature_points":{"3.1":0,"3.3":0,"3.5":0,"3.6":1,"9.15":2,)"
+            R"("2.2":3,"8.3":4,"8.4":5}})";
+    const std::string zeros =
+            R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":16777215,)"
+            R"("type":"VEC3"}],"meshes":[{"primitives":[{"attributes":{"POSITION":0}},)"
+            R"({"attributes":{"POSITION":0}},{"attributes":{"POSITION":0}},)"
+            R"({"attributes":{"POSITION":0}}],)" +
+            map + "}]}";
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        (void)player::parse_gltf(zeros, "zeros.gltf");
+        ADD_FAILURE() << "accepted 64M vertices";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("16777215 vertices in all, beyond the 1048576"),
+                  std::string::npos)
+                << e.what();
+    }
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
 }
 
 // Found by fuzz_gltf: an attribute with fewer elements than POSITION was accepted (the renderer
