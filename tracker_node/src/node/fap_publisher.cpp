@@ -15,8 +15,8 @@ namespace {
 fap::transport::FaceDescriptionReader watch_face_id(fap::transport::Participant& participant,
                                                     const std::string& face_id) {
     try {
-        return fap::transport::FaceDescriptionReader(
-                participant, {fap::transport::Delivery::Reliable, face_id});
+        return fap::transport::FaceDescriptionReader(participant,
+                                                     {fap::transport::Delivery::Reliable, face_id});
     } catch (const fap::transport::TransportError& e) {
         if (!participant.secure()) {
             throw;
