@@ -5,8 +5,10 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -69,14 +71,41 @@ int add_accessor(tinygltf::Model& model, int view, int component, int type, std:
     throw fap::InputError("glTF '" + path.string() + "': " + what);
 }
 
+// What a face model may hold in all, checked from the accessors' counts before anything is read,
+// so that a file of a few hundred bytes (accessors without a buffer read as zeros) cannot make the
+// player allocate gigabytes. The default head has about 7k vertices and 12.5k triangles.
+constexpr std::size_t kMaxVertices = 1U << 20;        // every primitive together
+constexpr std::size_t kMaxIndices = 3U << 22;         // 4M triangles
+constexpr std::size_t kMaxTargetVertices = 1U << 24;  // morph targets x vertices
+
+/// `v` as an index below `limit`; nullopt for NaN, a fraction, a negative or a too large value
+/// (which a cast to an integer would make undefined).
+std::optional<std::size_t> whole_below(double v, std::size_t limit) {
+    if (!(v >= 0 && v < static_cast<double>(limit)) || v != std::floor(v)) {
+        return std::nullopt;
+    }
+    return static_cast<std::size_t>(v);
+}
+
+std::string number(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
+const tinygltf::Accessor& accessor_at(const tinygltf::Model& model, int index,
+                                      const std::filesystem::path& path, const std::string& what) {
+    if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
+        fail(path, what + ": accessor " + std::to_string(index) + " does not exist");
+    }
+    return model.accessors[static_cast<std::size_t>(index)];
+}
+
 /// Reads accessor `index` as `ncomp` doubles per element (any numeric component type, strided,
 /// normalised integers not rescaled).
 std::vector<double> read_accessor(const tinygltf::Model& model, int index, int ncomp,
                                   const std::filesystem::path& path, const std::string& what) {
-    if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
-        fail(path, what + ": accessor " + std::to_string(index) + " does not exist");
-    }
-    const auto& acc = model.accessors[static_cast<std::size_t>(index)];
+    const auto& acc = accessor_at(model, index, path, what);
     if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != ncomp) {
         fail(path, what + ": expected " + std::to_string(ncomp) + " components per element");
     }
@@ -160,9 +189,23 @@ std::vector<double> read_accessor(const tinygltf::Model& model, int index, int n
     return out;
 }
 
+/// read_accessor for a per-vertex attribute: one element per vertex of the primitive, or an
+/// error (a shorter array would be read past its end by the deformer and renderer).
+std::vector<double> read_vertex_attribute(const tinygltf::Model& model, int index, int ncomp,
+                                          std::size_t vertices, const std::filesystem::path& path,
+                                          const std::string& what) {
+    auto values = read_accessor(model, index, ncomp, path, what);
+    if (values.size() != vertices * static_cast<std::size_t>(ncomp)) {
+        fail(path, what + ": " + std::to_string(values.size() / static_cast<std::size_t>(ncomp)) +
+                           " elements, expected one per vertex (" + std::to_string(vertices) +
+                           ", as POSITION)");
+    }
+    return values;
+}
+
 }  // namespace
 
-void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
+std::string format_gltf(const FaceMesh& mesh, bool binary) {
     const std::size_t nv = mesh.vertex_count();
     FAP_REQUIRE(mesh.positions.size() == nv * 3 && mesh.parts.size() == nv,
                 "FaceMesh sizes disagree: positions " << mesh.positions.size() << ", parts "
@@ -252,30 +295,47 @@ void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
     model.scenes.push_back(scene);
     model.defaultScene = 0;
 
-    const bool binary = ends_with_glb(path);
-    // Serialised in memory (buffers embedded), then written through AtomicFile, which checks
-    // every write: tinygltf's own file writer ignores a full disk.
     std::ostringstream bytes;
     tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToStream(&model, bytes, !binary, binary)) {
-        throw fap::InputError("cannot write glTF '" + path.string() + "': serialising failed");
-    }
-    fap::write_file_atomically(path, bytes.str());
+    FAP_REQUIRE(writer.WriteGltfSceneToStream(&model, bytes, !binary, binary),
+                "tinygltf could not serialise a model built in memory");
+    return bytes.str();
 }
 
-FaceMesh load_gltf(const std::filesystem::path& path) {
-    tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    std::string err, warn;
-    if (!std::filesystem::is_regular_file(path)) {
-        fail(path, "no such file");
+void write_gltf(const FaceMesh& mesh, const std::filesystem::path& path) {
+    // Serialised in memory (buffers embedded), then written through AtomicFile, which checks
+    // every write: tinygltf's own file writer ignores a full disk.
+    fap::write_file_atomically(path, format_gltf(mesh, ends_with_glb(path)));
+}
+
+namespace {
+
+// fapcast takes no colours from a glTF: its images are left undecoded.
+bool skip_image(tinygltf::Image* /*image*/, const int /*index*/, std::string* /*err*/,
+                std::string* /*warn*/, int /*req_width*/, int /*req_height*/,
+                const unsigned char* /*bytes*/, int /*size*/, void* /*user*/) {
+    return true;
+}
+
+void skip_images(tinygltf::TinyGLTF& loader) { loader.SetImageLoader(&skip_image, nullptr); }
+
+// A model read from memory names no files: a buffer outside it is an error, never a read. Every
+// name "exists", so that tinygltf asks read_no_file, whose message says why it is refused.
+bool any_file_exists(const std::string& /*path*/, void* /*user*/) { return true; }
+std::string same_path(const std::string& path, void* /*user*/) { return path; }
+bool read_no_file(std::vector<unsigned char>* /*out*/, std::string* err, const std::string& path,
+                  void* /*user*/) {
+    if (err != nullptr) {
+        *err += "'" + path + "' is outside the bytes given (external files are not read)";
     }
-    const bool ok = ends_with_glb(path)
-                            ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
-                            : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
-    if (!ok) {
-        fail(path, "not a valid glTF 2.0 file: " + (err.empty() ? warn : err));
-    }
+    return false;
+}
+bool write_no_file(std::string* /*err*/, const std::string& /*path*/,
+                   const std::vector<unsigned char>& /*bytes*/, void* /*user*/) {
+    return false;
+}
+
+FaceMesh face_from_model(const tinygltf::Model& model, const std::filesystem::path& path) {
     const tinygltf::Mesh* gm = nullptr;
     for (const auto& m : model.meshes) {
         if (m.extras.IsObject() && m.extras.Has(kFpKey)) {
@@ -324,9 +384,22 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
         if (pos_it == prim.attributes.end()) {
             fail(path, where + ": no POSITION attribute");
         }
-        if (model.accessors[static_cast<std::size_t>(pos_it->second)].componentType !=
+        if (accessor_at(model, pos_it->second, path, where + " POSITION").componentType !=
             TINYGLTF_COMPONENT_TYPE_FLOAT) {
             fail(path, where + ": POSITION must be float");
+        }
+        const std::size_t vertices =
+                mesh.vertex_count() + accessor_at(model, pos_it->second, path, where).count;
+        if (vertices > kMaxVertices) {
+            fail(path, where + ": " + std::to_string(vertices) + " vertices in all, beyond the " +
+                               std::to_string(kMaxVertices) + " a face model may have");
+        }
+        const std::size_t targets = std::max(mesh.morph_targets.size(), prim.targets.size());
+        if (targets * vertices > kMaxTargetVertices) {
+            fail(path, where + ": " + std::to_string(targets) + " morph targets of " +
+                               std::to_string(vertices) + " vertices, beyond the " +
+                               std::to_string(kMaxTargetVertices) +
+                               " target vertices a face model may have");
         }
         const auto pos = read_accessor(model, pos_it->second, 3, path, where + " POSITION");
         const std::size_t base = mesh.vertex_count();
@@ -335,7 +408,8 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
             mesh.positions.push_back(static_cast<float>(v));
         }
         if (const auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-            for (const double v : read_accessor(model, it->second, 3, path, where + " NORMAL")) {
+            for (const double v :
+                 read_vertex_attribute(model, it->second, 3, nv, path, where + " NORMAL")) {
                 mesh.normals.push_back(static_cast<float>(v));
             }
         } else {
@@ -344,7 +418,7 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
         if (const auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
             mesh.uvs.resize(base * 2, 0.0f);
             for (const double v :
-                 read_accessor(model, it->second, 2, path, where + " TEXCOORD_0")) {
+                 read_vertex_attribute(model, it->second, 2, nv, path, where + " TEXCOORD_0")) {
                 mesh.uvs.push_back(static_cast<float>(v));
             }
         } else if (!mesh.uvs.empty()) {
@@ -353,40 +427,57 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
         // Missing detail fields paint nothing (-1) on that primitive.
         if (const auto it = prim.attributes.find(kDetailAttr); it != prim.attributes.end()) {
             mesh.detail.resize(base * 2, -1.0f);
-            for (const double v : read_accessor(model, it->second, 2, path, where + " _DETAIL")) {
+            for (const double v :
+                 read_vertex_attribute(model, it->second, 2, nv, path, where + " _DETAIL")) {
                 mesh.detail.push_back(static_cast<float>(v));
             }
         } else if (!mesh.detail.empty()) {
             mesh.detail.resize(mesh.positions.size() / 3 * 2, -1.0f);
         }
         if (const auto it = prim.attributes.find(kPartAttr); it != prim.attributes.end()) {
-            for (const double v : read_accessor(model, it->second, 1, path, where + " _PART")) {
-                const auto k = static_cast<long>(v);
+            for (const double v :
+                 read_vertex_attribute(model, it->second, 1, nv, path, where + " _PART")) {
                 if (!part_map.empty()) {
-                    if (k < 0 || k >= static_cast<long>(part_map.size())) {
-                        fail(path, where + ": _PART value " + std::to_string(k) +
-                                           " has no entry in " + kPartsKey);
+                    const auto k = whole_below(v, part_map.size());
+                    if (!k) {
+                        fail(path, where + ": _PART value " + number(v) + " has no entry in " +
+                                           kPartsKey);
                     }
-                    mesh.parts.push_back(part_map[static_cast<std::size_t>(k)]);
+                    mesh.parts.push_back(part_map[*k]);
                 } else {
-                    if (k < 0 || k >= kNumParts) {
-                        fail(path, where + ": _PART value " + std::to_string(k) + " out of 0.." +
+                    const auto k = whole_below(v, kNumParts);
+                    if (!k) {
+                        fail(path, where + ": _PART value " + number(v) + " out of 0.." +
                                            std::to_string(kNumParts - 1));
                     }
-                    mesh.parts.push_back(static_cast<Part>(k));
+                    mesh.parts.push_back(static_cast<Part>(*k));
                 }
             }
         } else {
             mesh.parts.resize(mesh.positions.size() / 3, Part::Skin);
         }
         if (prim.indices >= 0) {
+            const int type =
+                    accessor_at(model, prim.indices, path, where + " indices").componentType;
+            if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+                fail(path, where + ": indices of component type " + std::to_string(type) +
+                                   ", expected unsigned integers (5121, 5123 or 5125)");
+            }
+            const std::size_t indices =
+                    mesh.indices.size() + accessor_at(model, prim.indices, path, where).count;
+            if (indices > kMaxIndices) {
+                fail(path, where + ": " + std::to_string(indices) + " indices in all, beyond the " +
+                                   std::to_string(kMaxIndices) + " a face model may have");
+            }
             for (const double v : read_accessor(model, prim.indices, 1, path, where + " indices")) {
-                if (v < 0 || v >= static_cast<double>(nv)) {
-                    fail(path, where + ": index " + std::to_string(static_cast<long>(v)) +
-                                       " out of range (" + std::to_string(nv) + " vertices)");
+                const auto i = whole_below(v, nv);
+                if (!i) {
+                    fail(path, where + ": index " + number(v) + " out of range (" +
+                                       std::to_string(nv) + " vertices)");
                 }
-                mesh.indices.push_back(
-                        static_cast<std::uint32_t>(base + static_cast<std::size_t>(v)));
+                mesh.indices.push_back(static_cast<std::uint32_t>(base + *i));
             }
         } else {
             for (std::size_t i = 0; i < nv; ++i) {
@@ -411,7 +502,7 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
             deltas.resize(base * 3, 0.0f);
             if (const auto it = prim.targets[t].find("POSITION"); it != prim.targets[t].end()) {
                 for (const double v :
-                     read_accessor(model, it->second, 3, path, where + " target")) {
+                     read_vertex_attribute(model, it->second, 3, nv, path, where + " target")) {
                     deltas.push_back(static_cast<float>(v));
                 }
             }
@@ -438,13 +529,13 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
         if (!v.IsNumber()) {
             fail(path, std::string(kFpKey) + "." + key + " must be a vertex index");
         }
-        const long idx = v.IsInt() ? v.Get<int>() : static_cast<long>(v.GetNumberAsDouble());
-        if (idx < 0 || idx >= nvert) {
-            fail(path, std::string(kFpKey) + "." + key + " = " + std::to_string(idx) +
+        const auto idx = whole_below(v.GetNumberAsDouble(), mesh.vertex_count());
+        if (!idx) {
+            fail(path, std::string(kFpKey) + "." + key + " = " + number(v.GetNumberAsDouble()) +
                                " is not a vertex index (0.." + std::to_string(nvert - 1) + ")");
         }
         mesh.feature_vertex[static_cast<std::size_t>(*fap::feature_point_index(*id))] =
-                static_cast<std::int32_t>(idx);
+                static_cast<std::int32_t>(*idx);
     }
     std::string missing;
     for (const char* id : {"3.1", "3.3", "3.5", "3.6", "9.15", "2.2", "8.3", "8.4"}) {
@@ -462,6 +553,47 @@ FaceMesh load_gltf(const std::filesystem::path& path) {
         compute_normals(mesh.positions, mesh.indices, mesh.normals);
     }
     return mesh;
+}
+
+}  // namespace
+
+FaceMesh load_gltf(const std::filesystem::path& path) {
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    skip_images(loader);
+    std::string err, warn;
+    if (!std::filesystem::is_regular_file(path)) {
+        fail(path, "no such file");
+    }
+    const bool ok = ends_with_glb(path)
+                            ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
+                            : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+    if (!ok) {
+        fail(path, "not a valid glTF 2.0 file: " + (err.empty() ? warn : err));
+    }
+    return face_from_model(model, path);
+}
+
+FaceMesh parse_gltf(std::string_view bytes, const std::string& source) {
+    if (bytes.size() > std::numeric_limits<unsigned int>::max()) {
+        fail(source, std::to_string(bytes.size()) + " bytes are beyond glTF's 4 GiB");
+    }
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    skip_images(loader);
+    loader.SetFsCallbacks({&any_file_exists, &same_path, &read_no_file, &write_no_file, nullptr});
+    std::string err, warn;
+    const auto size = static_cast<unsigned int>(bytes.size());
+    const bool ok =
+            bytes.starts_with("glTF")
+                    ? loader.LoadBinaryFromMemory(
+                              &model, &err, &warn,
+                              reinterpret_cast<const unsigned char*>(bytes.data()), size, "")
+                    : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), size, "");
+    if (!ok) {
+        fail(source, "not a valid glTF 2.0 file: " + (err.empty() ? warn : err));
+    }
+    return face_from_model(model, source);
 }
 
 }  // namespace player

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -392,6 +393,46 @@ TEST(Gltf, round_trip_keeps_everything) {
     }
 }
 
+// The from-bytes reader (fuzzing, tests) reads what the writer writes, as load_gltf does, and
+// never a file: a buffer outside the bytes is an error naming the source.
+TEST(Gltf, bytes_read_like_the_file_and_name_no_other_file) {
+    const FaceMesh m = head();
+    for (const bool binary : {true, false}) {
+        const auto path = temp_path(binary ? "bytes.glb" : "bytes.gltf");
+        player::write_gltf(m, path);
+        const FaceMesh from_file = player::load_gltf(path);
+        std::ifstream in(path, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        EXPECT_EQ(bytes, player::format_gltf(m, binary));
+        const FaceMesh r = player::parse_gltf(bytes, "memory");
+        EXPECT_EQ(r.positions, from_file.positions) << binary;
+        EXPECT_EQ(r.indices, from_file.indices) << binary;
+        EXPECT_EQ(r.parts, from_file.parts) << binary;
+        EXPECT_EQ(r.feature_vertex, from_file.feature_vertex) << binary;
+        std::filesystem::remove(path);
+    }
+    // A .gltf whose buffer is a file that exists and holds the right bytes.
+    const auto bin = temp_path("outside.bin");
+    {
+        const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        std::ofstream(bin, std::ios::binary).write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    }
+    const std::string json =
+            R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":")" + bin.string() +
+            R"("}],"bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,)"
+            R"("componentType":5126,"count":3,"type":"VEC3"}],"meshes":[{"primitives":[{)"
+            R"("attributes":{"POSITION":0}}],"extras":{"mpeg4_feature_points":{"3.5":0}}}]})";
+    try {
+        (void)player::parse_gltf(json, "memory");
+        ADD_FAILURE() << "a buffer outside the bytes was read";
+    } catch (const fap::InputError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("glTF 'memory'"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("external files are not read"), std::string::npos) << msg;
+    }
+    std::filesystem::remove(bin);
+}
+
 TEST(Gltf, a_fap_named_morph_target_is_driven_by_its_fap) {
     FaceMesh m = head();
     const auto chin = static_cast<std::size_t>(m.vertex_of(fap::fp("2.1")));
@@ -439,8 +480,65 @@ TEST(Gltf, a_huge_accessor_count_is_an_input_error_not_an_allocation) {
     std::ofstream(path) << text;
     const std::string msg = gltf_load_error(path);
     EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("accessor count 2000000000"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("2000000000 vertices in all"), std::string::npos) << msg;
     std::filesystem::remove(path);
+}
+
+// A 400-byte file whose four primitives share one accessor of 16M vertices without a buffer (read
+// as zeros) made the player allocate 2.3 GB and take 73 s: the totals of a face are bounded from
+// the accessors' counts, before anything is read.
+TEST(Gltf, a_tiny_file_cannot_claim_millions_of_vertices) {
+    const std::string map =
+            R"("extras":{"mpeg4_feature_points":{"3.1":0,"3.3":0,"3.5":0,"3.6":1,"9.15":2,)"
+            R"("2.2":3,"8.3":4,"8.4":5}})";
+    const std::string zeros =
+            R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":16777215,)"
+            R"("type":"VEC3"}],"meshes":[{"primitives":[{"attributes":{"POSITION":0}},)"
+            R"({"attributes":{"POSITION":0}},{"attributes":{"POSITION":0}},)"
+            R"({"attributes":{"POSITION":0}}],)" +
+            map + "}]}";
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        (void)player::parse_gltf(zeros, "zeros.gltf");
+        ADD_FAILURE() << "accepted 64M vertices";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("16777215 vertices in all, beyond the 1048576"),
+                  std::string::npos)
+                << e.what();
+    }
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+}
+
+// Found by fuzz_gltf: an attribute with fewer elements than POSITION was accepted (the renderer
+// then read past its end), and a POSITION naming no accessor was read out of bounds.
+TEST(Gltf, attributes_must_have_one_element_per_vertex_and_accessors_must_exist) {
+    std::string json = player::format_gltf(head(), false);
+    // The first accessor is POSITION's: one vertex fewer than NORMAL and the others have.
+    const auto count = json.find("\"count\": ");
+    ASSERT_NE(count, std::string::npos);
+    const std::size_t end = json.find_first_not_of("0123456789", count + 9);
+    const long n = std::stol(json.substr(count + 9, end - (count + 9)));
+    json.replace(count + 9, end - (count + 9), std::to_string(n - 1));
+    try {
+        (void)player::parse_gltf(json, "short.gltf");
+        ADD_FAILURE() << "a mesh with one vertex fewer than its normals was accepted";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("NORMAL: " + std::to_string(n) +
+                                             " elements, expected one per vertex"),
+                  std::string::npos)
+                << e.what();
+    }
+    const std::string first = "\"POSITION\": 0";
+    const auto position = json.find(first);
+    ASSERT_NE(position, std::string::npos);
+    json.replace(position, first.size(), "\"POSITION\": 99");
+    try {
+        (void)player::parse_gltf(json, "missing.gltf");
+        ADD_FAILURE() << "POSITION naming no accessor was accepted";
+    } catch (const fap::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("accessor 99 does not exist"), std::string::npos)
+                << e.what();
+    }
 }
 
 TEST(Gltf, a_file_without_the_feature_point_map_is_rejected_by_name) {
