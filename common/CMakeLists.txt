@@ -12,6 +12,8 @@ add_library(fap_core STATIC
   src/fap_file.cpp
   src/arithmetic_coder.cpp
   src/fap_codec.cpp
+  src/stream_coding.cpp
+  src/latency.cpp
   src/texture_points.cpp
 )
 add_library(fap::core ALIAS fap_core)

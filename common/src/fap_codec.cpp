@@ -38,7 +38,6 @@ std::int64_t scaled(std::int64_t e, int r) {
     return e * kRatios[static_cast<std::size_t>(r)][0] / kRatios[static_cast<std::size_t>(r)][1];
 }
 constexpr std::int64_t kMaxResidual = std::int64_t{1} << 40;  // far beyond any int32 difference
-constexpr int kMaxFapQuant = 31;
 constexpr std::array<std::int64_t, 8> kCommonIntervals{40'000'000, 100'000'000, 33'333'333,
                                                        33'366'667, 41'666'667,  20'000'000,
                                                        16'666'667, 66'666'667};

@@ -81,4 +81,22 @@ double to_displacement(double value, FapuKind unit, const Fapu& fapu) {
     return value * fapu.distance(unit) / 1024.0;
 }
 
+const FeaturePointSet& reference_neutral_points() {
+    static const FeaturePointSet points = [] {
+        // player::make_default_head()'s feature points (printed from the head; floats, so to ~1e-9
+        // m).
+        FeaturePointSet s;
+        s.set(fp("3.1"), {0.0321914144, 0.0361418799, 0.0786274523});
+        s.set(fp("3.3"), {0.0321914144, 0.0240064561, 0.0787029117});
+        s.set(fp("3.5"), {0.0315000005, 0.0299999993, 0.0792379901});
+        s.set(fp("3.6"), {-0.0315000005, 0.0299999993, 0.0792379901});
+        s.set(fp("9.15"), {0.0, -0.0158084463, 0.0959694535});
+        s.set(fp("2.2"), {0.0, -0.0379999988, 0.102017701});
+        s.set(fp("8.3"), {0.0277245678, -0.0366740003, 0.0860547647});
+        s.set(fp("8.4"), {-0.0277245678, -0.0366740003, 0.0860547647});
+        return s;
+    }();
+    return points;
+}
+
 }  // namespace fap

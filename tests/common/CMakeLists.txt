@@ -6,6 +6,7 @@ add_executable(test_common
   test_fap_frame.cpp
   test_fap_file.cpp
   test_fap_codec.cpp
+  test_stream_coding.cpp
   test_texture_points.cpp
   test_atomic_output.cpp
   test_node_plumbing.cpp

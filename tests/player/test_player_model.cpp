@@ -138,6 +138,17 @@ TEST(DefaultHead, fapu_are_those_of_an_adult_face) {
     EXPECT_NEAR(u.mw0, 0.052, 0.005);
 }
 
+TEST(DefaultHead, is_the_reference_face_a_fap_replay_describes) {
+    // tracker_node --input x.fap publishes fap::reference_neutral_points as its face: they must be
+    // this head's, so its FAPU are the ones the player animates with.
+    const auto s = head().feature_points();
+    const fap::FeaturePointSet& ref = fap::reference_neutral_points();
+    EXPECT_EQ(ref.count(), 8);
+    for (const char* id : {"3.1", "3.3", "3.5", "3.6", "9.15", "2.2", "8.3", "8.4"}) {
+        EXPECT_LT(dist(fp_of(s, id), ref.at(fap::fp(id))), 1e-8) << id;
+    }
+}
+
 TEST(DefaultHead, neutral_face_follows_mpeg4) {
     const auto s = head().feature_points();
     // Lips in contact, eyes symmetric, axes: left is +x, up is +y, the nose points to +z.

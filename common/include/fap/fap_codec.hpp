@@ -14,6 +14,9 @@
 
 namespace fap {
 
+/// The largest MPEG-4 fap_quant.
+inline constexpr int kMaxFapQuant = 31;
+
 /// Coder settings. Both are fixed for the life of an encoder.
 struct CodecConfig {
     /// MPEG-4 fap_quant, 0..31. The step of FAP k is fap_quant * QP(k) (fap_table's quant_step);

@@ -29,6 +29,11 @@ struct Fapu {
     [[nodiscard]] double distance(FapuKind unit) const;
 };
 
+/// The neutral face fapcast's player draws by default (its built-in MPEG-4 head; metres, face
+/// axes): the eight feature points behind the five FAPU. A FAP source with no face of its own (a
+/// .fap replay) describes its stream with them; test_player_model checks that the head matches.
+[[nodiscard]] const FeaturePointSet& reference_neutral_points();
+
 /// FAP value of a displacement `d` (same length units as the Fapu) or, for AU, of an angle in
 /// radians: round(d / X0 * 1024), or round(rad * 1e5). Throws std::invalid_argument for None.
 [[nodiscard]] int to_fap_value(double d, FapuKind unit, const Fapu& fapu);
