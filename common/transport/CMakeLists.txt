@@ -9,6 +9,7 @@ add_library(fap_transport STATIC
   src/fap_stream.cpp
   src/face_description.cpp
   src/coded_stream.cpp
+  src/stream_waitset.cpp
 )
 add_library(fap::transport ALIAS fap_transport)
 target_include_directories(fap_transport PUBLIC include PRIVATE src)

@@ -270,6 +270,45 @@ TEST_F(TransportLoopback, coded_payloads_arrive_with_sequence_numbers) {
     }
 }
 
+TEST_F(TransportLoopback, a_stream_waitset_wakes_for_either_stream_and_counts_joins) {
+    const std::string face = unique_face("either");
+    ft::Participant participant(test_domain());
+    ft::FapReader raw(participant, {ft::Delivery::Reliable, face});
+    ft::CodedReader coded(participant, {ft::Delivery::Reliable, face});
+    ft::StreamWaitSet waitset(participant, raw, coded);
+    ft::FapWriter raw_writer(participant, face);
+    ft::CodedWriter coded_writer(participant, face);
+    ASSERT_TRUE(raw_writer.wait_for_readers(1, 5s) && coded_writer.wait_for_readers(1, 5s));
+    EXPECT_GE(coded_writer.readers_matched_total(), 1U);
+    // Nothing sent: a timeout. Liveliness events of the new writers may wake it first; drain them.
+    while (waitset.wait_for(20ms)) {
+        ASSERT_TRUE(raw.take().empty() && coded.take().empty());
+    }
+    const auto t0 = Clock::now();
+    EXPECT_FALSE(waitset.wait_for(100ms));
+    EXPECT_GE(Clock::now() - t0, 90ms);
+    // Each stream alone wakes it, long before the timeout.
+    for (int stream = 0; stream < 2; ++stream) {
+        const auto sent = Clock::now();
+        if (stream == 0) {
+            ASSERT_TRUE(raw_writer.publish(pattern_frame(1)));
+        } else {
+            ASSERT_TRUE(coded_writer.publish(std::vector<std::uint8_t>{1, 2, 3}));
+        }
+        ASSERT_TRUE(waitset.wait_for(5s)) << "stream " << stream;
+        EXPECT_LT(Clock::now() - sent, 1s) << "stream " << stream;
+        EXPECT_EQ(raw.take().size(), stream == 0 ? 1U : 0U);
+        EXPECT_EQ(coded.take().size(), stream == 1 ? 1U : 0U);
+    }
+    // A second coded reader is a join the writer's total counts, even after it left.
+    const std::uint64_t before = coded_writer.readers_matched_total();
+    {
+        ft::CodedReader second(participant, {ft::Delivery::BestEffort, face});
+        ASSERT_TRUE(coded_writer.wait_for_readers(2, 5s));
+    }
+    EXPECT_GE(coded_writer.readers_matched_total(), before + 1);
+}
+
 TEST_F(TransportLoopback, best_effort_reader_matches_reliable_writer) {
     const std::string face = unique_face("besteffort");
     ft::Participant participant(test_domain());

@@ -48,6 +48,10 @@ int CodedWriter::matched_readers() const {
     return detail::matched_readers(impl_->core.writer.get());
 }
 
+std::uint64_t CodedWriter::readers_matched_total() const {
+    return detail::readers_matched_total(impl_->core.writer.get());
+}
+
 bool CodedWriter::wait_for_readers(int count, std::chrono::milliseconds timeout) const {
     return detail::wait_for_matched_readers(impl_->core.writer.get(), count, timeout);
 }
@@ -91,5 +95,14 @@ std::vector<CodedSample> CodedReader::take(std::size_t max_samples) {
 
 std::vector<std::string> CodedReader::faces_gone() { return impl_->core.faces_gone(); }
 WriterLiveliness CodedReader::liveliness() { return impl_->core.liveliness(); }
+
+void detail::ReaderAccess::attach(CodedReader& reader, dds_entity_t waitset) {
+    reader.impl_->core.attach(waitset);
+}
+
+bool detail::ReaderAccess::poll(CodedReader& reader) {
+    CodedReader::Impl& impl = *reader.impl_;
+    return impl.core.poll(impl.on_sample, [&impl] { return !impl.queue.empty(); });
+}
 
 }  // namespace fap::transport

@@ -106,6 +106,13 @@ int matched_readers(dds_entity_t writer) {
     return static_cast<int>(status.current_count);
 }
 
+std::uint64_t readers_matched_total(dds_entity_t writer) {
+    dds_publication_matched_status_t status{};
+    check(dds_get_publication_matched_status(writer, &status),
+          "dds_get_publication_matched_status");
+    return status.total_count;
+}
+
 bool wait_for_matched_readers(dds_entity_t writer, int count, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (matched_readers(writer) < count) {

@@ -71,5 +71,7 @@ struct ParticipantState {
 [[nodiscard]] bool wait_for_matched_readers(dds_entity_t writer, int count,
                                             std::chrono::milliseconds timeout);
 [[nodiscard]] int matched_readers(dds_entity_t writer);
+/// Readers ever matched with `writer` (publication-matched total_count).
+[[nodiscard]] std::uint64_t readers_matched_total(dds_entity_t writer);
 
 }  // namespace fap::transport::detail

@@ -144,6 +144,20 @@ bool ReaderCore::wait_for(std::chrono::milliseconds timeout, const OnSample& on_
     }
 }
 
+void ReaderCore::attach(dds_entity_t waitset) {
+    const dds_entity_t readcond = check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
+                                        "dds_create_readcondition");
+    check(dds_waitset_attach(waitset, readcond, 0), "dds_waitset_attach(readcondition)");
+    check(dds_waitset_attach(waitset, guard_.get(), 0), "dds_waitset_attach(guard)");
+}
+
+bool ReaderCore::poll(const OnSample& on_sample, const std::function<bool()>& ready) {
+    bool triggered = false;
+    (void)dds_take_guardcondition(guard_.get(), &triggered);
+    pump(on_sample);
+    return take_new_events() || ready();
+}
+
 std::vector<std::string> ReaderCore::faces_gone() { return std::exchange(gone_, {}); }
 
 WriterLiveliness ReaderCore::liveliness() {

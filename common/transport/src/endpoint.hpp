@@ -15,6 +15,11 @@
 
 #include "dds_util.hpp"
 
+namespace fap::transport {
+class FapReader;
+class CodedReader;
+}  // namespace fap::transport
+
 namespace fap::transport::detail {
 
 /// A topic plus one writer on it.
@@ -56,6 +61,13 @@ public:
     [[nodiscard]] std::vector<std::string> faces_gone();
     [[nodiscard]] WriterLiveliness liveliness();
 
+    /// For one wait over several readers: attaches a read condition of this reader and its event
+    /// guard to `waitset`.
+    void attach(dds_entity_t waitset);
+    /// One pass of such a wait: clears the event guard, pumps, and says whether `ready()` or an
+    /// event is pending (as wait_for would return true).
+    [[nodiscard]] bool poll(const OnSample& on_sample, const std::function<bool()>& ready);
+
 private:
     static void on_liveliness_changed(dds_entity_t reader, dds_liveliness_changed_status_t status,
                                       void* self);
@@ -73,6 +85,15 @@ private:
     Entity guard_;
     Entity waitset_;
     Entity reader_;  // declared last: deleted first, which also stops the listener
+};
+
+/// What StreamWaitSet needs of a reader's private core: FapReader's overloads are defined in
+/// fap_stream.cpp, CodedReader's in coded_stream.cpp, next to their Impl.
+struct ReaderAccess {
+    static void attach(FapReader& reader, dds_entity_t waitset);
+    [[nodiscard]] static bool poll(FapReader& reader);
+    static void attach(CodedReader& reader, dds_entity_t waitset);
+    [[nodiscard]] static bool poll(CodedReader& reader);
 };
 
 /// Moves up to `max` elements off the front of `queue`.

@@ -82,4 +82,13 @@ std::vector<std::string> FapReader::faces_gone() { return impl_->core.faces_gone
 WriterLiveliness FapReader::liveliness() { return impl_->core.liveliness(); }
 std::uint64_t FapReader::malformed_samples() const { return impl_->malformed; }
 
+void detail::ReaderAccess::attach(FapReader& reader, dds_entity_t waitset) {
+    reader.impl_->core.attach(waitset);
+}
+
+bool detail::ReaderAccess::poll(FapReader& reader) {
+    FapReader::Impl& impl = *reader.impl_;
+    return impl.core.poll(impl.on_sample, [&impl] { return !impl.queue.empty(); });
+}
+
 }  // namespace fap::transport

@@ -36,6 +36,9 @@ public:
     [[nodiscard]] bool publish(std::span<const std::uint8_t> payload);
     /// Readers matched now: every reader of the topic (all faces, this process included).
     [[nodiscard]] int matched_readers() const;
+    /// Readers matched since the writer was created, those gone included: it rises with every
+    /// reader that joins (feed it to fap::CodedStreamSender::note_readers_matched).
+    [[nodiscard]] std::uint64_t readers_matched_total() const;
     [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
     [[nodiscard]] const std::string& face_id() const;
 
@@ -43,6 +46,10 @@ private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
+
+namespace detail {
+struct ReaderAccess;
+}  // namespace detail
 
 /// Receives coded payloads of one face or all faces. Use from one thread.
 class CodedReader {
@@ -60,6 +67,7 @@ public:
     [[nodiscard]] WriterLiveliness liveliness();
 
 private:
+    friend struct detail::ReaderAccess;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -49,6 +49,10 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+namespace detail {
+struct ReaderAccess;
+}  // namespace detail
+
 /// Receives frames of one face or of all faces (ReaderOptions::face_id). Use from one thread.
 class FapReader {
 public:
@@ -75,6 +79,7 @@ public:
     [[nodiscard]] std::uint64_t malformed_samples() const;
 
 private:
+    friend struct detail::ReaderAccess;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -8,3 +8,4 @@
 #include "fap/transport/participant.hpp"
 #include "fap/transport/qos.hpp"
 #include "fap/transport/security.hpp"
+#include "fap/transport/stream_waitset.hpp"
