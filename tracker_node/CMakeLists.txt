@@ -32,6 +32,7 @@ add_library(tracker_node_app STATIC
   src/node/points_out.cpp
   src/node/fap_publisher.cpp
   src/node/run_tracker.cpp
+  src/node/run_replay.cpp
 )
 target_include_directories(tracker_node_app PUBLIC src)
 target_link_libraries(tracker_node_app

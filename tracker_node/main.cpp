@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// tracker_node: video of a face -> MPEG-4 FAPs (.fap file, CSV track, overlay, loopback DDS).
+// tracker_node: video of a face -> MPEG-4 FAPs (.fap file, CSV track, overlay, loopback DDS);
+// a .fap file -> DDS (replay).
 #include <exception>
 #include <iostream>
 
@@ -18,7 +19,12 @@ int main(int argc, char** argv) {
             return 0;
         }
         const fap::node::StopOnSignals stop_on_signals;
-        tracker::node::run_tracker(options, fap::node::Log("tracker_node", options.log_level));
+        const fap::node::Log log("tracker_node", options.log_level);
+        if (tracker::node::is_fap_input(options.input)) {
+            tracker::node::run_replay(options, log);
+        } else {
+            tracker::node::run_tracker(options, log);
+        }
         return 0;
     } catch (const fap::UsageError& e) {
         std::cerr << "tracker_node: error: " << e.what() << '\n';

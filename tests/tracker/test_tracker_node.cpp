@@ -21,7 +21,10 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/latency.hpp"
+#include "fap/stream_coding.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
 #include "node/points_out.hpp"
@@ -246,10 +249,11 @@ TEST(TrackerNodeOptions, help_lists_every_flag) {
     const auto o = parse({"--help"});
     ASSERT_TRUE(o.help.has_value());
     for (const char* flag :
-         {"--input",      "--init",       "--auto-init", "--init-out",   "--face-id",
-          "--fap-out",    "--track-out",  "--overlay",   "--max-frames", "--start-frame",
-          "--stats-json", "--points-out", "--publish",   "--dds-config", "--domain",
-          "--secure",     "--log-level",  "--fps",       "--realtime",   "--wait-readers"}) {
+         {"--input",      "--init",         "--auto-init", "--init-out",   "--face-id",
+          "--fap-out",    "--track-out",    "--overlay",   "--max-frames", "--start-frame",
+          "--stats-json", "--points-out",   "--publish",   "--dds-config", "--domain",
+          "--secure",     "--log-level",    "--fps",       "--realtime",   "--wait-readers",
+          "--wire",       "--intra-period", "--fap-quant", "--loop"}) {
         EXPECT_NE(o.help->find(flag), std::string::npos) << flag;
     }
 }
@@ -285,6 +289,13 @@ TEST(TrackerNodeOptions, errors_name_the_flag_and_value) {
             {{"--track-out", ""}, {"--track-out", "''"}},
             {{"--bogus"}, {"--bogus"}},
             {{"--init", "b.json"}, {"--init", "--auto-init"}},
+            {{"--publish", "--wire", "mpeg"}, {"--wire", "'mpeg'", "coded or raw"}},
+            {{"--wire", "raw"}, {"--wire", "--publish"}},
+            {{"--publish", "--intra-period", "-1"}, {"--intra-period", "-1"}},
+            {{"--publish", "--fap-quant", "32"}, {"--fap-quant", "32"}},
+            {{"--publish", "--fap-quant", "q"}, {"--fap-quant", "q", "0..31"}},
+            {{"--publish", "--wire", "raw", "--fap-quant", "2"}, {"--fap-quant", "--wire coded"}},
+            {{"--loop"}, {"--loop", "a.webm"}},
     };
     for (const Case& c : cases) {
         const std::string msg = with(c.extra);
@@ -292,6 +303,38 @@ TEST(TrackerNodeOptions, errors_name_the_flag_and_value) {
             EXPECT_NE(msg.find(e), std::string::npos)
                     << "args " << c.extra[0] << ": '" << msg << "' lacks '" << e << "'";
         }
+    }
+}
+
+TEST(TrackerNodeOptions, the_wire_is_coded_unless_told) {
+    const auto coded = parse({"--input", "a.webm", "--auto-init", "--publish"});
+    EXPECT_EQ(coded.wire, tracker::node::Wire::Coded);
+    EXPECT_EQ(coded.intra_period, 25);
+    EXPECT_EQ(coded.fap_quant, 1);
+    const auto tuned = parse({"--input", "a.webm", "--auto-init", "--publish", "--intra-period",
+                              "50", "--fap-quant", "0"});
+    EXPECT_EQ(tuned.intra_period, 50);
+    EXPECT_EQ(tuned.fap_quant, 0);
+    EXPECT_EQ(parse({"--input", "a.webm", "--auto-init", "--publish", "--wire", "raw"}).wire,
+              tracker::node::Wire::Raw);
+}
+
+TEST(TrackerNodeOptions, a_fap_input_is_replayed_onto_dds) {
+    const auto o = parse({"--input", "anim.FAP", "--publish", "--loop", "--face-id", "x"});
+    EXPECT_TRUE(tracker::node::is_fap_input(o.input));
+    EXPECT_TRUE(o.loop);
+    EXPECT_FALSE(tracker::node::is_fap_input("clip.webm"));
+    // No init boxes needed; what only a video has is refused, naming the flag.
+    EXPECT_NE(usage_error({"--input", "a.fap"}).find("--publish"), std::string::npos);
+    for (const std::vector<std::string>& extra : {std::vector<std::string>{"--auto-init"},
+                                                  {"--overlay", "o.mp4"},
+                                                  {"--fap-out", "b.fap"},
+                                                  {"--init", "b.json"},
+                                                  {"--smooth"}}) {
+        std::vector<std::string> args{"--input", "a.fap", "--publish"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const std::string msg = usage_error(args);
+        EXPECT_NE(msg.find(extra[0] + " needs a video --input"), std::string::npos) << msg;
     }
 }
 
@@ -720,54 +763,92 @@ TEST(TrackerNodeBinary, an_odd_sized_input_keeps_every_pixel_in_the_overlay) {
     EXPECT_EQ(f.rows, 202);
 }
 
-TEST(TrackerNodeBinary, publish_sends_description_and_every_frame_over_loopback) {
-    TempDir dir;
-    const int n = 8;
+// The frames one run of tracker_node --publish sent (on `wire`), decoded, and its description.
+struct Published {
+    std::vector<fap::FapFrame> frames;
+    std::vector<fap::transport::FaceDescription> descriptions;
+    nlohmann::json stats;
+};
+
+Published publish_synthetic_video(const TempDir& dir, int n, const std::string& wire) {
     const fs::path video = write_synthetic_video(dir.path(), n);
     tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
-    const std::string face = "tn_test_" + std::to_string(::getpid());
+    const std::string face = "tn_test_" + std::to_string(::getpid()) + wire;
     // Built-in loopback-only config (no CYCLONEDDS_URI in tests); a domain of its own.
     const std::uint32_t domain = 150 + static_cast<std::uint32_t>(::getpid() % 50);
     fap::transport::Participant participant(domain);
     fap::transport::ReaderOptions ro;
     ro.face_id = face;
-    fap::transport::FapReader frames(participant, ro);
+    fap::transport::FapReader raw(participant, ro);
+    fap::transport::CodedReader coded(participant, ro);
     fap::transport::FaceDescriptionReader descriptions(participant, ro);
     const auto r =
             run(TRACKER_NODE_PATH,
                 {"--input", video.string(), "--init", (dir / "boxes.json").string(), "--publish",
-                 "--domain", std::to_string(domain), "--face-id", face, "--wait-readers", "1",
-                 "--fap-out", (dir / "t.fap").string(), "--log-level", "warn"});
-    ASSERT_EQ(r.code, 0) << r.output;
-    std::vector<fap::transport::FapSample> got;
-    for (int i = 0; i < 50 && got.size() < static_cast<std::size_t>(n); ++i) {
-        (void)frames.wait_for(std::chrono::milliseconds(100));
-        for (auto& s : frames.take()) {
-            got.push_back(std::move(s));
+                 "--wire", wire, "--domain", std::to_string(domain), "--face-id", face,
+                 "--wait-readers", "1", "--fap-out", (dir / "t.fap").string(), "--stats-json",
+                 (dir / "s.json").string(), "--log-level", "warn"});
+    EXPECT_EQ(r.code, 0) << r.output;
+    Published got;
+    fap::CodedStreamReceiver decoder;
+    for (int i = 0; i < 50 && got.frames.size() < static_cast<std::size_t>(n); ++i) {
+        (void)raw.wait_for(std::chrono::milliseconds(50));
+        (void)coded.wait_for(std::chrono::milliseconds(50));
+        for (auto& s : raw.take()) {
+            got.frames.push_back(s.frame);
+        }
+        for (auto& s : coded.take()) {
+            if (auto f = decoder.receive(s.sequence, s.payload)) {
+                got.frames.push_back(*f);
+            }
         }
     }
-    ASSERT_EQ(got.size(), static_cast<std::size_t>(n));
-    const fap::FapAnimation file = fap::read_fap_file(dir / "t.fap");
-    for (int i = 0; i < n; ++i) {
-        EXPECT_EQ(got[static_cast<std::size_t>(i)].face_id, face);
-        EXPECT_EQ(got[static_cast<std::size_t>(i)].frame.frame_number,
-                  static_cast<std::uint32_t>(i));
-        // What goes over DDS is what goes into the file.
-        EXPECT_EQ(got[static_cast<std::size_t>(i)].frame.mask,
-                  file.frames[static_cast<std::size_t>(i)].mask);
-        EXPECT_EQ(got[static_cast<std::size_t>(i)].frame.values,
-                  file.frames[static_cast<std::size_t>(i)].values);
-    }
-    std::vector<fap::transport::FaceDescription> desc;
-    for (int i = 0; i < 20 && desc.empty(); ++i) {
+    for (int i = 0; i < 20 && got.descriptions.empty(); ++i) {
         (void)descriptions.wait_for(std::chrono::milliseconds(100));
-        desc = descriptions.take();
+        got.descriptions = descriptions.take();
     }
-    ASSERT_EQ(desc.size(), 1u);
-    EXPECT_EQ(desc[0].face_id, face);
-    EXPECT_DOUBLE_EQ(desc[0].fps, 25);
-    EXPECT_GT(desc[0].fapu.es0, 0);
-    EXPECT_TRUE(desc[0].neutral.has(fap::fp("3.5")));
+    std::ifstream in(dir / "s.json");
+    got.stats = nlohmann::json::parse(in);
+    return got;
+}
+
+TEST(TrackerNodeBinary, publish_sends_description_and_every_frame_coded_by_default) {
+    for (const std::string wire : {"coded", "raw"}) {
+        TempDir dir;
+        const int n = 8;
+        const Published got = publish_synthetic_video(dir, n, wire);
+        ASSERT_EQ(got.frames.size(), static_cast<std::size_t>(n)) << wire;
+        const fap::FapAnimation file = fap::read_fap_file(dir / "t.fap");
+        for (int i = 0; i < n; ++i) {
+            const fap::FapFrame& f = got.frames[static_cast<std::size_t>(i)];
+            const fap::FapFrame& want = file.frames[static_cast<std::size_t>(i)];
+            EXPECT_EQ(f.frame_number, static_cast<std::uint32_t>(i));
+            // What goes over DDS is what goes into the file: exactly on the raw wire, within half
+            // a quantiser step (fap_quant 1) on the coded one.
+            EXPECT_EQ(f.mask, want.mask) << wire << " frame " << i;
+            for (int fap = 3; fap <= fap::kNumFaps; ++fap) {
+                const int tolerance = wire == "raw" ? 0 : fap::fap_step(fap, 1) / 2;
+                EXPECT_LE(std::abs(f.value(fap) - want.value(fap)), tolerance)
+                        << wire << " frame " << i << " FAP " << fap;
+            }
+            // Each frame carries its source time (when it was read, on the shared clock).
+            EXPECT_TRUE(fap::ms_since_source(f.timestamp_ns).has_value()) << f.timestamp_ns;
+        }
+        ASSERT_EQ(got.descriptions.size(), 1u);
+        EXPECT_DOUBLE_EQ(got.descriptions[0].fps, 25);
+        EXPECT_GT(got.descriptions[0].fapu.es0, 0);
+        EXPECT_TRUE(got.descriptions[0].neutral.has(fap::fp("3.5")));
+        EXPECT_EQ(got.stats.at("wire"), wire);
+        EXPECT_EQ(got.stats.at("publish_latency_ms").at("count"), n);
+        EXPECT_GE(got.stats.at("publish_latency_ms").at("max").get<double>(),
+                  got.stats.at("publish_latency_ms").at("median").get<double>());
+        EXPECT_EQ(got.stats.contains("coded_packets"), wire == "coded");
+        if (wire == "coded") {
+            EXPECT_EQ(got.stats.at("coded_packets"), n);
+            EXPECT_GE(got.stats.at("forced_intra_packets").get<int>(), 1);
+            EXPECT_LT(got.stats.at("coded_payload_bytes_per_frame").get<double>(), 40.0);
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -3,28 +3,73 @@
 #include "node/fap_publisher.hpp"
 
 #include <chrono>
-#include <optional>
+#include <cmath>
+#include <variant>
 
 #include "fap/transport/transport.hpp"
 
 namespace tracker::node {
+namespace {
+
+/// The coded wire: the sender's encoder in front of a CodedWriter.
+struct CodedWire {
+    fap::transport::CodedWriter writer;
+    fap::CodedStreamSender sender;
+
+    bool publish(const fap::FapFrame& frame) {
+        sender.note_readers_matched(writer.readers_matched_total());
+        if (writer.publish(sender.encode(frame))) {
+            return true;
+        }
+        sender.request_intra();  // the readers see a gap in the packet numbers and wait for one
+        return false;
+    }
+};
+
+using Frames = std::variant<fap::transport::FapWriter, CodedWire>;
+
+Frames make_frames(fap::transport::Participant& participant, const std::string& face_id,
+                   const std::optional<fap::CodecConfig>& coded) {
+    if (coded) {
+        return CodedWire{fap::transport::CodedWriter(participant, face_id),
+                         fap::CodedStreamSender(*coded)};
+    }
+    return fap::transport::FapWriter(participant, face_id);
+}
+
+}  // namespace
 
 struct FapPublisher::Impl {
     fap::transport::Participant participant;
     fap::transport::FaceDescriptionWriter description;
-    fap::transport::FapWriter frames;
+    Frames frames;
 
     Impl(std::uint32_t domain, const std::optional<std::filesystem::path>& config,
-         const std::optional<std::filesystem::path>& secure, const std::string& face_id)
+         const std::optional<std::filesystem::path>& secure, const std::string& face_id,
+         const std::optional<fap::CodecConfig>& coded)
         : participant(domain, config, secure),
           description(participant),
-          frames(participant, face_id) {}
+          frames(make_frames(participant, face_id, coded)) {}
+
+    [[nodiscard]] int matched() const {
+        if (const auto* coded = std::get_if<CodedWire>(&frames)) {
+            return coded->writer.matched_readers();
+        }
+        return std::get<fap::transport::FapWriter>(frames).matched_readers();
+    }
+    [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const {
+        if (const auto* coded = std::get_if<CodedWire>(&frames)) {
+            return coded->writer.wait_for_readers(count, timeout);
+        }
+        return std::get<fap::transport::FapWriter>(frames).wait_for_readers(count, timeout);
+    }
 };
 
 FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dds_config,
                            const std::filesystem::path& secure_dir, const std::string& face_id,
                            const fap::Fapu& fapu, const fap::FeaturePointSet& neutral, double fps,
-                           int wait_readers, const fap::node::Log& log) {
+                           std::optional<fap::CodecConfig> coded, int wait_readers,
+                           const fap::node::Log& log) {
     std::optional<std::filesystem::path> config;
     if (!dds_config.empty()) {
         config = dds_config;
@@ -33,7 +78,10 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
     if (!secure_dir.empty()) {
         secure = secure_dir;
     }
-    impl_ = std::make_unique<Impl>(domain, config, secure, face_id);
+    if (coded) {
+        coded->frame_interval_ns = std::llround(1e9 / fps);
+    }
+    impl_ = std::make_unique<Impl>(domain, config, secure, face_id, coded);
     const auto source = impl_->participant.config_source();
     FAP_NODE_LOG(
             log, Info,
@@ -44,7 +92,12 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
                                       ? "file '" + dds_config.string() + "'"
                                       : std::string("CYCLONEDDS_URI"))
                           << (secure ? ", DDS Security on (--secure '" + secure_dir.string() + "')"
-                                     : std::string(", DDS Security off")));
+                                     : std::string(", DDS Security off"))
+                          << (coded ? ", coded wire (fap_quant " +
+                                              std::to_string(coded->fap_quant) +
+                                              ", an intra packet every " +
+                                              std::to_string(coded->intra_period) + " frames)"
+                                    : std::string(", raw wire")));
     fap::transport::FaceDescription d;
     d.face_id = face_id;
     d.display_name = "tracker_node " + face_id;
@@ -53,11 +106,11 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
     d.fps = fps;
     impl_->description.publish(d);
     if (wait_readers > 0) {
-        FAP_NODE_LOG(log, Info, "waiting up to 10 s for " << wait_readers << " FAP reader(s)");
-        if (!impl_->frames.wait_for_readers(wait_readers, std::chrono::seconds(10))) {
+        FAP_NODE_LOG(log, Info, "waiting up to 10 s for " << wait_readers << " stream reader(s)");
+        if (!impl_->wait_for_readers(wait_readers, std::chrono::seconds(10))) {
             FAP_NODE_LOG(log, Warn,
-                         "only " << impl_->frames.matched_readers() << " of " << wait_readers
-                                 << " FAP readers matched after 10 s; going on");
+                         "only " << impl_->matched() << " of " << wait_readers
+                                 << " stream readers matched after 10 s; going on");
         }
     }
 }
@@ -68,8 +121,20 @@ void FapPublisher::check_secure_dir(const std::filesystem::path& secure_dir) {
     (void)fap::transport::security_files(secure_dir);
 }
 
-bool FapPublisher::publish(const fap::FapFrame& frame) { return impl_->frames.publish(frame); }
+bool FapPublisher::publish(const fap::FapFrame& frame) {
+    if (auto* coded = std::get_if<CodedWire>(&impl_->frames)) {
+        return coded->publish(frame);
+    }
+    return std::get<fap::transport::FapWriter>(impl_->frames).publish(frame);
+}
 
-int FapPublisher::matched_readers() const { return impl_->frames.matched_readers(); }
+int FapPublisher::matched_readers() const { return impl_->matched(); }
+
+std::optional<fap::CodedStreamSender::Counts> FapPublisher::coded_counts() const {
+    if (const auto* coded = std::get_if<CodedWire>(&impl_->frames)) {
+        return coded->sender.counts();
+    }
+    return std::nullopt;
+}
 
 }  // namespace tracker::node

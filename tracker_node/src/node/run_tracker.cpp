@@ -14,6 +14,7 @@
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/latency.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/node/stop_signals.hpp"
 #include "node/fap_publisher.hpp"
@@ -81,9 +82,19 @@ double RunStats::fps_end_to_end() const {
     return wall_seconds > 0 ? static_cast<double>(frames) / wall_seconds : 0;
 }
 
-std::string format_stats_json(const RunStats& s, const std::string& input) {
+std::optional<fap::CodecConfig> wire_codec(const TrackerNodeOptions& o) {
+    if (o.wire == Wire::Raw) {
+        return std::nullopt;
+    }
+    fap::CodecConfig c;
+    c.fap_quant = o.fap_quant;
+    c.intra_period = o.intra_period;
+    return c;
+}
+
+std::string format_stats_json(const RunStats& s, const TrackerNodeOptions& o) {
     nlohmann::ordered_json j;
-    j["input"] = input;
+    j["input"] = o.input;
     j["width"] = s.width;
     j["height"] = s.height;
     j["fps_stream"] = s.fps;
@@ -97,6 +108,21 @@ std::string format_stats_json(const RunStats& s, const std::string& input) {
     j["wall_seconds"] = s.wall_seconds;
     j["fps_tracking"] = s.fps_tracking();
     j["fps_end_to_end"] = s.fps_end_to_end();
+    if (o.publish) {
+        j["wire"] = o.wire == Wire::Coded ? "coded" : "raw";
+        const fap::Percentiles p = fap::percentiles_of(s.publish_latency_ms);
+        j["publish_latency_ms"] = {
+                {"median", p.median}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}};
+    }
+    if (s.coded) {
+        j["coded_packets"] = s.coded->packets;
+        j["intra_packets"] = s.coded->intra;
+        j["forced_intra_packets"] = s.coded->forced_intra;
+        j["coded_payload_bytes_per_frame"] = s.coded->packets > 0
+                                                     ? static_cast<double>(s.coded->bytes) /
+                                                               static_cast<double>(s.coded->packets)
+                                                     : 0.0;
+    }
     return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
@@ -176,11 +202,21 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
 
     std::unique_ptr<FapPublisher> publisher;
     if (o.publish) {
-        publisher = std::make_unique<FapPublisher>(static_cast<std::uint32_t>(o.domain),
-                                                   o.dds_config, o.secure_dir, o.face_id, fapu,
-                                                   neutral, stats.fps, o.wait_readers, log);
+        publisher = std::make_unique<FapPublisher>(
+                static_cast<std::uint32_t>(o.domain), o.dds_config, o.secure_dir, o.face_id, fapu,
+                neutral, stats.fps, wire_codec(o), o.wait_readers, log);
     }
     const Clock::time_point t_loop = Clock::now();
+    // Source times (fap/latency.hpp): a paced frame's is when it is due, so a regular stream
+    // has regular timestamps (the coder spends no bits on them); any other frame's is when it
+    // was read (the first, read before the init, when tracking starts).
+    const std::int64_t source_t0 = fap::source_time_now_ns();
+    std::int64_t read_at = source_t0;
+    const auto read_next = [&] {
+        const bool more = source->read(bgr);
+        read_at = fap::source_time_now_ns();
+        return more;
+    };
     Clock::time_point t_report = t_loop;
     do {
         if (o.max_frames > 0 && stats.frames >= o.max_frames) {
@@ -211,7 +247,8 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
         }
         stats.track_seconds += seconds_since(t0);
         faps.frame_number = frame;
-        faps.timestamp_ns = std::llround(static_cast<double>(frame) / stats.fps * 1e9);
+        faps.timestamp_ns =
+                o.realtime ? source_t0 + std::llround(frame * 1e9 / stats.fps) : read_at;
 
         switch (r.state) {
             case TrackState::Lost:
@@ -241,6 +278,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
             } else {
                 ++stats.frames_dropped;
             }
+            if (const auto ms = fap::ms_since_source(faps.timestamp_ns)) {
+                stats.publish_latency_ms.push_back(*ms);
+            }
         }
         if (recorder) {
             recorder->append(faps);
@@ -254,7 +294,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
                                   << static_cast<double>(stats.frames) / seconds_since(t_loop)
                                   << " fps, lost " << stats.frames_lost);
         }
-    } while (source->read(bgr));
+    } while (read_next());
 
     // Every output is complete and checked in its temporary before any is renamed, so a
     // failure of one (a full disk) leaves none of them, nor a temporary, behind.
@@ -268,8 +308,11 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
         recorder->finish();
     }
     stats.wall_seconds = seconds_since(t_start);
+    if (publisher) {
+        stats.coded = publisher->coded_counts();
+    }
     if (stats_file) {
-        stats_file->stream() << format_stats_json(stats, o.input);
+        stats_file->stream() << format_stats_json(stats, o);
         stats_file->finish();
     }
     if (init_file) {

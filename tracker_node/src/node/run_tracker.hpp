@@ -3,9 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "fap/node/log.hpp"
+#include "fap/stream_coding.hpp"
 #include "node/tracker_options.hpp"
 
 namespace tracker::node {
@@ -21,10 +24,13 @@ struct RunStats {
     double track_seconds = 0;         ///< time inside FaceTracker::track + to_faps
     double wall_seconds = 0;          ///< first decoded frame to last output written
     double fps = 0;                   ///< frame rate of the FAP stream
-    int width = 0;
+    int width = 0;                    ///< of the video input (0 for a .fap replay)
     int height = 0;
-    [[nodiscard]] double fps_tracking() const;    ///< frames / track_seconds
-    [[nodiscard]] double fps_end_to_end() const;  ///< frames / wall_seconds
+    /// --publish: each frame's source time -> its publish() returned, in ms.
+    std::vector<double> publish_latency_ms;
+    std::optional<fap::CodedStreamSender::Counts> coded;  ///< --wire coded: the coder's counts
+    [[nodiscard]] double fps_tracking() const;            ///< frames / track_seconds
+    [[nodiscard]] double fps_end_to_end() const;          ///< frames / wall_seconds
 };
 
 /// Runs the whole pipeline for `options` (validated by parse_tracker_options). Outputs appear
@@ -34,7 +40,16 @@ struct RunStats {
 /// every output completed.
 RunStats run_tracker(const TrackerNodeOptions& options, const fap::node::Log& log);
 
-/// The --stats-json text for `stats` of a run over `input`.
-[[nodiscard]] std::string format_stats_json(const RunStats& stats, const std::string& input);
+/// Replays the .fap --input onto DDS (what run_tracker does for one), paced at its frame rate:
+/// each frame's source time is when it is due. The face description carries the player's
+/// reference face (fap::reference_neutral_points). Throws fap::InputError for a bad file.
+RunStats run_replay(const TrackerNodeOptions& options, const fap::node::Log& log);
+
+/// The codec settings of --wire coded, or nullopt for --wire raw.
+[[nodiscard]] std::optional<fap::CodecConfig> wire_codec(const TrackerNodeOptions& options);
+
+/// The --stats-json text for `stats` of a run over `input` (`options` says what was published).
+[[nodiscard]] std::string format_stats_json(const RunStats& stats,
+                                            const TrackerNodeOptions& options);
 
 }  // namespace tracker::node

@@ -4,11 +4,14 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/fap_codec.hpp"
 #include "fap/node/node_options.hpp"
 #include "node/overlay.hpp"
 
@@ -29,11 +32,18 @@ std::string conversion_hint(const std::string& what,
 
 }  // namespace
 
+bool is_fap_input(const std::string& input) {
+    std::string ext = std::filesystem::path(input).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext == ".fap";
+}
+
 TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     TrackerNodeOptions o;
     CLI::App app{
             "tracker_node: tracks the features of one face in a video and turns them into MPEG-4 "
-            "FAPs (file and/or Cyclone DDS on loopback).",
+            "FAPs (file and/or Cyclone DDS on loopback); or replays a .fap file onto DDS.",
             "tracker_node"};
     app.set_help_flag("-h,--help", "Print this help and exit");
     std::string init_path, init_out, fap_out, track_out, overlay, stats_json, points_out,
@@ -41,7 +51,8 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     std::string log_level = "info";
     app.add_option(
                "-i,--input", o.input,
-               "Video file (mp4, webm, avi, ...), folder of images (sorted by name) or camera:N")
+               "Video file (mp4, webm, avi, ...), folder of images (sorted by name), camera:N, or "
+               "a .fap file to replay onto DDS (with --publish, paced at its frame rate)")
             ->required();
     auto* init = app.add_option("--init", init_path, "Init boxes JSON (see docs/tracker-node.md)");
     auto* autoi = app.add_flag("--auto-init", o.auto_init,
@@ -84,6 +95,20 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             ->check(CLI::Range(0.0, 1e6))
             ->capture_default_str();
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
+    std::string wire = "coded";
+    app.add_option("--wire", wire,
+                   "What --publish sends: coded (CodedStream, the MPEG-4 style coder, ~8 bytes a "
+                   "frame) or raw (FapStream, every value as int32, ~300 bytes)")
+            ->capture_default_str();
+    app.add_option("--intra-period", o.intra_period,
+                   "Coded: an intra packet every N frames, where a player that lost packets starts "
+                   "again (0 = only the first; a player that joins gets one at once anyway)")
+            ->capture_default_str();
+    app.add_option("--fap-quant", o.fap_quant,
+                   "Coded: MPEG-4 fap_quant 0..31, the quantiser step of FAP k is fap_quant x "
+                   "QP(k) (0 = lossless)")
+            ->capture_default_str();
+    app.add_flag("--loop", o.loop, "With a .fap --input: play it again and again (a soak test)");
     fap::node::add_dds_options(app, o.domain, dds_config);
     fap::node::add_secure_option(app, secure_dir);
     app.add_option("--wait-readers", o.wait_readers,
@@ -103,7 +128,9 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
                                                          {"--fps", "a number"},
                                                          {"--focal", "a number >= 0"},
                                                          {"--domain", "an integer 0..230"},
-                                                         {"--wait-readers", "an integer >= 0"}}) +
+                                                         {"--wait-readers", "an integer >= 0"},
+                                                         {"--intra-period", "an integer >= 0"},
+                                                         {"--fap-quant", "an integer 0..31"}}) +
                               " (see --help)");
     }
 
@@ -111,7 +138,8 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     if (o.input.empty()) {
         usage("--input must not be empty");
     }
-    if (init_path.empty() && !o.auto_init) {
+    const bool replay = is_fap_input(o.input);
+    if (init_path.empty() && !o.auto_init && !replay) {
         usage("need --init FILE or --auto-init to know where the face is");
     }
     if (o.max_frames < 0) {
@@ -132,6 +160,26 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     }
     if (o.wait_readers > 0 && !o.publish) {
         usage("--wait-readers " + std::to_string(o.wait_readers) + " needs --publish");
+    }
+    if (wire != "coded" && wire != "raw") {
+        usage("--wire must be coded or raw, got '" + wire + "'");
+    }
+    o.wire = wire == "raw" ? Wire::Raw : Wire::Coded;
+    if (o.intra_period < 0 || o.intra_period > 100000) {
+        usage("--intra-period must be in [0,100000], got " + std::to_string(o.intra_period));
+    }
+    if (o.fap_quant < 0 || o.fap_quant > fap::kMaxFapQuant) {
+        usage("--fap-quant must be in [0,31], got " + std::to_string(o.fap_quant));
+    }
+    for (const char* flag : {"--wire", "--intra-period", "--fap-quant"}) {
+        if (app.count(flag) > 0 && !o.publish) {
+            usage(std::string(flag) + " needs --publish");
+        }
+    }
+    for (const char* flag : {"--intra-period", "--fap-quant"}) {
+        if (app.count(flag) > 0 && o.wire == Wire::Raw) {
+            usage(std::string(flag) + " codes the stream: it needs --wire coded, not raw");
+        }
     }
     const bool printable = std::all_of(o.face_id.begin(), o.face_id.end(),
                                        [](char ch) { return ch > ' ' && ch < 127; });
@@ -167,6 +215,22 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.dds_config = dds_config;
     o.secure_dir = secure_dir;
 
+    if (replay) {
+        // A .fap holds FAPs, no pictures: nothing to find a face in, track, draw or smooth.
+        for (const char* flag :
+             {"--init", "--auto-init", "--init-out", "--fap-out", "--track-out", "--overlay",
+              "--points-out", "--smooth", "--no-head-pose", "--focal"}) {
+            if (app.count(flag) > 0) {
+                usage(std::string(flag) + " needs a video --input; '" + o.input +
+                      "' is a .fap file, which tracker_node replays onto DDS");
+            }
+        }
+        if (!o.publish) {
+            usage("a .fap --input is replayed onto DDS: add --publish");
+        }
+    } else if (o.loop) {
+        usage("--loop replays a .fap --input, not '" + o.input + "'");
+    }
     if (!o.overlay.empty()) {
         if (const std::string why = overlay_extension_error(o.overlay); !why.empty()) {
             usage("--overlay '" + o.overlay.string() + "': " + why);

@@ -11,9 +11,15 @@
 
 namespace tracker::node {
 
+/// What --publish puts on DDS.
+enum class Wire {
+    Coded,  ///< CodedStream: fap::FapEncoder packets (about 8 bytes a frame)
+    Raw,    ///< FapStream: every value as an int32 (about 300 bytes a frame)
+};
+
 /// Everything tracker_node was asked to do. Paths that are empty mean "not requested".
 struct TrackerNodeOptions {
-    std::string input;                 ///< video file, image folder, or "camera:N"
+    std::string input;                 ///< video file, image folder, "camera:N" or a .fap to replay
     std::filesystem::path init_path;   ///< --init boxes.json (empty with --auto-init)
     bool auto_init = false;            ///< find the boxes on the first frame
     std::filesystem::path init_out;    ///< where to save the boxes used
@@ -31,6 +37,10 @@ struct TrackerNodeOptions {
     bool head_pose = true;             ///< estimate head yaw/pitch/roll (--no-head-pose: off)
     double focal_px = 0;               ///< camera focal length for the head pose, 0 = frame width
     bool publish = false;              ///< send over DDS (loopback only)
+    Wire wire = Wire::Coded;           ///< --wire coded|raw
+    int intra_period = 25;             ///< --intra-period: coded, an intra packet every N frames
+    int fap_quant = 1;                 ///< --fap-quant: coded, MPEG-4 fap_quant 0..31
+    bool loop = false;                 ///< --loop: replay the .fap input again and again
     std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
     std::int32_t domain = 0;           ///< DDS domain id, 0..230
     std::filesystem::path secure_dir;  ///< --secure DIR: DDS Security files; empty = off
@@ -38,6 +48,9 @@ struct TrackerNodeOptions {
     fap::node::LogLevel log_level = fap::node::LogLevel::Info;
     std::optional<std::string> help;  ///< set when --help was given: print it, exit 0
 };
+
+/// True when `input` names a .fap file (by extension, any case): tracker_node replays it.
+[[nodiscard]] bool is_fap_input(const std::string& input);
 
 /// Parses and validates the command line. Returns the options (with `help` set for --help).
 /// Throws fap::UsageError naming the flag and the offending value for anything malformed:
