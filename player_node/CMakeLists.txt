@@ -69,7 +69,8 @@ target_link_libraries(player_render PUBLIC PkgConfig::OSMesa player::render_api
 
 # player_app: player_node's options and its offline/live loop (CLI11, video/PNG output), drawing
 # through player::render_api (no GL here); main stays thin and hands it the OSMesa backend.
-add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/frame_sink.cpp)
+add_library(player_app STATIC src/player_options.cpp src/player_app.cpp src/run_live.cpp
+  src/live_receiver.cpp src/frame_sink.cpp)
 add_library(player::app ALIAS player_app)
 target_include_directories(player_app PUBLIC include PRIVATE src)
 target_link_libraries(player_app PUBLIC player::render_api player::deform player::asset fap::node

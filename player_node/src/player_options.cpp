@@ -75,7 +75,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     CLI::App app{
             "player_node: renders MPEG-4 FAP animation on a 3-D face, headless (OSMesa).\n"
             "Offline: player_node --fap anim.fap --out DIR|out.mp4|out.avi [--size 640x480]\n"
-            "Clone:   add --texture photo.png --texture-points points.json",
+            "Clone:   add --texture photo.png --texture-points points.json\n"
+            "Live:    player_node --live --out DIR|out.mp4 [--face-id ID] [--record-fap got.fap]\n"
+            "         (raw FapStream and coded CodedStream alike; --no-render: decode only)",
             "player_node"};
     std::string fap, out, size = "640x480", model, export_model, stats, texture, points;
     double fps = 0;
@@ -87,7 +89,8 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--export-model", export_model,
                    "Write the built-in head as glTF (.glb/.gltf) and exit");
     app.add_option("--stats-json", stats,
-                   "Write frames, render ms per frame (median, p99) and fps as JSON");
+                   "Write frames, render ms per frame (median, p99) and fps as JSON; live also "
+                   "samples, losses and resyncs per face and the latency to the pixel");
     app.add_option("--fps", fps, "Video frame rate (default: the .fap file's)");
     app.add_option("--texture", texture, "Clone mode: frontal photo of the face to wear");
     app.add_option("--texture-points", points,
@@ -106,6 +109,14 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
             ->capture_default_str();
     app.add_flag("--reliable", o.reliable,
                  "Live: receive every frame (default: best effort, newest pose wins)");
+    app.add_flag("--no-render", o.no_render,
+                 "Live: receive and decode only (and --record-fap), no images and no GL context; "
+                 "the same --stats-json, latency up to the decoded frame");
+    std::string record_fap;
+    app.add_option("--record-fap", record_fap,
+                   "Live: record the frames of --face-id (or of the first face to arrive) as they "
+                   "arrived into this .fap, at the face description's frame rate (crash-safe: "
+                   "NAME.partial-PID-N.fap until the end, `fap_tool recover` after a crash)");
     bool no_progress = false;
     app.add_flag("--no-progress", no_progress, "No progress bar (it only shows on a terminal)");
     std::string log_level = "info";
@@ -145,13 +156,31 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     if (!(o.duration_s >= 0) || o.max_frames < 0) {
         throw fap::UsageError("--duration and --frames must be >= 0");
     }
+    o.record_fap = record_fap;
     const bool live_only = !o.face_id.empty() || !o.dds_config.empty() || !o.secure_dir.empty() ||
-                           o.duration_s > 0 || o.max_frames > 0 || o.reliable ||
-                           app.count("--domain") > 0 || app.count("--on-gone") > 0;
+                           o.duration_s > 0 || o.max_frames > 0 || o.reliable || o.no_render ||
+                           app.count("--domain") > 0 || app.count("--on-gone") > 0 ||
+                           app.count("--record-fap") > 0;
     if (live_only && !o.live) {
         throw fap::UsageError(
-                "--face-id, --dds-config, --secure, --domain, --duration, --frames, --on-gone and "
-                "--reliable need --live");
+                "--face-id, --dds-config, --secure, --domain, --duration, --frames, --on-gone, "
+                "--reliable, --no-render and --record-fap need --live");
+    }
+    if (app.count("--record-fap") > 0 && o.record_fap.empty()) {
+        throw fap::UsageError("--record-fap needs a file name, got ''");
+    }
+    if (!o.record_fap.empty() && (o.record_fap == o.out || o.record_fap == o.stats_json)) {
+        throw fap::UsageError("--record-fap '" + o.record_fap.string() +
+                              "' is also the --out or --stats-json");
+    }
+    if (o.no_render) {
+        for (const char* flag :
+             {"--out", "--size", "--msaa", "--model", "--texture", "--texture-points"}) {
+            if (app.count(flag) > 0) {
+                throw fap::UsageError(std::string(flag) +
+                                      " is about images: --no-render draws none (drop one)");
+            }
+        }
     }
     if (app.count("--fps") > 0) {
         if (!(fps >= 1 && fps <= 240)) {
@@ -170,8 +199,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
         if (!o.fap_file.empty() || !o.export_model.empty()) {
             throw fap::UsageError("--live renders DDS frames: drop --fap / --export-model");
         }
-        if (o.out.empty()) {
-            throw fap::UsageError("--out DIR|FILE.mp4|FILE.avi is required with --live");
+        if (o.out.empty() && !o.no_render) {
+            throw fap::UsageError(
+                    "--out DIR|FILE.mp4|FILE.avi is required with --live (or --no-render)");
         }
     } else if (o.export_model.empty()) {
         if (o.fap_file.empty()) {

@@ -50,3 +50,13 @@ target_link_libraries(test_player_loop PRIVATE player::app opencv_imgcodecs open
 target_compile_definitions(test_player_loop PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}")
 gtest_discover_tests(test_player_loop PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+
+# --- test_live_wire: tracker_node replays a real .fap onto DDS (coded and raw), player_node records
+# it back; a late player gets the face from the intra packet its match forces (integration) ---
+add_executable(test_live_wire test_live_wire.cpp)
+target_link_libraries(test_live_wire PRIVATE fap::core nlohmann_json::nlohmann_json
+  GTest::gtest_main fap_warnings)
+target_compile_definitions(test_live_wire PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE:player_node>"
+  FAP_TRACKER_NODE="$<TARGET_FILE:tracker_node>" FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+add_dependencies(test_live_wire player_node tracker_node)
+gtest_discover_tests(test_live_wire PROPERTIES LABELS integration TIMEOUT 90 DISCOVERY_TIMEOUT 30)

@@ -70,6 +70,30 @@ TEST(PlayerOptions, live_mode_flags) {
     EXPECT_NE(usage_error({"--live"}).find("--out"), std::string::npos);
 }
 
+TEST(PlayerOptions, no_render_and_record_fap_are_live_options) {
+    const auto o = parse({"--live", "--no-render", "--record-fap", "got.fap", "--frames", "5"});
+    EXPECT_TRUE(o.no_render);
+    EXPECT_TRUE(o.out.empty());  // nothing is drawn, so no --out is needed
+    EXPECT_EQ(o.record_fap, std::filesystem::path("got.fap"));
+    EXPECT_EQ(parse({"--live", "--out", "d", "--record-fap", "got.fap"}).record_fap,
+              std::filesystem::path("got.fap"));
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--no-render"}).find("--live"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--record-fap", "g.fap"}).find("--live"),
+              std::string::npos);
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--out", "d"}),
+              "--out is about images: --no-render draws none (drop one)");
+    EXPECT_NE(usage_error({"--live", "--no-render", "--size", "64x48"}).find("--size"),
+              std::string::npos);
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--record-fap", ""}),
+              "--record-fap needs a file name, got ''");
+    EXPECT_NE(usage_error({"--live", "--out", "d", "--record-fap", "d"}).find("--record-fap 'd'"),
+              std::string::npos);
+    const std::string help = parse({"--help"}).help;
+    EXPECT_NE(help.find("--no-render"), std::string::npos) << help;
+    EXPECT_NE(help.find("--record-fap"), std::string::npos) << help;
+}
+
 TEST(PlayerOptions, log_level_takes_the_trackers_levels) {
     EXPECT_EQ(parse({"--fap", "a", "--out", "d"}).log_level, fap::node::LogLevel::Info);
     EXPECT_EQ(parse({"--fap", "a", "--out", "d", "--log-level", "warn"}).log_level,

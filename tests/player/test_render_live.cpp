@@ -28,12 +28,14 @@
 #include "fap/node/log.hpp"
 #include "fap/transport/fap_stream.hpp"
 #include "fap/transport/participant.hpp"
+#include "live_test_util.hpp"
 #include "player/null_renderer.hpp"
 #include "player/player_app.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using namespace fapcast_test;
 
 class PlayerLive : public ::testing::Test {
 protected:
@@ -195,52 +197,6 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
 // another test on domain 0 neither satisfies wait_for_readers nor shares the flood.
 std::uint32_t fault_domain() { return static_cast<std::uint32_t>(200 + ::getpid() % 30); }
 std::string fault_domain_arg() { return std::to_string(fault_domain()); }
-
-// The text of `path` ("" while it does not exist).
-std::string slurp(const fs::path& path) {
-    std::ifstream in(path);
-    return {std::istreambuf_iterator<char>(in), {}};
-}
-
-// Waits until `path` contains `text`; the time it took, or nullopt after `timeout`.
-std::optional<std::chrono::milliseconds> wait_for_text(const fs::path& path,
-                                                       const std::string& text,
-                                                       std::chrono::milliseconds timeout) {
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < timeout) {
-        if (slurp(path).find(text) != std::string::npos) {
-            return std::chrono::duration_cast<std::chrono::milliseconds>(
-                    std::chrono::steady_clock::now() - t0);
-        }
-        std::this_thread::sleep_for(5ms);
-    }
-    return std::nullopt;
-}
-
-// Starts `argv` with stdout and stderr to `log`; returns its pid.
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        std::FILE* f = std::freopen(log.c_str(), "w", stdout);
-        if (f != nullptr) {
-            ::dup2(::fileno(stdout), STDERR_FILENO);
-        }
-        std::vector<char*> args;
-        for (const auto& a : argv) {
-            args.push_back(const_cast<char*>(a.c_str()));
-        }
-        args.push_back(nullptr);
-        ::execv(args[0], args.data());
-        ::_exit(127);
-    }
-    return pid;
-}
-
-int wait_exit(pid_t pid) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) {
     cv::Mat d;

@@ -4,9 +4,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 
+#include "fap/latency.hpp"
 #include "fap/node/log.hpp"
 #include "player/renderer.hpp"
 
@@ -37,21 +39,38 @@ struct PlayerOptions {
     int max_frames = 0;  ///< --frames: stop after this many output frames (0 = no limit)
     bool neutral_when_gone = false;  ///< --on-gone neutral|hold: pose of a face whose writer left
     bool reliable = false;           ///< --reliable: every frame (default: newest, best effort)
-    std::string help;                ///< non-empty when --help was given: print it, exit 0
+    bool no_render = false;  ///< --no-render: receive and decode (and record) only, no GL at all
+    std::filesystem::path record_fap;  ///< --record-fap: the frames of one face as they arrived
+    std::string help;                  ///< non-empty when --help was given: print it, exit 0
 };
 
 /// Parses argv. Throws fap::UsageError naming the flag, the value and what was expected
 /// (e.g. "--size must be WxH with 16..4096, got 'abc'"). Never prints, never exits.
 [[nodiscard]] PlayerOptions parse_player_options(int argc, const char* const* argv);
 
-/// What an offline run measured. Times are per frame in milliseconds.
+/// Live: what the stream of one face did (the stats' "faces").
+struct FaceStreamCounts {
+    bool coded = false;          ///< it came on the coded stream (else the raw FapStream)
+    std::uint64_t received = 0;  ///< samples: raw frames or coded packets
+    std::uint64_t lost = 0;      ///< frame (raw) or packet (coded) numbers that never came
+    std::uint64_t resyncs = 0;   ///< coded: picked up again at an intra packet after a loss
+    std::uint64_t skipped = 0;   ///< coded: packets dropped while waiting for an intra packet
+};
+
+/// What a run measured. Times are per frame in milliseconds.
 struct RenderStats {
     int frames = 0;           ///< frames written (live: one per tick of --fps)
     int frames_repeated = 0;  ///< live: ticks missed while rendering, filled with the last image
     std::uint64_t samples_received = 0;   ///< live: FAP samples taken from DDS (every face)
     std::uint64_t samples_malformed = 0;  ///< live: dropped by the transport (bad wire format)
     std::uint64_t samples_clamped = 0;    ///< live: had values beyond the FAP table, clamped
-    double render_ms_median = 0;          ///< deform + draw + readback
+    std::uint64_t frames_decoded = 0;     ///< live: face frames that came out of the samples
+    std::uint64_t frames_lost = 0;        ///< live: every face's lost, added up
+    /// Live: a frame's source time -> its image written (the sink's write returned), or with
+    /// --no-render -> decoded (and recorded). Frames without a source time are not counted.
+    fap::Percentiles latency_ms;
+    std::map<std::string, FaceStreamCounts> faces;  ///< live, per face id
+    double render_ms_median = 0;                    ///< deform + draw + readback
     double render_ms_p99 = 0;
     double frame_ms_median = 0;  ///< render plus encoding/writing the frame
     double wall_s = 0;           ///< whole loop
