@@ -16,14 +16,9 @@ runs=${3:-3}
 exe=$(cd "$build" && pwd)/bin/bench_security
 [ -x "$exe" ] || { echo "security_cost: error: $exe not built (cmake --build $build --target bench_security)" >&2; exit 1; }
 
-if [ "${FAP_IN_NETNS:-0}" != 1 ] && [ "$(id -u)" -eq 0 ] && command -v unshare >/dev/null; then
-  exec env FAP_IN_NETNS=1 unshare -n bash -c 'ip link set lo up && exec "$0" "$@"' "$0" "$@"
-fi
-if [ "${FAP_IN_NETNS:-0}" = 1 ]; then
-  echo "# private network namespace: lo carries this benchmark only"
-else
-  echo "# WARNING: not root, shared lo: byte counts include other processes' traffic"
-fi
+SHARED_LO_WARNING="byte counts include other processes' traffic"
+# shellcheck source=tests/bench/private_lo.sh
+source "$here/private_lo.sh"
 
 pki=$(mktemp -d)
 trap 'rm -rf "$pki"' EXIT
