@@ -97,8 +97,8 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
     std::string wire = "coded";
     app.add_option("--wire", wire,
-                   "What --publish sends: coded (CodedStream, the MPEG-4 style coder, ~8 bytes a "
-                   "frame) or raw (FapStream, every value as int32, ~300 bytes)")
+                   "What --publish sends: coded (CodedStream, the MPEG-4 style FAP coder: 8-30 "
+                   "bytes a frame) or raw (FapStream, every value as an int32: 312 bytes)")
             ->capture_default_str();
     app.add_option("--intra-period", o.intra_period,
                    "Coded: an intra packet every N frames, where a player that lost packets starts "
@@ -112,7 +112,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     fap::node::add_dds_options(app, o.domain, dds_config);
     fap::node::add_secure_option(app, secure_dir);
     app.add_option("--wait-readers", o.wait_readers,
-                   "Before tracking, wait up to 10 s for this many FAP readers (players)")
+                   "Before the first frame, wait up to 10 s for this many stream readers (players)")
             ->capture_default_str();
     fap::node::add_log_level_option(app, log_level);
 

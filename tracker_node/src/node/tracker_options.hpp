@@ -13,8 +13,8 @@ namespace tracker::node {
 
 /// What --publish puts on DDS.
 enum class Wire {
-    Coded,  ///< CodedStream: fap::FapEncoder packets (about 8 bytes a frame)
-    Raw,    ///< FapStream: every value as an int32 (about 300 bytes a frame)
+    Coded,  ///< CodedStream: fap::FapEncoder packets (8-30 bytes a frame)
+    Raw,    ///< FapStream: every value as an int32 (312 bytes a frame)
 };
 
 /// Everything tracker_node was asked to do. Paths that are empty mean "not requested".
@@ -44,7 +44,7 @@ struct TrackerNodeOptions {
     std::filesystem::path dds_config;  ///< Cyclone XML replacing the built-in loopback one
     std::int32_t domain = 0;           ///< DDS domain id, 0..230
     std::filesystem::path secure_dir;  ///< --secure DIR: DDS Security files; empty = off
-    int wait_readers = 0;              ///< wait (up to 10 s) for this many FAP readers
+    int wait_readers = 0;              ///< wait (up to 10 s) for this many stream readers
     fap::node::LogLevel log_level = fap::node::LogLevel::Info;
     std::optional<std::string> help;  ///< set when --help was given: print it, exit 0
 };
