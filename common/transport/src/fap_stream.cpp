@@ -85,4 +85,13 @@ std::vector<std::string> FapReader::faces_with_several_writers() {
 }
 std::uint64_t FapReader::malformed_samples() const { return impl_->malformed; }
 
+void detail::ReaderAccess::attach(FapReader& reader, dds_entity_t waitset) {
+    reader.impl_->core.attach(waitset);
+}
+
+bool detail::ReaderAccess::poll(FapReader& reader) {
+    FapReader::Impl& impl = *reader.impl_;
+    return impl.core.poll(impl.on_sample, [&impl] { return !impl.queue.empty(); });
+}
+
 }  // namespace fap::transport
