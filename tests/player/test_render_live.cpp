@@ -67,10 +67,16 @@ TEST_F(PlayerLive, renders_a_published_face_then_holds_it_when_the_writer_goes) 
         open.set(3, 500);
         open.set(5, -400);
         open.set(4, -200);
-        for (int i = 0; i < 20; ++i) {  // ~1 s of an open mouth
+        // Another test's reader on domain 0 may have satisfied wait_for_readers: publish until
+        // player_node has the face, then ~1 s more of the open mouth.
+        int after_live = 0;
+        for (int i = 0; i < 400 && after_live < 20; ++i) {
             open.frame_number = static_cast<std::uint32_t>(i);
             (void)writer.publish(open);
             std::this_thread::sleep_for(50ms);
+            std::ifstream log_so_far(dir_ / "log.txt");
+            const std::string text((std::istreambuf_iterator<char>(log_so_far)), {});
+            after_live += text.find("' is live") != std::string::npos ? 1 : 0;
         }
     }  // the writer goes away; player_node holds the last pose
     player.join();
