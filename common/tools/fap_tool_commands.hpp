@@ -13,7 +13,8 @@ using Runner = std::function<int()>;
 void add_info_command(CLI::App& app, Runner& run);
 /// `fap_tool encode|decode|recover|bitrate`: the FAP coder and recovery (fap_tool_codec.cpp).
 void add_codec_commands(CLI::App& app, Runner& run);
-/// `fap_tool plot FILE.fap... --faps 3,19 --out plot.png`: FAP curves into a PNG (fap_tool_plot.cpp).
+/// `fap_tool plot FILE.fap... --faps 3,19 --out plot.png`: FAP curves into a PNG
+/// (fap_tool_plot.cpp).
 void add_plot_command(CLI::App& app, Runner& run);
 
 }  // namespace fap::tool

@@ -174,7 +174,9 @@ std::vector<std::string> LiveReceiver::faces_gone() {
 std::vector<std::string> LiveReceiver::faces_with_several_writers() {
     std::vector<std::string> faces = merged(impl_->raw.faces_with_several_writers(),
                                             impl_->coded.faces_with_several_writers());
-    std::erase_if(faces, [&](const std::string& id) { return !impl_->several_writers_reported.insert(id).second; });
+    std::erase_if(faces, [&](const std::string& id) {
+        return !impl_->several_writers_reported.insert(id).second;
+    });
     return faces;
 }
 

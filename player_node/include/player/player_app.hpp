@@ -67,8 +67,8 @@ struct RenderStats {
     /// live: faces whose samples came from two or more publishers at once (one face id used by
     /// two trackers: their frames interleave)
     std::uint64_t faces_with_several_writers = 0;
-    std::uint64_t frames_decoded = 0;     ///< live: face frames that came out of the samples
-    std::uint64_t frames_lost = 0;        ///< live: every face's lost, added up
+    std::uint64_t frames_decoded = 0;  ///< live: face frames that came out of the samples
+    std::uint64_t frames_lost = 0;     ///< live: every face's lost, added up
     /// Live: a frame's source time -> its image written (the sink's write returned), or with
     /// --no-render -> decoded (and recorded). Frames without a source time are not counted.
     fap::Percentiles latency_ms;
