@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # End-to-end demo: set up and build, fetch the talking-face clip, track it into FAPs published on
-# loopback DDS, render them live with two player_nodes (the sender's clone and the built-in head), and
-# leave everything under out/.
+# loopback DDS (the coded stream), render them live with two player_nodes (the sender's clone and the
+# built-in head), and leave everything under out/: the videos, a side-by-side video (input | tracked
+# overlay | live avatar, in sync), FAP curves sent vs received (PNG) and out/report.md with the
+# measured figures.
 # Usage: scripts/demo.sh [--frames N] [--out DIR] [--no-setup]
 #   --frames N   track only the first N frames (a quick run); default: the whole clip (4998
 #                frames, 200 s: the clip is played at its own rate)
@@ -33,7 +35,7 @@ if ((setup)); then
   BUILD_DIR=$build scripts/setup.sh
 fi
 bin=$build/bin
-for exe in tracker_node player_node fap_tool; do
+for exe in tracker_node player_node fap_tool side_by_side; do
   [ -x "$bin/$exe" ] || { echo "demo: error: $bin/$exe is missing (run scripts/setup.sh)" >&2; exit 1; }
 done
 
@@ -43,32 +45,25 @@ limit=()
 ((frames > 0)) && limit=(--max-frames "$frames")
 
 # The avatar is rendered live: tracker_node publishes over loopback DDS at the clip's frame rate
-# (--realtime) and player_node --live renders the sender's clone from what arrives. The tracker
-# writes the clone texture (--points-out) before it starts tracking and waits for the player.
-rm -f "$out/points.json" "$out/points_neutral.png"
+# (--realtime) and player_node --live renders the sender's clone from what arrives. The clone's
+# texture comes first, from the init frame alone (every output of a run appears only when the run
+# is complete), and the live run then starts from the same init boxes, so it has the same neutral.
+echo "demo: the sender's neutral face (init on the first frame) -> $out/points.json"
+"$bin/tracker_node" --input "$clip" --auto-init --max-frames 1 --init-out "$out/init_boxes.json" \
+  --points-out "$out/points.json" --log-level warn
 echo "demo: tracking $clip -> $out/ and publishing it on loopback DDS (face id demo)"
-"$bin/tracker_node" --input "$clip" --auto-init "${limit[@]}" --realtime \
+"$bin/tracker_node" --input "$clip" --init "$out/init_boxes.json" "${limit[@]}" --realtime \
   --publish --face-id demo --wait-readers 2 \
-  --init-out "$out/init_boxes.json" --points-out "$out/points.json" \
   --fap-out "$out/track.fap" --track-out "$out/track.csv" --overlay "$out/overlay.mp4" \
   --stats-json "$out/tracker_stats.json" &
 tracker_pid=$!
-for _ in $(seq 100); do
-  [ -f "$out/points.json" ] && break
-  kill -0 "$tracker_pid" 2>/dev/null || break
-  sleep 0.1
-done
-if [ ! -f "$out/points.json" ]; then
-  wait "$tracker_pid" || true
-  echo "demo: error: tracker_node stopped before writing $out/points.json" >&2
-  exit 1
-fi
 # Two remote viewers of the one stream, as in a broadcast: the sender's clone, and the built-in head.
 # Each player is one llvmpipe thread, so the two share the machine's cores with the tracker.
 echo "demo: player_node --live x2 (clone -> $out/avatar.mp4, built-in head -> $out/avatar_head.mp4)"
 export LP_NUM_THREADS=${LP_NUM_THREADS:-1}
 "$bin/player_node" --live --face-id demo --out "$out/avatar.mp4" \
   --texture "$out/points_neutral.png" --texture-points "$out/points.json" \
+  --frame-log "$out/avatar_frames.csv" --record-fap "$out/received.fap" \
   --stats-json "$out/player_stats.json" --no-progress &
 player_pids=($!)
 "$bin/player_node" --live --face-id demo --out "$out/avatar_head.mp4" \
@@ -89,9 +84,47 @@ if ((tracker_rc != 0 || player_rc != 0)); then
 fi
 "$bin/fap_tool" info "$out/track.fap" > "$out/track_fap_info.txt"
 
+# The story in one video and one page: what the camera saw, what the tracker found, what a viewer got.
+echo "demo: side_by_side -> $out/side_by_side.mp4, fap_tool plot -> $out/fap_curves.png, $out/report.md"
+"$bin/side_by_side" "$clip" "$out/overlay.mp4" "$out/avatar.mp4" --labels input,tracked,avatar \
+  --height 288 --frames-shown 3="$out/avatar_frames.csv" --out "$out/side_by_side.mp4" >/dev/null
+"$bin/fap_tool" plot "$out/track.fap" "$out/received.fap" --labels sent,received \
+  --faps open_jaw,stretch_l_cornerlip,raise_l_i_eyebrow,close_t_l_eyelid,head_yaw \
+  --out "$out/fap_curves.png"
+"$bin/fap_tool" bitrate "$out/track.fap" > "$out/bitrate.json"
+t=$out/tracker_stats.json p=$out/player_stats.json
+{
+  echo "# fapcast demo report"
+  echo
+  echo "$(date -u +%FT%TZ), $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)."
+  echo "Input: \`$clip\`, $(jq -r '"\(.frames) frames at \(.width)x\(.height), \(.fps_stream) fps"' "$t"). Outputs: \`side_by_side.mp4\`"
+  echo "(input | tracked overlay | live clone avatar, in sync by the avatar's frame log), \`avatar.mp4\`, \`avatar_head.mp4\`,"
+  echo "\`overlay.mp4\`, \`track.fap\` (sent), \`received.fap\` (what the clone's player received)."
+  echo
+  echo "| figure | value |"
+  echo "|---|---|"
+  jq -r 'def r: . * 10 | round / 10;
+         "| tracking (the tracking stage alone, one core) | \(.fps_tracking | floor) frames/s |",
+         "| frames tracked / lost (no face) / held | \(.frames) / \(.frames_lost) / \(.frames_held) |",
+         "| wire | \(.wire), \(.coded_payload_bytes_per_frame // "-" | if type == "number" then r else . end) payload bytes per frame (\(.intra_packets // "-") intra packets, \(.forced_intra_packets // "-") forced by a new reader) |",
+         "| capture -> published (median / p99) | \(.publish_latency_ms.median | r) / \(.publish_latency_ms.p99 | r) ms |"' "$t"
+  jq -r '"| MPEG-4 coder on the whole recording | \(.bits_per_frame) bits per frame (\(.kbit_per_s) kbit/s; raw: \(.raw_bits_per_frame) bits) |"' "$out/bitrate.json"
+  for f in player_stats.json player_head_stats.json; do
+    jq -r --arg f "$f" 'def r: . * 10 | round / 10;
+           "| \($f | sub("_stats.json"; "") | sub("player_head"; "built-in head") | sub("player"; "clone")) player: source -> pixel (median / p99 / max) | \(.latency_ms.median | r) / \(.latency_ms.p99 | r) / \(.latency_ms.max | r) ms over \(.latency_ms.count) frames |",
+           "| \($f | sub("_stats.json"; "") | sub("player_head"; "built-in head") | sub("player"; "clone")) player: samples received / frames lost / video frames (repeated) | \(.samples_received) / \(.frames_lost) / \(.frames) (\(.frames_repeated)) |"' "$out/$f"
+  done
+  echo
+  echo "Bytes on the wire with RTPS, UDP and IP headers are measured in a network namespace by"
+  echo "\`tests/bench/wire_cost.sh\` (docs/system.md); loopback here carries other traffic too."
+  echo
+  echo "![FAP curves, sent and received](fap_curves.png)"
+} > "$out/report.md"
+
 echo "demo: done. Outputs in $out/:"
-for f in overlay.mp4 avatar.mp4 avatar_head.mp4 track.fap track.csv tracker_stats.json \
-         player_stats.json player_head_stats.json points.json points_neutral.png init_boxes.json track_fap_info.txt; do
+for f in side_by_side.mp4 overlay.mp4 avatar.mp4 avatar_head.mp4 report.md fap_curves.png track.fap received.fap \
+         track.csv tracker_stats.json player_stats.json player_head_stats.json points.json points_neutral.png \
+         init_boxes.json track_fap_info.txt; do
   [ -e "$out/$f" ] && printf '  %-22s %10s bytes\n' "$f" "$(stat -c %s "$out/$f")"
 done
-python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); print("  tracker: %d frames, %d lost, tracking %.0f fps, end to end %.0f fps" % (s["frames"], s["frames_lost"], s["fps_tracking"], s["fps_end_to_end"]))' "$out/tracker_stats.json" 2>/dev/null || true
+sed -n '/^| figure/,/^$/p' "$out/report.md"

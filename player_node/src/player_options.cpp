@@ -117,6 +117,12 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
                    "Live: record the frames of --face-id (or of the first face to arrive) as they "
                    "arrived into this .fap, at the face description's frame rate (crash-safe: "
                    "NAME.partial-PID-N.fap until the end, `fap_tool recover` after a crash)");
+    std::string frame_log;
+    app.add_option("--frame-log", frame_log,
+                   "Live: write a CSV row per video frame (with --no-render: per decoded frame): "
+                   "frame, t_s (since the start), source_frame (the frame number the first face "
+                   "shows; -1 before any), latency_ms (source time -> written; empty for a "
+                   "repeated frame)");
     bool no_progress = false;
     app.add_flag("--no-progress", no_progress, "No progress bar (it only shows on a terminal)");
     std::string log_level = "info";
@@ -157,17 +163,24 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
         throw fap::UsageError("--duration and --frames must be >= 0");
     }
     o.record_fap = record_fap;
+    o.frame_log = frame_log;
     const bool live_only = !o.face_id.empty() || !o.dds_config.empty() || !o.secure_dir.empty() ||
                            o.duration_s > 0 || o.max_frames > 0 || o.reliable || o.no_render ||
                            app.count("--domain") > 0 || app.count("--on-gone") > 0 ||
-                           app.count("--record-fap") > 0;
+                           app.count("--record-fap") > 0 || app.count("--frame-log") > 0;
     if (live_only && !o.live) {
         throw fap::UsageError(
                 "--face-id, --dds-config, --secure, --domain, --duration, --frames, --on-gone, "
-                "--reliable, --no-render and --record-fap need --live");
+                "--reliable, --no-render, --record-fap and --frame-log need --live");
     }
     if (app.count("--record-fap") > 0 && o.record_fap.empty()) {
         throw fap::UsageError("--record-fap needs a file name, got ''");
+    }
+    if (app.count("--frame-log") > 0 &&
+        (o.frame_log.empty() || o.frame_log == o.out || o.frame_log == o.stats_json ||
+         o.frame_log == o.record_fap)) {
+        throw fap::UsageError("--frame-log needs a file name of its own, got '" +
+                              o.frame_log.string() + "'");
     }
     if (!o.record_fap.empty() && (o.record_fap == o.out || o.record_fap == o.stats_json)) {
         throw fap::UsageError("--record-fap '" + o.record_fap.string() +

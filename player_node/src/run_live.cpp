@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/latency.hpp"
@@ -246,6 +247,42 @@ private:
     cv::Scalar background_;
 };
 
+/// --frame-log: a CSV row per video frame (or, with --no-render, per decoded frame), so that a
+/// video can be lined up with its source (side_by_side --frames-shown) and latency followed over
+/// time. Written through a fap::AtomicFile: complete under its name or not at all.
+class FrameLog {
+public:
+    explicit FrameLog(const std::filesystem::path& target) : file_(target) {
+        file_.stream() << "frame,t_s,source_frame,latency_ms\n";
+    }
+    /// `source_frame` -1: no face frame yet; `latency_ms` nullopt: nothing new (a repeat).
+    void add(long long frame, double t_s, long long source_frame,
+             std::optional<double> latency_ms) {
+        auto& out = file_.stream();
+        out << frame << ',' << t_s << ',' << source_frame << ',';
+        if (latency_ms) {
+            out << *latency_ms;
+        }
+        out << '\n';
+    }
+    void finish() { file_.finish(); }
+    void commit() { file_.commit(); }
+
+private:
+    fap::AtomicFile file_;
+};
+
+/// The frame number the first face shows (the one a single-face player shows), -1 before any.
+long long first_face_frame(const std::map<std::string, LiveFace>& faces) {
+    for (const auto& [id, face] : faces) {
+        if (face.frame.count() > 0 || face.frame.frame_number > 0) {
+            return face.frame.frame_number;
+        }
+        return -1;
+    }
+    return -1;
+}
+
 }  // namespace
 
 RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
@@ -264,6 +301,10 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     std::optional<FaceRecording> recording;
     if (!o.record_fap.empty()) {
         recording.emplace(o, log);
+    }
+    std::optional<FrameLog> frame_log;
+    if (!o.frame_log.empty()) {
+        frame_log.emplace(o.frame_log);
     }
     LiveReceiver receiver(o, log);
     FAP_NODE_LOG(
@@ -286,6 +327,14 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     int written = 0;
     int repeated = 0;
     std::uint64_t several_writers = 0;
+    std::uint64_t logged = 0;  // --no-render: decoded frames logged
+    const auto seconds_since_start = [&] { return ms_since(t_start) / 1000.0; };
+    // The video frame about to be written (`written` is its index).
+    const auto log_frame = [&](std::optional<double> latency) {
+        if (frame_log) {
+            frame_log->add(written, seconds_since_start(), first_face_frame(faces.all()), latency);
+        }
+    };
     bool dirty = true;  // the picture would differ from the last one written (or there is none)
     const auto finished = [&] {
         const double elapsed = ms_since(t_start) / 1000.0;
@@ -299,8 +348,13 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
                 recording->add(f, receiver);
             }
             if (o.no_render) {  // as far as a frame goes here: decoded (and recorded)
-                if (const auto ms = fap::ms_since_source(f.frame.timestamp_ns)) {
+                const auto ms = fap::ms_since_source(f.frame.timestamp_ns);
+                if (ms) {
                     latency_ms.push_back(*ms);
+                }
+                if (frame_log) {
+                    frame_log->add(static_cast<long long>(++logged) - 1, seconds_since_start(),
+                                   f.frame.frame_number, ms);
                 }
             }
             faces.arrive(f);
@@ -334,10 +388,14 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             render_ms.push_back(ms_since(t0));
             sink->write(canvas);
             frame_ms.push_back(ms_since(t0));
+            const std::size_t measured = latency_ms.size();
             faces.shown(latency_ms);
+            log_frame(latency_ms.size() > measured ? std::optional(latency_ms[measured])
+                                                   : std::nullopt);
             dirty = false;
         } else {
             sink->repeat_last(painter->canvas());  // a slot with no new pose
+            log_frame(std::nullopt);
         }
         ++written;
         // Slots that passed while this frame was drawn repeat it (at most a second of them at
@@ -354,6 +412,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
             for (std::int64_t i = 0; i < fill && (o.max_frames == 0 || written < o.max_frames);
                  ++i) {
                 sink->repeat_last(painter->canvas());
+                log_frame(std::nullopt);
                 ++written;
                 ++repeated;
             }
@@ -384,12 +443,18 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     if (recording) {
         recording->finish(receiver);
     }
+    if (frame_log) {
+        frame_log->finish();
+    }
     stats_out.finish(s);
     if (sink) {
         sink->commit();
     }
     if (recording) {
         recording->commit();
+    }
+    if (frame_log) {
+        frame_log->commit();
     }
     stats_out.commit();
     return s;

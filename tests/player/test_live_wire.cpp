@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -52,7 +53,8 @@ fap::FapAnimation replay_and_record(const fs::path& dir, const fs::path& anim,
             spawn({FAP_PLAYER_NODE, "--live", "--no-render", "--reliable", "--face-id", face,
                    "--domain", domain, "--record-fap", (dir / (wire + ".fap")).string(), "--frames",
                    std::to_string(frames), "--duration", "30", "--stats-json",
-                   (dir / (wire + "_player.json")).string()},
+                   (dir / (wire + "_player.json")).string(), "--frame-log",
+                   (dir / (wire + "_frames.csv")).string()},
                   log);
     // The player subscribes first, so the tracker's wait for a reader is for it.
     EXPECT_TRUE(wait_for_text(log, "live on", 10s)) << slurp(log);
@@ -100,6 +102,25 @@ TEST_F(LiveWire, a_replayed_fap_is_recorded_back_within_the_coders_error) {
         const auto tracker = nlohmann::json::parse(slurp(dir_ / (wire + "_tracker.json")));
         EXPECT_EQ(tracker.at("frames_published"), sent.frames.size());
         EXPECT_EQ(tracker.at("publish_latency_ms").at("count"), sent.frames.size());
+        // --frame-log (--no-render): a row per decoded frame, its source frame and its latency.
+        std::istringstream log(slurp(dir_ / (wire + "_frames.csv")));
+        std::string row;
+        std::getline(log, row);
+        EXPECT_EQ(row, "frame,t_s,source_frame,latency_ms");
+        std::size_t rows = 0;
+        for (; std::getline(log, row); ++rows) {
+            std::vector<std::string> cells;
+            std::istringstream cs(row);
+            for (std::string c; std::getline(cs, c, ',');) {
+                cells.push_back(c);
+            }
+            ASSERT_EQ(cells.size(), 4u) << row;
+            ASSERT_LT(rows, sent.frames.size()) << row;
+            EXPECT_EQ(std::stoll(cells[0]), static_cast<long long>(rows)) << row;
+            EXPECT_EQ(std::stoll(cells[2]), sent.frames[rows].frame_number) << row;
+            EXPECT_GE(std::stod(cells[3]), 0.0) << row;
+        }
+        EXPECT_EQ(rows, sent.frames.size()) << wire;
         RecordProperty(wire + "_latency_ms_median",
                        std::to_string(player.at("latency_ms").at("median").get<double>()));
     }

@@ -41,6 +41,7 @@ struct PlayerOptions {
     bool reliable = false;           ///< --reliable: every frame (default: newest, best effort)
     bool no_render = false;  ///< --no-render: receive and decode (and record) only, no GL at all
     std::filesystem::path record_fap;  ///< --record-fap: the frames of one face as they arrived
+    std::filesystem::path frame_log;   ///< --frame-log: CSV, a row per video frame (or decoded one)
     std::string help;                  ///< non-empty when --help was given: print it, exit 0
 };
 
