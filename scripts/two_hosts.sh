@@ -115,7 +115,7 @@ player() {
     ${fap:+--fap "$fap"} --send-time --delivery "$2" --frames "$frames" --until-gone \
     --timeout-ms 120000 --summary-json "$3"
 }
-# render_player SECONDS STATS: player_node --live --reliable in the rx namespace (raw FapStream).
+# render_player SECONDS STATS: player_node --live --reliable in the rx namespace (either wire).
 render_player() {
   exec ip netns exec "$rx" "$player_node" --live --reliable --dds-config "$tmp/vrx.xml" --face-id alice \
     --out "$tmp/player.avi" --size 64x64 --msaa 0 --duration "$1" --stats-json "$2" --log-level warn
@@ -212,23 +212,37 @@ check_best_effort() {  # NAME SUMMARY: never an older or a wrong pose; loses wha
 # the long run adds a best-effort sender, whose players lose only what the link drops.
 for wire in raw coded; do
   players=(reliable best-effort)
-  [ "$wire" = raw ] && players+=(render)
+  players+=(render)
   run "loss-$wire" "$wire" reliable "$loss_period_ms" "${players[@]}"
   row "$wire" reliable reliable "$tmp/loss-$wire.0.json"
   row "$wire" reliable best-effort "$tmp/loss-$wire.1.json"
   check_reliable "loss-$wire" "$tmp/loss-$wire.0.json"
   check_best_effort "loss-$wire" "$tmp/loss-$wire.1.json"
-  if [ "$wire" = raw ]; then
-    got=$(j "$tmp/loss-raw.2.json" .samples_received)
-    echo "| raw | reliable | player_node --live --reliable (renders) | $got | $((frames - ${got/\?/0})) | | | | | | |"
-    [ "$got" = "$frames" ] || fail "loss-raw: player_node --live --reliable received $got of $frames samples"
-  fi
+  got=$(j "$tmp/loss-$wire.2.json" .samples_received)
+  echo "| $wire | reliable | player_node --live --reliable (renders) | $got | $(j "$tmp/loss-$wire.2.json" .frames_lost) | | | | | | |"
+  [ "$got" = "$frames" ] || fail "loss-$wire: player_node --live --reliable received $got of $frames samples"
   if ((!short)); then
     run "loss-$wire-be" "$wire" best-effort "$loss_period_ms" best-effort
     row "$wire" best-effort best-effort "$tmp/loss-$wire-be.0.json"
     check_best_effort "loss-$wire-be" "$tmp/loss-$wire-be.0.json"
   fi
 done
+# The nodes themselves across the lossy link: tracker_node replaying the .fap (coded, its default)
+# to player_node --live --reliable --no-render.
+if [ -n "$fap" ]; then
+  ip netns exec "$rx" "$player_node" --live --reliable --no-render --dds-config "$tmp/vrx.xml" \
+    --face-id bob --frames "$frames" --duration 120 --stats-json "$tmp/nodes.player.json" \
+    --log-level warn >"$tmp/nodes.player.log" 2>&1 &
+  ppid=$!
+  ip netns exec "$tx" "$build/bin/tracker_node" --input "$fap" --loop --max-frames "$frames" --publish \
+    --dds-config "$tmp/vtx.xml" --face-id bob --wait-readers 1 --stats-json "$tmp/nodes.tracker.json" \
+    --log-level warn >"$tmp/nodes.tracker.log" 2>&1 || fail "nodes: tracker_node failed: $(tail -n 3 "$tmp/nodes.tracker.log")"
+  wait "$ppid" || fail "nodes: player_node failed: $(tail -n 3 "$tmp/nodes.player.log")"
+  got=$(j "$tmp/nodes.player.json" .samples_received)
+  echo "| coded | tracker_node (replay) | player_node --live --reliable --no-render | $got | $(j "$tmp/nodes.player.json" .frames_lost) | | | | | | $(j "$tmp/nodes.player.json" .latency_ms.median) / $(j "$tmp/nodes.player.json" .latency_ms.p99) / $(j "$tmp/nodes.player.json" .latency_ms.max) |"
+  [ "$got" = "$frames" ] && [ "$(j "$tmp/nodes.player.json" .frames_lost)" = 0 ] ||
+    fail "nodes: player_node received $got of $frames frames, lost $(j "$tmp/nodes.player.json" .frames_lost)"
+fi
 echo
 echo "nftables dropped: $(dropped "$rx") packets towards the players, $(dropped "$tx") towards the sender (all runs with loss, discovery included)"
 echo "veth totals (ip -s link, whole script):"
