@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `fap_tool plot`: FAP curves over time of one or more .fap files, drawn into a PNG (OpenCV).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -33,7 +34,9 @@ const cv::Scalar kSeriesColours[] = {{178, 114, 0},   {0, 94, 213},   {115, 158,
                                      {167, 121, 204}, {66, 228, 240}, {233, 180, 86}};
 
 int parse_fap_name(const std::string& text) {
-    if (!text.empty() && std::all_of(text.begin(), text.end(), ::isdigit)) {
+    // At most two digits: a longer number is no FAP (and would overflow std::stoi).
+    if (!text.empty() && text.size() <= 2 &&
+        std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); })) {
         const int n = std::stoi(text);
         if (n >= 3 && n <= kNumFaps) {
             return n;

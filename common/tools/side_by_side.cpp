@@ -6,7 +6,6 @@
 #include <exception>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
@@ -53,7 +52,12 @@ std::vector<long> read_source_frames(const std::string& path) {
     for (int row = 2; std::getline(in, line); ++row) {
         std::stringstream ls(line);
         std::string cell;
-        for (std::size_t c = 0; c <= index && std::getline(ls, cell, ','); ++c) {
+        std::size_t read = 0;
+        while (read <= index && std::getline(ls, cell, ',')) {
+            ++read;
+        }
+        if (read <= index) {  // a short row: its last cell is another column's
+            cell.clear();
         }
         try {
             std::size_t used = 0;

@@ -274,13 +274,11 @@ private:
 
 /// The frame number the first face shows (the one a single-face player shows), -1 before any.
 long long first_face_frame(const std::map<std::string, LiveFace>& faces) {
-    for (const auto& [id, face] : faces) {
-        if (face.frame.count() > 0 || face.frame.frame_number > 0) {
-            return face.frame.frame_number;
-        }
+    if (faces.empty()) {
         return -1;
     }
-    return -1;
+    const fap::FapFrame& frame = faces.begin()->second.frame;
+    return frame.count() > 0 || frame.frame_number > 0 ? frame.frame_number : -1;
 }
 
 }  // namespace
