@@ -52,8 +52,9 @@ target_include_directories(player_render_api PUBLIC include PRIVATE src)
 target_link_libraries(player_render_api PUBLIC player::model opencv_core PRIVATE fap_warnings
                       PUBLIC fap_sanitize)
 
-# player_clone: the clone-texture fit (thin-plate spline photo warp); no GL. cv::Mat is in its API.
-add_library(player_clone STATIC src/clone_texture.cpp)
+# player_clone: the head fitted to a photo and the photo projected onto it; no GL. cv::Mat is in
+# its API.
+add_library(player_clone STATIC src/clone_fit.cpp src/clone_texture.cpp)
 add_library(player::clone ALIAS player_clone)
 target_include_directories(player_clone PUBLIC include PRIVATE src)
 target_link_libraries(player_clone PUBLIC player::model fap::core opencv_core

@@ -42,6 +42,7 @@ layout(location = 3) in vec2 a_uv;
 layout(location = 4) in float a_tex_w;
 layout(location = 5) in float a_shin;
 layout(location = 6) in vec2 a_detail;  // hair, brow fields (FaceMesh::detail)
+layout(location = 7) in vec3 a_nrm0;    // the neutral normal (textured program only)
 uniform mat4 u_view;
 uniform mat4 u_proj;
 uniform vec3 u_hair;  // linear colours
@@ -51,6 +52,12 @@ const vec3 kKeyDir = vec3(-0.4355, 0.5323, 0.7259);  // normalize(-0.45, 0.55, 0
 const vec3 kFillDir = vec3(0.7062, 0.0504, 0.7062);  // normalize(0.7, 0.05, 0.7)
 vec3 light;  // diffuse + ambient
 vec3 add;    // specular + rim, added after the base colour
+vec3 diffuse(vec3 n) {
+    float key = max(dot(n, kKeyDir), 0.0);
+    float fill = max(dot(n, kFillDir), 0.0);
+    vec3 ambient = mix(vec3(0.20, 0.17, 0.15), vec3(0.30, 0.32, 0.36), 0.5 + 0.5 * n.y);
+    return ambient + vec3(0.95, 0.91, 0.85) * key + vec3(0.25, 0.27, 0.31) * fill;
+}
 void shade() {
     vec4 p = u_view * vec4(a_pos, 1.0);
     vec3 n = normalize(mat3(u_view) * a_nrm);
@@ -58,9 +65,7 @@ void shade() {
     float nv = dot(n, v);
     if (nv < 0.0) { n = -n; nv = -nv; }  // two-sided when culling is off
     float key = max(dot(n, kKeyDir), 0.0);
-    float fill = max(dot(n, kFillDir), 0.0);
-    vec3 ambient = mix(vec3(0.20, 0.17, 0.15), vec3(0.30, 0.32, 0.36), 0.5 + 0.5 * n.y);
-    light = ambient + vec3(0.95, 0.91, 0.85) * key + vec3(0.25, 0.27, 0.31) * fill;
+    light = diffuse(n);
     vec3 h = normalize(kKeyDir + v);
     float spec = key > 0.0 ? a_mat.a * pow(max(dot(n, h), 0.0), a_shin) : 0.0;
     float r = 1.0 - nv;
@@ -96,10 +101,14 @@ void main() {
 }
 )";
 
+// The photo already carries its light, so it is lit once: by how much more or less light the
+// surface gets now than it got neutral and frontal (1 on the neutral head seen from the front),
+// which still shades a turning head.
 constexpr const char* kTexturedVertexMain = R"(
 out vec3 v_color;  // linear base colour (material)
 out vec3 v_light;
 out vec3 v_add;
+out vec3 v_relight;
 out vec2 v_uv;
 out float v_tex_w;
 void main() {
@@ -107,6 +116,7 @@ void main() {
     v_color = a_mat.rgb * a_mat.rgb;
     v_light = light;
     v_add = add;
+    v_relight = clamp(light / max(diffuse(normalize(a_nrm0)), vec3(0.05)), 0.3, 1.6);
     v_uv = a_uv;
     v_tex_w = a_tex_w;
 }
@@ -116,6 +126,7 @@ constexpr const char* kTexturedFragment = R"(#version 330 core
 in vec3 v_color;
 in vec3 v_light;
 in vec3 v_add;
+in vec3 v_relight;
 in vec2 v_uv;
 in float v_tex_w;
 in vec2 v_detail;
@@ -125,10 +136,11 @@ uniform vec3 u_brow;
 out vec4 frag;
 void main() {
     vec3 t = texture(u_tex, v_uv).rgb;
-    vec3 base = mix(v_color, t * t, v_tex_w);
-    base = mix(base, u_brow, smoothstep(0.3, 0.7, v_detail.y) * 0.95 * (1.0 - v_tex_w));
+    // Brows and hair are painted only where the photo does not show its own.
+    vec3 base = mix(v_color, u_brow, smoothstep(0.3, 0.7, v_detail.y) * 0.95);
     base = mix(base, u_hair, smoothstep(0.35, 0.65, v_detail.x));
-    frag = vec4(sqrt(clamp(base * v_light + v_add, 0.0, 1.0)), 1.0);
+    vec3 photo = t * t * v_relight;
+    frag = vec4(sqrt(clamp(mix(base * v_light + v_add, photo, v_tex_w), 0.0, 1.0)), 1.0);
 }
 )";
 
@@ -197,7 +209,7 @@ struct OffscreenRenderer::Gl {
     Program plain, textured_program;
     GLuint vao = 0;
     GLuint vbo_pos = 0, vbo_nrm = 0, vbo_mat = 0, vbo_shin = 0, vbo_uv = 0, vbo_tex_w = 0, ebo = 0;
-    GLuint vbo_detail = 0;
+    GLuint vbo_detail = 0, vbo_nrm0 = 0;
     GLuint texture = 0;
     GLuint fbo = 0, rb_color = 0, rb_depth = 0;  // multisampled target, 0 when msaa is off
     bool has_detail = false;       // mesh carries detail fields: Hair/Brow vertices get skin colour
@@ -277,8 +289,8 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
 
     glGenVertexArrays(1, &g.vao);
     glBindVertexArray(g.vao);
-    GLuint* buffers[] = {&g.vbo_pos, &g.vbo_nrm,   &g.vbo_mat, &g.vbo_shin,
-                         &g.vbo_uv,  &g.vbo_tex_w, &g.ebo,     &g.vbo_detail};
+    GLuint* buffers[] = {&g.vbo_pos,   &g.vbo_nrm, &g.vbo_mat,    &g.vbo_shin, &g.vbo_uv,
+                         &g.vbo_tex_w, &g.ebo,     &g.vbo_detail, &g.vbo_nrm0};
     for (GLuint* b : buffers) {
         glGenBuffers(1, b);
     }
@@ -504,6 +516,15 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
                  mesh.normals.size() == 3 * n ? mesh.normals.data() : nullptr, GL_DYNAMIC_DRAW);
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
     glEnableVertexAttribArray(1);
+
+    // The neutral normals, for the textured program's relighting.
+    std::vector<float> neutral_normals(3 * n);
+    compute_normals(mesh.positions, mesh.indices, neutral_normals);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vbo_nrm0);
+    glBufferData(GL_ARRAY_BUFFER, bytes(3 * n, sizeof(float)), neutral_normals.data(),
+                 GL_STATIC_DRAW);
+    glVertexAttribPointer(7, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(7);
 
     g.parts = mesh.parts;
     g.occlusion = mouth_occlusion(mesh);

@@ -23,7 +23,7 @@
 #include "fap/media/video_check.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
-#include "player/clone_texture.hpp"
+#include "player/clone.hpp"
 #include "player/deformer.hpp"
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
@@ -99,6 +99,23 @@ void require_texture_size(const fs::path& path) {
                               std::to_string(kMaxSide) + " on a side");
     }
 }
+/// The head to animate: --model or the built-in one, fitted to the --texture photo in clone mode
+/// (the photo then goes to `clone`).
+FaceMesh scene_head(const PlayerOptions& o, std::optional<CloneTexture>& clone) {
+    FaceMesh head = o.model.empty() ? make_default_head() : load_gltf(o.model);
+    if (o.texture.empty()) {
+        return head;
+    }
+    require_texture_size(o.texture);
+    const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        throw fap::InputError("--texture '" + o.texture.string() + "': cannot read it as an image");
+    }
+    Clone fitted = make_clone(head, photo, fap::read_texture_points(o.texture_points));
+    clone = std::move(fitted.texture);
+    return std::move(fitted.head);
+}
+
 std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
     nlohmann::ordered_json j;
     j["fap_file"] = o.fap_file.string();
@@ -148,18 +165,7 @@ double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-Scene::Scene(const PlayerOptions& o)
-    : head(o.model.empty() ? make_default_head() : load_gltf(o.model)), deformer(head) {
-    if (!o.texture.empty()) {
-        require_texture_size(o.texture);
-        const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
-        if (photo.empty()) {
-            throw fap::InputError("--texture '" + o.texture.string() +
-                                  "': cannot read it as an image");
-        }
-        clone = make_clone_texture(head, photo, fap::read_texture_points(o.texture_points));
-    }
-}
+Scene::Scene(const PlayerOptions& o) : head(scene_head(o, clone)), deformer(head) {}
 
 std::unique_ptr<Renderer> Scene::make_renderer(const RendererFactory& factory, int w, int h,
                                                int msaa) const {
@@ -168,7 +174,7 @@ std::unique_ptr<Renderer> Scene::make_renderer(const RendererFactory& factory, i
     if (clone) {
         r->set_texture(clone->binding());
         Look look = default_look();
-        apply_skin_tone(look, clone->skin_rgb);
+        apply_clone_tones(look, *clone);
         r->set_look(look);
     }
     return r;

@@ -10,7 +10,7 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/node/log.hpp"
-#include "player/clone_texture.hpp"
+#include "player/clone.hpp"
 #include "player/deformer.hpp"
 #include "player/face_mesh.hpp"
 #include "player/player_app.hpp"
@@ -23,10 +23,11 @@ using Clock = std::chrono::steady_clock;
 [[nodiscard]] double ms_since(Clock::time_point t0);
 
 /// The head, its deformer and the optional clone texture: everything a renderer is set up from.
+/// In clone mode the head is the one fitted to the photo, so the deformer animates that one.
 struct Scene {
+    std::optional<CloneTexture> clone;
     FaceMesh head;
     Deformer deformer;
-    std::optional<CloneTexture> clone;
 
     /// Loads --model (or builds the head) and the --texture; throws fap::InputError for bad files.
     explicit Scene(const PlayerOptions& o);

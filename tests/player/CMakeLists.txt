@@ -60,3 +60,14 @@ target_compile_definitions(test_live_wire PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE
   FAP_TRACKER_NODE="$<TARGET_FILE:tracker_node>" FAP_SHARED_DATA="${FAP_SHARED_DATA}")
 add_dependencies(test_live_wire player_node tracker_node)
 gtest_discover_tests(test_live_wire PROPERTIES LABELS integration TIMEOUT 90 DISCOVERY_TIMEOUT 30)
+
+# --- eval_likeness: a render against the person's photo by dlib's 68 landmarks (comparison only;
+# built when dlib is installed: scripts/setup.sh --with-dlib) ---
+find_package(dlib CONFIG QUIET)
+if(dlib_FOUND AND EXISTS /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
+  add_executable(eval_likeness eval_likeness.cpp)
+  target_link_libraries(eval_likeness PRIVATE dlib::dlib opencv_imgproc opencv_imgcodecs
+                        Eigen3::Eigen CLI11::CLI11 nlohmann_json::nlohmann_json fap_warnings)
+  target_compile_definitions(eval_likeness PRIVATE
+    DLIB_68_MODEL="/usr/share/dlib/shape_predictor_68_face_landmarks.dat")
+endif()

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: MIT
-// Clone texture: the photo warp on a flat synthetic face.
+// Clone mode: the head fitted to a photo, on a flat synthetic face.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "fap/error.hpp"
 #include "fap/texture_points.hpp"
-#include "player/clone_texture.hpp"
+#include "player/clone.hpp"
 
 namespace {
 
@@ -54,48 +55,57 @@ player::FaceMesh flat_face() {
     return m;
 }
 
-TEST(CloneTexture, warp_maps_feature_vertices_onto_their_photo_points) {
-    const player::FaceMesh m = flat_face();
-    // Snap the photo points onto the grid so the correspondence is exact.
-    fap::TexturePoints tp = fap::parse_texture_points(kPoints, "k");
-    for (const auto& info : fap::feature_points()) {
-        const auto v =
-                m.feature_vertex[static_cast<std::size_t>(*fap::feature_point_index(info.id))];
-        if (v >= 0) {
-            const float x = m.positions[3 * static_cast<std::size_t>(v)];
-            const float y = m.positions[3 * static_cast<std::size_t>(v) + 1];
-            tp.points.set(info.id, {x * 100.0 + 100.0, 50.0 - y * 100.0, 0});
-        }
-    }
-    const cv::Mat photo(100, 200, CV_8UC3, cv::Scalar(60, 120, 200));
-    const auto ct = player::make_clone_texture(m, photo, tp);
-    EXPECT_EQ(ct.matched_points, 8);
-    ASSERT_EQ(ct.uvs.size(), 2 * m.vertex_count());
-    // Affine ground truth is reproduced everywhere, not only at the points.
-    for (std::size_t v = 0; v < m.vertex_count(); v += 37) {
-        const double px = m.positions[3 * v] * 100.0 + 100.0;
-        const double py = 50.0 - m.positions[3 * v + 1] * 100.0;
-        EXPECT_NEAR(ct.uvs[2 * v] * 200.0, px, 0.05) << "vertex " << v;
-        EXPECT_NEAR(ct.uvs[2 * v + 1] * 100.0, py, 0.05) << "vertex " << v;
-    }
-    // The nose (inside the hull) is textured; the grid's corner (far outside) is not.
-    const auto nose = static_cast<std::size_t>(
-            m.feature_vertex[static_cast<std::size_t>(*fap::feature_point_index(fap::fp("9.3")))]);
-    EXPECT_GT(ct.weights[nose], 0.99f);
-    EXPECT_EQ(ct.weights[0], 0.f);
-    // Skin tone is the photo's colour (BGR 60,120,200 -> RGB).
-    EXPECT_NEAR(ct.skin_rgb[0], 200 / 255.f, 1e-3);
-    EXPECT_NEAR(ct.skin_rgb[2], 60 / 255.f, 1e-3);
+/// The photo of the flat face: a skin-coloured head on a blue-gray background.
+cv::Mat flat_face_photo() {
+    cv::Mat photo(100, 200, CV_8UC3, cv::Scalar(150, 110, 90));
+    cv::ellipse(photo, cv::Point(100, 55), cv::Size(34, 44), 0, 0, 360, cv::Scalar(60, 120, 200),
+                cv::FILLED);
+    return photo;
 }
 
-TEST(CloneTexture, rejects_too_few_points_and_a_wrong_photo_size) {
+TEST(Clone, the_fitted_head_projects_its_feature_points_onto_the_photos) {
+    const player::FaceMesh m = flat_face();
+    // The photo's face is the grid's, but wider mouth, higher brows and a lower chin: the fit
+    // must move those vertices, and the similarity alone cannot.
+    fap::TexturePoints tp = fap::parse_texture_points(kPoints, "k");
+    tp.points.set(fap::fp("8.3"), {119, 76, 0});
+    tp.points.set(fap::fp("8.4"), {81, 76, 0});
+    tp.points.set(fap::fp("4.1"), {110, 24, 0});
+    tp.points.set(fap::fp("4.2"), {90, 24, 0});
+    tp.points.set(fap::fp("2.1"), {100, 98, 0});
+    const auto clone = player::make_clone(m, flat_face_photo(), tp);
+    EXPECT_EQ(clone.texture.matched_points, 8);
+    ASSERT_EQ(clone.texture.uvs.size(), 2 * m.vertex_count());
+    for (const auto& info : fap::feature_points()) {
+        const auto photo = tp.points.get(info.id);
+        const std::int32_t v = clone.head.vertex_of(info.id);
+        if (!photo || v < 0) {
+            continue;
+        }
+        const auto u = static_cast<std::size_t>(v);
+        const auto px =
+                clone.frame.to_photo(clone.head.positions[3 * u], clone.head.positions[3 * u + 1]);
+        EXPECT_NEAR(px[0], photo->x, 0.5) << info.id.str();
+        EXPECT_NEAR(px[1], photo->y, 0.5) << info.id.str();
+        // Its UV is where it lies on the photo: the neutral head from the front is the photo.
+        EXPECT_NEAR(clone.texture.uvs[2 * u] * 200.0, photo->x, 0.5) << info.id.str();
+        EXPECT_NEAR(clone.texture.uvs[2 * u + 1] * 100.0, photo->y, 0.5) << info.id.str();
+    }
+    // Inside the person the photo shows; on the background it does not.
+    const auto nose = static_cast<std::size_t>(clone.head.vertex_of(fap::fp("9.3")));
+    EXPECT_GT(clone.texture.weights[nose], 0.99f);
+    EXPECT_EQ(clone.texture.weights[0], 0.f);  // the grid's top-left corner
+    // Skin tone is the face's colour (BGR 60,120,200 -> RGB).
+    EXPECT_NEAR(clone.texture.skin_rgb[0], 200 / 255.f, 1e-3);
+    EXPECT_NEAR(clone.texture.skin_rgb[2], 60 / 255.f, 1e-3);
+}
+
+TEST(Clone, rejects_too_few_points_and_a_wrong_photo_size) {
     const player::FaceMesh m = flat_face();
     auto tp = fap::parse_texture_points(kPoints, "k");
-    EXPECT_THROW((void)player::make_clone_texture(m, cv::Mat(50, 50, CV_8UC3), tp),
-                 fap::InputError);
+    EXPECT_THROW((void)player::make_clone(m, cv::Mat(50, 50, CV_8UC3), tp), fap::InputError);
     tp.points.clear(fap::fp("3.5"));
-    EXPECT_THROW((void)player::make_clone_texture(m, cv::Mat(100, 200, CV_8UC3), tp),
-                 fap::InputError);
+    EXPECT_THROW((void)player::make_clone(m, flat_face_photo(), tp), fap::InputError);
 }
 
 }  // namespace

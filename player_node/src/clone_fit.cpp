@@ -1,0 +1,329 @@
+// SPDX-License-Identifier: MIT
+// Clone mode's geometry: the photo's frame, its silhouette, and the head fitted to both.
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <string>
+
+#include "clone_internal.hpp"
+#include "fap/error.hpp"
+#include "thin_plate_spline.hpp"
+
+namespace player {
+
+std::array<double, 2> PhotoFrame::to_model(double px, double py) const {
+    return {a * px + b * py + tx, b * px - a * py + ty};
+}
+
+std::array<double, 2> PhotoFrame::to_photo(double mx, double my) const {
+    // [a b; b -a] is its own inverse up to 1 / (a^2 + b^2).
+    const double dx = mx - tx, dy = my - ty, s2 = a * a + b * b;
+    return {(a * dx + b * dy) / s2, (b * dx - a * dy) / s2};
+}
+
+double PhotoFrame::scale() const { return std::hypot(a, b); }
+
+namespace clone_detail {
+namespace {
+
+/// Least-squares similarity (with the y flip) taking photo pixels onto model points.
+PhotoFrame fit_frame(const std::vector<Eigen::Vector2d>& photo,
+                     const std::vector<Eigen::Vector2d>& model) {
+    Eigen::MatrixXd m(2 * static_cast<Eigen::Index>(photo.size()), 4);
+    Eigen::VectorXd rhs(m.rows());
+    for (std::size_t i = 0; i < photo.size(); ++i) {
+        const auto r = 2 * static_cast<Eigen::Index>(i);
+        m.row(r) << photo[i].x(), photo[i].y(), 1, 0;
+        m.row(r + 1) << -photo[i].y(), photo[i].x(), 0, 1;
+        rhs(r) = model[i].x();
+        rhs(r + 1) = model[i].y();
+    }
+    const Eigen::Vector4d s = m.colPivHouseholderQr().solve(rhs);
+    return PhotoFrame{s(0), s(1), s(2), s(3)};
+}
+
+bool is_eye(Part p, bool left) {
+    return left ? (p == Part::LeftEyeWhite || p == Part::LeftIris || p == Part::LeftPupil)
+                : (p == Part::RightEyeWhite || p == Part::RightIris || p == Part::RightPupil);
+}
+
+bool on_outline(Part p) { return p == Part::Skin || p == Part::Hair; }
+
+/// How far (metres, along the model-space ray from `centre` at `dir`) the person reaches in the
+/// photo: the last pixel of the run of person pixels that starts at the face.
+std::optional<double> person_reach(const PhotoSilhouette& person, const PhotoFrame& frame,
+                                   const Eigen::Vector2d& centre, const Eigen::Vector2d& dir,
+                                   double max_m) {
+    const double step = 0.5 * frame.scale();
+    double reach = -1;
+    for (double r = 0; r <= max_m; r += step) {
+        const Eigen::Vector2d p = centre + r * dir;
+        const auto px = frame.to_photo(p.x(), p.y());
+        const int x = static_cast<int>(std::lround(px[0])),
+                  y = static_cast<int>(std::lround(px[1]));
+        if (x < 0 || y < 0 || x >= person.mask.cols || y >= person.mask.rows) {
+            return std::nullopt;  // the person runs off the photo: its edge is unknown
+        }
+        if (person.mask.at<std::uint8_t>(y, x) == 0) {
+            break;
+        }
+        reach = r;
+    }
+    if (reach < 0 || reach >= max_m) {
+        return std::nullopt;
+    }
+    return reach;
+}
+
+/// Silhouette pairs: the head's outermost skin/hair vertex per angular bin (front projection),
+/// and where along its ray the photo's person ends. The bins skip the cone under the chin, where
+/// the photo goes on into neck and shoulders.
+void add_outline_pairs(const FaceMesh& head, const PhotoSilhouette& person, const PhotoFrame& frame,
+                       const Eigen::Vector2d& centre, std::vector<Eigen::Vector2d>& from,
+                       std::vector<Eigen::Vector2d>& to) {
+    constexpr int kBins = 36;
+    constexpr double kPi = std::numbers::pi;
+    constexpr double kFirst = -40.0 * kPi / 180, kLast = 220.0 * kPi / 180;
+    std::vector<double> best_r(kBins, 0);
+    std::vector<Eigen::Vector2d> best_p(kBins);
+    for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+        if (!on_outline(head.parts[v])) {
+            continue;
+        }
+        const Eigen::Vector2d d =
+                Eigen::Vector2d(head.positions[3 * v], head.positions[3 * v + 1]) - centre;
+        double ang = std::atan2(d.y(), d.x());
+        if (ang < kFirst) {
+            ang += 2 * kPi;
+        }
+        if (ang > kLast) {
+            continue;
+        }
+        const int bin =
+                std::min(kBins - 1, static_cast<int>((ang - kFirst) / (kLast - kFirst) * kBins));
+        const auto ub = static_cast<std::size_t>(bin);
+        if (d.norm() > best_r[ub]) {
+            best_r[ub] = d.norm();
+            best_p[ub] = d;
+        }
+    }
+    std::vector<double> ratio(kBins, 0);  // photo reach / head reach, 0 = unknown
+    for (std::size_t k = 0; k < kBins; ++k) {
+        if (best_r[k] <= 0) {
+            continue;
+        }
+        const auto reach =
+                person_reach(person, frame, centre, best_p[k] / best_r[k], 1.5 * best_r[k]);
+        if (reach && *reach > 0.7 * best_r[k]) {
+            ratio[k] = *reach / best_r[k];
+        }
+    }
+    for (std::size_t k = 0; k < kBins; ++k) {
+        if (ratio[k] <= 0) {
+            continue;
+        }
+        // A median of three bins: one stray pixel run does not dent the head.
+        std::vector<double> near{ratio[k]};
+        for (std::size_t j : {k - 1, k + 1}) {
+            if (j < kBins && ratio[j] > 0) {
+                near.push_back(ratio[j]);
+            }
+        }
+        std::sort(near.begin(), near.end());
+        const double r = std::clamp(near[near.size() / 2], 0.8, 1.3);
+        from.push_back(centre + best_p[k]);
+        to.push_back(centre + best_p[k] * r);
+    }
+}
+
+}  // namespace
+
+PhotoSilhouette segment_person(const cv::Mat& photo_bgr,
+                               const std::vector<cv::Point2f>& face_points, double iod_px) {
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(face_points, hull);
+    cv::Point2f c(0, 0);
+    for (const auto& p : hull) {
+        c += p;
+    }
+    c *= 1.f / static_cast<float>(hull.size());
+    const auto d = static_cast<float>(iod_px);
+    // A crop around the head, at most 192 px across, for speed.
+    const cv::Rect2f head(c.x - 2.2f * d, c.y - 3.0f * d, 4.4f * d, 5.2f * d);
+    const cv::Rect crop = cv::Rect(head) & cv::Rect(0, 0, photo_bgr.cols, photo_bgr.rows);
+    PhotoSilhouette out;
+    out.mask = cv::Mat::zeros(photo_bgr.size(), CV_8U);
+    const double shrink = std::min(1.0, 192.0 / std::max(crop.width, crop.height));
+    cv::Mat small;
+    cv::resize(photo_bgr(crop), small, cv::Size(), shrink, shrink, cv::INTER_AREA);
+    const auto to_small = [&](cv::Point2f p) {
+        return cv::Point(
+                static_cast<int>(std::lround((p.x - static_cast<float>(crop.x)) * shrink)),
+                static_cast<int>(std::lround((p.y - static_cast<float>(crop.y)) * shrink)));
+    };
+    cv::Mat seed(small.size(), CV_8U, cv::Scalar(cv::GC_PR_BGD));
+    const auto ds = static_cast<float>(d * shrink);
+    cv::ellipse(seed, to_small(c - cv::Point2f(0, 0.45f * d)),
+                cv::Size(cvRound(1.3f * ds), cvRound(1.9f * ds)), 0, 0, 360,
+                cv::Scalar(cv::GC_PR_FGD), cv::FILLED);
+    std::vector<cv::Point> core;
+    for (const auto& p : hull) {
+        core.push_back(to_small(c + 0.85f * (p - c)));
+    }
+    cv::fillConvexPoly(seed, core, cv::Scalar(cv::GC_FGD));
+    // The crop's sides inside the photo are background; a side on the photo's edge may be the
+    // person (shoulders, hair cut by the frame).
+    const int w = seed.cols, h = seed.rows;
+    if (crop.x > 0)
+        seed.colRange(0, 2).setTo(cv::GC_BGD);
+    if (crop.x + crop.width < photo_bgr.cols)
+        seed.colRange(w - 2, w).setTo(cv::GC_BGD);
+    if (crop.y > 0)
+        seed.rowRange(0, 2).setTo(cv::GC_BGD);
+    cv::Mat bgd, fgd;
+    cv::grabCut(small, seed, cv::Rect(), bgd, fgd, 4, cv::GC_INIT_WITH_MASK);
+    cv::Mat person = (seed == cv::GC_FGD) | (seed == cv::GC_PR_FGD);
+    // The component that holds the face, its holes (eyes, mouth, glasses) filled.
+    cv::morphologyEx(person, person, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+    cv::Mat labels;
+    cv::connectedComponents(person, labels, 4, CV_32S);
+    const cv::Point cs = to_small(c);
+    const int face_label = labels.at<int>(std::clamp(cs.y, 0, h - 1), std::clamp(cs.x, 0, w - 1));
+    person = face_label > 0 ? (labels == face_label) : person;
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(person.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    person.setTo(0);
+    cv::drawContours(person, contours, -1, cv::Scalar(255), cv::FILLED);
+    cv::Mat full;
+    cv::resize(person, full, crop.size(), 0, 0, cv::INTER_LINEAR);
+    cv::threshold(full, full, 127, 255, cv::THRESH_BINARY);
+    full.copyTo(out.mask(crop));
+    cv::distanceTransform(out.mask, out.inside_px, cv::DIST_L2, 3, CV_32F);
+    return out;
+}
+
+}  // namespace clone_detail
+
+Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const TexturePoints& points) {
+    using namespace clone_detail;
+    if (photo_bgr.empty() || photo_bgr.type() != CV_8UC3) {
+        throw fap::InputError("clone: the photo must be a 3-channel 8-bit image");
+    }
+    if (photo_bgr.cols != points.width || photo_bgr.rows != points.height) {
+        throw fap::InputError("clone: the photo is " + std::to_string(photo_bgr.cols) + "x" +
+                              std::to_string(photo_bgr.rows) + " but the texture points say " +
+                              std::to_string(points.width) + "x" + std::to_string(points.height));
+    }
+    const std::size_t n = generic.vertex_count();
+    FAP_REQUIRE(generic.parts.size() == n && generic.normals.size() == 3 * n,
+                "mesh needs one part and one normal per vertex");
+
+    std::vector<Eigen::Vector2d> model_fp, photo_fp;
+    std::vector<cv::Point2f> photo_pts;
+    bool pupils = true, corners = true;
+    for (const auto& info : fap::feature_points()) {
+        const std::int32_t vert = generic.vertex_of(info.id);
+        const auto photo = points.points.get(info.id);
+        const bool have = vert >= 0 && static_cast<std::size_t>(vert) < n && photo.has_value();
+        const std::string s = info.id.str();
+        pupils = pupils && (have || (s != "3.5" && s != "3.6"));
+        corners = corners && (have || (s != "8.3" && s != "8.4"));
+        if (!have) {
+            continue;
+        }
+        const auto v = static_cast<std::size_t>(vert);
+        model_fp.emplace_back(generic.positions[3 * v], generic.positions[3 * v + 1]);
+        photo_fp.emplace_back(photo->x, photo->y);
+        photo_pts.emplace_back(static_cast<float>(photo->x), static_cast<float>(photo->y));
+    }
+    if (model_fp.size() < 6 || !pupils || !corners) {
+        throw fap::InputError(
+                "clone: need at least 6 feature points on both the mesh and the photo, "
+                "including 3.5, 3.6, 8.3 and 8.4; matched " +
+                std::to_string(model_fp.size()));
+    }
+    Clone out;
+    out.frame = fit_frame(photo_fp, model_fp);
+    const auto l = *points.points.get(fap::FeaturePointId{3, 5});
+    const auto r = *points.points.get(fap::FeaturePointId{3, 6});
+    const double iod_px = std::hypot(l.x - r.x, l.y - r.y);
+    if (!(iod_px > 4)) {
+        throw fap::InputError("clone: the photo's pupils (3.5, 3.6) are " + std::to_string(iod_px) +
+                              " px apart; expected a face at least 4 px between the eyes");
+    }
+    const PhotoSilhouette person = segment_person(photo_bgr, photo_pts, iod_px);
+
+    // Pairs in the front plane: every feature point onto the photo's, and the silhouette.
+    std::vector<Eigen::Vector2d> from = model_fp, to;
+    for (const auto& p : photo_fp) {
+        const auto m = out.frame.to_model(p.x(), p.y());
+        to.emplace_back(m[0], m[1]);
+    }
+    Eigen::Vector2d centre(0, 0);
+    for (const auto& p : from) {
+        centre += p;
+    }
+    centre /= static_cast<double>(from.size());
+    add_outline_pairs(generic, person, out.frame, centre, from, to);
+
+    // Scaled to about unit size so that the spline's system is well conditioned.
+    float min_x = 1e30f, max_x = -1e30f;
+    for (std::size_t v = 0; v < n; ++v) {
+        min_x = std::min(min_x, generic.positions[3 * v]);
+        max_x = std::max(max_x, generic.positions[3 * v]);
+    }
+    const double unit = max_x > min_x ? 1.0 / (max_x - min_x) : 1.0;
+    std::vector<Eigen::Vector2d> from_u, to_u;
+    for (std::size_t i = 0; i < from.size(); ++i) {
+        from_u.push_back(from[i] * unit);
+        to_u.push_back(to[i] * unit);
+    }
+    const ThinPlateSpline warp(from_u, to_u, 1e-5);
+    const auto warped = [&](double x, double y) -> Eigen::Vector2d {
+        const Eigen::Vector2d in(x * unit, y * unit);
+        return warp(in) / unit;
+    };
+
+    out.head = generic;
+    auto& pos = out.head.positions;
+    for (const bool left : {true, false}) {
+        // Eyeballs move with their centres only: they stay spheres and still rotate.
+        Eigen::Vector2d c(0, 0);
+        int count = 0;
+        for (std::size_t v = 0; v < n; ++v) {
+            if (is_eye(generic.parts[v], left)) {
+                c += Eigen::Vector2d(pos[3 * v], pos[3 * v + 1]);
+                ++count;
+            }
+        }
+        if (count == 0) {
+            continue;
+        }
+        c /= count;
+        const Eigen::Vector2d shift = warped(c.x(), c.y()) - c;
+        for (std::size_t v = 0; v < n; ++v) {
+            if (is_eye(generic.parts[v], left)) {
+                pos[3 * v] += static_cast<float>(shift.x());
+                pos[3 * v + 1] += static_cast<float>(shift.y());
+            }
+        }
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+        if (is_eye(generic.parts[v], true) || is_eye(generic.parts[v], false)) {
+            continue;
+        }
+        const Eigen::Vector2d p = warped(pos[3 * v], pos[3 * v + 1]);
+        pos[3 * v] = static_cast<float>(p.x());
+        pos[3 * v + 1] = static_cast<float>(p.y());
+    }
+    compute_normals(out.head.positions, out.head.indices, out.head.normals);
+    out.texture = project_photo(out.head, photo_bgr, out.frame, person, iod_px);
+    out.texture.matched_points = static_cast<int>(model_fp.size());
+    return out;
+}
+
+}  // namespace player
