@@ -139,6 +139,140 @@ void add_outline_pairs(const FaceMesh& head, const PhotoSilhouette& person, cons
     }
 }
 
+/// Where the person's silhouette starts going down a vertical line of the front plane (model
+/// x, from model y `from_y` down), in model y; nullopt when it does not within the photo.
+std::optional<double> person_top(const PhotoSilhouette& person, const PhotoFrame& frame, double x,
+                                 double from_y) {
+    const double step = 0.5 * frame.scale();
+    for (double y = from_y;; y -= step) {
+        const auto px = frame.to_photo(x, y);
+        const int c = static_cast<int>(std::lround(px[0])),
+                  r = static_cast<int>(std::lround(px[1]));
+        if (c < 0 || r < 0 || c >= person.mask.cols || r >= person.mask.rows) {
+            return std::nullopt;
+        }
+        if (person.mask.at<std::uint8_t>(r, c) != 0) {
+            return y;
+        }
+    }
+}
+
+/// The person's half width (model units) on the row at model y, measured from model x `cx`.
+std::optional<double> person_half_width(const PhotoSilhouette& person, const PhotoFrame& frame,
+                                        double cx, double y) {
+    double reach[2] = {0, 0};
+    for (int side = 0; side < 2; ++side) {
+        const double dir = side == 0 ? 1.0 : -1.0;
+        for (double d = 0;; d += 0.5 * frame.scale()) {
+            const auto px = frame.to_photo(cx + dir * d, y);
+            const int c = static_cast<int>(std::lround(px[0])),
+                      r = static_cast<int>(std::lround(px[1]));
+            if (c < 0 || r < 0 || c >= person.mask.cols || r >= person.mask.rows) {
+                return std::nullopt;  // cut by the photo's edge
+            }
+            if (person.mask.at<std::uint8_t>(r, c) == 0) {
+                reach[side] = d;
+                break;
+            }
+        }
+    }
+    return 0.5 * (reach[0] + reach[1]);
+}
+
+/// The shoulders (Clothes) raised or lowered and widened to the photo's: their top at 1.4 eye
+/// distances either side of the chin, and their width an eye distance lower. The top of the
+/// tube stays inside the neck; the change grows down to the shoulder line.
+void fit_shoulders(FaceMesh& head, const PhotoSilhouette& person, const PhotoFrame& frame) {
+    const std::int32_t chin_v = head.vertex_of(fap::fp("2.1"));
+    const std::int32_t l = head.vertex_of(fap::fp("3.5")), r = head.vertex_of(fap::fp("3.6"));
+    if (chin_v < 0 || l < 0 || r < 0) {
+        return;
+    }
+    auto& pos = head.positions;
+    const auto at = [&](std::int32_t v, int k) {
+        return static_cast<double>(
+                pos[3 * static_cast<std::size_t>(v) + static_cast<std::size_t>(k)]);
+    };
+    const double cx = at(chin_v, 0), chin_y = at(chin_v, 1);
+    const double iod = std::hypot(at(l, 0) - at(r, 0), at(l, 1) - at(r, 1));
+    double top = -1e30, bottom = 1e30;
+    for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+        if (head.parts[v] == Part::Clothes) {
+            top = std::max(top, static_cast<double>(pos[3 * v + 1]));
+            bottom = std::min(bottom, static_cast<double>(pos[3 * v + 1]));
+        }
+    }
+    if (top < bottom) {
+        return;
+    }
+    // The mesh's shoulder line at the same offsets: its highest clothes vertex there.
+    double mesh_top = 0, photo_top = 0;
+    int sides = 0;
+    for (const double dx : {1.4 * iod, -1.4 * iod}) {
+        double m = -1e30;
+        for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+            if (head.parts[v] == Part::Clothes && std::abs(pos[3 * v] - (cx + dx)) < 0.15 * iod) {
+                m = std::max(m, static_cast<double>(pos[3 * v + 1]));
+            }
+        }
+        const auto p = person_top(person, frame, cx + dx, chin_y);
+        if (p && m > -1e29) {
+            mesh_top += m;
+            photo_top += *p;
+            ++sides;
+        }
+    }
+    if (sides == 0) {
+        // The photo shows no shoulders: put them where a sitting person's are, half an eye
+        // distance under the chin at that offset, so the neck is not a long one.
+        for (const double dx : {1.4 * iod, -1.4 * iod}) {
+            double m = -1e30;
+            for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+                if (head.parts[v] == Part::Clothes &&
+                    std::abs(pos[3 * v] - (cx + dx)) < 0.15 * iod) {
+                    m = std::max(m, static_cast<double>(pos[3 * v + 1]));
+                }
+            }
+            if (m > -1e29) {
+                mesh_top += m;
+                photo_top += chin_y - 0.5 * iod;
+                ++sides;
+            }
+        }
+        if (sides == 0) {
+            return;
+        }
+    }
+    mesh_top /= sides;
+    photo_top /= sides;
+    const double shift = photo_top - mesh_top;
+    double widen = 1;
+    const double row = photo_top - iod;
+    if (const auto half = person_half_width(person, frame, cx, row)) {
+        double mesh_half = 0;
+        for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+            if (head.parts[v] == Part::Clothes &&
+                std::abs(pos[3 * v + 1] + shift - row) < 0.15 * iod) {
+                mesh_half = std::max(mesh_half, std::abs(pos[3 * v] - cx));
+            }
+        }
+        if (mesh_half > 0) {
+            widen = std::clamp(*half / mesh_half, 0.7, 1.5);
+        }
+    }
+    const double neck = top - 0.25 * (top - mesh_top);  // still inside the neck
+    for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+        if (head.parts[v] != Part::Clothes) {
+            continue;
+        }
+        const double y = pos[3 * v + 1];
+        const double t = std::clamp((neck - y) / std::max(1e-9, neck - mesh_top), 0.0, 1.0);
+        const double s = t * t * (3 - 2 * t);
+        pos[3 * v] = static_cast<float>(cx + (pos[3 * v] - cx) * (1 + (widen - 1) * s));
+        pos[3 * v + 1] = static_cast<float>(y + shift * s);
+    }
+}
+
 }  // namespace
 
 PhotoSilhouette segment_person(const cv::Mat& photo_bgr,
@@ -151,8 +285,12 @@ PhotoSilhouette segment_person(const cv::Mat& photo_bgr,
     }
     c *= 1.f / static_cast<float>(hull.size());
     const auto d = static_cast<float>(iod_px);
-    // A crop around the head, at most 192 px across, for speed.
-    const cv::Rect2f head(c.x - 2.2f * d, c.y - 3.0f * d, 4.4f * d, 5.2f * d);
+    float chin = c.y;
+    for (const auto& p : hull) {
+        chin = std::max(chin, p.y);
+    }
+    // A crop around the head and shoulders, at most 192 px across, for speed.
+    const cv::Rect2f head(c.x - 3.0f * d, c.y - 3.0f * d, 6.0f * d, chin - c.y + 6.0f * d);
     const cv::Rect crop = cv::Rect(head) & cv::Rect(0, 0, photo_bgr.cols, photo_bgr.rows);
     PhotoSilhouette out;
     out.mask = cv::Mat::zeros(photo_bgr.size(), CV_8U);
@@ -173,7 +311,19 @@ PhotoSilhouette segment_person(const cv::Mat& photo_bgr,
     for (const auto& p : hull) {
         core.push_back(to_small(c + 0.85f * (p - c)));
     }
+    // Shoulders probably widen under the chin.
+    const std::vector<cv::Point> shoulders{to_small({c.x - 0.5f * d, chin + 0.3f * d}),
+                                           to_small({c.x + 0.5f * d, chin + 0.3f * d}),
+                                           to_small({c.x + 2.3f * d, chin + 1.5f * d}),
+                                           to_small({c.x + 2.3f * d, chin + 6.0f * d}),
+                                           to_small({c.x - 2.3f * d, chin + 6.0f * d}),
+                                           to_small({c.x - 2.3f * d, chin + 1.5f * d})};
+    cv::fillConvexPoly(seed, shoulders, cv::Scalar(cv::GC_PR_FGD));
     cv::fillConvexPoly(seed, core, cv::Scalar(cv::GC_FGD));
+    // Straight under the chin is the person (neck, collar, chest), so its colours are learnt too.
+    const cv::Rect chest(to_small({c.x - 0.8f * d, chin + 0.45f * d}),
+                         to_small({c.x + 0.8f * d, chin + 6.0f * d}));
+    seed(chest & cv::Rect(0, 0, seed.cols, seed.rows)).setTo(cv::GC_FGD);
     // The crop's sides inside the photo are background; a side on the photo's edge may be the
     // person (shoulders, hair cut by the frame).
     const int w = seed.cols, h = seed.rows;
@@ -313,16 +463,78 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
         }
     }
     for (std::size_t v = 0; v < n; ++v) {
-        if (is_eye(generic.parts[v], true) || is_eye(generic.parts[v], false)) {
+        if (is_eye(generic.parts[v], true) || is_eye(generic.parts[v], false) ||
+            generic.parts[v] == Part::Clothes) {
             continue;
         }
         const Eigen::Vector2d p = warped(pos[3 * v], pos[3 * v + 1]);
         pos[3 * v] = static_cast<float>(p.x());
         pos[3 * v + 1] = static_cast<float>(p.y());
     }
+    // Depth in proportion to the face's width (eye separation), as the tracker's 3-D face model
+    // assumes: a wider-set pair of eyes is a larger head, not a flatter one.
+    const auto pupil = [&](const char* id, const std::vector<float>& p) {
+        const auto v = 3 * static_cast<std::size_t>(generic.vertex_of(fap::fp(id)));
+        return Eigen::Vector3d(p[v], p[v + 1], p[v + 2]);
+    };
+    const double depth_scale =
+            (pupil("3.5", pos) - pupil("3.6", pos)).head<2>().norm() /
+            (pupil("3.5", generic.positions) - pupil("3.6", generic.positions)).head<2>().norm();
+    const double z_ref = 0.5 * (pupil("3.5", pos).z() + pupil("3.6", pos).z());
+    const auto deeper = [&](double z) { return z_ref + (z - z_ref) * depth_scale; };
+    for (const bool left : {true, false}) {
+        double zc = 0;
+        int count = 0;
+        for (std::size_t v = 0; v < n; ++v) {
+            if (is_eye(generic.parts[v], left)) {
+                zc += pos[3 * v + 2];
+                ++count;
+            }
+        }
+        zc /= std::max(count, 1);
+        const double shift = deeper(zc) - zc;  // eyeballs move, they do not flatten
+        for (std::size_t v = 0; v < n; ++v) {
+            if (is_eye(generic.parts[v], left)) {
+                pos[3 * v + 2] += static_cast<float>(shift);
+            }
+        }
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+        if (!is_eye(generic.parts[v], true) && !is_eye(generic.parts[v], false)) {
+            pos[3 * v + 2] = static_cast<float>(deeper(pos[3 * v + 2]));
+        }
+    }
+    // The shoulders follow the neck's base, then the photo's own shoulders.
+    const Eigen::Vector2d neck_base(0, -0.15);
+    const Eigen::Vector2d neck_shift = warped(neck_base.x(), neck_base.y()) - neck_base;
+    for (std::size_t v = 0; v < n; ++v) {
+        if (generic.parts[v] == Part::Clothes) {
+            pos[3 * v] += static_cast<float>(neck_shift.x());
+            pos[3 * v + 1] += static_cast<float>(neck_shift.y());
+        }
+    }
+    fit_shoulders(out.head, person, out.frame);
     compute_normals(out.head.positions, out.head.indices, out.head.normals);
     out.texture = project_photo(out.head, photo_bgr, out.frame, person, iod_px);
     out.texture.matched_points = static_cast<int>(model_fp.size());
+    // The photo's field of view, on the plane of the pupils.
+    FrontWindow view{1e30f, 1e30f, -1e30f, -1e30f, 0.f};
+    for (const auto& [px, py] : {std::pair{0, 0},
+                                 {photo_bgr.cols, 0},
+                                 {0, photo_bgr.rows},
+                                 {photo_bgr.cols, photo_bgr.rows}}) {
+        const auto m = out.frame.to_model(px, py);
+        view.x0 = std::min(view.x0, static_cast<float>(m[0]));
+        view.x1 = std::max(view.x1, static_cast<float>(m[0]));
+        view.y0 = std::min(view.y0, static_cast<float>(m[1]));
+        view.y1 = std::max(view.y1, static_cast<float>(m[1]));
+    }
+    const auto pupil_z = [&](const char* id) {
+        return out.head
+                .positions[3 * static_cast<std::size_t>(out.head.vertex_of(fap::fp(id))) + 2];
+    };
+    view.z = 0.5f * (pupil_z("3.5") + pupil_z("3.6"));
+    out.texture.view = view;
     return out;
 }
 

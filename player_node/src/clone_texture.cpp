@@ -24,6 +24,7 @@ bool photo_surface(Part p) {
         case Part::LowerRightLid:
         case Part::Brow:
         case Part::Hair:
+        case Part::Clothes:
             return true;
         default:
             return false;
@@ -80,7 +81,7 @@ std::array<float, 3> median_rgb(std::vector<cv::Vec3b> samples,
 }  // namespace
 
 TextureBinding CloneTexture::binding() const {
-    return TextureBinding{image.data, image.cols, image.rows, uvs, weights};
+    return TextureBinding{image.data, image.cols, image.rows, uvs, weights, view};
 }
 
 namespace clone_detail {
@@ -138,6 +139,23 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
             }
         }
     }
+    // Clothes: what the photo shows straight under the chin, past the neck (collar, chest).
+    std::vector<cv::Vec3b> clothes;
+    const Vec2 chin = feature_xy(fitted, 2, 1);
+    const auto chin_px = frame.to_photo(chin.x, chin.y);
+    const cv::Rect chest = cv::Rect(cv::Point(static_cast<int>(chin_px[0] - 0.8 * iod_px),
+                                              static_cast<int>(chin_px[1] + 0.45 * iod_px)),
+                                    cv::Point(static_cast<int>(chin_px[0] + 0.8 * iod_px),
+                                              static_cast<int>(chin_px[1] + 2.0 * iod_px))) &
+                           cv::Rect(0, 0, photo_bgr.cols, photo_bgr.rows);
+    for (int y = chest.y; y < chest.y + chest.height; ++y) {
+        for (int x = chest.x; x < chest.x + chest.width; x += 2) {
+            clothes.push_back(photo_bgr.at<cv::Vec3b>(y, x));
+        }
+    }
+    out.clothes_rgb =
+            median_rgb(std::move(clothes),
+                       default_look().parts[static_cast<std::size_t>(Part::Clothes)].color);
     out.hair_rgb = median_rgb(std::move(hair),
                               default_look().parts[static_cast<std::size_t>(Part::Hair)].color);
     return out;
@@ -151,6 +169,7 @@ void apply_clone_tones(Look& look, const CloneTexture& texture) {
         look.parts[static_cast<std::size_t>(p)].color = texture.skin_rgb;
     }
     look.parts[static_cast<std::size_t>(Part::Hair)].color = texture.hair_rgb;
+    look.parts[static_cast<std::size_t>(Part::Clothes)].color = texture.clothes_rgb;
 }
 
 }  // namespace player

@@ -19,6 +19,9 @@ Head::Head(const NeutralFace& face) {
     for (std::size_t v = 0; v < face.vertex_count; ++v) {
         const Part p = face.parts[v];
         double w = 1;
+        if (p == Part::Clothes) {
+            continue;  // the shoulders stay where they are
+        }
         if (p == Part::Skin || p == Part::Hair) {
             w = smoothstep(pivot.y() - 1.4 * fapu.ens0, pivot.y() - 0.1 * fapu.ens0,
                            face.position(v).y());

@@ -811,6 +811,41 @@ void build_ear(Builder& b, bool left) {
     b.set_fp(left ? "10.9" : "10.10", rim(0.08));
 }
 
+/// Shoulders and chest, as in a video call: a superelliptic tube that starts inside the neck
+/// (so no seam shows) and widens into sloping shoulders, open at both ends (the top is hidden
+/// in the neck, the bottom below any framing).
+void build_shoulders(Builder& b) {
+    constexpr int kRows = 18, kCols = 48;
+    constexpr double kTop = -0.135, kBottom = -0.42, kShoulder = -0.235;
+    std::vector<std::uint32_t> ids;
+    for (int r = 0; r <= kRows; ++r) {
+        const double t = static_cast<double>(r) / kRows;
+        const double y = kTop + (kBottom - kTop) * (t * t * 0.6 + t * 0.4);  // finer at the top
+        const double s = smoothstep(kTop - 0.005, kShoulder, y);
+        const double half_w =
+                0.046 + 0.166 * (1 - (1 - s) * (1 - s)) + 0.01 * smoothstep(kShoulder, kBottom, y);
+        const double half_d = 0.044 + 0.072 * s;
+        const double zc = -0.020 - 0.012 * s;
+        for (int c = 0; c < kCols; ++c) {
+            const double a = 2 * kPi * c / kCols;
+            const double ca = std::cos(a), sa = std::sin(a);
+            // Exponent 2/2.6: squarer than an ellipse, as shoulders are.
+            const double x = half_w * std::copysign(std::pow(std::abs(sa), 0.77), sa);
+            const double z = zc + half_d * std::copysign(std::pow(std::abs(ca), 0.77), ca);
+            ids.push_back(b.add({x, y, z}, Part::Clothes));
+        }
+    }
+    auto id = [&](int r, int c) { return ids[static_cast<std::size_t>(r * kCols + (c % kCols))]; };
+    for (int r = 0; r < kRows; ++r) {
+        for (int c = 0; c < kCols; ++c) {
+            const P3 p = b.pos(id(r, c));
+            const P3 out{p.x, 0, p.z + 0.02};
+            b.tri_facing(id(r, c), id(r + 1, c), id(r, c + 1), out);
+            b.tri_facing(id(r + 1, c), id(r + 1, c + 1), id(r, c + 1), out);
+        }
+    }
+}
+
 FaceMesh build_head() {
     Builder b;
     const Eyes eyes = make_eyes();
@@ -1049,6 +1084,7 @@ FaceMesh build_head() {
     }
     build_ear(b, true);
     build_ear(b, false);
+    build_shoulders(b);
     // Inner points: the centre of head rotation and the skull top under the hair.
     b.set_fp("7.1", b.add(kSpineTop, Part::Skin));
     const P3 crown = b.pos(g.at(0, 0, false));

@@ -16,6 +16,7 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -220,6 +221,7 @@ struct OffscreenRenderer::Gl {
     std::size_t vertex_count = 0;
     GLsizei index_count = 0;
     bool textured = false;
+    std::optional<FrontWindow> window;  // the bound photo's view, framed instead of the box
     Look look = default_look();
     CameraSettings camera;
     Eigen::AlignedBox3f box;
@@ -398,20 +400,28 @@ void OffscreenRenderer::set_camera(const CameraSettings& camera) {
             g.box.extend(Eigen::Vector3f(g.positions[v], g.positions[v + 1], g.positions[v + 2]));
         }
     }
-    const Eigen::Vector3f centre = g.box.center();
-    const Eigen::Vector3f half = g.box.sizes() / 2.f;
+    Eigen::Vector3f centre = g.box.center();
+    Eigen::Vector3f half = g.box.sizes() / 2.f;
+    float margin = camera.margin;
+    if (g.textured && g.window) {
+        // The photo's own framing: its window fills the picture, at the pupils' depth.
+        const FrontWindow& w = *g.window;
+        centre = Eigen::Vector3f(0.5f * (w.x0 + w.x1), 0.5f * (w.y0 + w.y1), w.z);
+        half = Eigen::Vector3f(0.5f * (w.x1 - w.x0), 0.5f * (w.y1 - w.y0), 0.f);
+        margin = 1.f;
+    }
     const float aspect = static_cast<float>(width_) / static_cast<float>(height_);
     const float fov = camera.fov_y_deg * std::numbers::pi_v<float> / 180.f;
     const float t = std::tan(fov / 2.f);
     // Distance at which the box's front face fits both vertically and horizontally.
-    const float dist = camera.margin * std::max(half.y() / t, half.x() / (t * aspect)) + half.z();
+    const float dist = margin * std::max(half.y() / t, half.x() / (t * aspect)) + half.z();
     const float pitch = camera.pitch_deg * std::numbers::pi_v<float> / 180.f;
     const float yaw = camera.yaw_deg * std::numbers::pi_v<float> / 180.f;
     const Eigen::Vector3f dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
                               std::cos(yaw) * std::cos(pitch));
     const Eigen::Vector3f eye = centre + dir * dist;
     g.view = look_at(eye, centre, Eigen::Vector3f::UnitY());
-    const float radius = half.norm();
+    const float radius = (g.box.sizes() / 2.f).norm() + (g.box.center() - centre).norm();
     const float near = std::max(dist - 2.f * radius, dist * 0.05f);
     const float far = dist + 2.f * radius;
     g.proj = perspective(fov, aspect, near, far);
@@ -586,6 +596,8 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
     glUseProgram(g.textured_program.id);
     glUniform1i(g.textured_program.u_tex, 0);
     g.textured = true;
+    g.window = texture.view;
+    set_camera(g.camera);
 }
 
 void OffscreenRenderer::set_backface_culling(bool on) {
@@ -597,7 +609,10 @@ void OffscreenRenderer::set_backface_culling(bool on) {
     }
 }
 
-void OffscreenRenderer::clear_texture() { gl_->textured = false; }
+void OffscreenRenderer::clear_texture() {
+    gl_->textured = false;
+    set_camera(gl_->camera);
+}
 
 void OffscreenRenderer::draw(std::span<const float> positions, std::span<const float> normals) {
     Gl& g = *gl_;

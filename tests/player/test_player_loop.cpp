@@ -224,7 +224,7 @@ TEST(NullRenderer, checks_the_renderer_contract) {
     EXPECT_THROW(r.draw(short_pos, head.positions), std::logic_error);
     const std::vector<float> uvs(2 * head.vertex_count()), weights(head.vertex_count() - 1);
     const std::uint8_t pixel[3] = {1, 2, 3};
-    EXPECT_THROW(r.set_texture({pixel, 1, 1, uvs, weights}), std::logic_error);
+    EXPECT_THROW(r.set_texture({pixel, 1, 1, uvs, weights, std::nullopt}), std::logic_error);
     r.draw(head.positions, head.positions);
     EXPECT_EQ(r.draws(), 1);
 }

@@ -158,7 +158,7 @@ TEST(OffscreenRenderer, texture_replaces_material_colour_by_weight) {
     const std::size_t n = f.mesh.vertex_count();
     std::vector<float> uvs(2 * n, 0.5f);
     std::vector<float> w(n, 1.f);
-    r.set_texture({green.data, 8, 8, uvs, w});
+    r.set_texture({green.data, 8, 8, uvs, w, std::nullopt});
     const cv::Mat img = render(r, f.mesh, f.mesh.positions);
     const cv::Vec3b c = img.at<cv::Vec3b>(32, 32);
     EXPECT_GT(c[1], c[2] + 40) << "centre should be green, got " << c;

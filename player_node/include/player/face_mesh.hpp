@@ -36,8 +36,9 @@ enum class Part : std::uint8_t {
     LowerRightLid,
     Brow,
     Hair,
+    Clothes,  ///< shoulders and chest: never moved by a FAP
 };
-inline constexpr int kNumParts = 18;
+inline constexpr int kNumParts = 19;
 
 /// A named blend shape: per-vertex position deltas (same vertex count as the mesh).
 struct MorphTarget {

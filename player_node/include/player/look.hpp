@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include "player/face_mesh.hpp"
@@ -25,13 +26,22 @@ struct Look {
 /// Skin, red lips, white sclera, brown iris, black pupil, dark mouth inside, dark brown hair.
 [[nodiscard]] Look default_look();
 
-/// A clone texture bound to the mesh: per-vertex photo UVs and blend weights (see clone_texture).
+/// A window on the head's front plane (MPEG-4 face axes, metres, at depth z): what a photo of
+/// the head shows.
+struct FrontWindow {
+    float x0 = 0, y0 = 0, x1 = 0, y1 = 0, z = 0;
+};
+
+/// A clone texture bound to the mesh: per-vertex photo UVs and blend weights (see clone.hpp).
 struct TextureBinding {
     const std::uint8_t* bgr = nullptr;  ///< tightly packed BGR rows, top row first
     int width = 0;
     int height = 0;
     std::span<const float> uvs;      ///< 2 per vertex, (0,0) = photo top-left
     std::span<const float> weights;  ///< 1 per vertex, 0 = material colour, 1 = photo
+    /// The photo's view: a renderer that frames its camera frames this window while the
+    /// texture is bound, so the neutral head from the front sits in the picture as in the photo.
+    std::optional<FrontWindow> view;
 };
 
 }  // namespace player
