@@ -517,7 +517,8 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
     compute_normals(out.head.positions, out.head.indices, out.head.normals);
     out.texture = project_photo(out.head, photo_bgr, out.frame, person, iod_px);
     out.texture.matched_points = static_cast<int>(model_fp.size());
-    // The photo's field of view, on the plane of the pupils.
+    // The photo's field of view, on the plane of the pupils, cut to head and shoulders as in a
+    // video call when the photo shows more (a portrait down to the waist).
     FrontWindow view{1e30f, 1e30f, -1e30f, -1e30f, 0.f};
     for (const auto& [px, py] : {std::pair{0, 0},
                                  {photo_bgr.cols, 0},
@@ -529,11 +530,19 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
         view.y0 = std::min(view.y0, static_cast<float>(m[1]));
         view.y1 = std::max(view.y1, static_cast<float>(m[1]));
     }
-    const auto pupil_z = [&](const char* id) {
-        return out.head
-                .positions[3 * static_cast<std::size_t>(out.head.vertex_of(fap::fp(id))) + 2];
+    const auto fp_at = [&](const char* id, int k) {
+        return out.head.positions[3 * static_cast<std::size_t>(out.head.vertex_of(fap::fp(id))) +
+                                  static_cast<std::size_t>(k)];
     };
-    view.z = 0.5f * (pupil_z("3.5") + pupil_z("3.6"));
+    const float iod =
+            std::hypot(fp_at("3.5", 0) - fp_at("3.6", 0), fp_at("3.5", 1) - fp_at("3.6", 1));
+    const float cx = 0.5f * (fp_at("3.5", 0) + fp_at("3.6", 0));
+    const float eyes_y = 0.5f * (fp_at("3.5", 1) + fp_at("3.6", 1));
+    view.x0 = std::max(view.x0, cx - 2.7f * iod);
+    view.x1 = std::min(view.x1, cx + 2.7f * iod);
+    view.y1 = std::min(view.y1, eyes_y + 2.6f * iod);
+    view.y0 = std::max(view.y0, fp_at("2.1", 1) - 2.0f * iod);
+    view.z = 0.5f * (fp_at("3.5", 2) + fp_at("3.6", 2));
     out.texture.view = view;
     return out;
 }

@@ -3,8 +3,10 @@
 
 # --- player render: deform + draw + readback per frame (OSMesa) ---
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE player::render player::deform benchmark::benchmark
-                      fap_warnings)
+target_link_libraries(bench_render PRIVATE player::render player::deform player::clone
+                      opencv_imgcodecs benchmark::benchmark fap_warnings)
+target_compile_definitions(bench_render PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}"
+                           FAP_TEST_DATA="${FAP_TEST_DATA}")
 
 # --- tracker core: FaceTracker::track per frame over real franck frames (one core) ---
 add_executable(bench_tracker bench_tracker.cpp)

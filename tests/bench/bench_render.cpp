@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Player render benchmarks: deform + draw + readback of the default head per frame (OSMesa).
+// Player render benchmarks: deform + draw + readback of the default head (and of a clone) per
+// frame (OSMesa).
 // Run with LP_NUM_THREADS=1 for the one-core figure; unset it for llvmpipe's default (CPU count).
 #include <benchmark/benchmark.h>
 #include <time.h>
@@ -7,8 +8,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "fap/fap_frame.hpp"
+#include "fap/texture_points.hpp"
+#include "player/clone.hpp"
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
 #include "player/offscreen_renderer.hpp"
@@ -30,15 +35,33 @@ fap::FapFrame frame_at(int i) {
     return f;
 }
 
-void run_frames(benchmark::State& state, bool readback_bgr, bool deform) {
+/// The clone of the astronaut photo (shared data), or nullopt when the data is absent.
+std::optional<player::Clone> astronaut_clone() {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        return std::nullopt;
+    }
+    return player::make_clone(player::make_default_head(), photo,
+                              fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+}
+
+void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool clone = false) {
     setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
     const int w = static_cast<int>(state.range(0));
     const int h = static_cast<int>(state.range(1));
     const int msaa = static_cast<int>(state.range(2));
-    const player::FaceMesh head = player::make_default_head();
+    const std::optional<player::Clone> person = clone ? astronaut_clone() : std::nullopt;
+    if (clone && !person) {
+        state.SkipWithError("no " FAP_SHARED_DATA "/faces/astronaut.png");
+        return;
+    }
+    const player::FaceMesh head = person ? person->head : player::make_default_head();
     const player::Deformer deformer(head);
     player::OffscreenRenderer renderer(w, h, msaa);
     renderer.set_mesh(head);
+    if (person) {
+        renderer.set_texture(person->texture.binding());
+    }
     std::vector<float> pos(head.positions), nrm(head.normals);
     cv::Mat bgr;
     int i = 0;
@@ -70,6 +93,10 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform) {
 
 /// The whole per-frame cost player_node pays before encoding: deform, draw, BGR readback.
 void BM_Render_deform_draw_readback(benchmark::State& state) { run_frames(state, true, true); }
+/// The same in clone mode: the head fitted to a photo, textured, lit once.
+void BM_Render_clone_deform_draw_readback(benchmark::State& state) {
+    run_frames(state, true, true, true);
+}
 /// Draw + glFinish only (static pose, RGBA buffer as is): the GL share of the frame.
 void BM_Render_draw_only(benchmark::State& state) { run_frames(state, false, false); }
 
@@ -79,6 +106,11 @@ BENCHMARK(BM_Render_deform_draw_readback)
         ->Args({640, 480, 0})
         ->Args({1280, 720, 0})
         ->Args({640, 480, 4})
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+BENCHMARK(BM_Render_clone_deform_draw_readback)
+        ->ArgNames({"w", "h", "msaa"})
+        ->Args({640, 480, 0})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 BENCHMARK(BM_Render_draw_only)
