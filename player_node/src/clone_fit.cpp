@@ -79,14 +79,16 @@ std::optional<double> person_reach(const PhotoSilhouette& person, const PhotoFra
 }
 
 /// Silhouette pairs: the head's outermost skin/hair vertex per angular bin (front projection),
-/// and where along its ray the photo's person ends. The bins skip the cone under the chin, where
-/// the photo goes on into neck and shoulders.
+/// and where along its ray the photo's person ends. The bins cover the skull, hair and ears down
+/// to ear level only: lower, the jaw meets the neck, collar and shoulders in the photo, and a
+/// silhouette that cuts in there (a dark collar) would dent the jaw, which the feature points
+/// (chin, mouth) place better.
 void add_outline_pairs(const FaceMesh& head, const PhotoSilhouette& person, const PhotoFrame& frame,
                        const Eigen::Vector2d& centre, std::vector<Eigen::Vector2d>& from,
                        std::vector<Eigen::Vector2d>& to) {
     constexpr int kBins = 36;
     constexpr double kPi = std::numbers::pi;
-    constexpr double kFirst = -40.0 * kPi / 180, kLast = 220.0 * kPi / 180;
+    constexpr double kFirst = -15.0 * kPi / 180, kLast = 195.0 * kPi / 180;
     std::vector<double> best_r(kBins, 0);
     std::vector<Eigen::Vector2d> best_p(kBins);
     for (std::size_t v = 0; v < head.vertex_count(); ++v) {

@@ -113,9 +113,9 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
         const double facing = smoothstep(0.05, 0.35, fitted.normals[3 * v + 2]);
         double w = 0;
         if (photo_surface(part)) {
-            // Inside the person, fading over the last 0.08 IOD so no background rims the head.
+            // Inside the person, fading in over 0.04-0.14 IOD so no background rims the head.
             w = facing *
-                smoothstep(0.01 * iod_px, 0.08 * iod_px, person.inside_px.at<float>(py, px));
+                smoothstep(0.04 * iod_px, 0.14 * iod_px, person.inside_px.at<float>(py, px));
         } else if (is_eyeball(part)) {
             // The photo's eye on the eyeball's front: the neutral eye is the photo's, and it
             // turns with the eyeball (the photo shows no eye corners to cut it out by).

@@ -5,7 +5,7 @@
 add_executable(test_player_render test_render.cpp test_render_clone.cpp test_render_head.cpp)
 target_include_directories(test_player_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_player_render PRIVATE player::render player::clone player::deform
-  player::asset GTest::gtest_main fap_warnings)
+  player::asset opencv_imgcodecs GTest::gtest_main fap_warnings)
 target_compile_definitions(test_player_render PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}")
 gtest_discover_tests(test_player_render PROPERTIES LABELS unit

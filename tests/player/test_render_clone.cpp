@@ -2,12 +2,17 @@
 // Clone mode: the head fitted to a photo, on a flat synthetic face.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "fap/error.hpp"
 #include "fap/texture_points.hpp"
 #include "player/clone.hpp"
+#include "player/head_model.hpp"
+#include "player/offscreen_renderer.hpp"
 
 namespace {
 
@@ -98,6 +103,78 @@ TEST(Clone, the_fitted_head_projects_its_feature_points_onto_the_photos) {
     // Skin tone is the face's colour (BGR 60,120,200 -> RGB).
     EXPECT_NEAR(clone.texture.skin_rgb[0], 200 / 255.f, 1e-3);
     EXPECT_NEAR(clone.texture.skin_rgb[2], 60 / 255.f, 1e-3);
+}
+
+// The neutral clone seen from the front is the photo: render it, map the render onto the photo
+// by the similarity that takes its projected feature points onto the photo's, and the inner face
+// correlates with the photo's (the previous clone, textured through a warp onto the generic
+// head's shape and lit twice, gave 0.54 against its photo by dlib's landmarks).
+TEST(Clone, the_neutral_clone_from_the_front_is_the_photo) {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    }
+    const auto tp = fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json");
+    const auto clone = player::make_clone(player::make_default_head(), photo, tp);
+    player::OffscreenRenderer r(640, 480, 0);
+    r.set_mesh(clone.head);
+    r.set_texture(clone.texture.binding());
+    player::Look look = player::default_look();
+    player::apply_clone_tones(look, clone.texture);
+    r.set_look(look);
+    r.draw(clone.head.positions, clone.head.normals);
+    cv::Mat render;
+    r.read_bgr(render);
+    std::vector<cv::Point2f> in_render, in_photo;
+    for (const auto& info : fap::feature_points()) {
+        const auto p = tp.points.get(info.id);
+        const std::int32_t v = clone.head.vertex_of(info.id);
+        if (p && v >= 0) {
+            const auto u = 3 * static_cast<std::size_t>(v);
+            const auto q = r.project({clone.head.positions[u], clone.head.positions[u + 1],
+                                      clone.head.positions[u + 2]});
+            in_render.emplace_back(q[0], q[1]);
+            in_photo.emplace_back(static_cast<float>(p->x), static_cast<float>(p->y));
+        }
+    }
+    // Least-squares similarity render -> photo: [a -b tx; b a ty].
+    cv::Mat lhs(2 * static_cast<int>(in_render.size()), 4, CV_64F), rhs(lhs.rows, 1, CV_64F);
+    for (int i = 0; i < static_cast<int>(in_render.size()); ++i) {
+        const auto& p = in_render[static_cast<std::size_t>(i)];
+        const auto& q = in_photo[static_cast<std::size_t>(i)];
+        cv::Mat(cv::Matx14d(p.x, -p.y, 1, 0)).copyTo(lhs.row(2 * i));
+        cv::Mat(cv::Matx14d(p.y, p.x, 0, 1)).copyTo(lhs.row(2 * i + 1));
+        rhs.at<double>(2 * i) = q.x;
+        rhs.at<double>(2 * i + 1) = q.y;
+    }
+    cv::Mat s;
+    ASSERT_TRUE(cv::solve(lhs, rhs, s, cv::DECOMP_SVD));
+    const cv::Mat fit = (cv::Mat_<double>(2, 3) << s.at<double>(0), -s.at<double>(1),
+                         s.at<double>(2), s.at<double>(1), s.at<double>(0), s.at<double>(3));
+    // The projected feature points land on the photo's (the head is fitted to them; points in
+    // front of the pupils' plane move a little under the renderer's perspective).
+    std::vector<cv::Point2f> mapped;
+    cv::transform(in_render, mapped, fit);
+    const fap::Vec3 l = tp.points.at(fap::fp("3.5")), rp = tp.points.at(fap::fp("3.6"));
+    const double iod = std::hypot(l.x - rp.x, l.y - rp.y);
+    for (std::size_t i = 0; i < mapped.size(); ++i) {
+        EXPECT_LT(cv::norm(mapped[i] - in_photo[i]), 0.06 * iod) << i;
+    }
+    // The inner face, the feature points' hull, looks like the photo's.
+    std::vector<cv::Point> hull;
+    cv::convexHull(std::vector<cv::Point>(in_photo.begin(), in_photo.end()), hull);
+    cv::Mat mask = cv::Mat::zeros(photo.size(), CV_8U);
+    cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+    cv::Mat warped, a, b;
+    cv::warpAffine(render, warped, fit, photo.size(), cv::INTER_AREA);
+    cv::cvtColor(photo, a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(warped, b, cv::COLOR_BGR2GRAY);
+    cv::Mat ncc;
+    const cv::Rect box = cv::boundingRect(hull);
+    cv::matchTemplate(a(box), b(box), ncc, cv::TM_CCOEFF_NORMED, mask(box));
+    EXPECT_GT(ncc.at<float>(0, 0), 0.9f);
+    // Lit once: the skin's brightness is the photo's, not darkened by a second light.
+    EXPECT_NEAR(cv::mean(b(box), mask(box))[0], cv::mean(a(box), mask(box))[0], 6.0);
 }
 
 TEST(Clone, rejects_too_few_points_and_a_wrong_photo_size) {
