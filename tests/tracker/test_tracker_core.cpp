@@ -133,6 +133,41 @@ TEST(Stages, edges_along_a_step_profile) {
     EXPECT_NEAR(edges[0].pos, 9.5, 0.6);
 }
 
+// A mouth profile: skin, upper lip, the lip line (or a darker cavity `open` rows tall), lower lip,
+// the shade under it and the chin, all `offset` brighter.
+std::vector<float> mouth_profile(float open, float offset) {
+    std::vector<float> p;
+    const auto row = [&](float v, int n) {
+        p.insert(p.end(), static_cast<std::size_t>(n), v + offset);
+    };
+    row(150, 10);                                         // skin
+    row(105, 5);                                          // upper lip
+    row(open > 0 ? 40 : 60, 1 + static_cast<int>(open));  // the line / the cavity
+    row(125, 6);                                          // lower lip
+    row(95, 4);                                           // the shade under it
+    row(155, 20);                                         // chin
+    return p;
+}
+
+TEST(Stages, lip_profiles_measure_the_opening) {
+    const std::vector<float> closed = mouth_profile(0, 0);
+    const LipProfiles m = learn_lip_profiles(closed, 15, 9, 14);
+    EXPECT_GT(m.line_depth, 40);
+    EXPECT_NEAR(m.line_width, 1, 0.6);
+    const LipOpening same = match_lip_profiles(closed, m, 15, 1, 5, 15);
+    EXPECT_NEAR(same.upper_line, 15, 0.3);
+    EXPECT_NEAR(same.lower_line, 15, 0.3);
+    // Opened by 6 rows, 20 gray levels brighter and blurred: the lower lip is found 6 lower.
+    std::vector<float> open = mouth_profile(6, 20);
+    std::vector<float> blurred = open;
+    for (std::size_t i = 1; i + 1 < open.size(); ++i) {
+        blurred[i] = 0.25f * open[i - 1] + 0.5f * open[i] + 0.25f * open[i + 1];
+    }
+    const LipOpening o = match_lip_profiles(blurred, m, 16, 1, 4, 15);
+    EXPECT_NEAR(o.upper_line, 15, 0.5);
+    EXPECT_NEAR(o.lower_line - o.upper_line, 6, 0.75);
+}
+
 // A lip line on noisy skin that curves up near its end (a smile) and runs on as a faint crease:
 // the corner is the end of the dark line, not the end of the crease.
 TEST(Stages, lip_corner_is_the_end_of_the_dark_line) {

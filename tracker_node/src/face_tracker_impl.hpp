@@ -109,7 +109,10 @@ struct FaceTracker::Impl {
     float eye_angle0 = 0;
     std::array<detail::EyeModel, 2> eyes;
     MouthModel mouth_model;
-    float mouth_y0_off = 0;  // profile start relative to the nose base, head frame
+    LipProfiles lips;           // the closed lips' own profiles: they measure the opening
+    float closed_gap = 0;       // the closed mouth's inner-lip gap, neutral scale (work px)
+    bool relearn_lips = false;  // the init's lip line was faint: learn the lips again when clear
+    float mouth_y0_off = 0;     // profile start relative to the nose base, head frame
     int mouth_len = 0;
     std::array<detail::CornerModel, 2> corners;
     std::array<cv::Point2f, kNumTrackedPoints> rel0{};  // neutral offsets from the anchor

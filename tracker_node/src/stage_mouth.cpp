@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Mouth stage (4.2): edges along the nose-to-jaw line, energy of edge combinations per mouth shape.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -56,6 +57,44 @@ float valley_extent(const std::vector<float>& p, float c, float level, int dir, 
         }
     }
     return static_cast<float>(limit);
+}
+
+// The profile at a fractional index, linearly interpolated (clamped to its ends).
+float sample(const std::vector<float>& p, float x) {
+    const int n = static_cast<int>(p.size());
+    const float xc = std::clamp(x, 0.0f, static_cast<float>(n - 1));
+    const int i = std::min(static_cast<int>(xc), n - 2);
+    const float t = xc - static_cast<float>(i);
+    return at(p, i) * (1 - t) + at(p, i + 1) * t;
+}
+
+// How well `t` matches the profile sampled from `start` every `step`: minus the variance of the
+// difference, so a uniform gray offset (lighting, a darker frame) costs nothing.
+float profile_match(const std::vector<float>& p, const std::vector<float>& t, float start,
+                    float step) {
+    float sd = 0;
+    float sdd = 0;
+    for (std::size_t j = 0; j < t.size(); ++j) {
+        const float d = sample(p, start + static_cast<float>(j) * step) - t[j];
+        sd += d;
+        sdd += d * d;
+    }
+    const float n = static_cast<float>(t.size());
+    return -(sdd / n - sq(sd / n));
+}
+
+// Index of the best of `scores[0..n)` and its sub-pixel offset.
+float best_offset(const float* scores, int n, int& best) {
+    best = 0;
+    for (int i = 1; i < n; ++i) {
+        if (scores[i] > scores[best]) {
+            best = i;
+        }
+    }
+    if (best == 0 || best == n - 1) {
+        return 0.0f;
+    }
+    return detail::parabola_peak(scores[best - 1], scores[best], scores[best + 1]);
 }
 
 }  // namespace
@@ -259,6 +298,59 @@ MouthFit fit_mouth(const std::vector<float>& p, const MouthModel& m, float shift
         best = {MouthShape::Closed, m.upper_outer + shift, line, line, m.lower_outer + shift, 0};
     }
     return best;
+}
+
+LipProfiles learn_lip_profiles(const std::vector<float>& p, float line, int upper_len,
+                               int lower_len) {
+    LipProfiles m;
+    if (p.size() < 2) {
+        return m;
+    }
+    for (int j = 0; j < upper_len; ++j) {
+        m.upper.push_back(sample(p, line - static_cast<float>(upper_len - j)));
+    }
+    for (int j = 0; j < lower_len; ++j) {
+        m.lower.push_back(sample(p, line + static_cast<float>(1 + j)));
+    }
+    const int i = static_cast<int>(std::lround(line));
+    m.line_depth = valley(p, i);
+    const float level = at(p, i) + kGapLevel * std::max(0.0f, m.line_depth);
+    m.line_width = valley_extent(p, line, level, -1, 8) + valley_extent(p, line, level, +1, 8);
+    return m;
+}
+
+LipOpening match_lip_profiles(const std::vector<float>& p, const LipProfiles& m, float line,
+                              float scale, int upper_range, int lower_range) {
+    LipOpening o{line, line};
+    if (m.upper.empty() || m.lower.empty() || p.size() < 2) {
+        return o;
+    }
+    constexpr int kMaxSteps = 128;
+    std::array<float, kMaxSteps> scores{};
+    // The upper lip first: it moves little against the face.
+    upper_range = std::clamp(upper_range, 1, (kMaxSteps - 1) / 2);
+    const float nu = static_cast<float>(m.upper.size()) * scale;
+    const int nup = 2 * upper_range + 1;
+    for (int i = 0; i < nup; ++i) {
+        const float at_line = line + static_cast<float>(i - upper_range);
+        scores[static_cast<std::size_t>(i)] = profile_match(p, m.upper, at_line - nu, scale);
+    }
+    int bu = 0;
+    const float fu = best_offset(scores.data(), nup, bu);
+    const float upper = line + static_cast<float>(bu - upper_range);
+    o.upper_line = upper + fu;
+    // The lower lip (with the chin under it) from just above the upper lip's line down: the jaw
+    // carries it.
+    constexpr int kAbove = 3;
+    const int nlo = std::clamp(lower_range + kAbove + 1, 1, kMaxSteps);
+    for (int i = 0; i < nlo; ++i) {
+        const float at_line = upper + static_cast<float>(i - kAbove);
+        scores[static_cast<std::size_t>(i)] = profile_match(p, m.lower, at_line + scale, scale);
+    }
+    int bl = 0;
+    const float fl = best_offset(scores.data(), nlo, bl);
+    o.lower_line = upper + static_cast<float>(bl - kAbove) + fl;
+    return o;
 }
 
 cv::Point2f follow_lip_line(const cv::Mat& gray, cv::Point2f start, int dir, float max_len,

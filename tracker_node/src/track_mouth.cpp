@@ -19,6 +19,25 @@ constexpr float kCornerPriorInit = 0.15f;
 constexpr float kCornerPriorTrack = 0.12f;
 // Share of the corners' vertical motion (head frame) that moves the predicted lip line.
 constexpr float kMouthFromCorners = 0.6f;
+// The lips' profiles (IOD units): the upper lip above the line, the lower lip with the chin
+// under it (long enough that teeth or the cavity cannot pass for it), the upper lip's search
+// range about the predicted line and how far the lower lip is searched below it.
+constexpr float kUpperLipLen = 0.15f;
+constexpr float kLowerLipLen = 0.3f;
+constexpr float kUpperLipRange = 0.15f;
+constexpr float kLowerLipRange = 0.4f;
+// Share of the lower lip-and-chin profile's drop that opens the inner lips: the lower lip
+// stretches as the jaw drops (tuned on franck 0-2499 across the range of openings).
+constexpr float kLowerLipGain = 0.85f;
+// The closed line's width at init is the closed mouth's inner-lip gap, but a blurred or noisy
+// init frame widens it; at most this (IOD; franck's clean line is 0.030).
+constexpr float kMaxClosedGap = 0.03f;
+// A lip line fainter than this at init (gray levels, on the normalised face) was blurred away
+// (a compressed first frame); the lips are then learned again on the first closed frame whose
+// line is kRelearnDepth times as deep and at most kRelearnWidth (IOD) wide.
+constexpr float kWeakLipLine = 10.0f;
+constexpr float kRelearnDepth = 2.0f;
+constexpr float kRelearnWidth = 0.04f;
 
 // Image x direction from the mouth centre to a corner (the subject's left corner is on the
 // image right).
@@ -89,6 +108,11 @@ void FaceTracker::Impl::learn_mouth(PointArray& pts) {
                                            (row2 ? *row2 : hint) - static_cast<float>(y0));
     }
     line_y = static_cast<float>(y0) + mouth_model.lip_line;
+    lips = learn_lip_profiles(profile, mouth_model.lip_line,
+                              std::max(3, static_cast<int>(std::lround(kUpperLipLen * iod0))),
+                              std::max(5, static_cast<int>(std::lround(kLowerLipLen * iod0))));
+    closed_gap = std::clamp(lips.line_width, 0.0f, kMaxClosedGap * iod0);
+    relearn_lips = lips.line_depth < kWeakLipLine;
     pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.upper_outer);
     pts[idx(P::LowerLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.lower_outer);
     pts[idx(P::UpperLipInner)] = cv::Point2f(mx, line_y);
@@ -184,6 +208,32 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
         r.held_mouth = true;
         corner[0] = pred(left);
         corner[1] = pred(right);
+    }
+    // The inner lips from where the two lips' own profiles are found: the edge fit's inner
+    // contours are where the dark line between the lips ends, and blur, noise, teeth and a wide
+    // cavity move those (its closed line read 0.026 IOD too wide, wide openings 0.03 too narrow).
+    const MouthFit fit = mf;
+    {
+        const LipOpening o = match_lip_profiles(
+                profile, lips, mouth_model.lip_line + shift, scale,
+                std::max(1, static_cast<int>(std::lround(kUpperLipRange * iod))),
+                std::max(1, static_cast<int>(std::lround(kLowerLipRange * iod))));
+        const float g0 = closed_gap * scale;
+        mf.upper_inner = o.upper_line - 0.5f * g0;
+        mf.lower_inner =
+                mf.upper_inner + std::max(0.0f, g0 + kLowerLipGain * (o.lower_line - o.upper_line));
+        mf.upper_outer = std::min(mf.upper_outer, mf.upper_inner - 1.0f);
+        mf.lower_outer = std::max(mf.lower_outer, mf.lower_inner + 1.0f);
+    }
+    // A faint line at init: learn the lips again on a clearly closed frame.
+    if (relearn_lips && fit.shape == MouthShape::Closed &&
+        fit.lower_inner - fit.upper_inner < kRelearnWidth * iod) {
+        const LipProfiles again = learn_lip_profiles(
+                profile, 0.5f * (fit.upper_inner + fit.lower_inner),
+                static_cast<int>(lips.upper.size()), static_cast<int>(lips.lower.size()));
+        if (again.line_depth > kRelearnDepth * lips.line_depth) {
+            lips = again;
+        }
     }
     const float fy = static_cast<float>(y0);
     pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, fy + mf.upper_outer);

@@ -145,6 +145,31 @@ struct MouthFit {
 [[nodiscard]] MouthFit fit_mouth(const std::vector<float>& profile, const MouthModel& m,
                                  float shift, const MouthFit* prev, float max_open);
 
+/// The person's closed lips along the mouth profile, learned on a closed frame: the gray levels of
+/// the upper lip just above the lip line and of the lower lip and chin just below it. The mouth
+/// opening is where these two profiles are found apart: the lips keep their look while the dark
+/// line or cavity between them changes with blur, noise, teeth and the opening itself.
+struct LipProfiles {
+    std::vector<float> upper;  ///< samples line - n .. line - 1
+    std::vector<float> lower;  ///< samples line + 1 .. line + n
+    float line_depth = 0;      ///< valley depth of the lip line where they were learned
+    float line_width = 0;      ///< its width, between where the profile climbs back out of it
+};
+/// Samples both profiles around the (sub-pixel) lip line `line` of a closed-mouth profile and
+/// measures the line there.
+[[nodiscard]] LipProfiles learn_lip_profiles(const std::vector<float>& profile, float line,
+                                             int upper_len, int lower_len);
+/// Where the two lips are now: `upper_line` is the lip line as the upper lip places it, searched
+/// within `upper_range` of `line` (profile indices), `lower_line` as the lower lip places it, from
+/// 3 above that to `lower_range` below; sub-pixel, by mean-removed squared differences (gray
+/// offsets do not count), with the learned profiles stretched by `scale`.
+struct LipOpening {
+    float upper_line = 0, lower_line = 0;
+};
+[[nodiscard]] LipOpening match_lip_profiles(const std::vector<float>& profile, const LipProfiles& m,
+                                            float line, float scale, int upper_range,
+                                            int lower_range);
+
 /// Follows the dark lip line from `start` in direction `dir` (+1/-1 in x) until its depth falls
 /// below `end_fraction` of the depth at the start for two columns; returns the lip corner (at
 /// most max_len px). `slope` is the expected dy/dx of the line (head roll), in image axes.
