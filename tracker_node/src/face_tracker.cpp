@@ -299,7 +299,9 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
     const float saved_theta = theta;
     const float saved_scale = scale;
     const cv::Point2f saved_nose = nose_tl;
+    measuring_neutral = true;
     const TrackResult r = step(gray);
+    measuring_neutral = false;
     nose_tl = saved_nose;
     nose_vel = {0, 0};
     fail_count = 0;

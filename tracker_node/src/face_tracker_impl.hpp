@@ -109,8 +109,11 @@ struct FaceTracker::Impl {
     float eye_angle0 = 0;
     std::array<detail::EyeModel, 2> eyes;
     MouthModel mouth_model;
-    LipProfiles lips;           // the closed lips' own profiles: they measure the opening
-    float closed_gap = 0;       // the closed mouth's inner-lip gap, neutral scale (work px)
+    LipProfiles lips;                // the closed lips' own profiles: they measure the opening
+    float closed_gap = 0;            // the closed mouth's inner-lip gap, neutral scale (work px)
+    float closed_above = 0;          // of which above the lip line
+    float closed_open = 0;           // the lips' profiles' own opening on the init frame
+    bool measuring_neutral = false;  // rebase(): track() on the init frame
     bool relearn_lips = false;  // the init's lip line was faint: learn the lips again when clear
     float mouth_y0_off = 0;     // profile start relative to the nose base, head frame
     int mouth_len = 0;

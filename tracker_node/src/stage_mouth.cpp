@@ -315,7 +315,8 @@ LipProfiles learn_lip_profiles(const std::vector<float>& p, float line, int uppe
     const int i = static_cast<int>(std::lround(line));
     m.line_depth = valley(p, i);
     const float level = at(p, i) + kGapLevel * std::max(0.0f, m.line_depth);
-    m.line_width = valley_extent(p, line, level, -1, 8) + valley_extent(p, line, level, +1, 8);
+    m.line_above = valley_extent(p, line, level, -1, 8);
+    m.line_width = m.line_above + valley_extent(p, line, level, +1, 8);
     return m;
 }
 

@@ -111,7 +111,6 @@ void FaceTracker::Impl::learn_mouth(PointArray& pts) {
     lips = learn_lip_profiles(profile, mouth_model.lip_line,
                               std::max(3, static_cast<int>(std::lround(kUpperLipLen * iod0))),
                               std::max(5, static_cast<int>(std::lround(kLowerLipLen * iod0))));
-    closed_gap = std::clamp(lips.line_width, 0.0f, kMaxClosedGap * iod0);
     relearn_lips = lips.line_depth < kWeakLipLine;
     pts[idx(P::UpperLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.upper_outer);
     pts[idx(P::LowerLipOuter)] = cv::Point2f(mx, static_cast<float>(y0) + mouth_model.lower_outer);
@@ -125,6 +124,8 @@ void FaceTracker::Impl::learn_mouth(PointArray& pts) {
     mf.lower_outer = mouth_model.lower_outer;
     last_mouth = mf;
     have_mouth = true;
+    closed_gap = std::clamp(lips.line_width, 0.0f, kMaxClosedGap * iod0);
+    closed_above = lips.line_width > 0 ? lips.line_above * closed_gap / lips.line_width : 0.0f;
 
     const int cw = std::max(7, static_cast<int>(std::lround(0.32f * iod0))) | 1;
     const int ch = std::max(5, static_cast<int>(std::lround(0.22f * iod0))) | 1;
@@ -218,10 +219,21 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
                 profile, lips, mouth_model.lip_line + shift, scale,
                 std::max(1, static_cast<int>(std::lround(kUpperLipRange * iod))),
                 std::max(1, static_cast<int>(std::lround(kLowerLipRange * iod))));
+        // The closed mouth's inner lips are the edges of its line: on the init frame (rebase) where
+        // the edge fit puts them, so the neutral, and a clone made from it, stay as they were.
+        if (measuring_neutral && fit.shape == MouthShape::Closed) {
+            const float line_w = fit.lower_inner - fit.upper_inner;
+            closed_open = (o.lower_line - o.upper_line) / scale;
+            closed_gap = std::clamp(line_w / scale, 0.0f, kMaxClosedGap * iod0);
+            closed_above = line_w > 0 ? std::clamp(o.upper_line - fit.upper_inner, 0.0f, line_w) *
+                                                closed_gap / line_w
+                                      : 0.0f;
+        }
         const float g0 = closed_gap * scale;
-        mf.upper_inner = o.upper_line - 0.5f * g0;
+        mf.upper_inner = o.upper_line - closed_above * scale;
         mf.lower_inner =
-                mf.upper_inner + std::max(0.0f, g0 + kLowerLipGain * (o.lower_line - o.upper_line));
+                mf.upper_inner + std::max(0.0f, g0 + kLowerLipGain * (o.lower_line - o.upper_line -
+                                                                      closed_open * scale));
         mf.upper_outer = std::min(mf.upper_outer, mf.upper_inner - 1.0f);
         mf.lower_outer = std::max(mf.lower_outer, mf.lower_inner + 1.0f);
     }

@@ -154,6 +154,7 @@ struct LipProfiles {
     std::vector<float> lower;  ///< samples line + 1 .. line + n
     float line_depth = 0;      ///< valley depth of the lip line where they were learned
     float line_width = 0;      ///< its width, between where the profile climbs back out of it
+    float line_above = 0;      ///< of which above the line
 };
 /// Samples both profiles around the (sub-pixel) lip line `line` of a closed-mouth profile and
 /// measures the line there.
