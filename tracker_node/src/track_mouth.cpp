@@ -29,6 +29,9 @@ constexpr float kLowerLipRange = 0.4f;
 // Share of the lower lip-and-chin profile's drop that opens the inner lips: the lower lip
 // stretches as the jaw drops (tuned on franck 0-2499 across the range of openings).
 constexpr float kLowerLipGain = 0.85f;
+// Share of the edge fit's centre in where the inner lips sit (tuned on franck 0-2499, points
+// 2.2 and 2.3).
+constexpr float kFitCentre = 0.5f;
 // The closed line's width at init is the closed mouth's inner-lip gap, but a blurred or noisy
 // init frame widens it; at most this (IOD; franck's clean line is 0.030).
 constexpr float kMaxClosedGap = 0.03f;
@@ -234,8 +237,14 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
         mf.lower_inner =
                 mf.upper_inner + std::max(0.0f, g0 + kLowerLipGain * (o.lower_line - o.upper_line -
                                                                       closed_open * scale));
-        mf.upper_outer = std::min(mf.upper_outer, mf.upper_inner - 1.0f);
-        mf.lower_outer = std::max(mf.lower_outer, mf.lower_inner + 1.0f);
+        // Where the opening sits: half the edge fit's centre. The upper lip's profile alone put
+        // both inner lips about 1.4 px high on an open mouth (franck 0-2499), the edge fit is
+        // right on average but jumps between hypotheses. On the init frame both agree.
+        const float gap = mf.lower_inner - mf.upper_inner;
+        const float centre = (1 - kFitCentre) * (mf.upper_inner + 0.5f * gap) +
+                             kFitCentre * 0.5f * (fit.upper_inner + fit.lower_inner);
+        mf.upper_inner = centre - 0.5f * gap;
+        mf.lower_inner = centre + 0.5f * gap;
     }
     // A faint line at init: learn the lips again on a clearly closed frame.
     if (relearn_lips && fit.shape == MouthShape::Closed &&
