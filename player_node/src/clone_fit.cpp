@@ -45,12 +45,72 @@ PhotoFrame fit_frame(const std::vector<Eigen::Vector2d>& photo,
     return PhotoFrame{s(0), s(1), s(2), s(3)};
 }
 
-bool is_eye(Part p, bool left) {
-    return left ? (p == Part::LeftEyeWhite || p == Part::LeftIris || p == Part::LeftPupil)
-                : (p == Part::RightEyeWhite || p == Part::RightIris || p == Part::RightPupil);
+bool on_outline(Part p) { return p == Part::Skin || p == Part::Hair; }
+
+/// Moves one eyeball rigidly by `shift(centre)`, the centre being its vertices' mean: it stays a
+/// sphere that rotates.
+template <typename Shift>
+void move_eyeball(std::vector<float>& pos, const std::vector<Part>& parts, bool left,
+                  const Shift& shift) {
+    Eigen::Vector3d c(0, 0, 0);
+    int count = 0;
+    for (std::size_t v = 0; v < parts.size(); ++v) {
+        if (is_eye(parts[v], left)) {
+            c += Eigen::Vector3d(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+            ++count;
+        }
+    }
+    if (count == 0) {
+        return;
+    }
+    const Eigen::Vector3d d = shift(Eigen::Vector3d(c / count));
+    for (std::size_t v = 0; v < parts.size(); ++v) {
+        if (is_eye(parts[v], left)) {
+            for (int k = 0; k < 3; ++k) {
+                pos[3 * v + static_cast<std::size_t>(k)] += static_cast<float>(d(k));
+            }
+        }
+    }
 }
 
-bool on_outline(Part p) { return p == Part::Skin || p == Part::Hair; }
+/// The photo's field of view on the plane of the fitted head's pupils, cut to head and
+/// shoulders as in a video call when the photo shows more (a portrait down to the waist).
+FrontWindow photo_view(const FaceMesh& head, const PhotoFrame& frame, cv::Size photo) {
+    FrontWindow view{1e30f, 1e30f, -1e30f, -1e30f, 0.f};
+    for (const auto& [px, py] :
+         {std::pair{0, 0}, {photo.width, 0}, {0, photo.height}, {photo.width, photo.height}}) {
+        const auto m = frame.to_model(px, py);
+        view.x0 = std::min(view.x0, static_cast<float>(m[0]));
+        view.x1 = std::max(view.x1, static_cast<float>(m[0]));
+        view.y0 = std::min(view.y0, static_cast<float>(m[1]));
+        view.y1 = std::max(view.y1, static_cast<float>(m[1]));
+    }
+    const auto fp_at = [&](const char* id, int k) {
+        return head.positions[3 * static_cast<std::size_t>(head.vertex_of(fap::fp(id))) +
+                              static_cast<std::size_t>(k)];
+    };
+    const float iod =
+            std::hypot(fp_at("3.5", 0) - fp_at("3.6", 0), fp_at("3.5", 1) - fp_at("3.6", 1));
+    const float cx = 0.5f * (fp_at("3.5", 0) + fp_at("3.6", 0));
+    const float eyes_y = 0.5f * (fp_at("3.5", 1) + fp_at("3.6", 1));
+    view.x0 = std::max(view.x0, cx - 2.7f * iod);
+    view.x1 = std::min(view.x1, cx + 2.7f * iod);
+    view.y1 = std::min(view.y1, eyes_y + 2.6f * iod);
+    view.y0 = std::max(view.y0, fp_at("2.1", 1) - 2.0f * iod);
+    view.z = 0.5f * (fp_at("3.5", 2) + fp_at("3.6", 2));
+    return view;
+}
+
+/// Whether the photo shows the person at a front-plane point; nullopt off the photo.
+std::optional<bool> person_at(const PhotoSilhouette& person, const PhotoFrame& frame, double mx,
+                              double my) {
+    const auto px = frame.to_photo(mx, my);
+    const int c = static_cast<int>(std::lround(px[0])), r = static_cast<int>(std::lround(px[1]));
+    if (c < 0 || r < 0 || c >= person.mask.cols || r >= person.mask.rows) {
+        return std::nullopt;
+    }
+    return person.mask.at<std::uint8_t>(r, c) != 0;
+}
 
 /// How far (metres, along the model-space ray from `centre` at `dir`) the person reaches in the
 /// photo: the last pixel of the run of person pixels that starts at the face.
@@ -61,13 +121,11 @@ std::optional<double> person_reach(const PhotoSilhouette& person, const PhotoFra
     double reach = -1;
     for (double r = 0; r <= max_m; r += step) {
         const Eigen::Vector2d p = centre + r * dir;
-        const auto px = frame.to_photo(p.x(), p.y());
-        const int x = static_cast<int>(std::lround(px[0])),
-                  y = static_cast<int>(std::lround(px[1]));
-        if (x < 0 || y < 0 || x >= person.mask.cols || y >= person.mask.rows) {
+        const auto in = person_at(person, frame, p.x(), p.y());
+        if (!in) {
             return std::nullopt;  // the person runs off the photo: its edge is unknown
         }
-        if (person.mask.at<std::uint8_t>(y, x) == 0) {
+        if (!*in) {
             break;
         }
         reach = r;
@@ -147,13 +205,11 @@ std::optional<double> person_top(const PhotoSilhouette& person, const PhotoFrame
                                  double from_y) {
     const double step = 0.5 * frame.scale();
     for (double y = from_y;; y -= step) {
-        const auto px = frame.to_photo(x, y);
-        const int c = static_cast<int>(std::lround(px[0])),
-                  r = static_cast<int>(std::lround(px[1]));
-        if (c < 0 || r < 0 || c >= person.mask.cols || r >= person.mask.rows) {
+        const auto in = person_at(person, frame, x, y);
+        if (!in) {
             return std::nullopt;
         }
-        if (person.mask.at<std::uint8_t>(r, c) != 0) {
+        if (*in) {
             return y;
         }
     }
@@ -166,13 +222,11 @@ std::optional<double> person_half_width(const PhotoSilhouette& person, const Pho
     for (int side = 0; side < 2; ++side) {
         const double dir = side == 0 ? 1.0 : -1.0;
         for (double d = 0;; d += 0.5 * frame.scale()) {
-            const auto px = frame.to_photo(cx + dir * d, y);
-            const int c = static_cast<int>(std::lround(px[0])),
-                      r = static_cast<int>(std::lround(px[1]));
-            if (c < 0 || r < 0 || c >= person.mask.cols || r >= person.mask.rows) {
+            const auto in = person_at(person, frame, cx + dir * d, y);
+            if (!in) {
                 return std::nullopt;  // cut by the photo's edge
             }
-            if (person.mask.at<std::uint8_t>(r, c) == 0) {
+            if (!*in) {
                 reach[side] = d;
                 break;
             }
@@ -207,19 +261,23 @@ void fit_shoulders(FaceMesh& head, const PhotoSilhouette& person, const PhotoFra
     if (top < bottom) {
         return;
     }
-    // The mesh's shoulder line at the same offsets: its highest clothes vertex there.
-    double mesh_top = 0, photo_top = 0;
-    int sides = 0;
-    for (const double dx : {1.4 * iod, -1.4 * iod}) {
+    // The mesh's shoulder line at an offset from the chin: its highest clothes vertex there.
+    const auto mesh_top_at = [&](double x) -> std::optional<double> {
         double m = -1e30;
         for (std::size_t v = 0; v < head.vertex_count(); ++v) {
-            if (head.parts[v] == Part::Clothes && std::abs(pos[3 * v] - (cx + dx)) < 0.15 * iod) {
+            if (head.parts[v] == Part::Clothes && std::abs(pos[3 * v] - x) < 0.15 * iod) {
                 m = std::max(m, static_cast<double>(pos[3 * v + 1]));
             }
         }
+        return m > -1e29 ? std::optional<double>(m) : std::nullopt;
+    };
+    double mesh_top = 0, photo_top = 0;
+    int sides = 0;
+    for (const double dx : {1.4 * iod, -1.4 * iod}) {
+        const auto m = mesh_top_at(cx + dx);
         const auto p = person_top(person, frame, cx + dx, chin_y);
-        if (p && m > -1e29) {
-            mesh_top += m;
+        if (p && m) {
+            mesh_top += *m;
             photo_top += *p;
             ++sides;
         }
@@ -228,15 +286,8 @@ void fit_shoulders(FaceMesh& head, const PhotoSilhouette& person, const PhotoFra
         // The photo shows no shoulders: put them where a sitting person's are, half an eye
         // distance under the chin at that offset, so the neck is not a long one.
         for (const double dx : {1.4 * iod, -1.4 * iod}) {
-            double m = -1e30;
-            for (std::size_t v = 0; v < head.vertex_count(); ++v) {
-                if (head.parts[v] == Part::Clothes &&
-                    std::abs(pos[3 * v] - (cx + dx)) < 0.15 * iod) {
-                    m = std::max(m, static_cast<double>(pos[3 * v + 1]));
-                }
-            }
-            if (m > -1e29) {
-                mesh_top += m;
+            if (const auto m = mesh_top_at(cx + dx)) {
+                mesh_top += *m;
                 photo_top += chin_y - 0.5 * iod;
                 ++sides;
             }
@@ -443,26 +494,10 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
     out.head = generic;
     auto& pos = out.head.positions;
     for (const bool left : {true, false}) {
-        // Eyeballs move with their centres only: they stay spheres and still rotate.
-        Eigen::Vector2d c(0, 0);
-        int count = 0;
-        for (std::size_t v = 0; v < n; ++v) {
-            if (is_eye(generic.parts[v], left)) {
-                c += Eigen::Vector2d(pos[3 * v], pos[3 * v + 1]);
-                ++count;
-            }
-        }
-        if (count == 0) {
-            continue;
-        }
-        c /= count;
-        const Eigen::Vector2d shift = warped(c.x(), c.y()) - c;
-        for (std::size_t v = 0; v < n; ++v) {
-            if (is_eye(generic.parts[v], left)) {
-                pos[3 * v] += static_cast<float>(shift.x());
-                pos[3 * v + 1] += static_cast<float>(shift.y());
-            }
-        }
+        move_eyeball(pos, generic.parts, left, [&](const Eigen::Vector3d& c) {
+            const Eigen::Vector2d w = warped(c.x(), c.y());
+            return Eigen::Vector3d(w.x() - c.x(), w.y() - c.y(), 0);
+        });
     }
     for (std::size_t v = 0; v < n; ++v) {
         if (is_eye(generic.parts[v], true) || is_eye(generic.parts[v], false) ||
@@ -484,22 +519,10 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
             (pupil("3.5", generic.positions) - pupil("3.6", generic.positions)).head<2>().norm();
     const double z_ref = 0.5 * (pupil("3.5", pos).z() + pupil("3.6", pos).z());
     const auto deeper = [&](double z) { return z_ref + (z - z_ref) * depth_scale; };
-    for (const bool left : {true, false}) {
-        double zc = 0;
-        int count = 0;
-        for (std::size_t v = 0; v < n; ++v) {
-            if (is_eye(generic.parts[v], left)) {
-                zc += pos[3 * v + 2];
-                ++count;
-            }
-        }
-        zc /= std::max(count, 1);
-        const double shift = deeper(zc) - zc;  // eyeballs move, they do not flatten
-        for (std::size_t v = 0; v < n; ++v) {
-            if (is_eye(generic.parts[v], left)) {
-                pos[3 * v + 2] += static_cast<float>(shift);
-            }
-        }
+    for (const bool left : {true, false}) {  // eyeballs move, they do not flatten
+        move_eyeball(pos, generic.parts, left, [&](const Eigen::Vector3d& c) {
+            return Eigen::Vector3d(0, 0, deeper(c.z()) - c.z());
+        });
     }
     for (std::size_t v = 0; v < n; ++v) {
         if (!is_eye(generic.parts[v], true) && !is_eye(generic.parts[v], false)) {
@@ -519,33 +542,7 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
     compute_normals(out.head.positions, out.head.indices, out.head.normals);
     out.texture = project_photo(out.head, photo_bgr, out.frame, person, iod_px);
     out.texture.matched_points = static_cast<int>(model_fp.size());
-    // The photo's field of view, on the plane of the pupils, cut to head and shoulders as in a
-    // video call when the photo shows more (a portrait down to the waist).
-    FrontWindow view{1e30f, 1e30f, -1e30f, -1e30f, 0.f};
-    for (const auto& [px, py] : {std::pair{0, 0},
-                                 {photo_bgr.cols, 0},
-                                 {0, photo_bgr.rows},
-                                 {photo_bgr.cols, photo_bgr.rows}}) {
-        const auto m = out.frame.to_model(px, py);
-        view.x0 = std::min(view.x0, static_cast<float>(m[0]));
-        view.x1 = std::max(view.x1, static_cast<float>(m[0]));
-        view.y0 = std::min(view.y0, static_cast<float>(m[1]));
-        view.y1 = std::max(view.y1, static_cast<float>(m[1]));
-    }
-    const auto fp_at = [&](const char* id, int k) {
-        return out.head.positions[3 * static_cast<std::size_t>(out.head.vertex_of(fap::fp(id))) +
-                                  static_cast<std::size_t>(k)];
-    };
-    const float iod =
-            std::hypot(fp_at("3.5", 0) - fp_at("3.6", 0), fp_at("3.5", 1) - fp_at("3.6", 1));
-    const float cx = 0.5f * (fp_at("3.5", 0) + fp_at("3.6", 0));
-    const float eyes_y = 0.5f * (fp_at("3.5", 1) + fp_at("3.6", 1));
-    view.x0 = std::max(view.x0, cx - 2.7f * iod);
-    view.x1 = std::min(view.x1, cx + 2.7f * iod);
-    view.y1 = std::min(view.y1, eyes_y + 2.6f * iod);
-    view.y0 = std::max(view.y0, fp_at("2.1", 1) - 2.0f * iod);
-    view.z = 0.5f * (fp_at("3.5", 2) + fp_at("3.6", 2));
-    out.texture.view = view;
+    out.texture.view = photo_view(out.head, out.frame, photo_bgr.size());
     return out;
 }
 

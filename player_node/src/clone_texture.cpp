@@ -31,20 +31,6 @@ bool photo_surface(Part p) {
     }
 }
 
-bool is_eyeball(Part p) {
-    switch (p) {
-        case Part::LeftEyeWhite:
-        case Part::LeftIris:
-        case Part::LeftPupil:
-        case Part::RightEyeWhite:
-        case Part::RightIris:
-        case Part::RightPupil:
-            return true;
-        default:
-            return false;
-    }
-}
-
 struct Vec2 {
     double x = 0, y = 0;
 };
@@ -116,7 +102,7 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
             // Inside the person, fading in over 0.04-0.14 IOD so no background rims the head.
             w = facing *
                 smoothstep(0.04 * iod_px, 0.14 * iod_px, person.inside_px.at<float>(py, px));
-        } else if (is_eyeball(part)) {
+        } else if (clone_detail::is_eye(part, true) || clone_detail::is_eye(part, false)) {
             // The photo's eye on the eyeball's front: the neutral eye is the photo's, and it
             // turns with the eyeball (the photo shows no eye corners to cut it out by).
             w = facing;
