@@ -24,7 +24,8 @@ add_executable(bench_transport_peer bench_transport_peer.cpp)
 target_link_libraries(bench_transport_peer PRIVATE fap::transport fap_warnings)
 add_executable(bench_transport bench_transport.cpp)
 target_include_directories(bench_transport PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
-target_link_libraries(bench_transport PRIVATE fap::transport benchmark::benchmark fap_warnings)
+target_link_libraries(bench_transport PRIVATE fap::transport benchmark::benchmark fap_test_support
+  fap_warnings)
 target_compile_definitions(bench_transport PRIVATE
   BENCH_TRANSPORT_PEER="$<TARGET_FILE:bench_transport_peer>")
 add_dependencies(bench_transport bench_transport_peer)

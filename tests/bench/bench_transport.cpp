@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "dds_domain.hpp"
 #include "fap/transport/transport.hpp"
 
 namespace {
@@ -22,8 +23,6 @@ constexpr int kWarmup = 200;
 // Coded FAP packets of fap::FapEncoder are mostly 10..40 bytes for predicted frames; a fixed
 // 20-byte payload stands for one (the transport never looks inside).
 constexpr std::size_t kCodedPayloadBytes = 20;
-
-std::uint32_t bench_domain() { return 1 + static_cast<std::uint32_t>(getpid()) % 99; }
 
 std::string face(const char* role) { return std::string(role) + "-" + std::to_string(getpid()); }
 
@@ -56,7 +55,8 @@ ft::testing::ChildProcess spawn_peer(const std::string& mode, const std::string&
                                      const std::string& out) {
     return ft::testing::ChildProcess(
             BENCH_TRANSPORT_PEER,
-            {"--mode", mode, "--domain", std::to_string(bench_domain()), "--in", in, "--out", out});
+            {"--mode", mode, "--domain", std::to_string(fap::testing::test_domain()), "--in", in,
+             "--out", out});
 }
 
 // The ping writers wait for 2 readers: the peer's and our own pong reader (same topic).
@@ -78,7 +78,7 @@ template <class Writer, class Reader, class Next>
 void pingpong(benchmark::State& state, const char* mode, const char* tag, Next next) {
     const std::string ping = face(tag) + "-ping";
     const std::string pong = face(tag) + "-pong";
-    ft::Participant participant(bench_domain());
+    ft::Participant participant(fap::testing::test_domain());
     Writer writer(participant, ping);
     Reader reader(participant, {ft::Delivery::Reliable, pong});
     auto peer = spawn_peer(mode, ping, pong);
@@ -130,7 +130,7 @@ void BM_FapStream_throughput(benchmark::State& state) {
     constexpr std::uint32_t kBatch = 1000;
     const std::string ping = face("blast");
     const std::string pong = face("ack");
-    ft::Participant participant(bench_domain());
+    ft::Participant participant(fap::testing::test_domain());
     ft::FapWriter writer(participant, ping);
     ft::FapReader reader(participant, {ft::Delivery::Reliable, pong});
     auto peer = spawn_peer("sink", ping, pong);

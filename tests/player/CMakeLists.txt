@@ -36,7 +36,7 @@ gtest_discover_tests(test_player_model PROPERTIES LABELS unit DISCOVERY_TIMEOUT 
 # on loopback (integration) ---
 add_executable(test_player_live test_render_live.cpp)
 target_link_libraries(test_player_live PRIVATE player::app fap::transport nlohmann_json::nlohmann_json
-  opencv_imgcodecs GTest::gtest_main fap_warnings)
+  opencv_imgcodecs GTest::gtest_main fap_test_support fap_warnings)
 target_compile_definitions(test_player_live PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE:player_node>"
   FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>" FAP_TEST_DATA="${FAP_TEST_DATA}")
 add_dependencies(test_player_live player_node fap_transport_peer)
@@ -55,7 +55,7 @@ gtest_discover_tests(test_player_loop PROPERTIES LABELS unit DISCOVERY_TIMEOUT 3
 # it back; a late player gets the face from the intra packet its match forces (integration) ---
 add_executable(test_live_wire test_live_wire.cpp)
 target_link_libraries(test_live_wire PRIVATE fap::core nlohmann_json::nlohmann_json
-  GTest::gtest_main fap_warnings)
+  GTest::gtest_main fap_test_support fap_warnings)
 target_compile_definitions(test_live_wire PRIVATE FAP_PLAYER_NODE="$<TARGET_FILE:player_node>"
   FAP_TRACKER_NODE="$<TARGET_FILE:tracker_node>" FAP_SHARED_DATA="${FAP_SHARED_DATA}")
 add_dependencies(test_live_wire player_node tracker_node)

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_domain.hpp"
 #include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
 #include "live_test_util.hpp"
@@ -35,7 +36,7 @@ protected:
     void TearDown() override { fs::remove_all(dir_); }
 
     // A domain and a face of this process's own.
-    static std::string domain() { return std::to_string(1 + ::getpid() % 99); }
+    static std::string domain() { return fap::testing::test_domain_arg(); }
     static std::string face(const std::string& what) {
         return what + "-" + std::to_string(::getpid());
     }

@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_domain.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/node/log.hpp"
 #include "fap/transport/fap_stream.hpp"
@@ -129,7 +130,7 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
     // No face yet: one tile of the full size. Two faces publishing: a 2x1 grid of half-width
     // tiles, kept when their writers go (the tiles hold the last poses). A domain of its own
     // keeps the faces of other tests out of the grid; both sides use the loopback config file.
-    const auto domain = static_cast<std::uint32_t>(100 + ::getpid() % 100);
+    const std::uint32_t domain = fap::testing::hold_new_domain();
     const fs::path config = fs::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml";
     player::PlayerOptions o;
     o.live = true;
@@ -199,10 +200,10 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
 
 // --- Faults (issue 11): a publisher killed, a player killed and restarted, a flood ---
 
-// A domain of these tests' own (200..229; the grid test uses 100..199), so that a reader of
-// another test on domain 0 neither satisfies wait_for_readers nor shares the flood.
-std::uint32_t fault_domain() { return static_cast<std::uint32_t>(200 + ::getpid() % 30); }
-std::string fault_domain_arg() { return std::to_string(fault_domain()); }
+// A domain no other test process uses, so that another test's reader neither satisfies
+// wait_for_readers nor shares the flood.
+using fap::testing::test_domain;
+using fap::testing::test_domain_arg;
 
 double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) {
     cv::Mat d;
@@ -228,10 +229,9 @@ cv::Mat render_offline(const fs::path& dir, const fap::FapFrame& frame) {
 
 std::vector<std::string> live_player(const std::string& face, const fs::path& out,
                                      std::vector<std::string> more) {
-    std::vector<std::string> argv{
-            FAP_PLAYER_NODE,    "--live", "--face-id", face,        "--domain",
-            fault_domain_arg(), "--fps",  "20",        "--size",    "64x48",
-            "--msaa",           "0",      "--out",     out.string()};
+    std::vector<std::string> argv{FAP_PLAYER_NODE,   "--live", "--face-id", face,        "--domain",
+                                  test_domain_arg(), "--fps",  "20",        "--size",    "64x48",
+                                  "--msaa",          "0",      "--out",     out.string()};
     argv.insert(argv.end(), more.begin(), more.end());
     return argv;
 }
@@ -245,7 +245,7 @@ TEST_F(PlayerLive, a_publisher_killed_mid_stream_turns_the_face_neutral_within_1
                                             "--stats-json", (dir_ / "s.json").string()}),
                                log);
     const pid_t publisher =
-            spawn({FAP_TRANSPORT_PEER, "publish", "--domain", fault_domain_arg(), "--face", face,
+            spawn({FAP_TRANSPORT_PEER, "publish", "--domain", test_domain_arg(), "--face", face,
                    "--frames", "0", "--period-ms", "40", "--wait-readers", "1"},
                   dir_ / "publisher.log");
     ASSERT_TRUE(wait_for_text(log, "face '" + face + "' is live", 10s)) << slurp(log);
@@ -272,7 +272,7 @@ TEST_F(PlayerLive, a_player_killed_and_restarted_gets_the_face_at_once) {
     fap::FapFrame open;
     open.set(3, 500);
     open.set(5, -400);
-    fap::transport::Participant participant(fault_domain());
+    fap::transport::Participant participant(test_domain());
     fap::transport::FapWriter writer(participant, face);
     std::thread publisher([&] {
         for (std::uint32_t i = 0; !stop; ++i) {
@@ -321,7 +321,7 @@ TEST_F(PlayerLive, a_flood_of_out_of_range_values_is_clamped_counted_and_never_g
     }
     std::uint64_t sent = 0;
     {
-        fap::transport::Participant participant(fault_domain());
+        fap::transport::Participant participant(test_domain());
         fap::transport::FapWriter writer(participant, face);
         ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << slurp(log);
         const auto t0 = std::chrono::steady_clock::now();
@@ -361,7 +361,7 @@ TEST_F(PlayerLive, stats_count_every_received_sample) {
                                             (dir_ / "s.json").string()}),
                                log);
     {
-        fap::transport::Participant participant(fault_domain());
+        fap::transport::Participant participant(test_domain());
         fap::transport::FapWriter writer(participant, face);
         ASSERT_TRUE(writer.wait_for_readers(1, 20s)) << slurp(log);
         fap::FapFrame f;
@@ -383,7 +383,7 @@ TEST_F(PlayerLive, stats_count_every_received_sample) {
 // into one face. The live loop warns once naming the face and counts it in the stats JSON; two
 // faces with a publisher each are not counted.
 TEST_F(PlayerLive, two_publishers_of_one_face_are_warned_once_and_counted) {
-    const auto domain = static_cast<std::uint32_t>(100 + ::getpid() % 100);
+    const std::uint32_t domain = fap::testing::hold_new_domain();
     const fs::path config = fs::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml";
     const std::string shared = "dup-" + std::to_string(::getpid());
     const std::string solo_a = "solo-a-" + std::to_string(::getpid());

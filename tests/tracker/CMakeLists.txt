@@ -5,7 +5,7 @@
 add_executable(test_tracker_node test_tracker_node.cpp)
 target_link_libraries(test_tracker_node PRIVATE tracker_node_app tracker::core fap::core fap::transport
                       opencv_imgcodecs opencv_imgproc opencv_videoio nlohmann_json::nlohmann_json
-                      GTest::gtest_main fap_warnings)
+                      GTest::gtest_main fap_test_support fap_warnings)
 target_compile_definitions(test_tracker_node PRIVATE
   FAP_SHARED_DATA="${FAP_SHARED_DATA}"
   TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>"

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_domain.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
@@ -776,7 +777,7 @@ Published publish_synthetic_video(const TempDir& dir, int n, const std::string& 
     tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
     const std::string face = "tn_test_" + std::to_string(::getpid()) + wire;
     // Built-in loopback-only config (no CYCLONEDDS_URI in tests); a domain of its own.
-    const std::uint32_t domain = 150 + static_cast<std::uint32_t>(::getpid() % 50);
+    const std::uint32_t domain = fap::testing::test_domain();
     fap::transport::Participant participant(domain);
     fap::transport::ReaderOptions ro;
     ro.face_id = face;
@@ -859,7 +860,7 @@ TEST(TrackerNodeBinary, two_trackers_with_one_face_id_both_warn_and_two_ids_do_n
     TempDir dir;
     const fs::path video = write_synthetic_video(dir.path(), 100);  // 4 s with --realtime
     tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
-    const std::string domain = std::to_string(150 + ::getpid() % 50);
+    const std::string domain = fap::testing::test_domain_arg();
     const std::string tag = std::to_string(::getpid());
     const std::vector<std::string> faces{"twin-" + tag, "twin-" + tag, "solo-a-" + tag,
                                          "solo-b-" + tag};

@@ -10,7 +10,8 @@ target_link_libraries(test_transport_unit PRIVATE fap::transport fap_idl GTest::
 gtest_discover_tests(test_transport_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
 
 add_executable(test_transport test_transport_loopback.cpp)
-target_link_libraries(test_transport PRIVATE fap::transport GTest::gtest_main fap_warnings)
+target_link_libraries(test_transport PRIVATE fap::transport GTest::gtest_main fap_test_support
+  fap_warnings)
 target_compile_definitions(test_transport PRIVATE
   FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>" FAP_TEST_DATA="${FAP_TEST_DATA}")
 add_dependencies(test_transport fap_transport_peer)
@@ -20,7 +21,7 @@ gtest_discover_tests(test_transport PROPERTIES LABELS integration TIMEOUT 60 DIS
 # scripts/make_security.sh and skips without openssl or Cyclone's security plugins.
 add_executable(test_transport_secure test_transport_secure.cpp)
 target_link_libraries(test_transport_secure PRIVATE fap::transport GTest::gtest_main ${CMAKE_DL_LIBS}
-  fap_warnings)
+  fap_test_support fap_warnings)
 target_compile_definitions(test_transport_secure PRIVATE
   FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>"
   FAP_PLAYER_NODE="$<TARGET_FILE:player_node>" FAP_TRACKER_NODE="$<TARGET_FILE:tracker_node>"
@@ -35,7 +36,7 @@ gtest_discover_tests(test_transport_secure PROPERTIES LABELS integration TIMEOUT
 # Multi-party: 4 sender and 4 player processes (raw and coded), every player counts every face.
 add_executable(test_multi_party test_multi_party.cpp)
 target_link_libraries(test_multi_party PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
-  fap_warnings)
+  fap_test_support fap_warnings)
 target_compile_definitions(test_multi_party PRIVATE
   FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>")
 add_dependencies(test_multi_party fap_transport_peer)

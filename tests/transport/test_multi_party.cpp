@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "dds_domain.hpp"
 
 namespace {
 
@@ -23,8 +24,7 @@ using fap::transport::testing::ChildProcess;
 constexpr int kParties = 4;
 constexpr int kFrames = 100;
 
-// Ports follow the domain: one per test process keeps concurrent ctest jobs apart.
-std::string test_domain() { return std::to_string(1 + getpid() % 99); }
+std::string test_domain() { return fap::testing::test_domain_arg(); }
 
 std::string face(int k) { return "party" + std::to_string(k) + "-" + std::to_string(getpid()); }
 

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "dds_domain.hpp"
 #include "fap/transport/transport.hpp"
 #include "frame_pattern.hpp"
 
@@ -23,9 +24,7 @@ using ft::testing::pattern_description;
 using ft::testing::pattern_frame;
 using Clock = std::chrono::steady_clock;
 
-// A domain per test process (ctest runs each test in its own process) keeps concurrent runs
-// apart; 1..99 keeps Cyclone's ports (7400 + 250 * domain + ...) below the ephemeral range.
-std::uint32_t test_domain() { return 1 + static_cast<std::uint32_t>(getpid()) % 99; }
+using fap::testing::test_domain;  // a domain of this test process's own
 
 std::string unique_face(const char* what) {
     static std::atomic<int> counter{0};
@@ -467,7 +466,7 @@ TEST_F(TransportLoopback, a_writer_replaced_after_it_went_away_is_not_reported) 
 
 TEST_F(TransportLoopback, config_file_and_conflicting_config_in_one_process) {
     // A second domain, configured from the checked-in loopback file.
-    const std::uint32_t domain = test_domain() + 100;
+    const std::uint32_t domain = fap::testing::hold_new_domain();
     ft::Participant from_file(domain,
                               std::filesystem::path(FAP_TEST_DATA) / "cyclonedds_loopback.xml");
     EXPECT_EQ(from_file.config_source(), ft::ConfigSource::ConfigFile);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "dds_domain.hpp"
 #include "fap/error.hpp"
 #include "fap/transport/transport.hpp"
 
@@ -29,7 +30,7 @@ namespace fs = std::filesystem;
 namespace ft = fap::transport;
 using ft::testing::ChildProcess;
 
-std::uint32_t test_domain() { return 1 + static_cast<std::uint32_t>(getpid()) % 99; }
+using fap::testing::test_domain;
 
 std::string unique_face(const char* what) {
     static std::atomic<int> counter{0};
