@@ -4,9 +4,8 @@
 # pitch up to 12, roll up to 8, jaw openings, the eyes fixed in the head; tests/tools/head_pose_fap)
 # is rendered on the clone and tracked back (scripts/closed_loop.sh), and the recovered FAPs must
 # meet: head pitch 48 and yaw 49 r >= 0.9 and mean error <= 3 degrees, roll 50 r >= 0.95,
-# eyeball yaw 23/24 mean error <= 3 degrees. Exit 3 when one misses. open_jaw (FAP 3) is printed
-# but not required: the mouth stages do not follow the clone's jaw at this size (r about 0 with
-# and without head motion; docs/tracker.md, "Head pose").
+# eyeball yaw 23/24 mean error <= 3 degrees, and open_jaw 3 r >= 0.8 while the head moves. Exit 3
+# when one misses.
 # Usage: scripts/closed_loop_head_pose.sh [OUT_DIR]
 # env: BUILD_DIR=build, CLIP=video (default: scripts/fetch_media.sh's; a CLIP that does not exist
 # exits 77, skipped), SIZE=640x480, FRAMES=200
@@ -25,5 +24,5 @@ deg=1745.33  # AU per degree (1e-5 rad)
 max_err=$(awk -v d=$deg 'BEGIN { printf "%.0f", 3 * d }')
 COMPARE_ARGS="--require 48:corr>=0.9 --require 49:corr>=0.9 --require 48:mae<=$max_err \
 --require 49:mae<=$max_err --require 50:corr>=0.95 \
---require 23:mae<=$max_err --require 24:mae<=$max_err" \
+--require 23:mae<=$max_err --require 24:mae<=$max_err --require 3:corr>=0.8" \
   SIZE=${SIZE:-640x480} scripts/closed_loop.sh "$out/head_pose.fap" "$out"
