@@ -667,6 +667,10 @@ TEST(RealFranck, auto_init_finds_the_face) {
     EXPECT_LT(cv::norm(c(b->right_pupil) - gt[0][31]), 0.1 * iod);
     EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][51])));
     EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][57])));
+    // The mouth box is centred on the mouth (its mirror axis), not on the pupils' midpoint, which
+    // lies 6 px (0.1 IOD) beside franck's mouth and put a corner's search out on the crease.
+    const float mouth_mid_x = 0.5f * (gt[0][48].x + gt[0][54].x);
+    EXPECT_LT(std::abs(c(b->mouth).x - mouth_mid_x), 0.04f * iod);
 }
 
 TEST(RealFranck, init_frame_gives_neutral_faps) {
