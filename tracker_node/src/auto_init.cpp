@@ -58,9 +58,10 @@ std::array<cv::Point2f, 2> find_eye_pair(const cv::Mat& gray, const cv::Rect& fa
                             cv::Rect(0, 0, gray.cols, gray.rows);
     // Energies on the region, then local maxima at least 0.15 d0 apart, the strongest first.
     cv::Mat e(region.size(), CV_32F);
+    const PupilEnergyField energy(gray, m, region);
     for (int y = 0; y < region.height; ++y) {
         for (int x = 0; x < region.width; ++x) {
-            e.at<float>(y, x) = pupil_energy(gray, {region.x + x, region.y + y}, m);
+            e.at<float>(y, x) = energy({region.x + x, region.y + y});
         }
     }
     struct Blob {

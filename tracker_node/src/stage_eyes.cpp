@@ -21,35 +21,78 @@ constexpr float kIrisRadiusMax = 0.095f;
 
 }  // namespace
 
-float pupil_energy(const cv::Mat& gray, cv::Point c, const PupilModel& m) {
-    const float r = m.radius;
-    const int reach = static_cast<int>(std::ceil(r + 2.5f));
-    if (c.x - reach < 0 || c.y - reach < 0 || c.x + reach >= gray.cols ||
-        c.y + reach >= gray.rows) {
-        return -1e6f;
-    }
-    float edge = 0;
+PupilEnergyField::PupilEnergyField(const cv::Mat& gray, const PupilModel& m, cv::Rect centres)
+    : gray_(gray),
+      dark_weight_(m.dark_weight),
+      reach_(static_cast<int>(std::ceil(m.radius + 2.5f))),
+      disc_half_(std::max(1, static_cast<int>(std::lround(0.6f * m.radius)))) {
+    static_assert(2 * kArcSamples == std::tuple_size_v<decltype(outer_)>);
+    const auto tap = [](float x, float y) {
+        const float fx = std::floor(x);
+        const float fy = std::floor(y);
+        return Tap{static_cast<int>(fx), static_cast<int>(fy), x - fx, y - fy};
+    };
+    std::size_t i = 0;
     for (const float a : kArcAngles) {
         const float ca = std::cos(a);
         const float sa = std::sin(a);
         for (const float side : {-1.0f, 1.0f}) {
             const float ux = side * ca;
-            const float uy = sa;
-            const float outer = detail::pixel(gray, static_cast<float>(c.x) + ux * (r + 1.5f),
-                                              static_cast<float>(c.y) + uy * (r + 1.5f));
-            const float inner = detail::pixel(gray, static_cast<float>(c.x) + ux * (r - 1.5f),
-                                              static_cast<float>(c.y) + uy * (r - 1.5f));
-            edge += outer - inner;
+            outer_[i] = tap(ux * (m.radius + 1.5f), sa * (m.radius + 1.5f));
+            inner_[i] = tap(ux * (m.radius - 1.5f), sa * (m.radius - 1.5f));
+            ++i;
         }
+    }
+    area_ = cv::Rect(centres.x - reach_, centres.y - reach_, centres.width + 2 * reach_,
+                     centres.height + 2 * reach_) &
+            cv::Rect(0, 0, gray.cols, gray.rows);
+    if (!area_.empty()) {
+        cv::integral(gray(area_), sums_, CV_32S);
+    }
+}
+
+// detail::pixel at the tap's place, which lies inside the image for any centre that passes the
+// bounds check (the arcs are within `reach` of it).
+float PupilEnergyField::sample(const Tap& t, cv::Point c) const {
+    const std::uint8_t* r0 = gray_.ptr<std::uint8_t>(c.y + t.dy) + c.x + t.dx;
+    const std::uint8_t* r1 = r0 + gray_.step;
+    const float top = static_cast<float>(r0[0]) * (1 - t.fx) + static_cast<float>(r0[1]) * t.fx;
+    const float bot = static_cast<float>(r1[0]) * (1 - t.fx) + static_cast<float>(r1[1]) * t.fx;
+    return top * (1 - t.fy) + bot * t.fy;
+}
+
+int PupilEnergyField::box_sum(int x, int y, int w, int h) const {
+    x -= area_.x;
+    y -= area_.y;
+    return sums_.at<int>(y + h, x + w) - sums_.at<int>(y, x + w) - sums_.at<int>(y + h, x) +
+           sums_.at<int>(y, x);
+}
+
+float PupilEnergyField::operator()(cv::Point c) const {
+    const int reach = reach_;
+    if (c.x - reach < 0 || c.y - reach < 0 || c.x + reach >= gray_.cols ||
+        c.y + reach >= gray_.rows) {
+        return -1e6f;
+    }
+    float edge = 0;
+    for (std::size_t i = 0; i < outer_.size(); ++i) {
+        edge += sample(outer_[i], c) - sample(inner_[i], c);
     }
     edge /= static_cast<float>(2 * kArcSamples);
     // Disc and surround means from small squares: the half-size 0.6 r square lies inside the iris.
-    const int h = std::max(1, static_cast<int>(std::lround(0.6f * r)));
-    const float disc = detail::box_mean(gray, cv::Rect(c.x - h, c.y - h, 2 * h + 1, 2 * h + 1));
-    const int hs = reach;
-    const float surround =
-            detail::box_mean(gray, cv::Rect(c.x - hs, c.y - h, 2 * hs + 1, 2 * h + 1));
-    return edge + m.dark_weight * (surround - disc) * 2.0f;
+    // Both lie within `reach` of the centre, so inside the image and the integral's area.
+    const int h = disc_half_;
+    const int side = 2 * h + 1;
+    const float disc = static_cast<float>(box_sum(c.x - h, c.y - h, side, side)) /
+                       static_cast<float>(side * side);
+    const int wide = 2 * reach + 1;
+    const float surround = static_cast<float>(box_sum(c.x - reach, c.y - h, wide, side)) /
+                           static_cast<float>(wide * side);
+    return edge + dark_weight_ * (surround - disc) * 2.0f;
+}
+
+float pupil_energy(const cv::Mat& gray, cv::Point c, const PupilModel& m) {
+    return PupilEnergyField(gray, m, cv::Rect(c.x, c.y, 1, 1))(c);
 }
 
 PupilFit find_pupil(const cv::Mat& gray, cv::Point2f predicted, int radius, const PupilModel& m) {
@@ -64,12 +107,13 @@ PupilFit find_pupil(const cv::Mat& gray, cv::Point2f predicted, int radius, cons
     float best = -1e9f;
     int bx = 0;
     int by = 0;
+    const PupilEnergyField energy(gray, m, cv::Rect(p0.x - rr, p0.y - rr, s, s));
     for (int dy = -rr; dy <= rr; ++dy) {
         for (int dx = -rr; dx <= rr; ++dx) {
             // A weak distance prior keeps the search on the eye when two dark spots compete.
             const float prior = 0.04f * static_cast<float>(dx * dx + dy * dy) /
                                 static_cast<float>(std::max(1, rr));
-            const float v = pupil_energy(gray, p0 + cv::Point(dx, dy), m) - prior;
+            const float v = energy(p0 + cv::Point(dx, dy)) - prior;
             e[static_cast<std::size_t>((dy + rr) * s + dx + rr)] = v;
             if (v > best) {
                 best = v;

@@ -100,9 +100,10 @@ inline void trace_dark_path(const cv::Mat& g, cv::Point2f start, int dir, int ma
     const int rows = 2 * band + 1;
     out.cols = 0;
     const int n = std::clamp(max_len, 0, kMaxPathCols);
-    std::array<float, kMaxPathCols * kMaxRows> score{};
-    std::array<float, kMaxPathCols * kMaxRows> depth{};
-    std::array<std::int8_t, kMaxPathCols * kMaxRows> from{};
+    // Not zeroed (40 KB a call): every cell read below is written first.
+    std::array<float, kMaxPathCols * kMaxRows> score;
+    std::array<float, kMaxPathCols * kMaxRows> depth;
+    std::array<std::int8_t, kMaxPathCols * kMaxRows> from;
     const auto cell = [](int k, int r) { return static_cast<std::size_t>(k * kMaxRows + r); };
     const float max_x = static_cast<float>(g.cols - 2);
     const auto row_y = [&](int k, int r) {
@@ -115,8 +116,19 @@ inline void trace_dark_path(const cv::Mat& g, cv::Point2f start, int dir, int ma
         if (x < 1 || x > max_x) {
             break;
         }
+        // valley_depth(g, x, row_y(k, r), v) with the column and the rows' rounding done once:
+        // the rows are whole numbers already.
+        const std::uint8_t* column = g.ptr<std::uint8_t>(0) + std::lround(x);
+        const auto at = [&](int y) {
+            return static_cast<float>(column[std::clamp(y, 0, g.rows - 1) * g.step]);
+        };
+        const int top = static_cast<int>(row_y(k, 0));
         for (int r = 0; r < rows; ++r) {
-            depth[cell(k, r)] = valley_depth(g, x, row_y(k, r), v);
+            const int y = top + r;
+            const float above = at(y - v.half_gap);
+            const float below = at(y + v.half_gap);
+            depth[cell(k, r)] =
+                    (v.use_min ? std::min(above, below) : 0.5f * (above + below)) - at(y);
         }
         ++cols;
     }

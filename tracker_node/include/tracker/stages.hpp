@@ -40,6 +40,34 @@ struct PupilModel {
 /// Returns a large negative value when the circle leaves the image.
 [[nodiscard]] float pupil_energy(const cv::Mat& gray, cv::Point c, const PupilModel& m);
 
+/// pupil_energy for many centres within `centres` on one image, for searches: the arcs' offsets
+/// computed once and the disc and surround means from an integral image of the area, so each
+/// centre costs 20 samples and 8 lookups instead of ~170 reads. Centres outside `centres` are not
+/// allowed.
+class PupilEnergyField {
+public:
+    PupilEnergyField(const cv::Mat& gray, const PupilModel& m, cv::Rect centres);
+    [[nodiscard]] float operator()(cv::Point c) const;
+
+private:
+    // One bilinear sample of the arcs at a fixed offset from an integer centre: the same
+    // fractions for every centre, so they are computed once.
+    struct Tap {
+        int dx = 0, dy = 0;    // whole-pixel offset of the top-left neighbour
+        float fx = 0, fy = 0;  // fractions towards the right and lower neighbours
+    };
+    [[nodiscard]] float sample(const Tap& t, cv::Point c) const;
+    [[nodiscard]] int box_sum(int x, int y, int w, int h) const;
+
+    const cv::Mat& gray_;
+    float dark_weight_;
+    int reach_;
+    int disc_half_;
+    std::array<Tap, 10> outer_{}, inner_{};  // the arcs' samples just outside and inside the iris
+    cv::Mat sums_;                           // integral image of area_
+    cv::Rect area_;
+};
+
 struct PupilFit {
     cv::Point2f center{0, 0};
     float energy = 0;
