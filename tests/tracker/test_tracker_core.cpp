@@ -576,6 +576,25 @@ TEST(FapSmoother, removes_jitter_without_lagging_a_jaw_drop) {
     jaw.apply(back, dt);
     EXPECT_EQ(back.value(3), 10);
     EXPECT_THROW(FapSmoother(FapSmootherOptions{0.0, 1.0, 1.0}), fap::UsageError);
+    FapSmootherOptions bad;
+    bad.passthrough = {69};
+    EXPECT_THROW(FapSmoother{bad}, fap::UsageError);
+}
+
+// The head angles are smoothed by the head-pose estimator already: --smooth passes them as they
+// are (filtered twice they lagged a head turn by another 1-2 frames), and still filters the rest.
+TEST(FapSmoother, passes_the_head_angles_through) {
+    FapSmoother sm;
+    for (int i = 0; i < 10; ++i) {
+        fap::FapFrame f;
+        f.set(49, 1000 * i);
+        f.set(4, i % 2 == 0 ? 120 : 80);
+        sm.apply(f, 1.0 / 25);
+        EXPECT_EQ(f.value(49), 1000 * i);
+        if (i > 5) {
+            EXPECT_LT(std::abs(f.value(4) - 100), 20);
+        }
+    }
 }
 
 TEST(InitBoxes, json_round_trip) {

@@ -20,6 +20,14 @@ FapSmoother::FapSmoother(const FapSmootherOptions& options) : opt_(options) {
                 std::to_string(opt_.min_cutoff_hz) + ", " + std::to_string(opt_.d_cutoff_hz) +
                 " and " + std::to_string(opt_.beta));
     }
+    for (const int n : opt_.passthrough) {
+        if (n < 1 || n > fap::kNumFaps) {
+            throw fap::UsageError("FapSmoother: passthrough FAP " + std::to_string(n) +
+                                  " is not a FAP number (1.." + std::to_string(fap::kNumFaps) +
+                                  ")");
+        }
+        passthrough_[static_cast<std::size_t>(n - 1)] = true;
+    }
 }
 
 void FapSmoother::reset() { state_ = {}; }
@@ -31,7 +39,7 @@ void FapSmoother::apply(fap::FapFrame& f, double dt_s) {
     }
     for (int n = 1; n <= fap::kNumFaps; ++n) {
         State& s = state_[static_cast<std::size_t>(n - 1)];
-        if (!f.has(n)) {
+        if (!f.has(n) || passthrough_[static_cast<std::size_t>(n - 1)]) {
             s.valid = false;
             continue;
         }

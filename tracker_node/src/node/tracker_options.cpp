@@ -84,7 +84,8 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     app.add_flag("--realtime", o.realtime,
                  "Pace the frames at the frame rate, as a camera would (for a file or folder)");
     app.add_flag("--smooth", o.smooth,
-                 "One-euro filter on the FAPs: less jitter, no lag on fast motion (default: raw)");
+                 "One-euro filter on the FAPs: less jitter, no lag on fast motion (default: raw; "
+                 "the head angles 48-50 are always smoothed by the head pose)");
     bool no_head_pose = false;
     app.add_flag("--no-head-pose", no_head_pose,
                  "Do not estimate the head's yaw and pitch (FAPs 48/49 unmasked; the other FAPs "
