@@ -46,6 +46,17 @@ constexpr float kRelearnWidth = 0.04f;
 // image right).
 int corner_dir(detail::Side s) { return s == detail::kLeft ? 1 : -1; }
 
+// A lip corner lies this far (IOD) beyond the end of the dark line between the lips, where the
+// line has thinned out: on franck 0-2499 the line's ends sat 0.025 IOD inside the annotated
+// corners on both sides, with either init. The search looks for the line's end where the corner's
+// prediction minus this puts it, and the corner is the end plus this, along the lip line.
+constexpr float kCornerOutset = 0.015f;
+
+cv::Point2f corner_outset(detail::Side s, float iod, float slope = 0.0f) {
+    const float dx = static_cast<float>(corner_dir(s)) * kCornerOutset * iod;
+    return {dx, slope * dx};
+}
+
 }  // namespace
 
 // Profile from just under the nose base to below the mouth box: lip line, lip contours, corners
@@ -88,11 +99,11 @@ void FaceTracker::Impl::learn_mouth(PointArray& pts) {
     }
     for (const Side s : kSides) {
         const cv::Rect cb = to_work(s == detail::kLeft ? boxes.left_corner : boxes.right_corner);
-        const LipCornerFit cf =
-                find_lip_corner(g, start, corner_dir(s), corner_len, slope, detail::center(cb).x,
-                                kCornerPriorInit * iod0, -1.0f);
+        const LipCornerFit cf = find_lip_corner(g, start, corner_dir(s), corner_len, slope,
+                                                detail::center(cb).x - corner_outset(s, iod0).x,
+                                                kCornerPriorInit * iod0, -1.0f);
         if (cf.valid) {
-            corner[s] = cf.corner;
+            corner[s] = cf.corner + corner_outset(s, iod0, slope);
         }
         corners[s].line_depth = cf.valid ? std::max(2.0f, cf.line_depth) : mouth_model.line_depth;
         pts[idx(detail::corner_id(s))] = corner[s];
@@ -180,9 +191,10 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
         const float reach = std::abs(corner_pred[s].x - mx) + 0.3f * iod;
         const LipCornerFit cf =
                 find_lip_corner(g, line_start, corner_dir(s), static_cast<int>(std::lround(reach)),
-                                slope, corner_pred[s].x, kCornerPriorTrack * iod, model.line_depth);
+                                slope, corner_pred[s].x - corner_outset(s, iod).x,
+                                kCornerPriorTrack * iod, model.line_depth);
         if (cf.valid && cf.line_depth > 0.3f * model.line_depth) {
-            corner[s] = cf.corner;
+            corner[s] = cf.corner + corner_outset(s, iod, slope);
             corner_score += 0.5f * std::min(1.0f, cf.line_depth / model.line_depth);
             continue;
         }
