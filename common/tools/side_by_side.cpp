@@ -65,10 +65,7 @@ std::vector<long> read_source_frames(const std::string& path) {
             if (used != cell.size()) {
                 throw std::invalid_argument(cell);
             }
-            // FAP frame numbers are 32-bit: 2^32 - 1 is -1, no face frame (it shows on the first
-            // rows of a live player's log before its first face; a huge value there would hold
-            // the video at its first frame).
-            frames.push_back(value == 4294967295L ? -1 : value);
+            frames.push_back(value);
         } catch (const std::exception&) {
             throw fap::InputError("frame log '" + path + "' line " + std::to_string(row) +
                                   ": expected an integer source_frame, got '" + cell + "'");

@@ -278,7 +278,9 @@ long long first_face_frame(const std::map<std::string, LiveFace>& faces) {
         return -1;
     }
     const fap::FapFrame& frame = faces.begin()->second.frame;
-    return frame.count() > 0 || frame.frame_number > 0 ? frame.frame_number : -1;
+    // Widened before the conditional: with the 32-bit frame number the -1 became 4294967295.
+    return frame.count() > 0 || frame.frame_number > 0 ? static_cast<long long>(frame.frame_number)
+                                                       : -1LL;
 }
 
 }  // namespace

@@ -141,7 +141,7 @@ TEST_F(DemoTools, plot_rejects_a_bad_fap_an_unknown_output_and_a_missing_file) {
 
 TEST_F(DemoTools, side_by_side_shows_a_live_players_frame_of_each_source_frame) {
     // The source: 20 frames at levels 0, 10, ... 190. The live player's video: it started two
-    // frames early (neutral, source -1, once logged as the 32-bit 4294967295), repeated source 3,
+    // frames early (neutral, source -1), repeated source 3,
     // never showed source 5 (lost), and ended at source 15.
     std::vector<int> source, live;
     for (int i = 0; i < 20; ++i) {
@@ -152,7 +152,7 @@ TEST_F(DemoTools, side_by_side_shows_a_live_players_frame_of_each_source_frame) 
     log << "frame,source_frame,latency_ms\n";
     for (std::size_t j = 0; j < shown.size(); ++j) {
         live.push_back(shown[j] < 0 ? 250 : static_cast<int>(10 * shown[j]));
-        log << j << "," << (j == 0 ? 4294967295L : shown[j]) << ",1.5\n";
+        log << j << "," << shown[j] << ",1.5\n";
     }
     log.close();
     write_levels(dir_ / "source.avi", source);

@@ -356,10 +356,12 @@ TEST_F(PlayerLive, a_flood_of_out_of_range_values_is_clamped_counted_and_never_g
 TEST_F(PlayerLive, stats_count_every_received_sample) {
     const std::string face = "count-" + std::to_string(::getpid());
     const fs::path log = dir_ / "count.log";
-    const pid_t player = spawn(live_player(face, dir_ / "count",
-                                           {"--duration", "3", "--reliable", "--stats-json",
-                                            (dir_ / "s.json").string()}),
-                               log);
+    const fs::path frame_log = dir_ / "frames.csv";
+    const pid_t player =
+            spawn(live_player(face, dir_ / "count",
+                              {"--duration", "3", "--reliable", "--stats-json",
+                               (dir_ / "s.json").string(), "--frame-log", frame_log.string()}),
+                  log);
     {
         fap::transport::Participant participant(test_domain());
         fap::transport::FapWriter writer(participant, face);
@@ -377,6 +379,26 @@ TEST_F(PlayerLive, stats_count_every_received_sample) {
     const auto stats = nlohmann::json::parse(slurp(dir_ / "s.json"));
     EXPECT_EQ(stats.at("samples_received").get<int>(), 30);
     EXPECT_EQ(stats.at("samples_clamped").get<int>(), 0);
+    // The frame log: the video frames before the first face show source frame -1 (not the 32-bit
+    // 4294967295 it once wrote), the others a frame that was sent.
+    std::istringstream rows(slurp(frame_log));
+    std::string row;
+    std::getline(rows, row);
+    ASSERT_EQ(row, "frame,t_s,source_frame,latency_ms");
+    int before_face = 0;
+    int with_face = 0;
+    while (std::getline(rows, row)) {
+        std::istringstream cells(row);
+        std::string cell;
+        for (int c = 0; c < 3; ++c) {
+            std::getline(cells, cell, ',');
+        }
+        const long long source = std::stoll(cell);
+        EXPECT_TRUE(source == -1 || (source >= 0 && source < 30)) << row;
+        (source == -1 ? before_face : with_face) += 1;
+    }
+    EXPECT_GT(before_face, 0) << "the player started before the writer";
+    EXPECT_GT(with_face, 0);
 }
 
 // Issue 11: two publishers of one face id (two trackers started with the same --face-id) merge
