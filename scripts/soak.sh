@@ -37,7 +37,8 @@ done
 rm -rf "$out"
 mkdir -p "$out"
 seconds=$(awk -v m="$minutes" 'BEGIN { printf "%d", m * 60 }')
-domain=$((100 + $$ % 100))  # away from the demo's and the tests' domains
+source scripts/dds_domain.sh
+hold_dds_domain  # sets $domain, one no test or other bench holds
 
 # The animation: the demo clip tracked once (200 s, 4998 frames), replayed in a loop.
 clip=$(scripts/fetch_media.sh)

@@ -57,7 +57,8 @@ if [ "${FAP_IN_NETNS:-0}" != 1 ] && [ "$(id -u)" -eq 0 ] && command -v unshare >
 fi
 
 frames=$((seconds * 25))
-domain=$((1 + $$ % 99))
+source "$repo/scripts/dds_domain.sh"
+hold_dds_domain
 tmp=$(mktemp -d)
 pids=()
 cleanup() {

@@ -23,7 +23,8 @@ fi
 
 # Both sides use the loopback-only unicast config: nothing leaves lo.
 export CYCLONEDDS_URI="file://$root/tests/data/cyclonedds_loopback.xml"
-domain=$((1 + $$ % 99))
+source "$root/scripts/dds_domain.sh"
+hold_dds_domain
 tmp=$(mktemp -d)
 pong_pid=
 cleanup() {

@@ -15,7 +15,8 @@ data=${FAP_SHARED_DATA:-$here/../../../shared/data}
 fap=$data/fap/xface-new/joy.fap
 [ -f "$fap" ] || { echo "pixel_latency: error: no $fap (set FAP_SHARED_DATA)" >&2; exit 1; }
 frames=$((seconds * 25))
-domain=$((1 + $$ % 99))
+source "$here/../../scripts/dds_domain.sh"
+hold_dds_domain
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "# $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), LP_NUM_THREADS=${LP_NUM_THREADS:-unset}"

@@ -24,7 +24,8 @@ pki=$(mktemp -d)
 trap 'rm -rf "$pki"' EXIT
 "$here/../../scripts/make_security.sh" "$pki" >/dev/null
 frames=$((seconds * 25))
-domain=$((1 + $$ % 99))
+source "$here/../../scripts/dds_domain.sh"
+hold_dds_domain
 echo "# $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# $frames frames at 25 fps per run, $runs runs per mode"
 for run in $(seq "$runs"); do

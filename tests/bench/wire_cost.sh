@@ -26,7 +26,8 @@ SHARED_LO_WARNING="no packet counts, only the tracker's payload bytes"
 # shellcheck source=tests/bench/private_lo.sh
 source "$here/private_lo.sh"
 frames=$((seconds * 25))
-domain=$((1 + $$ % 99))
+source "$here/../../scripts/dds_domain.sh"
+hold_dds_domain
 tmp=$(mktemp -d)
 sniff_pid=
 trap '[ -z "$sniff_pid" ] || kill "$sniff_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
