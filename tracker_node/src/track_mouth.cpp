@@ -51,6 +51,9 @@ int corner_dir(detail::Side s) { return s == detail::kLeft ? 1 : -1; }
 // corners on both sides, with either init. The search looks for the line's end where the corner's
 // prediction minus this puts it, and the corner is the end plus this, along the lip line.
 constexpr float kCornerOutset = 0.015f;
+// How far (IOD) an inner lip may lie beyond its outer contour before the data check rejects the
+// lips' profiles for the frame (0.02 and 0.05 tried on 0-2499: 0.02 gave the lower gap errors).
+constexpr float kInnerBeyondOuter = 0.02f;
 
 cv::Point2f corner_outset(detail::Side s, float iod, float slope = 0.0f) {
     const float dx = static_cast<float>(corner_dir(s)) * kCornerOutset * iod;
@@ -257,6 +260,14 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
                              kFitCentre * 0.5f * (fit.upper_inner + fit.lower_inner);
         mf.upper_inner = centre - 0.5f * gap;
         mf.lower_inner = centre + 0.5f * gap;
+        // The data check: inner lips beyond the outer contours are no mouth. The lips' profiles
+        // then matched something else (a turned, downcast face's shadows); the edge fit's own
+        // inner contours, which lie inside its outer ones, stand instead.
+        const float slack = kInnerBeyondOuter * iod;
+        if (mf.lower_inner > mf.lower_outer + slack || mf.upper_inner < mf.upper_outer - slack) {
+            mf.upper_inner = fit.upper_inner;
+            mf.lower_inner = fit.lower_inner;
+        }
     }
     // A faint line at init: learn the lips again on a clearly closed frame.
     if (relearn_lips && fit.shape == MouthShape::Closed &&
