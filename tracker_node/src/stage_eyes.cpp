@@ -51,8 +51,8 @@ PupilEnergyField::PupilEnergyField(const cv::Mat& gray, const PupilModel& m, cv:
     }
 }
 
-// detail::pixel at the tap's place, which lies inside the image for any centre that passes the
-// bounds check (the arcs are within `reach` of it).
+// The bilinear gray value at the tap's place, which lies inside the image for any centre that
+// passes the bounds check (the arcs are within `reach` of it).
 float PupilEnergyField::sample(const Tap& t, cv::Point c) const {
     const std::uint8_t* r0 = gray_.ptr<std::uint8_t>(c.y + t.dy) + c.x + t.dx;
     const std::uint8_t* r1 = r0 + gray_.step;

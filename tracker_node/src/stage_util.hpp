@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Small pixel helpers shared by the tracking stages (bounds-clamped reads, box means, peaks).
+// Small pixel helpers shared by the tracking stages (bounds-clamped reads, valleys, peaks).
 #pragma once
 
 #include <algorithm>
@@ -9,38 +9,6 @@
 #include <opencv2/core.hpp>
 
 namespace tracker::detail {
-
-/// Bilinear gray value at (x, y), clamped to the image.
-inline float pixel(const cv::Mat& g, float x, float y) {
-    x = std::clamp(x, 0.0f, static_cast<float>(g.cols - 1));
-    y = std::clamp(y, 0.0f, static_cast<float>(g.rows - 1));
-    const int x0 = std::min(static_cast<int>(x), g.cols - 2 < 0 ? 0 : g.cols - 2);
-    const int y0 = std::min(static_cast<int>(y), g.rows - 2 < 0 ? 0 : g.rows - 2);
-    const float fx = x - static_cast<float>(x0);
-    const float fy = y - static_cast<float>(y0);
-    const std::uint8_t* r0 = g.ptr<std::uint8_t>(y0);
-    const std::uint8_t* r1 = g.ptr<std::uint8_t>(std::min(y0 + 1, g.rows - 1));
-    const int x1 = std::min(x0 + 1, g.cols - 1);
-    const float top = static_cast<float>(r0[x0]) * (1 - fx) + static_cast<float>(r0[x1]) * fx;
-    const float bot = static_cast<float>(r1[x0]) * (1 - fx) + static_cast<float>(r1[x1]) * fx;
-    return top * (1 - fy) + bot * fy;
-}
-
-/// Mean of the pixels of `r` clipped to the image (0 if nothing is left).
-inline float box_mean(const cv::Mat& g, cv::Rect r) {
-    r &= cv::Rect(0, 0, g.cols, g.rows);
-    if (r.empty()) {
-        return 0;
-    }
-    int sum = 0;
-    for (int y = r.y; y < r.y + r.height; ++y) {
-        const std::uint8_t* p = g.ptr<std::uint8_t>(y);
-        for (int x = r.x; x < r.x + r.width; ++x) {
-            sum += p[x];
-        }
-    }
-    return static_cast<float>(sum) / static_cast<float>(r.area());
-}
 
 /// Mean gray level of row y (rounded) over columns x-hw .. x+hw (x rounded), clamped.
 inline float column_mean(const cv::Mat& g, float x, float y, int hw) {
@@ -79,12 +47,20 @@ struct ValleySpec {
     bool use_min = true;
 };
 
+/// Valley depth at whole-pixel row y of column xi (inside the image); rows clamped.
+inline float column_valley(const cv::Mat& g, int xi, int y, const ValleySpec& v) {
+    const auto at = [&](int row) {
+        return static_cast<float>(g.ptr<std::uint8_t>(std::clamp(row, 0, g.rows - 1))[xi]);
+    };
+    const float above = at(y - v.half_gap);
+    const float below = at(y + v.half_gap);
+    return (v.use_min ? std::min(above, below) : 0.5f * (above + below)) - at(y);
+}
+
+/// Valley depth at (x, y), both rounded to the pixel, clamped to the image.
 inline float valley_depth(const cv::Mat& g, float x, float y, const ValleySpec& v) {
-    const float hg = static_cast<float>(v.half_gap);
-    const float c = column_mean(g, x, y, 0);
-    const float a = column_mean(g, x, y - hg, 0);
-    const float b = column_mean(g, x, y + hg, 0);
-    return (v.use_min ? std::min(a, b) : 0.5f * (a + b)) - c;
+    return column_valley(g, std::clamp(static_cast<int>(std::lround(x)), 0, g.cols - 1),
+                         static_cast<int>(std::lround(y)), v);
 }
 
 /// Traces the darkest path from `start` in x direction `dir` for up to `max_len` columns by
@@ -116,19 +92,11 @@ inline void trace_dark_path(const cv::Mat& g, cv::Point2f start, int dir, int ma
         if (x < 1 || x > max_x) {
             break;
         }
-        // valley_depth(g, x, row_y(k, r), v) with the column and the rows' rounding done once:
-        // the rows are whole numbers already.
-        const std::uint8_t* column = g.ptr<std::uint8_t>(0) + std::lround(x);
-        const auto at = [&](int y) {
-            return static_cast<float>(column[std::clamp(y, 0, g.rows - 1) * g.step]);
-        };
+        // The column is rounded once, and the rows are whole numbers already.
+        const auto xi = static_cast<int>(std::lround(x));
         const int top = static_cast<int>(row_y(k, 0));
         for (int r = 0; r < rows; ++r) {
-            const int y = top + r;
-            const float above = at(y - v.half_gap);
-            const float below = at(y + v.half_gap);
-            depth[cell(k, r)] =
-                    (v.use_min ? std::min(above, below) : 0.5f * (above + below)) - at(y);
+            depth[cell(k, r)] = column_valley(g, xi, top + r, v);
         }
         ++cols;
     }
