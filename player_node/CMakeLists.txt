@@ -12,7 +12,8 @@ add_library(player::model ALIAS player_model)
 target_include_directories(player_model PUBLIC include PRIVATE src)
 target_link_libraries(player_model PUBLIC fap::core PRIVATE fap_warnings PUBLIC fap_sanitize)
 
-# --- player_deform: FAP -> vertex positions (Eigen); knows nothing of GL, DDS or tinygltf ---
+# --- player_deform: FAP -> vertex positions (Eigen) and the render LOD (meshoptimizer); knows
+# nothing of GL, DDS or tinygltf ---
 add_library(player_deform STATIC
   src/deformer.cpp
   src/deform_support.cpp
@@ -24,10 +25,12 @@ add_library(player_deform STATIC
   src/deform_tongue.cpp
   src/deform_morphs.cpp
   src/expression_tables.cpp
+  src/render_lod.cpp
 )
 add_library(player::deform ALIAS player_deform)
 target_include_directories(player_deform PUBLIC include PRIVATE src)
-target_link_libraries(player_deform PUBLIC player_model PRIVATE Eigen3::Eigen fap_warnings
+target_link_libraries(player_deform PUBLIC player_model
+                      PRIVATE Eigen3::Eigen meshoptimizer::meshoptimizer fap_warnings
                       PUBLIC fap_sanitize)
 
 # --- player_asset: FaceMesh <-> glTF 2.0 (.glb/.gltf) with the MPEG-4 feature point map ---

@@ -5,7 +5,7 @@
 # Usage: scripts/closed_loop.sh FAP_FILE [OUT_DIR]     (env: BUILD_DIR=build, SIZE=360x288)
 # The clone's face comes from frame 0 of the demo clip (scripts/fetch_media.sh; CLIP=FILE uses
 # that video instead). COMPARE_ARGS are passed to compare_fap (e.g. its --require checks, whose
-# miss makes this script exit 3).
+# miss makes this script exit 3); PLAYER_ARGS are passed to player_node (e.g. --full-mesh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,7 +25,8 @@ clip=${CLIP:-$(scripts/fetch_media.sh)}
   --log-level warn
 # 2. Render the reference animation on the clone.
 "$bin/player_node" --fap "$fap" --out "$out/render.mp4" --size "${SIZE:-360x288}" \
-  --texture "$out/face_neutral.png" --texture-points "$out/face.json" --no-progress
+  --texture "$out/face_neutral.png" --texture-points "$out/face.json" --no-progress \
+  ${PLAYER_ARGS:-}
 # 3. Track the render; its first frame is the tracker's neutral.
 "$bin/tracker_node" --input "$out/render.mp4" --auto-init --fap-out "$out/recovered.fap" \
   --track-out "$out/recovered.csv" --overlay "$out/render_overlay.mp4" --log-level warn

@@ -26,7 +26,7 @@ done
 packages=(
   build-essential cmake ninja-build pkg-config
   libopencv-dev opencv-data libavcodec-dev libeigen3-dev cyclonedds-dev cyclonedds-tools
-  libtinygltf-dev libosmesa6-dev nlohmann-json3-dev libcli11-dev
+  libtinygltf-dev libosmesa6-dev libmeshoptimizer-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev clang-format
   openssl  # scripts/make_security.sh: the test PKI for --secure (DDS Security)
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts

@@ -16,6 +16,10 @@ void NullRenderer::set_mesh(const FaceMesh& mesh) {
     vertex_count_ = mesh.vertex_count();
 }
 
+void NullRenderer::set_draw_indices(std::span<const std::uint32_t> indices) {
+    require_draw_indices(vertex_count_, indices);
+}
+
 void NullRenderer::set_texture(const TextureBinding& texture) {
     require_texture(vertex_count_, texture);
 }

@@ -217,6 +217,7 @@ struct OffscreenRenderer::Gl {
     std::vector<Part> parts;       // per vertex, to rebuild the material buffers on set_look()
     std::vector<float> occlusion;  // per vertex, darkens the mouth cavity (1 = open sky)
     std::vector<float> positions;  // neutral, for framing
+    std::vector<std::uint32_t> mesh_indices;  // the mesh's own, drawn without draw indices
     std::int32_t chin_vertex = -1;
     std::size_t vertex_count = 0;
     GLsizei index_count = 0;
@@ -511,7 +512,6 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
             "too many indices");
     make_current(g.ctx, rgba_, width_, height_);
     g.vertex_count = n;
-    g.index_count = static_cast<GLsizei>(mesh.indices.size());
     glBindVertexArray(g.vao);
 
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_pos);
@@ -560,15 +560,26 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     glVertexAttribPointer(4, 1, GL_FLOAT, GL_FALSE, 0, nullptr);
     glEnableVertexAttribArray(4);
 
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(mesh.indices.size(), sizeof(std::uint32_t)),
-                 mesh.indices.data(), GL_STATIC_DRAW);
+    g.mesh_indices = mesh.indices;
+    set_draw_indices({});
     g.textured = false;
 
     g.positions = mesh.positions;
     g.chin_vertex = mesh.feature_vertex[static_cast<std::size_t>(
             *fap::feature_point_index(fap::FeaturePointId{2, 1}))];
     set_camera(g.camera);
+}
+
+void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> indices) {
+    Gl& g = *gl_;
+    require_draw_indices(g.vertex_count, indices);
+    make_current(g.ctx, rgba_, width_, height_);
+    const std::span<const std::uint32_t> drawn = indices.empty() ? g.mesh_indices : indices;
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(drawn.size(), sizeof(std::uint32_t)), drawn.data(),
+                 GL_STATIC_DRAW);
+    g.index_count = static_cast<GLsizei>(drawn.size());
 }
 
 void OffscreenRenderer::set_texture(const TextureBinding& texture) {
@@ -647,6 +658,10 @@ std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) c
 }
 
 std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
+
+std::size_t OffscreenRenderer::drawn_triangle_count() const {
+    return static_cast<std::size_t>(gl_->index_count) / 3;
+}
 
 void OffscreenRenderer::read_bgr(cv::Mat& out) const {
     out.create(height_, width_, CV_8UC3);

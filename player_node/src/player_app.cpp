@@ -27,6 +27,7 @@
 #include "player/deformer.hpp"
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
+#include "player/render_lod.hpp"
 #include "player/renderer.hpp"
 #include "player_run.hpp"
 
@@ -165,12 +166,17 @@ double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-Scene::Scene(const PlayerOptions& o) : head(scene_head(o, clone)), deformer(head) {}
+Scene::Scene(const PlayerOptions& o) : head(scene_head(o, clone)), deformer(head) {
+    if (!o.full_mesh && !clone) {
+        draw_indices = render_lod_indices(head, deformer);
+    }
+}
 
 std::unique_ptr<Renderer> Scene::make_renderer(const RendererFactory& factory, int w, int h,
                                                int msaa) const {
     auto r = factory(w, h, msaa);
     r->set_mesh(head);
+    r->set_draw_indices(draw_indices);
     if (clone) {
         r->set_texture(clone->binding());
         Look look = default_look();

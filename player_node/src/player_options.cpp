@@ -97,6 +97,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
                    "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
     app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2 or 4 (llvmpipe's most)")
             ->capture_default_str();
+    app.add_flag("--full-mesh", o.full_mesh,
+                 "Draw every triangle of the head (by default the parts no FAP bends are drawn "
+                 "simplified, within 0.4 mm; a clone is always drawn whole)");
     std::string face_id, dds_config, secure_dir, on_gone = "hold";
     app.add_flag("--live", o.live, "Live mode: render the FAP frames published over DDS");
     app.add_option("--face-id", face_id, "Live: the one face to show (default: all faces, a grid)");
@@ -187,8 +190,8 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
                               "' is also the --out or --stats-json");
     }
     if (o.no_render) {
-        for (const char* flag :
-             {"--out", "--size", "--msaa", "--model", "--texture", "--texture-points"}) {
+        for (const char* flag : {"--out", "--size", "--msaa", "--full-mesh", "--model", "--texture",
+                                 "--texture-points"}) {
             if (app.count(flag) > 0) {
                 throw fap::UsageError(std::string(flag) +
                                       " is about images: --no-render draws none (drop one)");

@@ -28,6 +28,8 @@ struct Scene {
     std::optional<CloneTexture> clone;
     FaceMesh head;
     Deformer deformer;
+    /// The render LOD; empty (every triangle) with --full-mesh and for the clone.
+    std::vector<std::uint32_t> draw_indices;
 
     /// Loads --model (or builds the head) and the --texture; throws fap::InputError for bad files.
     explicit Scene(const PlayerOptions& o);

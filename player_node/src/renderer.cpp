@@ -38,6 +38,17 @@ void Renderer::require_texture(std::size_t vertex_count, const TextureBinding& t
                         << texture.weights.size());
 }
 
+void Renderer::require_draw_indices(std::size_t vertex_count,
+                                    std::span<const std::uint32_t> indices) {
+    FAP_REQUIRE(vertex_count > 0, "call set_mesh() before set_draw_indices()");
+    FAP_REQUIRE(indices.size() % 3 == 0,
+                "draw indices must be whole triangles, got " << indices.size() << " indices");
+    for (std::uint32_t i : indices) {
+        FAP_REQUIRE(i < vertex_count,
+                    "draw index " << i << " out of range for " << vertex_count << " vertices");
+    }
+}
+
 void Renderer::require_draw(std::size_t vertex_count, std::span<const float> positions,
                             std::span<const float> normals) {
     FAP_REQUIRE(vertex_count > 0, "call set_mesh() before draw()");

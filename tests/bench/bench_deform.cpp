@@ -6,6 +6,7 @@
 
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
+#include "player/render_lod.hpp"
 
 namespace {
 
@@ -54,6 +55,19 @@ void BM_Deform_Construct(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_Deform_Construct)->Unit(benchmark::kMillisecond);
+
+/// The render LOD player_node computes once at start for the built-in head.
+void BM_RenderLod_DefaultHead(benchmark::State& state) {
+    const player::FaceMesh mesh = player::make_default_head();
+    const player::Deformer deformer(mesh);
+    player::RenderLodStats stats;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(player::render_lod_indices(mesh, deformer, {}, &stats));
+    }
+    state.counters["triangles_before"] = static_cast<double>(stats.triangles_before);
+    state.counters["triangles_after"] = static_cast<double>(stats.triangles_after);
+}
+BENCHMARK(BM_RenderLod_DefaultHead)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -17,6 +17,7 @@
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
 #include "player/offscreen_renderer.hpp"
+#include "player/render_lod.hpp"
 
 namespace {
 
@@ -50,6 +51,8 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const int w = static_cast<int>(state.range(0));
     const int h = static_cast<int>(state.range(1));
     const int msaa = static_cast<int>(state.range(2));
+    // The render LOD, as player_node draws the built-in head by default (never a clone).
+    const bool lod = state.range(3) != 0;
     const std::optional<player::Clone> person = clone ? astronaut_clone() : std::nullopt;
     if (clone && !person) {
         state.SkipWithError("no " FAP_SHARED_DATA "/faces/astronaut.png");
@@ -59,6 +62,9 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const player::Deformer deformer(head);
     player::OffscreenRenderer renderer(w, h, msaa);
     renderer.set_mesh(head);
+    if (lod) {
+        renderer.set_draw_indices(player::render_lod_indices(head, deformer));
+    }
     if (person) {
         renderer.set_texture(person->texture.binding());
     }
@@ -89,6 +95,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const char* lp = std::getenv("LP_NUM_THREADS");
     state.counters["lp_threads"] = lp != nullptr ? std::atof(lp) : -1;  // -1: llvmpipe default
     state.counters["triangles"] = static_cast<double>(head.triangle_count());
+    state.counters["drawn_triangles"] = static_cast<double>(renderer.drawn_triangle_count());
 }
 
 /// The whole per-frame cost player_node pays before encoding: deform, draw, BGR readback.
@@ -100,22 +107,24 @@ void BM_Render_clone_deform_draw_readback(benchmark::State& state) {
 /// Draw + glFinish only (static pose, RGBA buffer as is): the GL share of the frame.
 void BM_Render_draw_only(benchmark::State& state) { run_frames(state, false, false); }
 
+// lod:0 draws every triangle (--full-mesh), lod:1 the render LOD (player_node's default).
 BENCHMARK(BM_Render_deform_draw_readback)
-        ->ArgNames({"w", "h", "msaa"})
-        ->Args({320, 240, 0})
-        ->Args({640, 480, 0})
-        ->Args({1280, 720, 0})
-        ->Args({640, 480, 4})
+        ->ArgNames({"w", "h", "msaa", "lod"})
+        ->Args({320, 240, 0, 1})
+        ->Args({640, 480, 0, 0})
+        ->Args({640, 480, 0, 1})
+        ->Args({1280, 720, 0, 1})
+        ->Args({640, 480, 4, 1})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 BENCHMARK(BM_Render_clone_deform_draw_readback)
-        ->ArgNames({"w", "h", "msaa"})
-        ->Args({640, 480, 0})
+        ->ArgNames({"w", "h", "msaa", "lod"})
+        ->Args({640, 480, 0, 0})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 BENCHMARK(BM_Render_draw_only)
-        ->ArgNames({"w", "h", "msaa"})
-        ->Args({640, 480, 0})
+        ->ArgNames({"w", "h", "msaa", "lod"})
+        ->Args({640, 480, 0, 1})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 

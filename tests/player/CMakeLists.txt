@@ -2,7 +2,8 @@
 # Player tests, one executable per area.
 
 # --- test_player_render: OSMesa renderer, clone texture, default head in pixels (unit) ---
-add_executable(test_player_render test_render.cpp test_render_clone.cpp test_render_head.cpp)
+add_executable(test_player_render test_render.cpp test_render_clone.cpp test_render_head.cpp
+  test_render_lod.cpp)
 target_include_directories(test_player_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_player_render PRIVATE player::render player::clone player::deform
   player::asset opencv_imgcodecs GTest::gtest_main fap_warnings)

@@ -40,6 +40,7 @@ std::uint64_t hash_floats(std::span<const float> a, std::span<const float> b) {
 struct RenderLog {
     std::vector<std::array<int, 3>> made;  ///< width, height, msaa of each factory call
     std::size_t vertices = 0;
+    std::size_t draw_triangles = 0;  ///< of the last set_draw_indices (0: the mesh's own)
     bool textured = false;
     player::Look look;
     std::vector<std::uint64_t> drawn;  ///< hash of each draw's positions and normals
@@ -55,6 +56,10 @@ public:
     void set_mesh(const player::FaceMesh& mesh) override {
         inner_.set_mesh(mesh);
         log_.vertices = inner_.vertex_count();
+    }
+    void set_draw_indices(std::span<const std::uint32_t> indices) override {
+        inner_.set_draw_indices(indices);
+        log_.draw_triangles = indices.size() / 3;
     }
     void set_texture(const player::TextureBinding& texture) override {
         inner_.set_texture(texture);
@@ -140,6 +145,9 @@ TEST_F(PlayerLoop, offline_draws_each_fap_frame_once_and_writes_it_in_order) {
     const player::FaceMesh head = player::make_default_head();
     EXPECT_EQ(log_.vertices, head.vertex_count());
     EXPECT_FALSE(log_.textured);
+    // The renderer draws the render LOD: fewer triangles than the deformer's.
+    EXPECT_GT(log_.draw_triangles, head.triangle_count() / 2);
+    EXPECT_LT(log_.draw_triangles, head.triangle_count() * 9 / 10);
 
     // Each draw holds the deformed head of its own frame.
     const player::Deformer deformer(head);
@@ -162,6 +170,14 @@ TEST_F(PlayerLoop, offline_draws_each_fap_frame_once_and_writes_it_in_order) {
         EXPECT_EQ(img.at<cv::Vec3b>(0, 0)[0], k) << png;
     }
     EXPECT_FALSE(fs::exists(options_.out / "frame_00005.png"));
+}
+
+TEST_F(PlayerLoop, full_mesh_draws_every_triangle) {
+    options_.fap_file = write_fap(animation(2, 25));
+    options_.out = dir_ / "frames";
+    options_.full_mesh = true;
+    run();
+    EXPECT_EQ(log_.draw_triangles, 0u);  // no draw indices: the mesh's own triangles
 }
 
 TEST_F(PlayerLoop, video_runs_at_the_file_rate_unless_fps_is_given) {
@@ -207,6 +223,7 @@ TEST_F(PlayerLoop, clone_mode_binds_the_photo_and_its_skin_tone) {
     options_.texture_points = fs::path(FAP_TEST_DATA) / "astronaut_points.json";
     ASSERT_EQ(run().frames, 2);
     EXPECT_TRUE(log_.textured);
+    EXPECT_EQ(log_.draw_triangles, 0u);  // the clone is drawn whole (no render LOD)
     const auto skin = [](const player::Look& l) {
         return l.parts[static_cast<std::size_t>(player::Part::Skin)].color;
     };
@@ -225,6 +242,8 @@ TEST(NullRenderer, checks_the_renderer_contract) {
     const std::vector<float> uvs(2 * head.vertex_count()), weights(head.vertex_count() - 1);
     const std::uint8_t pixel[3] = {1, 2, 3};
     EXPECT_THROW(r.set_texture({pixel, 1, 1, uvs, weights, std::nullopt}), std::logic_error);
+    const std::vector<std::uint32_t> outside{0, 1, static_cast<std::uint32_t>(head.vertex_count())};
+    EXPECT_THROW(r.set_draw_indices(outside), std::logic_error);
     r.draw(head.positions, head.positions);
     EXPECT_EQ(r.draws(), 1);
 }

@@ -85,6 +85,10 @@ TEST(PlayerOptions, no_render_and_record_fap_are_live_options) {
               "--out is about images: --no-render draws none (drop one)");
     EXPECT_NE(usage_error({"--live", "--no-render", "--size", "64x48"}).find("--size"),
               std::string::npos);
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--full-mesh"}),
+              "--full-mesh is about images: --no-render draws none (drop one)");
+    EXPECT_TRUE(parse({"--fap", "a.fap", "--out", "d", "--full-mesh"}).full_mesh);
+    EXPECT_FALSE(parse({"--fap", "a.fap", "--out", "d"}).full_mesh);
     EXPECT_EQ(usage_error({"--live", "--no-render", "--record-fap", ""}),
               "--record-fap needs a file name, got ''");
     EXPECT_NE(usage_error({"--live", "--out", "d", "--record-fap", "d"}).find("--record-fap 'd'"),

@@ -43,6 +43,7 @@ public:
     /// mesh's bounding box (cut below the chin, see CameraSettings::below_chin). Must be called
     /// before draw(); calling it again replaces the mesh.
     void set_mesh(const FaceMesh& mesh) override;
+    void set_draw_indices(std::span<const std::uint32_t> indices) override;
     /// Binds a clone texture (copied to the GPU); spans must hold 2 and 1 values per vertex.
     void set_texture(const TextureBinding& texture) override;
     /// Removes the clone texture: every part goes back to its material colour.
@@ -65,6 +66,9 @@ public:
     /// Pixel position (x right, y down, top-left origin) of a point in mesh coordinates under
     /// the current camera; for tests and overlays.
     [[nodiscard]] std::array<float, 2> project(const std::array<float, 3>& p) const;
+
+    /// Triangles each draw() submits: the mesh's, or the draw indices'.
+    [[nodiscard]] std::size_t drawn_triangle_count() const;
 
     [[nodiscard]] int width() const override { return width_; }
     [[nodiscard]] int height() const override { return height_; }

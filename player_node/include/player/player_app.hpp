@@ -27,6 +27,7 @@ struct PlayerOptions {
     std::filesystem::path texture;         ///< --texture photo.png (clone mode)
     std::filesystem::path texture_points;  ///< --texture-points points.json (clone mode)
     int msaa = 4;                          ///< --msaa 0|2|4
+    bool full_mesh = false;                ///< --full-mesh: draw every triangle (no render LOD)
     bool progress = true;  ///< --no-progress turns the bar off (it is tty-only anyway)
     fap::node::LogLevel log_level = fap::node::LogLevel::Info;  ///< --log-level
     // Live mode (--live): frames arrive over DDS (loopback-only unless --dds-config says else).

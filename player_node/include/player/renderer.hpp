@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <span>
@@ -28,6 +29,9 @@ public:
 
     /// The static topology and the camera's framing; must come before draw(), replaces the mesh.
     virtual void set_mesh(const FaceMesh& mesh) = 0;
+    /// Draws these triangles of the mesh instead of all of its own (a render level of detail,
+    /// render_lod.hpp); empty draws them all again. Comes after set_mesh(), which resets it.
+    virtual void set_draw_indices(std::span<const std::uint32_t> indices) = 0;
     /// Binds a clone texture; spans must hold 2 and 1 values per vertex of the mesh.
     virtual void set_texture(const TextureBinding& texture) = 0;
     virtual void set_look(const Look& look) = 0;
@@ -45,6 +49,8 @@ protected:
     /// Positions, one part per vertex, whole triangles, detail and uvs empty or 2 per vertex.
     static void require_mesh(const FaceMesh& mesh);
     static void require_texture(std::size_t vertex_count, const TextureBinding& texture);
+    static void require_draw_indices(std::size_t vertex_count,
+                                     std::span<const std::uint32_t> indices);
     static void require_draw(std::size_t vertex_count, std::span<const float> positions,
                              std::span<const float> normals);
 };

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+// Render level of detail: the triangles a renderer draws for a FaceMesh. The deformer keeps the
+// full mesh (its normals, its regions); the renderer draws fewer, larger triangles where nothing
+// moves and nothing is painted, because llvmpipe's cost follows the 4x4 pixel blocks a triangle
+// touches more than the pixels it covers.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "player/deformer.hpp"
+#include "player/face_mesh.hpp"
+
+namespace player {
+
+struct RenderLodOptions {
+    /// Largest distance of the simplified surface from the full one in the neutral pose, metres
+    /// (meshoptimizer's error bound). 0.4 mm is under a pixel for a head filling 640x480.
+    float max_error_m = 0.0004f;
+    /// A removed vertex whose motion under a FAP at its probe value (1000, far beyond speech) or
+    /// under a morph target strays by more than this from the coarse triangle standing for it is
+    /// kept, metres.
+    float bend_m = 0.00025f;
+};
+
+/// What render_lod_indices() did, for logs and tests.
+struct RenderLodStats {
+    std::size_t triangles_before = 0;
+    std::size_t triangles_after = 0;
+    std::size_t removed_vertices = 0;  ///< vertices no drawn triangle uses any more
+};
+
+/// Index buffer for drawing `neutral` as `deformer` animates it, without a clone photo (whose
+/// weights and UVs hold most of the face: the player draws the clone whole). The skin, the hair
+/// cap and the clothes are simplified in the neutral pose (each part on its own, its border
+/// locked, so parts keep their seams; feature points stay). Then every vertex that went is
+/// compared with the coarse triangle nearest it, through what that triangle interpolates: the
+/// motion of each FAP at a probe value (both signs; the head's rotation is rigid and skipped),
+/// each morph target, the painted hair and brow fields (to 0.03). Vertices that stray are kept
+/// and the parts simplified again, until none strays. The result is ordered for the vertex
+/// cache. Vertex data are untouched: the same positions and normals feed both meshes every
+/// frame. Deterministic.
+[[nodiscard]] std::vector<std::uint32_t> render_lod_indices(const FaceMesh& neutral,
+                                                            const Deformer& deformer,
+                                                            const RenderLodOptions& options = {},
+                                                            RenderLodStats* stats = nullptr);
+
+}  // namespace player

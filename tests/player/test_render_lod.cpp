@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT
+// The render LOD: fewer triangles, the same pictures, whatever the FAPs do.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+#include "player/deformer.hpp"
+#include "player/head_model.hpp"
+#include "player/offscreen_renderer.hpp"
+#include "player/render_lod.hpp"
+
+namespace {
+
+using player::Part;
+
+/// Faces that bend the skin where it bends most: jaw and lips, a wide smile, raised and
+/// squeezed brows, puffed cheeks, a turned head with shut eyes, a nod with a thrust jaw.
+std::vector<fap::FapFrame> expressive_frames() {
+    std::vector<fap::FapFrame> f(6);
+    f[0].set(3, 700), f[0].set(4, -200), f[0].set(5, -300);
+    f[1].set(6, 300), f[1].set(7, 300), f[1].set(12, 200), f[1].set(13, 200), f[1].set(53, 300),
+            f[1].set(54, 300);
+    for (int fap = 31; fap <= 36; ++fap) {
+        f[2].set(fap, 300);
+    }
+    f[2].set(37, 200), f[2].set(38, 200);
+    f[3].set(39, 600), f[3].set(40, 600), f[3].set(3, 300);
+    f[4].set(49, 30000), f[4].set(3, 400), f[4].set(19, 1000), f[4].set(20, 1000);
+    f[5].set(48, -20000), f[5].set(16, 300), f[5].set(3, 200);
+    return f;
+}
+
+struct Difference {
+    int over_24 = 0;    ///< pixels whose gray level differs by more than 24
+    double mean = 0.0;  ///< mean absolute gray difference
+};
+
+Difference difference(const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat d, gray;
+    cv::absdiff(a, b, d);
+    cv::cvtColor(d, gray, cv::COLOR_BGR2GRAY);
+    return {cv::countNonZero(gray > 24), cv::mean(gray)[0]};
+}
+
+/// Renders every expressive frame with all triangles and with `lod`, and checks that the two
+/// pictures agree: a few hundred pixels of 640x480 along the silhouette at most.
+void expect_same_pictures(const player::FaceMesh& head, const std::vector<std::uint32_t>& lod) {
+    const player::Deformer deformer(head);
+    player::OffscreenRenderer full(640, 480), simplified(640, 480);
+    full.set_mesh(head);
+    simplified.set_mesh(head);
+    simplified.set_draw_indices(lod);
+    std::vector<float> pos(head.positions.size()), nrm(head.positions.size());
+    cv::Mat a, b;
+    const auto frames = expressive_frames();
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        deformer.apply(frames[i], pos, nrm);
+        full.draw(pos, nrm);
+        full.read_bgr(a);
+        simplified.draw(pos, nrm);
+        simplified.read_bgr(b);
+        const Difference d = difference(a, b);
+        EXPECT_LT(d.over_24, 400) << "frame " << i;
+        EXPECT_LT(d.mean, 0.15) << "frame " << i;
+    }
+}
+
+TEST(RenderLod, default_head_draws_a_quarter_fewer_triangles_and_the_same_faces) {
+    const player::FaceMesh head = player::make_default_head();
+    const player::Deformer deformer(head);
+    player::RenderLodStats stats;
+    const auto lod = player::render_lod_indices(head, deformer, {}, &stats);
+    EXPECT_EQ(stats.triangles_before, head.triangle_count());
+    EXPECT_EQ(stats.triangles_after, lod.size() / 3);
+    EXPECT_LT(stats.triangles_after, head.triangle_count() * 4 / 5);
+    EXPECT_GT(stats.removed_vertices, 1000u);
+    // Deterministic, and every triangle of the parts it does not touch is still drawn.
+    EXPECT_EQ(lod, player::render_lod_indices(head, deformer));
+    const auto triangles_of = [&](const std::vector<std::uint32_t>& idx, Part part) {
+        std::size_t n = 0;
+        for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+            n += head.parts[idx[t]] == part ? 1 : 0;
+        }
+        return n;
+    };
+    for (const Part part : {Part::Lips, Part::UpperTeeth, Part::LeftIris, Part::UpperLeftLid}) {
+        EXPECT_EQ(triangles_of(lod, part), triangles_of(head.indices, part))
+                << player::part_name(part);
+    }
+    // Feature points on the skin stay vertices of the drawn mesh.
+    const std::set<std::uint32_t> drawn(lod.begin(), lod.end());
+    const std::set<std::uint32_t> all(head.indices.begin(), head.indices.end());
+    for (const std::int32_t v : head.feature_vertex) {
+        if (v >= 0 && all.count(static_cast<std::uint32_t>(v)) > 0) {
+            EXPECT_TRUE(drawn.count(static_cast<std::uint32_t>(v)) > 0) << "vertex " << v;
+        }
+    }
+    expect_same_pictures(head, lod);
+}
+
+TEST(RenderLod, rejects_a_mismatched_deformer_and_bad_draw_indices) {
+    const player::FaceMesh head = player::make_default_head();
+    const player::Deformer other(head);
+    player::FaceMesh fewer = head;
+    fewer.positions.resize(fewer.positions.size() - 3);
+    fewer.parts.pop_back();
+    EXPECT_THROW((void)player::render_lod_indices(fewer, other), std::logic_error);
+    player::OffscreenRenderer r(64, 48);
+    r.set_mesh(head);
+    const std::vector<std::uint32_t> bad{0, 1, static_cast<std::uint32_t>(head.vertex_count())};
+    EXPECT_THROW(r.set_draw_indices(bad), std::logic_error);
+    const std::vector<std::uint32_t> partial{0, 1};
+    EXPECT_THROW(r.set_draw_indices(partial), std::logic_error);
+    EXPECT_EQ(r.drawn_triangle_count(), head.triangle_count());
+    const std::vector<std::uint32_t> one{0, 1, 2};
+    r.set_draw_indices(one);
+    EXPECT_EQ(r.drawn_triangle_count(), 1u);
+    r.set_draw_indices({});
+    EXPECT_EQ(r.drawn_triangle_count(), head.triangle_count());
+}
+
+}  // namespace
