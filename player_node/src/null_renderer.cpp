@@ -16,8 +16,10 @@ void NullRenderer::set_mesh(const FaceMesh& mesh) {
     vertex_count_ = mesh.vertex_count();
 }
 
-void NullRenderer::set_draw_indices(std::span<const std::uint32_t> indices) {
-    require_draw_indices(vertex_count_, indices);
+void NullRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
+                                    std::span<const std::uint32_t> still) {
+    require_draw_indices(vertex_count_, moving);
+    require_draw_indices(vertex_count_, still);
 }
 
 void NullRenderer::set_texture(const TextureBinding& texture) {

@@ -198,6 +198,24 @@ GLuint link_program(const char* vertex_main, const char* fragment) {
 
 GLsizeiptr bytes(std::size_t n, std::size_t elem) { return static_cast<GLsizeiptr>(n * elem); }
 
+/// A framebuffer object with an RGBA8 colour and a 24-bit depth renderbuffer of `samples`
+/// samples (0: single-sampled); false when it is incomplete.
+bool make_framebuffer(int w, int h, int samples, GLuint& fbo, GLuint& color, GLuint& depth) {
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(1, &color);
+    glBindRenderbuffer(GL_RENDERBUFFER, color);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    glGenRenderbuffers(1, &depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const bool complete = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return complete;
+}
+
 }  // namespace
 
 struct OffscreenRenderer::Gl {
@@ -213,6 +231,16 @@ struct OffscreenRenderer::Gl {
     GLuint vbo_detail = 0, vbo_nrm0 = 0;
     GLuint texture = 0;
     GLuint fbo = 0, rb_color = 0, rb_depth = 0;  // multisampled target, 0 when msaa is off
+    /// The still triangles (Renderer::set_draw_indices) drawn once into a backdrop (colour and
+    /// depth) that each frame is copied from instead of cleared: the shoulders of a clone cover
+    /// a third of the picture and never move. `frame_fbo` is the target the backdrop is copied
+    /// into when msaa is off (a framebuffer object, so the depth formats are ours).
+    GLuint ebo_still = 0;
+    GLsizei still_count = 0;
+    GLuint backdrop_fbo = 0, backdrop_color = 0, backdrop_depth = 0;
+    GLuint frame_fbo = 0, frame_color = 0, frame_depth = 0;
+    enum class Backdrop { None, Stale, Ready } backdrop = Backdrop::None;
+    int msaa = 0;
     bool has_detail = false;       // mesh carries detail fields: Hair/Brow vertices get skin colour
     std::vector<Part> parts;       // per vertex, to rebuild the material buffers on set_look()
     std::vector<float> occlusion;  // per vertex, darkens the mouth cavity (1 = open sky)
@@ -298,25 +326,13 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
         glGenBuffers(1, b);
     }
     glGenTextures(1, &g.texture);
+    glGenBuffers(1, &g.ebo_still);
 
-    if (msaa_samples > 0) {
-        glGenFramebuffers(1, &g.fbo);
-        glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-        glGenRenderbuffers(1, &g.rb_color);
-        glBindRenderbuffer(GL_RENDERBUFFER, g.rb_color);
-        glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa_samples, GL_RGBA8, width, height);
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                                  g.rb_color);
-        glGenRenderbuffers(1, &g.rb_depth);
-        glBindRenderbuffer(GL_RENDERBUFFER, g.rb_depth);
-        glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa_samples, GL_DEPTH_COMPONENT24, width,
-                                         height);
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.rb_depth);
-        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-            OSMesaDestroyContext(g.ctx);
-            gl_fail("multisampled framebuffer incomplete (msaa " + std::to_string(msaa_samples) +
-                    ")");
-        }
+    g.msaa = msaa_samples;
+    if (msaa_samples > 0 &&
+        !make_framebuffer(width, height, msaa_samples, g.fbo, g.rb_color, g.rb_depth)) {
+        OSMesaDestroyContext(g.ctx);
+        gl_fail("multisampled framebuffer incomplete (msaa " + std::to_string(msaa_samples) + ")");
     }
     glViewport(0, 0, width, height);
     glEnable(GL_DEPTH_TEST);
@@ -376,6 +392,7 @@ Eigen::Matrix4f look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& targe
 void OffscreenRenderer::set_camera(const CameraSettings& camera) {
     Gl& g = *gl_;
     g.camera = camera;
+    stale_backdrop();
     if (g.positions.empty()) {
         return;
     }
@@ -431,6 +448,7 @@ void OffscreenRenderer::set_camera(const CameraSettings& camera) {
 void OffscreenRenderer::set_look(const Look& look) {
     Gl& g = *gl_;
     g.look = look;
+    stale_backdrop();
     make_current(g.ctx, rgba_, width_, height_);
     glClearColor(look.background[0], look.background[1], look.background[2], 1.f);
     upload_materials();
@@ -561,7 +579,7 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     glEnableVertexAttribArray(4);
 
     g.mesh_indices = mesh.indices;
-    set_draw_indices({});
+    set_draw_indices({}, {});
     g.textured = false;
 
     g.positions = mesh.positions;
@@ -570,16 +588,30 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     set_camera(g.camera);
 }
 
-void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> indices) {
+void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
+                                         std::span<const std::uint32_t> still) {
     Gl& g = *gl_;
-    require_draw_indices(g.vertex_count, indices);
+    require_draw_indices(g.vertex_count, moving);
+    require_draw_indices(g.vertex_count, still);
     make_current(g.ctx, rgba_, width_, height_);
-    const std::span<const std::uint32_t> drawn = indices.empty() ? g.mesh_indices : indices;
+    const bool own = moving.empty() && still.empty();
+    const std::span<const std::uint32_t> drawn = own ? g.mesh_indices : moving;
     glBindVertexArray(g.vao);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo_still);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(still.size(), sizeof(std::uint32_t)), still.data(),
+                 GL_STATIC_DRAW);
+    g.still_count = static_cast<GLsizei>(still.size());
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(drawn.size(), sizeof(std::uint32_t)), drawn.data(),
                  GL_STATIC_DRAW);
     g.index_count = static_cast<GLsizei>(drawn.size());
+    g.backdrop = g.still_count > 0 ? Gl::Backdrop::Stale : Gl::Backdrop::None;
+}
+
+void OffscreenRenderer::stale_backdrop() {
+    if (gl_->still_count > 0) {
+        gl_->backdrop = Gl::Backdrop::Stale;
+    }
 }
 
 void OffscreenRenderer::set_texture(const TextureBinding& texture) {
@@ -613,6 +645,7 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
 
 void OffscreenRenderer::set_backface_culling(bool on) {
     make_current(gl_->ctx, rgba_, width_, height_);
+    stale_backdrop();
     if (on) {
         glEnable(GL_CULL_FACE);
     } else {
@@ -629,8 +662,6 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     Gl& g = *gl_;
     require_draw(g.vertex_count, positions, normals);
     make_current(g.ctx, rgba_, width_, height_);
-    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     const Gl::Program& prog = g.textured ? g.textured_program : g.plain;
     glUseProgram(prog.id);
     glUniformMatrix4fv(prog.u_view, 1, GL_FALSE, g.view.data());
@@ -640,9 +671,36 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(positions.size(), sizeof(float)), positions.data());
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_nrm);
     glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(normals.size(), sizeof(float)), normals.data());
+    if (g.backdrop == Gl::Backdrop::Stale) {
+        build_backdrop();
+    }
+    GLuint target = g.fbo;  // 0: OSMesa's own buffer
+    if (g.backdrop == Gl::Backdrop::Ready) {
+        target = g.fbo != 0 ? g.fbo : g.frame_fbo;
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, g.backdrop_fbo);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+        glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_,
+                          GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+        glBindFramebuffer(GL_FRAMEBUFFER, target);
+    } else {
+        glBindFramebuffer(GL_FRAMEBUFFER, target);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        if (g.backdrop == Gl::Backdrop::None && g.still_count > 0) {  // folded in: draw it too
+            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo_still);
+            glDrawElements(GL_TRIANGLES, g.still_count, GL_UNSIGNED_INT, nullptr);
+            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+        }
+    }
     glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
-    if (g.fbo != 0) {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
+    if (target != 0 && target == g.frame_fbo) {
+        // Straight into the RGBA buffer (bottom row first, as OSMesa's own); waits for the draw.
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba_.data());
+        return;
+    }
+    if (target != 0) {  // multisampled: resolved into OSMesa's buffer
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
         glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
                           GL_NEAREST);
@@ -650,6 +708,35 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     glFinish();
 }
 
+// Copying the backdrop in and the frame out costs about what drawing 1/16 of the picture does, so
+// a still layer that covers less is drawn with the rest every frame (the built-in head's
+// shoulders, mostly below the picture).
+void OffscreenRenderer::build_backdrop() {
+    Gl& g = *gl_;
+    if (g.backdrop_fbo == 0) {
+        const bool ok = make_framebuffer(width_, height_, g.msaa, g.backdrop_fbo, g.backdrop_color,
+                                         g.backdrop_depth) &&
+                        (g.fbo != 0 || make_framebuffer(width_, height_, 0, g.frame_fbo,
+                                                        g.frame_color, g.frame_depth));
+        if (!ok) {
+            gl_fail("backdrop framebuffer incomplete");
+        }
+    }
+    GLuint covered_query = 0;
+    glGenQueries(1, &covered_query);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.backdrop_fbo);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glBeginQuery(GL_SAMPLES_PASSED, covered_query);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo_still);
+    glDrawElements(GL_TRIANGLES, g.still_count, GL_UNSIGNED_INT, nullptr);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    glEndQuery(GL_SAMPLES_PASSED);
+    GLuint covered = 0;
+    glGetQueryObjectuiv(covered_query, GL_QUERY_RESULT, &covered);
+    glDeleteQueries(1, &covered_query);
+    const double pixels = static_cast<double>(width_) * height_ * std::max(1, g.msaa);
+    g.backdrop = covered >= pixels / 16 ? Gl::Backdrop::Ready : Gl::Backdrop::None;
+}
 std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) const {
     const Eigen::Vector4f clip = gl_->proj * gl_->view * Eigen::Vector4f(p[0], p[1], p[2], 1.f);
     const float x = clip.x() / clip.w(), y = clip.y() / clip.w();
@@ -660,8 +747,10 @@ std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) c
 std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
 
 std::size_t OffscreenRenderer::drawn_triangle_count() const {
-    return static_cast<std::size_t>(gl_->index_count) / 3;
+    return static_cast<std::size_t>(gl_->index_count + gl_->still_count) / 3;
 }
+
+bool OffscreenRenderer::draws_still_once() const { return gl_->backdrop == Gl::Backdrop::Ready; }
 
 void OffscreenRenderer::read_bgr(cv::Mat& out) const {
     out.create(height_, width_, CV_8UC3);

@@ -27,7 +27,6 @@
 #include "player/deformer.hpp"
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
-#include "player/render_lod.hpp"
 #include "player/renderer.hpp"
 #include "player_run.hpp"
 
@@ -167,16 +166,16 @@ double ms_since(Clock::time_point t0) {
 }
 
 Scene::Scene(const PlayerOptions& o) : head(scene_head(o, clone)), deformer(head) {
-    if (!o.full_mesh && !clone) {
-        draw_indices = render_lod_indices(head, deformer);
-    }
+    draw_lists =
+            split_still(head, deformer,
+                        o.full_mesh || clone ? head.indices : render_lod_indices(head, deformer));
 }
 
 std::unique_ptr<Renderer> Scene::make_renderer(const RendererFactory& factory, int w, int h,
                                                int msaa) const {
     auto r = factory(w, h, msaa);
     r->set_mesh(head);
-    r->set_draw_indices(draw_indices);
+    r->set_draw_indices(draw_lists.moving, draw_lists.still);
     if (clone) {
         r->set_texture(clone->binding());
         Look look = default_look();

@@ -14,6 +14,7 @@
 #include "player/deformer.hpp"
 #include "player/face_mesh.hpp"
 #include "player/player_app.hpp"
+#include "player/render_lod.hpp"
 #include "player/renderer.hpp"
 
 namespace player::detail {
@@ -28,8 +29,9 @@ struct Scene {
     std::optional<CloneTexture> clone;
     FaceMesh head;
     Deformer deformer;
-    /// The render LOD; empty (every triangle) with --full-mesh and for the clone.
-    std::vector<std::uint32_t> draw_indices;
+    /// What the renderer draws: the render LOD (the mesh's own triangles with --full-mesh and
+    /// for the clone), split into moving and still triangles.
+    DrawLists draw_lists;
 
     /// Loads --model (or builds the head) and the --texture; throws fap::InputError for bad files.
     explicit Scene(const PlayerOptions& o);

@@ -263,15 +263,16 @@ std::vector<std::uint32_t> render_lod_indices(const FaceMesh& neutral, const Def
                 continue;
             }
             const std::vector<std::uint32_t> coarse = simplify(subset, positions, relative_error);
-            std::vector<bool> used(n, false);
+            std::vector<bool> seen(n, false);  // still drawn, or already checked
             for (const std::uint32_t v : coarse) {
-                used[v] = true;
+                seen[v] = true;
             }
             const TriangleGrid grid(positions, coarse, 0.01);
             for (const std::uint32_t v : subset) {
-                if (used[v] || !free[v]) {
+                if (seen[v]) {
                     continue;
                 }
+                seen[v] = true;
                 const auto hit = grid.nearest(point(positions, v));
                 bool strays = !hit;
                 for (std::size_t f = 0; f < fields.size() && !strays; ++f) {
@@ -311,6 +312,46 @@ std::vector<std::uint32_t> render_lod_indices(const FaceMesh& neutral, const Def
         }
     }
     return ordered;
+}
+
+DrawLists split_still(const FaceMesh& neutral, const Deformer& deformer,
+                      std::span<const std::uint32_t> triangles) {
+    const std::size_t n = neutral.vertex_count();
+    FAP_REQUIRE(deformer.vertex_count() == n,
+                "deformer has " << deformer.vertex_count() << " vertices, the mesh " << n);
+    FAP_REQUIRE(triangles.size() % 3 == 0, "whole triangles, got " << triangles.size());
+    std::vector<bool> moves(n, false);
+    std::vector<float> deformed(neutral.positions.size());
+    for (int fap = 3; fap <= fap::kNumFaps; ++fap) {
+        for (const double sign : {1.0, -1.0}) {
+            FapValues values{};
+            values[static_cast<std::size_t>(fap)] = sign * probe_value(fap);
+            deformer.apply_values(values, deformed, {});
+            for (std::size_t i = 0; i < deformed.size(); ++i) {
+                if (deformed[i] != neutral.positions[i]) {
+                    moves[i / 3] = true;
+                }
+            }
+        }
+    }
+    for (const MorphTarget& target : neutral.morph_targets) {
+        for (std::size_t i = 0; i < target.deltas.size() && i / 3 < n; ++i) {
+            if (target.deltas[i] != 0.f) {
+                moves[i / 3] = true;
+            }
+        }
+    }
+    DrawLists lists;
+    for (std::size_t t = 0; t + 2 < triangles.size(); t += 3) {
+        FAP_REQUIRE(triangles[t] < n && triangles[t + 1] < n && triangles[t + 2] < n,
+                    "triangle " << t / 3 << " indexes past " << n << " vertices");
+        const bool still =
+                !moves[triangles[t]] && !moves[triangles[t + 1]] && !moves[triangles[t + 2]];
+        auto& dst = still ? lists.still : lists.moving;
+        dst.insert(dst.end(), triangles.begin() + static_cast<std::ptrdiff_t>(t),
+                   triangles.begin() + static_cast<std::ptrdiff_t>(t + 3));
+    }
+    return lists;
 }
 
 }  // namespace player

@@ -56,18 +56,20 @@ void BM_Deform_Construct(benchmark::State& state) {
 }
 BENCHMARK(BM_Deform_Construct)->Unit(benchmark::kMillisecond);
 
-/// The render LOD player_node computes once at start for the built-in head.
-void BM_RenderLod_DefaultHead(benchmark::State& state) {
+/// What player_node computes once at start for the built-in head: the render LOD and its
+/// still triangles.
+void BM_DrawLists_DefaultHead(benchmark::State& state) {
     const player::FaceMesh mesh = player::make_default_head();
     const player::Deformer deformer(mesh);
     player::RenderLodStats stats;
     for (auto _ : state) {
-        benchmark::DoNotOptimize(player::render_lod_indices(mesh, deformer, {}, &stats));
+        benchmark::DoNotOptimize(player::split_still(
+                mesh, deformer, player::render_lod_indices(mesh, deformer, {}, &stats)));
     }
     state.counters["triangles_before"] = static_cast<double>(stats.triangles_before);
     state.counters["triangles_after"] = static_cast<double>(stats.triangles_after);
 }
-BENCHMARK(BM_RenderLod_DefaultHead)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DrawLists_DefaultHead)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

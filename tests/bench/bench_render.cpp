@@ -62,9 +62,10 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const player::Deformer deformer(head);
     player::OffscreenRenderer renderer(w, h, msaa);
     renderer.set_mesh(head);
-    if (lod) {
-        renderer.set_draw_indices(player::render_lod_indices(head, deformer));
-    }
+    // As player_node draws: the still triangles (shoulders) once when they cover enough.
+    const player::DrawLists lists = player::split_still(
+            head, deformer, lod ? player::render_lod_indices(head, deformer) : head.indices);
+    renderer.set_draw_indices(lists.moving, lists.still);
     if (person) {
         renderer.set_texture(person->texture.binding());
     }
@@ -96,6 +97,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     state.counters["lp_threads"] = lp != nullptr ? std::atof(lp) : -1;  // -1: llvmpipe default
     state.counters["triangles"] = static_cast<double>(head.triangle_count());
     state.counters["drawn_triangles"] = static_cast<double>(renderer.drawn_triangle_count());
+    state.counters["still_once"] = renderer.draws_still_once() ? 1 : 0;
 }
 
 /// The whole per-frame cost player_node pays before encoding: deform, draw, BGR readback.

@@ -40,7 +40,8 @@ std::uint64_t hash_floats(std::span<const float> a, std::span<const float> b) {
 struct RenderLog {
     std::vector<std::array<int, 3>> made;  ///< width, height, msaa of each factory call
     std::size_t vertices = 0;
-    std::size_t draw_triangles = 0;  ///< of the last set_draw_indices (0: the mesh's own)
+    std::size_t draw_triangles = 0;   ///< of the last set_draw_indices (0: the mesh's own)
+    std::size_t still_triangles = 0;  ///< of those, the still ones
     bool textured = false;
     player::Look look;
     std::vector<std::uint64_t> drawn;  ///< hash of each draw's positions and normals
@@ -57,9 +58,11 @@ public:
         inner_.set_mesh(mesh);
         log_.vertices = inner_.vertex_count();
     }
-    void set_draw_indices(std::span<const std::uint32_t> indices) override {
-        inner_.set_draw_indices(indices);
-        log_.draw_triangles = indices.size() / 3;
+    void set_draw_indices(std::span<const std::uint32_t> moving,
+                          std::span<const std::uint32_t> still) override {
+        inner_.set_draw_indices(moving, still);
+        log_.draw_triangles = (moving.size() + still.size()) / 3;
+        log_.still_triangles = still.size() / 3;
     }
     void set_texture(const player::TextureBinding& texture) override {
         inner_.set_texture(texture);
@@ -148,6 +151,7 @@ TEST_F(PlayerLoop, offline_draws_each_fap_frame_once_and_writes_it_in_order) {
     // The renderer draws the render LOD: fewer triangles than the deformer's.
     EXPECT_GT(log_.draw_triangles, head.triangle_count() / 2);
     EXPECT_LT(log_.draw_triangles, head.triangle_count() * 9 / 10);
+    EXPECT_GT(log_.still_triangles, 0u);  // the shoulders: never moved, drawn once
 
     // Each draw holds the deformed head of its own frame.
     const player::Deformer deformer(head);
@@ -177,7 +181,9 @@ TEST_F(PlayerLoop, full_mesh_draws_every_triangle) {
     options_.out = dir_ / "frames";
     options_.full_mesh = true;
     run();
-    EXPECT_EQ(log_.draw_triangles, 0u);  // no draw indices: the mesh's own triangles
+    // All of the mesh's triangles, the still ones (shoulders) among them.
+    EXPECT_EQ(log_.draw_triangles, player::make_default_head().triangle_count());
+    EXPECT_GT(log_.still_triangles, 0u);
 }
 
 TEST_F(PlayerLoop, video_runs_at_the_file_rate_unless_fps_is_given) {
@@ -223,7 +229,8 @@ TEST_F(PlayerLoop, clone_mode_binds_the_photo_and_its_skin_tone) {
     options_.texture_points = fs::path(FAP_TEST_DATA) / "astronaut_points.json";
     ASSERT_EQ(run().frames, 2);
     EXPECT_TRUE(log_.textured);
-    EXPECT_EQ(log_.draw_triangles, 0u);  // the clone is drawn whole (no render LOD)
+    // The clone is drawn whole (no render LOD).
+    EXPECT_EQ(log_.draw_triangles, player::make_default_head().triangle_count());
     const auto skin = [](const player::Look& l) {
         return l.parts[static_cast<std::size_t>(player::Part::Skin)].color;
     };
@@ -243,7 +250,8 @@ TEST(NullRenderer, checks_the_renderer_contract) {
     const std::uint8_t pixel[3] = {1, 2, 3};
     EXPECT_THROW(r.set_texture({pixel, 1, 1, uvs, weights, std::nullopt}), std::logic_error);
     const std::vector<std::uint32_t> outside{0, 1, static_cast<std::uint32_t>(head.vertex_count())};
-    EXPECT_THROW(r.set_draw_indices(outside), std::logic_error);
+    EXPECT_THROW(r.set_draw_indices(outside, {}), std::logic_error);
+    EXPECT_THROW(r.set_draw_indices({}, outside), std::logic_error);
     r.draw(head.positions, head.positions);
     EXPECT_EQ(r.draws(), 1);
 }

@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
 #include <vector>
 
+#include "fap/texture_points.hpp"
+#include "player/clone.hpp"
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
 #include "player/offscreen_renderer.hpp"
@@ -53,7 +56,7 @@ void expect_same_pictures(const player::FaceMesh& head, const std::vector<std::u
     player::OffscreenRenderer full(640, 480), simplified(640, 480);
     full.set_mesh(head);
     simplified.set_mesh(head);
-    simplified.set_draw_indices(lod);
+    simplified.set_draw_indices(lod, {});
     std::vector<float> pos(head.positions.size()), nrm(head.positions.size());
     cv::Mat a, b;
     const auto frames = expressive_frames();
@@ -102,6 +105,86 @@ TEST(RenderLod, default_head_draws_a_quarter_fewer_triangles_and_the_same_faces)
     expect_same_pictures(head, lod);
 }
 
+TEST(RenderLod, still_triangles_are_those_nothing_moves) {
+    const player::FaceMesh head = player::make_default_head();
+    const player::Deformer deformer(head);
+    const player::DrawLists lists = player::split_still(head, deformer, head.indices);
+    EXPECT_EQ(lists.moving.size() + lists.still.size(), head.indices.size());
+    // The shoulders (and the skin of the neck's foot), never a face part.
+    std::size_t clothes = 0;
+    for (std::size_t t = 0; t < head.indices.size(); t += 3) {
+        clothes += head.parts[head.indices[t]] == Part::Clothes ? 1 : 0;
+    }
+    EXPECT_GE(lists.still.size() / 3, clothes);
+    for (const std::uint32_t v : lists.still) {
+        EXPECT_TRUE(head.parts[v] == Part::Clothes || head.parts[v] == Part::Skin) << v;
+    }
+    // Every head turn and expression leaves them where they are.
+    std::vector<float> pos(head.positions.size()), nrm(head.positions.size());
+    for (const fap::FapFrame& f : expressive_frames()) {
+        deformer.apply(f, pos, nrm);
+        for (const std::uint32_t v : lists.still) {
+            for (std::size_t k = 0; k < 3; ++k) {
+                ASSERT_EQ(pos[3 * v + k], head.positions[3 * v + k]);
+            }
+        }
+    }
+}
+
+/// Renders the expressive frames with the still triangles as a backdrop and without (all drawn
+/// every frame), `msaa` samples.
+void expect_backdrop_changes_nothing(const player::FaceMesh& head,
+                                     const player::TextureBinding* texture, bool expect_backdrop,
+                                     int msaa = 0) {
+    const player::Deformer deformer(head);
+    const player::DrawLists lists = player::split_still(head, deformer, head.indices);
+    player::OffscreenRenderer every_frame(640, 480, msaa), backdrop(640, 480, msaa);
+    every_frame.set_mesh(head);
+    backdrop.set_mesh(head);
+    backdrop.set_draw_indices(lists.moving, lists.still);
+    if (texture != nullptr) {
+        every_frame.set_texture(*texture);
+        backdrop.set_texture(*texture);
+    }
+    std::vector<float> pos(head.positions.size()), nrm(head.positions.size());
+    cv::Mat a, b;
+    for (const fap::FapFrame& f : expressive_frames()) {
+        deformer.apply(f, pos, nrm);
+        every_frame.draw(pos, nrm);
+        every_frame.read_bgr(a);
+        backdrop.draw(pos, nrm);
+        backdrop.read_bgr(b);
+        EXPECT_EQ(backdrop.draws_still_once(), expect_backdrop);
+        const Difference d = difference(a, b);
+        EXPECT_EQ(d.over_24, 0);
+        EXPECT_LT(d.mean, 0.01);
+    }
+    // A new look redraws the backdrop: its background shows at once.
+    player::Look look = player::default_look();
+    look.background = {1.f, 0.f, 0.f};
+    backdrop.set_look(look);
+    backdrop.draw(pos, nrm);
+    backdrop.read_bgr(b);
+    EXPECT_EQ(b.at<cv::Vec3b>(2, 2), cv::Vec3b(0, 0, 255));
+}
+
+TEST(RenderLod, default_head_draws_its_few_shoulder_pixels_every_frame) {
+    expect_backdrop_changes_nothing(player::make_default_head(), nullptr, false);
+}
+
+TEST(RenderLod, clone_draws_its_shoulders_once) {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    }
+    const player::Clone clone =
+            player::make_clone(player::make_default_head(), photo,
+                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    const player::TextureBinding binding = clone.texture.binding();
+    expect_backdrop_changes_nothing(clone.head, &binding, true);
+    expect_backdrop_changes_nothing(clone.head, &binding, true, 2);  // multisampled backdrop
+}
+
 TEST(RenderLod, rejects_a_mismatched_deformer_and_bad_draw_indices) {
     const player::FaceMesh head = player::make_default_head();
     const player::Deformer other(head);
@@ -112,14 +195,15 @@ TEST(RenderLod, rejects_a_mismatched_deformer_and_bad_draw_indices) {
     player::OffscreenRenderer r(64, 48);
     r.set_mesh(head);
     const std::vector<std::uint32_t> bad{0, 1, static_cast<std::uint32_t>(head.vertex_count())};
-    EXPECT_THROW(r.set_draw_indices(bad), std::logic_error);
+    EXPECT_THROW(r.set_draw_indices(bad, {}), std::logic_error);
+    EXPECT_THROW(r.set_draw_indices({}, bad), std::logic_error);
     const std::vector<std::uint32_t> partial{0, 1};
-    EXPECT_THROW(r.set_draw_indices(partial), std::logic_error);
+    EXPECT_THROW(r.set_draw_indices(partial, {}), std::logic_error);
     EXPECT_EQ(r.drawn_triangle_count(), head.triangle_count());
     const std::vector<std::uint32_t> one{0, 1, 2};
-    r.set_draw_indices(one);
+    r.set_draw_indices(one, {});
     EXPECT_EQ(r.drawn_triangle_count(), 1u);
-    r.set_draw_indices({});
+    r.set_draw_indices({}, {});
     EXPECT_EQ(r.drawn_triangle_count(), head.triangle_count());
 }
 

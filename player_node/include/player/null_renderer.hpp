@@ -16,7 +16,8 @@ public:
     NullRenderer(int width, int height, int msaa_samples = 0);
 
     void set_mesh(const FaceMesh& mesh) override;
-    void set_draw_indices(std::span<const std::uint32_t> indices) override;
+    void set_draw_indices(std::span<const std::uint32_t> moving,
+                          std::span<const std::uint32_t> still) override;
     void set_texture(const TextureBinding& texture) override;
     void set_look(const Look& look) override;
     void draw(std::span<const float> positions, std::span<const float> normals) override;

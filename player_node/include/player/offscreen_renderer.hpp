@@ -43,7 +43,10 @@ public:
     /// mesh's bounding box (cut below the chin, see CameraSettings::below_chin). Must be called
     /// before draw(); calling it again replaces the mesh.
     void set_mesh(const FaceMesh& mesh) override;
-    void set_draw_indices(std::span<const std::uint32_t> indices) override;
+    /// The still triangles are drawn once into a backdrop each frame is copied from, when they
+    /// cover at least 1/16 of the picture; otherwise with the rest, every frame.
+    void set_draw_indices(std::span<const std::uint32_t> moving,
+                          std::span<const std::uint32_t> still) override;
     /// Binds a clone texture (copied to the GPU); spans must hold 2 and 1 values per vertex.
     void set_texture(const TextureBinding& texture) override;
     /// Removes the clone texture: every part goes back to its material colour.
@@ -67,8 +70,10 @@ public:
     /// the current camera; for tests and overlays.
     [[nodiscard]] std::array<float, 2> project(const std::array<float, 3>& p) const;
 
-    /// Triangles each draw() submits: the mesh's, or the draw indices'.
+    /// Triangles a frame shows: the mesh's, or the draw indices' (moving and still).
     [[nodiscard]] std::size_t drawn_triangle_count() const;
+    /// Whether the last draw() started from the still triangles' backdrop.
+    [[nodiscard]] bool draws_still_once() const;
 
     [[nodiscard]] int width() const override { return width_; }
     [[nodiscard]] int height() const override { return height_; }
@@ -76,6 +81,8 @@ public:
 private:
     struct Gl;
     void upload_materials();
+    void stale_backdrop();
+    void build_backdrop();
     int width_;
     int height_;
     std::vector<std::uint8_t> rgba_;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "player/deformer.hpp"
@@ -44,5 +45,18 @@ struct RenderLodStats {
                                                             const Deformer& deformer,
                                                             const RenderLodOptions& options = {},
                                                             RenderLodStats* stats = nullptr);
+
+/// Triangles to draw every frame, and those nothing ever moves.
+struct DrawLists {
+    std::vector<std::uint32_t> moving;
+    std::vector<std::uint32_t>
+            still;  ///< no FAP (head rotation included) nor morph target moves them
+};
+
+/// Splits `triangles` (3 indices each, e.g. render_lod_indices' or the mesh's own) into those a
+/// FAP or morph target can move and those it cannot (the shoulders): a renderer draws the still
+/// ones once and starts each frame from that picture (Renderer::set_draw_indices).
+[[nodiscard]] DrawLists split_still(const FaceMesh& neutral, const Deformer& deformer,
+                                    std::span<const std::uint32_t> triangles);
 
 }  // namespace player

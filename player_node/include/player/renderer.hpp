@@ -30,8 +30,11 @@ public:
     /// The static topology and the camera's framing; must come before draw(), replaces the mesh.
     virtual void set_mesh(const FaceMesh& mesh) = 0;
     /// Draws these triangles of the mesh instead of all of its own (a render level of detail,
-    /// render_lod.hpp); empty draws them all again. Comes after set_mesh(), which resets it.
-    virtual void set_draw_indices(std::span<const std::uint32_t> indices) = 0;
+    /// render_lod.hpp): `moving` every frame, `still` (whose vertices never move) as a backdrop a
+    /// backend may draw once and reuse. Both empty draws the mesh's own again. Comes after
+    /// set_mesh(), which resets it.
+    virtual void set_draw_indices(std::span<const std::uint32_t> moving,
+                                  std::span<const std::uint32_t> still) = 0;
     /// Binds a clone texture; spans must hold 2 and 1 values per vertex of the mesh.
     virtual void set_texture(const TextureBinding& texture) = 0;
     virtual void set_look(const Look& look) = 0;
