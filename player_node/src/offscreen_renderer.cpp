@@ -737,6 +737,7 @@ void OffscreenRenderer::build_backdrop() {
     const double pixels = static_cast<double>(width_) * height_ * std::max(1, g.msaa);
     g.backdrop = covered >= pixels / 16 ? Gl::Backdrop::Ready : Gl::Backdrop::None;
 }
+
 std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) const {
     const Eigen::Vector4f clip = gl_->proj * gl_->view * Eigen::Vector4f(p[0], p[1], p[2], 1.f);
     const float x = clip.x() / clip.w(), y = clip.y() / clip.w();
