@@ -186,7 +186,7 @@ std::vector<Field> fields_to_keep(const FaceMesh& mesh, const Deformer& deformer
         }
     }
     if (!mesh.detail.empty()) {
-        fields.push_back({mesh.detail, 2, 0.03});  // of a smoothstep window 0.3 wide
+        fields.push_back({mesh.detail, 2, 0.03});  // of a smoothstep window 0.36 wide
     }
     return fields;
 }
