@@ -40,6 +40,10 @@ int FaceDescriptionWriter::matched_readers() const {
     return detail::matched_readers(impl_->core.writer.get());
 }
 
+bool FaceDescriptionWriter::wait_for_readers(int count, std::chrono::milliseconds timeout) const {
+    return detail::wait_for_matched_readers(impl_->core.writer.get(), count, timeout);
+}
+
 struct FaceDescriptionReader::Impl {
     Impl(Participant& participant, ReaderOptions options)
         : core(participant, fapcast_FaceDescription_desc, kFaceDescriptionTopic,

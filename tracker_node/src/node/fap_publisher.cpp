@@ -2,6 +2,7 @@
 // FapPublisher on top of fap_transport; no dds_* type appears here.
 #include "node/fap_publisher.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <variant>
@@ -45,6 +46,9 @@ struct CodedWire {
 
 using Frames = std::variant<fap::transport::FapWriter, CodedWire>;
 
+const fap::transport::FapWriter& stream_writer(const fap::transport::FapWriter& w) { return w; }
+const fap::transport::CodedWriter& stream_writer(const CodedWire& w) { return w.writer; }
+
 Frames make_frames(fap::transport::Participant& participant, const std::string& face_id,
                    const std::optional<fap::CodecConfig>& coded) {
     if (coded) {
@@ -79,11 +83,18 @@ struct FapPublisher::Impl {
         }
         return std::get<fap::transport::FapWriter>(frames).matched_readers();
     }
+    /// `count` readers of the stream, and as many of the description besides our own: the
+    /// description is transient-local, so a reader that matches only after a short run's writer
+    /// has gone never gets it (the frames it already holds).
     [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const {
-        if (const auto* coded = std::get_if<CodedWire>(&frames)) {
-            return coded->writer.wait_for_readers(count, timeout);
-        }
-        return std::get<fap::transport::FapWriter>(frames).wait_for_readers(count, timeout);
+        const auto deadline = std::chrono::steady_clock::now() + timeout;
+        const bool stream = std::visit(
+                [&](const auto& w) { return stream_writer(w).wait_for_readers(count, timeout); },
+                frames);
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                deadline - std::chrono::steady_clock::now());
+        return stream && description.wait_for_readers(count + 1,
+                                                      std::max(left, std::chrono::milliseconds(0)));
     }
 };
 
@@ -128,11 +139,15 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
     d.fps = fps;
     impl_->description.publish(d);
     if (wait_readers > 0) {
-        FAP_NODE_LOG(log, Info, "waiting up to 10 s for " << wait_readers << " stream reader(s)");
+        FAP_NODE_LOG(log, Info,
+                     "waiting up to 10 s for " << wait_readers
+                                               << " reader(s) of the stream and its description");
         if (!impl_->wait_for_readers(wait_readers, std::chrono::seconds(10))) {
             FAP_NODE_LOG(log, Warn,
                          "only " << impl_->matched() << " of " << wait_readers
-                                 << " stream readers matched after 10 s; going on");
+                                 << " stream readers (and "
+                                 << impl_->description.matched_readers() - 1
+                                 << " description readers) matched after 10 s; going on");
         }
     }
 }

@@ -36,7 +36,10 @@ public:
     /// naming the field for a bad face id, display name, FAPU or fps; TransportError on DDS
     /// failure.
     void publish(const FaceDescription& description);
+    /// Matched readers of the topic (of every face id, this process's own included).
     [[nodiscard]] int matched_readers() const;
+    /// Blocks until at least `count` readers are matched or `timeout` passes; true if matched.
+    [[nodiscard]] bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
 
 private:
     struct Impl;
