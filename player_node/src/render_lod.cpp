@@ -15,6 +15,7 @@
 #include <optional>
 #include <span>
 #include <unordered_map>
+#include <utility>
 
 #include "fap/error.hpp"
 
@@ -27,9 +28,28 @@ constexpr int kMaxRounds = 8;
 /// FAPs whose motion is not rigid with the head: all but head pitch, yaw and roll (48-50).
 constexpr bool deforms(int fap) { return fap < 48 || fap > 50; }
 
-/// Probe value per FAP, beyond what faces do (speech stays within about ±500). Eyeball
-/// rotations (23-26) are in 1e-5 rad.
+/// Probe value per FAP, about the largest real animation files carry (the shared .fap files
+/// reach 713 for open_jaw, 1242 for thrust_jaw). Eyeball rotations (23-26) are in 1e-5 rad.
 constexpr double probe_value(int fap) { return fap >= 23 && fap <= 26 ? 30000.0 : 1000.0; }
+
+/// Calls `seen(deformed)` with the deformed positions of each FAP alone at +- its probe value;
+/// the head's rotations (48-50) only `with_head_turn`.
+template <typename Seen>
+void for_each_probe(const FaceMesh& mesh, const Deformer& deformer, bool with_head_turn,
+                    Seen&& seen) {
+    std::vector<float> deformed(mesh.positions.size());
+    for (int fap = 3; fap <= fap::kNumFaps; ++fap) {
+        if (!with_head_turn && !deforms(fap)) {
+            continue;
+        }
+        for (const double sign : {1.0, -1.0}) {
+            FapValues values{};
+            values[static_cast<std::size_t>(fap)] = sign * probe_value(fap);
+            deformer.apply_values(values, deformed, {});
+            seen(std::as_const(deformed));
+        }
+    }
+}
 
 using Vec3 = Eigen::Vector3d;
 
@@ -160,26 +180,17 @@ struct Field {
 std::vector<Field> fields_to_keep(const FaceMesh& mesh, const Deformer& deformer,
                                   const RenderLodOptions& options) {
     std::vector<Field> fields;
-    std::vector<float> deformed(mesh.positions.size());
-    for (int fap = 3; fap <= fap::kNumFaps; ++fap) {
-        if (!deforms(fap)) {
-            continue;
+    for_each_probe(mesh, deformer, false, [&](const std::vector<float>& deformed) {
+        Field motion{std::vector<float>(deformed.size()), 3, options.bend_m};
+        bool moves = false;
+        for (std::size_t i = 0; i < deformed.size(); ++i) {
+            motion.values[i] = deformed[i] - mesh.positions[i];
+            moves = moves || motion.values[i] != 0.f;
         }
-        for (const double sign : {1.0, -1.0}) {
-            FapValues values{};
-            values[static_cast<std::size_t>(fap)] = sign * probe_value(fap);
-            deformer.apply_values(values, deformed, {});
-            Field motion{std::vector<float>(deformed.size()), 3, options.bend_m};
-            bool moves = false;
-            for (std::size_t i = 0; i < deformed.size(); ++i) {
-                motion.values[i] = deformed[i] - mesh.positions[i];
-                moves = moves || motion.values[i] != 0.f;
-            }
-            if (moves) {
-                fields.push_back(std::move(motion));
-            }
+        if (moves) {
+            fields.push_back(std::move(motion));
         }
-    }
+    });
     for (const MorphTarget& target : mesh.morph_targets) {
         if (target.deltas.size() == mesh.positions.size()) {
             fields.push_back({target.deltas, 3, options.bend_m});
@@ -321,19 +332,13 @@ DrawLists split_still(const FaceMesh& neutral, const Deformer& deformer,
                 "deformer has " << deformer.vertex_count() << " vertices, the mesh " << n);
     FAP_REQUIRE(triangles.size() % 3 == 0, "whole triangles, got " << triangles.size());
     std::vector<bool> moves(n, false);
-    std::vector<float> deformed(neutral.positions.size());
-    for (int fap = 3; fap <= fap::kNumFaps; ++fap) {
-        for (const double sign : {1.0, -1.0}) {
-            FapValues values{};
-            values[static_cast<std::size_t>(fap)] = sign * probe_value(fap);
-            deformer.apply_values(values, deformed, {});
-            for (std::size_t i = 0; i < deformed.size(); ++i) {
-                if (deformed[i] != neutral.positions[i]) {
-                    moves[i / 3] = true;
-                }
+    for_each_probe(neutral, deformer, true, [&](const std::vector<float>& deformed) {
+        for (std::size_t i = 0; i < deformed.size(); ++i) {
+            if (deformed[i] != neutral.positions[i]) {
+                moves[i / 3] = true;
             }
         }
-    }
+    });
     for (const MorphTarget& target : neutral.morph_targets) {
         for (std::size_t i = 0; i < target.deltas.size() && i / 3 < n; ++i) {
             if (target.deltas[i] != 0.f) {

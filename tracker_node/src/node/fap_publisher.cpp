@@ -78,10 +78,7 @@ struct FapPublisher::Impl {
           own_face(watch_face_id(participant, face_id)) {}
 
     [[nodiscard]] int matched() const {
-        if (const auto* coded = std::get_if<CodedWire>(&frames)) {
-            return coded->writer.matched_readers();
-        }
-        return std::get<fap::transport::FapWriter>(frames).matched_readers();
+        return std::visit([](const auto& w) { return stream_writer(w).matched_readers(); }, frames);
     }
     /// `count` readers of the stream, and as many of the description besides our own: the
     /// description is transient-local, so a reader that matches only after a short run's writer
