@@ -10,16 +10,20 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <mutex>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "fap/error.hpp"
 
@@ -33,9 +37,10 @@ namespace {
 // (gamma 2, close to sRGB's 2.2 without pow()).
 // Two programs share it: the plain one (no texture) does everything per vertex, gamma included,
 // and leaves the fragment shader two smoothsteps and two mixes (the per-pixel cost is most of a
-// frame on llvmpipe); the textured one keeps the base colour and light apart to mix the photo
-// in per pixel.
-constexpr const char* kVertexHead = R"(#version 330 core
+// frame on llvmpipe); the textured one (three variants, below) keeps the base colour and light
+// apart to mix the photo in per pixel.
+constexpr const char* kVersion = "#version 330 core\n";
+constexpr const char* kVertexHead = R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_nrm;
 layout(location = 2) in vec4 a_mat;  // sRGB colour + specular strength
@@ -91,7 +96,7 @@ void main() {
 }
 )";
 
-constexpr const char* kPlainFragment = R"(#version 330 core
+constexpr const char* kPlainFragment = R"(
 in vec3 v_skin;
 in vec3 v_paint;
 in float v_cover;
@@ -105,45 +110,84 @@ void main() {
 // The photo already carries its light, so it is lit once: by how much more or less light the
 // surface gets now than it got neutral and frontal (1 on the neutral head seen from the front),
 // which still shades a turning head.
+// Three variants of the textured program, one per PhotoCover: PHOTO for triangles the photo
+// covers at every vertex (5 interpolated floats instead of 17, no material), BARE for those it
+// covers at none (no texture fetch), neither for the band between, where the two are mixed by
+// the photo's weight. Each draws what the mixed one would draw for its triangles.
 constexpr const char* kTexturedVertexMain = R"(
+#ifndef PHOTO
 out vec3 v_color;  // linear base colour (material)
 out vec3 v_light;
 out vec3 v_add;
+#endif
+#ifndef BARE
 out vec3 v_relight;
 out vec2 v_uv;
+#endif
+#if !defined(PHOTO) && !defined(BARE)
 out float v_tex_w;
+#endif
 void main() {
     shade();
+#ifndef PHOTO
     v_color = a_mat.rgb * a_mat.rgb;
     v_light = light;
     v_add = add;
+#endif
+#ifndef BARE
     v_relight = clamp(light / max(diffuse(normalize(a_nrm0)), vec3(0.05)), 0.3, 1.6);
     v_uv = a_uv;
+#endif
+#if !defined(PHOTO) && !defined(BARE)
     v_tex_w = a_tex_w;
+#endif
 }
 )";
 
-constexpr const char* kTexturedFragment = R"(#version 330 core
+constexpr const char* kTexturedFragment = R"(
+#ifndef PHOTO
 in vec3 v_color;
 in vec3 v_light;
 in vec3 v_add;
-in vec3 v_relight;
-in vec2 v_uv;
-in float v_tex_w;
 in vec2 v_detail;
-uniform sampler2D u_tex;
 uniform vec3 u_hair;
 uniform vec3 u_brow;
+#endif
+#ifndef BARE
+in vec3 v_relight;
+in vec2 v_uv;
+uniform sampler2D u_tex;
+#endif
+#if !defined(PHOTO) && !defined(BARE)
+in float v_tex_w;
+#endif
 out vec4 frag;
 void main() {
-    vec3 t = texture(u_tex, v_uv).rgb;
+#ifndef PHOTO
     // Brows and hair are painted only where the photo does not show its own.
     vec3 base = mix(v_color, u_brow, smoothstep(0.3, 0.7, v_detail.y) * 0.95);
     base = mix(base, u_hair, smoothstep(0.35, 0.65, v_detail.x));
+    vec3 lit = base * v_light + v_add;
+#endif
+#ifndef BARE
+    vec3 t = texture(u_tex, v_uv).rgb;
     vec3 photo = t * t * v_relight;
-    frag = vec4(sqrt(clamp(mix(base * v_light + v_add, photo, v_tex_w), 0.0, 1.0)), 1.0);
+#endif
+#if defined(PHOTO)
+    vec3 c = photo;
+#elif defined(BARE)
+    vec3 c = lit;
+#else
+    vec3 c = mix(lit, photo, v_tex_w);
+#endif
+    frag = vec4(sqrt(clamp(c, 0.0, 1.0)), 1.0);
 }
 )";
+
+/// How the photo covers a triangle: at all three vertices (weight 1), at some, or at none.
+enum PhotoCover : std::size_t { kPhotoFull, kPhotoPartial, kPhotoNone };
+/// The defines of each textured variant, in PhotoCover order.
+constexpr std::array<const char*, 3> kCoverDefines = {"#define PHOTO\n", "", "#define BARE\n"};
 
 [[noreturn]] void gl_fail(const std::string& what) {
     throw std::runtime_error("OffscreenRenderer: " + what);
@@ -161,10 +205,11 @@ std::string info_log(GLuint object, bool is_program) {
     return log;
 }
 
-GLuint compile(GLenum kind, const char* src, const char* src2 = nullptr) {
+/// Compiles the concatenation of `sources` (the first one the #version line).
+GLuint compile(GLenum kind, std::initializer_list<const char*> sources) {
     const GLuint s = glCreateShader(kind);
-    const char* const srcs[] = {src, src2};
-    glShaderSource(s, src2 != nullptr ? 2 : 1, srcs, nullptr);
+    const std::vector<const char*> srcs(sources);
+    glShaderSource(s, static_cast<GLsizei>(srcs.size()), srcs.data(), nullptr);
     glCompileShader(s);
     GLint ok = 0;
     glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -177,9 +222,9 @@ GLuint compile(GLenum kind, const char* src, const char* src2 = nullptr) {
     return s;
 }
 
-GLuint link_program(const char* vertex_main, const char* fragment) {
-    const GLuint vs = compile(GL_VERTEX_SHADER, kVertexHead, vertex_main);
-    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment);
+GLuint link_program(const char* vertex_main, const char* fragment, const char* defines) {
+    const GLuint vs = compile(GL_VERTEX_SHADER, {kVersion, defines, kVertexHead, vertex_main});
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, {kVersion, defines, fragment});
     const GLuint p = glCreateProgram();
     glAttachShader(p, vs);
     glAttachShader(p, fs);
@@ -225,9 +270,19 @@ struct OffscreenRenderer::Gl {
         GLuint id = 0;
         GLint u_view = -1, u_proj = -1, u_tex = -1, u_hair = -1, u_brow = -1;
     };
-    Program plain, textured_program;
+    Program plain;
+    std::array<Program, 3> textured_programs;  // by PhotoCover
+    /// Triangles drawn together: the moving ones each frame, the still ones into the backdrop.
+    struct Layer {
+        GLuint ebo = 0;
+        std::vector<std::uint32_t> indices;  // as given; the ebo's order without a texture
+        /// With a texture the ebo holds the triangles sorted by PhotoCover, this many indices of
+        /// each, so that each cover is drawn by its own variant.
+        std::array<GLsizei, 3> cover_counts{};
+        [[nodiscard]] GLsizei count() const { return static_cast<GLsizei>(indices.size()); }
+    };
     GLuint vao = 0;
-    GLuint vbo_pos = 0, vbo_nrm = 0, vbo_mat = 0, vbo_shin = 0, vbo_uv = 0, vbo_tex_w = 0, ebo = 0;
+    GLuint vbo_pos = 0, vbo_nrm = 0, vbo_mat = 0, vbo_shin = 0, vbo_uv = 0, vbo_tex_w = 0;
     GLuint vbo_detail = 0, vbo_nrm0 = 0;
     GLuint texture = 0;
     GLuint fbo = 0, rb_color = 0, rb_depth = 0;  // multisampled target, 0 when msaa is off
@@ -235,8 +290,7 @@ struct OffscreenRenderer::Gl {
     /// depth) that each frame is copied from instead of cleared: the shoulders of a clone cover
     /// a third of the picture and never move. `frame_fbo` is the target the backdrop is copied
     /// into when msaa is off (a framebuffer object, so the depth formats are ours).
-    GLuint ebo_still = 0;
-    GLsizei still_count = 0;
+    Layer moving, still;
     GLuint backdrop_fbo = 0, backdrop_color = 0, backdrop_depth = 0;
     GLuint frame_fbo = 0, frame_color = 0, frame_depth = 0;
     enum class Backdrop { None, Stale, Ready } backdrop = Backdrop::None;
@@ -248,14 +302,68 @@ struct OffscreenRenderer::Gl {
     std::vector<std::uint32_t> mesh_indices;  // the mesh's own, drawn without draw indices
     std::int32_t chin_vertex = -1;
     std::size_t vertex_count = 0;
-    GLsizei index_count = 0;
     bool textured = false;
+    std::vector<float> photo_weights;   // per vertex, of the bound texture
     std::optional<FrontWindow> window;  // the bound photo's view, framed instead of the box
     Look look = default_look();
     CameraSettings camera;
     Eigen::AlignedBox3f box;
     Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
     Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
+
+    void use(const Program& prog) const {
+        glUseProgram(prog.id);
+        glUniformMatrix4fv(prog.u_view, 1, GL_FALSE, view.data());
+        glUniformMatrix4fv(prog.u_proj, 1, GL_FALSE, proj.data());
+    }
+
+    /// Uploads the layer's triangles, sorted by PhotoCover when a texture is bound.
+    void upload(Layer& layer) const {
+        std::vector<std::uint32_t> sorted;
+        std::span<const std::uint32_t> order = layer.indices;
+        layer.cover_counts = {};
+        if (textured) {
+            std::array<std::vector<std::uint32_t>, 3> by_cover;
+            for (std::size_t t = 0; t + 2 < layer.indices.size(); t += 3) {
+                const auto tri = std::span(layer.indices).subspan(t, 3);
+                const auto [lo, hi] = std::minmax(
+                        {photo_weights[tri[0]], photo_weights[tri[1]], photo_weights[tri[2]]});
+                const PhotoCover cover = lo >= 1.f   ? kPhotoFull
+                                         : hi <= 0.f ? kPhotoNone
+                                                     : kPhotoPartial;
+                by_cover[cover].insert(by_cover[cover].end(), tri.begin(), tri.end());
+            }
+            for (std::size_t c = 0; c < by_cover.size(); ++c) {
+                layer.cover_counts[c] = static_cast<GLsizei>(by_cover[c].size());
+                sorted.insert(sorted.end(), by_cover[c].begin(), by_cover[c].end());
+            }
+            order = sorted;
+        }
+        glBindVertexArray(vao);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, layer.ebo);
+        glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(order.size(), sizeof(std::uint32_t)),
+                     order.data(), GL_STATIC_DRAW);
+    }
+
+    /// Draws the layer: with the plain program, or each cover with its textured variant.
+    void draw(const Layer& layer) const {
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, layer.ebo);
+        if (!textured) {
+            use(plain);
+            glDrawElements(GL_TRIANGLES, layer.count(), GL_UNSIGNED_INT, nullptr);
+            return;
+        }
+        std::size_t first = 0;
+        for (std::size_t c = 0; c < layer.cover_counts.size(); ++c) {
+            const GLsizei n = layer.cover_counts[c];
+            if (n > 0) {
+                use(textured_programs[c]);
+                glDrawElements(GL_TRIANGLES, n, GL_UNSIGNED_INT,
+                               reinterpret_cast<const void*>(first * sizeof(std::uint32_t)));
+            }
+            first += static_cast<std::size_t>(n);
+        }
+    }
 };
 
 OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
@@ -303,10 +411,14 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
     OSMesaPixelStore(OSMESA_Y_UP, 1);
     Gl& g = *gl_;
     try {
-        for (auto [prog, vs, fs] :
-             {std::tuple{&g.plain, kPlainVertexMain, kPlainFragment},
-              std::tuple{&g.textured_program, kTexturedVertexMain, kTexturedFragment}}) {
-            prog->id = link_program(vs, fs);
+        std::vector<std::tuple<Gl::Program*, const char*, const char*, const char*>> programs = {
+                {&g.plain, kPlainVertexMain, kPlainFragment, ""}};
+        for (std::size_t c = 0; c < kCoverDefines.size(); ++c) {
+            programs.emplace_back(&g.textured_programs[c], kTexturedVertexMain, kTexturedFragment,
+                                  kCoverDefines[c]);
+        }
+        for (auto [prog, vs, fs, defines] : programs) {
+            prog->id = link_program(vs, fs, defines);
             prog->u_view = glGetUniformLocation(prog->id, "u_view");
             prog->u_proj = glGetUniformLocation(prog->id, "u_proj");
             prog->u_tex = glGetUniformLocation(prog->id, "u_tex");
@@ -320,13 +432,12 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
 
     glGenVertexArrays(1, &g.vao);
     glBindVertexArray(g.vao);
-    GLuint* buffers[] = {&g.vbo_pos,   &g.vbo_nrm, &g.vbo_mat,    &g.vbo_shin, &g.vbo_uv,
-                         &g.vbo_tex_w, &g.ebo,     &g.vbo_detail, &g.vbo_nrm0};
+    GLuint* buffers[] = {&g.vbo_pos,   &g.vbo_nrm,    &g.vbo_mat,  &g.vbo_shin,   &g.vbo_uv,
+                         &g.vbo_tex_w, &g.vbo_detail, &g.vbo_nrm0, &g.moving.ebo, &g.still.ebo};
     for (GLuint* b : buffers) {
         glGenBuffers(1, b);
     }
     glGenTextures(1, &g.texture);
-    glGenBuffers(1, &g.ebo_still);
 
     g.msaa = msaa_samples;
     if (msaa_samples > 0 &&
@@ -489,7 +600,8 @@ void OffscreenRenderer::upload_materials() {
         return std::array<float, 3>{c[0] * c[0], c[1] * c[1], c[2] * c[2]};
     };
     const auto hair = linear(Part::Hair), brow = linear(Part::Brow);
-    for (const Gl::Program* prog : {&g.plain, &g.textured_program}) {
+    for (const Gl::Program* prog :
+         {&g.plain, &g.textured_programs[0], &g.textured_programs[1], &g.textured_programs[2]}) {
         glUseProgram(prog->id);
         glUniform3f(prog->u_hair, hair[0], hair[1], hair[2]);
         glUniform3f(prog->u_brow, brow[0], brow[1], brow[2]);
@@ -579,8 +691,9 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     glEnableVertexAttribArray(4);
 
     g.mesh_indices = mesh.indices;
-    set_draw_indices({}, {});
     g.textured = false;
+    g.photo_weights.clear();
+    set_draw_indices({}, {});
 
     g.positions = mesh.positions;
     g.chin_vertex = mesh.feature_vertex[static_cast<std::size_t>(
@@ -596,20 +709,15 @@ void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
     make_current(g.ctx, rgba_, width_, height_);
     const bool own = moving.empty() && still.empty();
     const std::span<const std::uint32_t> drawn = own ? g.mesh_indices : moving;
-    glBindVertexArray(g.vao);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo_still);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(still.size(), sizeof(std::uint32_t)), still.data(),
-                 GL_STATIC_DRAW);
-    g.still_count = static_cast<GLsizei>(still.size());
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, bytes(drawn.size(), sizeof(std::uint32_t)), drawn.data(),
-                 GL_STATIC_DRAW);
-    g.index_count = static_cast<GLsizei>(drawn.size());
-    g.backdrop = g.still_count > 0 ? Gl::Backdrop::Stale : Gl::Backdrop::None;
+    g.moving.indices.assign(drawn.begin(), drawn.end());
+    g.still.indices.assign(still.begin(), still.end());
+    g.upload(g.moving);
+    g.upload(g.still);
+    g.backdrop = g.still.count() > 0 ? Gl::Backdrop::Stale : Gl::Backdrop::None;
 }
 
 void OffscreenRenderer::stale_backdrop() {
-    if (gl_->still_count > 0) {
+    if (gl_->still.count() > 0) {
         gl_->backdrop = Gl::Backdrop::Stale;
     }
 }
@@ -636,9 +744,14 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glUseProgram(g.textured_program.id);
-    glUniform1i(g.textured_program.u_tex, 0);
+    for (const Gl::Program& prog : g.textured_programs) {
+        glUseProgram(prog.id);
+        glUniform1i(prog.u_tex, 0);
+    }
     g.textured = true;
+    g.photo_weights.assign(texture.weights.begin(), texture.weights.end());
+    g.upload(g.moving);
+    g.upload(g.still);
     g.window = texture.view;
     set_camera(g.camera);
 }
@@ -654,18 +767,19 @@ void OffscreenRenderer::set_backface_culling(bool on) {
 }
 
 void OffscreenRenderer::clear_texture() {
-    gl_->textured = false;
-    set_camera(gl_->camera);
+    Gl& g = *gl_;
+    make_current(g.ctx, rgba_, width_, height_);
+    g.textured = false;
+    g.photo_weights.clear();
+    g.upload(g.moving);
+    g.upload(g.still);
+    set_camera(g.camera);
 }
 
 void OffscreenRenderer::draw(std::span<const float> positions, std::span<const float> normals) {
     Gl& g = *gl_;
     require_draw(g.vertex_count, positions, normals);
     make_current(g.ctx, rgba_, width_, height_);
-    const Gl::Program& prog = g.textured ? g.textured_program : g.plain;
-    glUseProgram(prog.id);
-    glUniformMatrix4fv(prog.u_view, 1, GL_FALSE, g.view.data());
-    glUniformMatrix4fv(prog.u_proj, 1, GL_FALSE, g.proj.data());
     glBindVertexArray(g.vao);
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_pos);
     glBufferSubData(GL_ARRAY_BUFFER, 0, bytes(positions.size(), sizeof(float)), positions.data());
@@ -685,13 +799,11 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     } else {
         glBindFramebuffer(GL_FRAMEBUFFER, target);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        if (g.backdrop == Gl::Backdrop::None && g.still_count > 0) {  // folded in: draw it too
-            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo_still);
-            glDrawElements(GL_TRIANGLES, g.still_count, GL_UNSIGNED_INT, nullptr);
-            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+        if (g.backdrop == Gl::Backdrop::None) {  // folded in: draw it too
+            g.draw(g.still);
         }
     }
-    glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+    g.draw(g.moving);
     if (target != 0 && target == g.frame_fbo) {
         // Straight into the RGBA buffer (bottom row first, as OSMesa's own); waits for the draw.
         glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
@@ -727,9 +839,7 @@ void OffscreenRenderer::build_backdrop() {
     glBindFramebuffer(GL_FRAMEBUFFER, g.backdrop_fbo);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glBeginQuery(GL_SAMPLES_PASSED, covered_query);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo_still);
-    glDrawElements(GL_TRIANGLES, g.still_count, GL_UNSIGNED_INT, nullptr);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    g.draw(g.still);
     glEndQuery(GL_SAMPLES_PASSED);
     GLuint covered = 0;
     glGetQueryObjectuiv(covered_query, GL_QUERY_RESULT, &covered);
@@ -748,7 +858,7 @@ std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) c
 std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
 
 std::size_t OffscreenRenderer::drawn_triangle_count() const {
-    return static_cast<std::size_t>(gl_->index_count + gl_->still_count) / 3;
+    return static_cast<std::size_t>(gl_->moving.count() + gl_->still.count()) / 3;
 }
 
 bool OffscreenRenderer::draws_still_once() const { return gl_->backdrop == Gl::Backdrop::Ready; }

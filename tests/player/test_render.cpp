@@ -166,6 +166,49 @@ TEST(OffscreenRenderer, texture_replaces_material_colour_by_weight) {
     EXPECT_TRUE(render_test::is_skin(render(r, f.mesh, f.mesh.positions).at<cv::Vec3b>(32, 32)));
 }
 
+// Triangles the photo covers at every vertex, at some and at none are drawn by three variants of
+// the textured program; together they must draw what the one that mixes by weight draws, which a
+// renderer uses everywhere when no weight is exactly 0 or 1.
+TEST(OffscreenRenderer, each_photo_cover_draws_what_mixing_by_weight_draws) {
+    const ToyFace f = make_toy_face();
+    const std::size_t n = f.mesh.vertex_count();
+    cv::Mat photo(32, 32, CV_8UC3);
+    for (int y = 0; y < photo.rows; ++y) {
+        for (int x = 0; x < photo.cols; ++x) {
+            photo.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<std::uint8_t>(40 + 6 * x), 60,
+                                                  static_cast<std::uint8_t>(220 - 5 * y));
+        }
+    }
+    std::vector<float> uvs(2 * n), weights(n), blended(n);
+    std::array<int, 3> covers{};  // vertices of weight 1, between, 0
+    for (std::size_t v = 0; v < n; ++v) {
+        const float x = f.mesh.positions[3 * v], y = f.mesh.positions[3 * v + 1];
+        uvs[2 * v] = 0.5f + 4.f * x;
+        uvs[2 * v + 1] = 0.5f - 4.f * y;
+        weights[v] = std::clamp(0.5f - x / 0.04f, 0.f, 1.f);
+        blended[v] = std::clamp(weights[v], 1e-6f, 1.f - 1e-6f);
+        ++covers[weights[v] >= 1.f ? 0 : weights[v] <= 0.f ? 2 : 1];
+    }
+    ASSERT_GT(covers[0], 20);
+    ASSERT_GT(covers[1], 20);
+    ASSERT_GT(covers[2], 20);
+    const auto draw = [&](const std::vector<float>& w) {
+        player::OffscreenRenderer r(128, 128);
+        r.set_mesh(f.mesh);
+        r.set_texture({photo.data, photo.cols, photo.rows, uvs, w, std::nullopt});
+        return render(r, f.mesh, f.mesh.positions);
+    };
+    const cv::Mat by_cover = draw(weights), mixed = draw(blended);
+    cv::Mat diff;
+    cv::absdiff(by_cover, mixed, diff);
+    double worst = 0;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    EXPECT_LE(worst, 1.0) << "grey levels between the two pictures";
+    // The picture shows the photo on the left and the material on the right.
+    EXPECT_FALSE(render_test::is_skin(by_cover.at<cv::Vec3b>(64, 40)));
+    EXPECT_TRUE(render_test::is_skin(by_cover.at<cv::Vec3b>(64, 88)));
+}
+
 // Detail fields paint hair where they exceed 0.5, interpolated per pixel: a slanted border
 // given only at the sphere's (horizontal) ring vertices comes out as a straight slanted line.
 TEST(OffscreenRenderer, detail_field_paints_a_smooth_hair_border) {
