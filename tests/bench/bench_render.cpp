@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Player render benchmarks: deform + draw + readback of the default head (and of a clone) per
 // frame (OSMesa).
-// Run with LP_NUM_THREADS=1 for the one-core figure; unset it for llvmpipe's default (CPU count).
+// Run with LP_NUM_THREADS=0 for the one-core figure (llvmpipe rasterises in the calling thread);
+// unset it for llvmpipe's default (a rasteriser thread per CPU).
 #include <benchmark/benchmark.h>
 #include <time.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
@@ -71,6 +73,18 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     }
     std::vector<float> pos(head.positions), nrm(head.normals);
     cv::Mat bgr;
+    // llvmpipe compiles each shader variant at its first draw (tens of ms a program, once per
+    // process in player_node): the first frames are drawn before the clock starts, and the first
+    // one's time is reported apart.
+    const auto t0 = std::chrono::steady_clock::now();
+    renderer.draw(pos, nrm);
+    state.counters["first_frame_ms"] =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count();
+    for (int warm = 0; warm < 3; ++warm) {
+        deformer.apply(frame_at(warm), pos, nrm);
+        renderer.draw(pos, nrm);
+    }
     int i = 0;
     // Process CPU time covers llvmpipe's worker threads, which the benchmark's CPU column misses.
     timespec cpu0{};
