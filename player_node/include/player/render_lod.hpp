@@ -31,8 +31,9 @@ struct RenderLodStats {
     std::size_t removed_vertices = 0;  ///< vertices no drawn triangle uses any more
 };
 
-/// Index buffer for drawing `neutral` as `deformer` animates it, without a clone photo (whose
-/// weights and UVs hold most of the face: the player draws the clone whole). The skin, the hair
+/// Index buffer for drawing `neutral` as `deformer` animates it, without a clone photo (the
+/// player draws the clone whole: the head-pose closed loop fails on its simplified picture, see
+/// docs/player.md, Performance). The skin, the hair
 /// cap and the clothes are simplified in the neutral pose (each part on its own, its border
 /// locked, so parts keep their seams; feature points stay). Then every vertex that went is
 /// compared with the coarse triangle nearest it, through what that triangle interpolates: the
