@@ -302,14 +302,15 @@ struct OffscreenRenderer::Gl {
     std::vector<std::uint32_t> mesh_indices;  // the mesh's own, drawn without draw indices
     std::int32_t chin_vertex = -1;
     std::size_t vertex_count = 0;
-    bool textured = false;
-    std::vector<float> photo_weights;   // per vertex, of the bound texture
+    std::vector<float> photo_weights;   // per vertex, of the bound texture; empty: none bound
     std::optional<FrontWindow> window;  // the bound photo's view, framed instead of the box
     Look look = default_look();
     CameraSettings camera;
     Eigen::AlignedBox3f box;
     Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
     Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
+
+    [[nodiscard]] bool textured() const { return !photo_weights.empty(); }
 
     void use(const Program& prog) const {
         glUseProgram(prog.id);
@@ -322,7 +323,7 @@ struct OffscreenRenderer::Gl {
         std::vector<std::uint32_t> sorted;
         std::span<const std::uint32_t> order = layer.indices;
         layer.cover_counts = {};
-        if (textured) {
+        if (textured()) {
             std::array<std::vector<std::uint32_t>, 3> by_cover;
             for (std::size_t t = 0; t + 2 < layer.indices.size(); t += 3) {
                 const auto tri = std::span(layer.indices).subspan(t, 3);
@@ -348,7 +349,7 @@ struct OffscreenRenderer::Gl {
     /// Draws the layer: with the plain program, or each cover with its textured variant.
     void draw(const Layer& layer) const {
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, layer.ebo);
-        if (!textured) {
+        if (!textured()) {
             use(plain);
             glDrawElements(GL_TRIANGLES, layer.count(), GL_UNSIGNED_INT, nullptr);
             return;
@@ -532,7 +533,7 @@ void OffscreenRenderer::set_camera(const CameraSettings& camera) {
     Eigen::Vector3f centre = g.box.center();
     Eigen::Vector3f half = g.box.sizes() / 2.f;
     float margin = camera.margin;
-    if (g.textured && g.window) {
+    if (g.textured() && g.window) {
         // The photo's own framing: its window fills the picture, at the pupils' depth.
         const FrontWindow& w = *g.window;
         centre = Eigen::Vector3f(0.5f * (w.x0 + w.x1), 0.5f * (w.y0 + w.y1), w.z);
@@ -691,7 +692,6 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     glEnableVertexAttribArray(4);
 
     g.mesh_indices = mesh.indices;
-    g.textured = false;
     g.photo_weights.clear();
     set_draw_indices({}, {});
 
@@ -748,7 +748,6 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
         glUseProgram(prog.id);
         glUniform1i(prog.u_tex, 0);
     }
-    g.textured = true;
     g.photo_weights.assign(texture.weights.begin(), texture.weights.end());
     g.upload(g.moving);
     g.upload(g.still);
@@ -769,7 +768,6 @@ void OffscreenRenderer::set_backface_culling(bool on) {
 void OffscreenRenderer::clear_texture() {
     Gl& g = *gl_;
     make_current(g.ctx, rgba_, width_, height_);
-    g.textured = false;
     g.photo_weights.clear();
     g.upload(g.moving);
     g.upload(g.still);

@@ -237,8 +237,8 @@ public:
     /// Makes the renderer of a one-face grid and draws the neutral head with it once: llvmpipe
     /// compiles each shader variant at its first draw (0.2-0.6 s for a clone when Mesa's shader
     /// cache is cold), which is better spent before subscribing than on the sender's first frames.
-    void warm_up(const std::map<std::string, LiveFace>& no_faces) {
-        (void)paint(no_faces);
+    void warm_up() {
+        (void)paint({});
         scene_.deformer.apply(fap::FapFrame{}, positions_, normals_);
         renderer_->draw(positions_, normals_);
     }
@@ -303,7 +303,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     const double fps = o.fps.value_or(25.0);
     if (!o.no_render) {
         painter.emplace(o, factory);
-        painter->warm_up(faces.all());  // the renderer's start-up (0.2-0.8 s) before any frame
+        painter->warm_up();  // the renderer's start-up (0.2-0.8 s) before any frame
         sink = make_frame_sink(o.out, o.width, o.height, fps);
     }
     StatsOutput stats_out(o);
