@@ -3,22 +3,25 @@
 # Makes a fresh Debian 12 machine ready for fapcast: installs the packages, then configures and builds.
 # Idempotent: packages already present are not reinstalled; the build is configured again and
 # built incrementally.
-# Usage: scripts/setup.sh [--no-build] [--with-dlib] [--with-fuzz]    (env: BUILD_DIR=build,
-# BUILD_TYPE=Release, CMAKE_ARGS=...). --with-dlib adds dlib and its 68-point model, for the
+# Usage: scripts/setup.sh [--no-build] [--with-dlib] [--with-fuzz] [--with-valgrind]
+# (env: BUILD_DIR=build, BUILD_TYPE=Release, CMAKE_ARGS=...). --with-dlib adds dlib and its 68-point model, for the
 # eval_robustness_dlib comparison only (never a dependency of fapcast). --with-fuzz adds clang and
-# its libFuzzer runtime, for scripts/fuzz.sh only.
+# its libFuzzer runtime, for scripts/fuzz.sh only. --with-valgrind adds valgrind, for
+# tests/bench/render_work.sh only (instructions per player frame).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 build=1
 with_dlib=0
 with_fuzz=0
+with_valgrind=0
 for arg in "$@"; do
   case "$arg" in
     --no-build) build=0 ;;
     --with-dlib) with_dlib=1 ;;
     --with-fuzz) with_fuzz=1 ;;
-    *) echo "setup: error: unknown option '$arg' (expected --no-build, --with-dlib or --with-fuzz)" >&2
+    --with-valgrind) with_valgrind=1 ;;
+    *) echo "setup: error: unknown option '$arg' (expected --no-build, --with-dlib, --with-fuzz or --with-valgrind)" >&2
        exit 2 ;;
   esac
 done
@@ -36,6 +39,7 @@ command -v npm >/dev/null || packages+=(npm)
 ((with_dlib)) && packages+=(libdlib-dev libdlib-data)
 # libFuzzer's runtime is only a Recommends of clang's packages.
 ((with_fuzz)) && packages+=(clang libclang-rt-14-dev)
+((with_valgrind)) && packages+=(valgrind)
 
 missing=()
 for p in "${packages[@]}"; do

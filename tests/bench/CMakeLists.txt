@@ -38,3 +38,10 @@ target_link_libraries(bench_deform PRIVATE player::deform benchmark::benchmark f
 #     (run by tests/bench/security_cost.sh) ---
 add_executable(bench_security bench_security.cpp)
 target_link_libraries(bench_security PRIVATE fap::transport fap_warnings)
+
+# --- player render work: instructions per frame under callgrind (run by tests/bench/render_work.sh) ---
+add_executable(render_work render_work.cpp)
+target_link_libraries(render_work PRIVATE player::render player::deform player::clone
+                      opencv_imgcodecs CLI11::CLI11 fap_warnings)
+target_compile_definitions(render_work PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}"
+                           FAP_TEST_DATA="${FAP_TEST_DATA}")

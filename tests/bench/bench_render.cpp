@@ -10,43 +10,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
-#include "fap/fap_frame.hpp"
-#include "fap/texture_points.hpp"
-#include "player/clone.hpp"
-#include "player/deformer.hpp"
-#include "player/head_model.hpp"
-#include "player/offscreen_renderer.hpp"
-#include "player/render_lod.hpp"
+#include "render_scene.hpp"
 
 namespace {
-
-/// A talking-ish frame: jaw, lips, brows and a blink that change with `i`.
-fap::FapFrame frame_at(int i) {
-    fap::FapFrame f;
-    const double t = i * 0.2;
-    f.set(3, static_cast<std::int32_t>(200 + 200 * std::sin(t)));
-    f.set(4, static_cast<std::int32_t>(-80 * (1 + std::sin(t))));
-    f.set(5, static_cast<std::int32_t>(-150 * (1 + std::sin(t))));
-    f.set(31, static_cast<std::int32_t>(150 * std::sin(0.5 * t)));
-    f.set(32, static_cast<std::int32_t>(150 * std::sin(0.5 * t)));
-    f.set(19, i % 40 < 3 ? 1000 : 0);
-    f.set(20, i % 40 < 3 ? 1000 : 0);
-    f.set(48, static_cast<std::int32_t>(4000 * std::sin(0.3 * t)));
-    return f;
-}
-
-/// The clone of the astronaut photo (shared data), or nullopt when the data is absent.
-std::optional<player::Clone> astronaut_clone() {
-    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
-    if (photo.empty()) {
-        return std::nullopt;
-    }
-    return player::make_clone(player::make_default_head(), photo,
-                              fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
-}
 
 void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool clone = false) {
     setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
@@ -55,7 +23,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const int msaa = static_cast<int>(state.range(2));
     // The render LOD, as player_node draws the built-in head by default (never a clone).
     const bool lod = state.range(3) != 0;
-    const std::optional<player::Clone> person = clone ? astronaut_clone() : std::nullopt;
+    const std::optional<player::Clone> person = clone ? bench::astronaut_clone() : std::nullopt;
     if (clone && !person) {
         state.SkipWithError("no " FAP_SHARED_DATA "/faces/astronaut.png");
         return;
@@ -63,14 +31,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const player::FaceMesh head = person ? person->head : player::make_default_head();
     const player::Deformer deformer(head);
     player::OffscreenRenderer renderer(w, h, msaa);
-    renderer.set_mesh(head);
-    // As player_node draws: the still triangles (shoulders) once when they cover enough.
-    const player::DrawLists lists = player::split_still(
-            head, deformer, lod ? player::render_lod_indices(head, deformer) : head.indices);
-    renderer.set_draw_indices(lists.moving, lists.still);
-    if (person) {
-        renderer.set_texture(person->texture.binding());
-    }
+    bench::draw_as_player(renderer, head, deformer, lod, person);
     std::vector<float> pos(head.positions), nrm(head.normals);
     cv::Mat bgr;
     // llvmpipe compiles each shader variant at its first draw (tens of ms a program, once per
@@ -82,7 +43,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                     .count();
     for (int warm = 0; warm < 3; ++warm) {
-        deformer.apply(frame_at(warm), pos, nrm);
+        deformer.apply(bench::talking_frame(warm), pos, nrm);
         renderer.draw(pos, nrm);
     }
     int i = 0;
@@ -91,7 +52,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
     for (auto _ : state) {
         if (deform) {
-            deformer.apply(frame_at(i++), pos, nrm);
+            deformer.apply(bench::talking_frame(i++), pos, nrm);
         }
         renderer.draw(pos, nrm);
         if (readback_bgr) {
