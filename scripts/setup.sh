@@ -4,10 +4,10 @@
 # Idempotent: packages already present are not reinstalled; the build is configured again and
 # built incrementally.
 # Usage: scripts/setup.sh [--no-build] [--with-dlib] [--with-fuzz] [--with-valgrind]
-# (env: BUILD_DIR=build, BUILD_TYPE=Release, CMAKE_ARGS=...). --with-dlib adds dlib and its 68-point model, for the
-# eval_robustness_dlib comparison only (never a dependency of fapcast). --with-fuzz adds clang and
-# its libFuzzer runtime, for scripts/fuzz.sh only. --with-valgrind adds valgrind, for
-# tests/bench/render_work.sh only (instructions per player frame).
+# (env: BUILD_DIR=build, BUILD_TYPE=Release, CMAKE_ARGS=...). --with-dlib adds dlib and its
+# 68-point model, for the eval_robustness_dlib comparison only (never a dependency of fapcast).
+# --with-fuzz adds clang and its libFuzzer runtime, for scripts/fuzz.sh only. --with-valgrind adds
+# valgrind, for tests/bench/render_work.sh only (instructions per player frame).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

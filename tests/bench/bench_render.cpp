@@ -7,7 +7,6 @@
 #include <time.h>
 
 #include <chrono>
-#include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
 #include <optional>

@@ -19,12 +19,17 @@ struct Scene {
     cv::Mat bgr;
 };
 
-/// Frames first .. first + count - 1 of the animation. Not inlined: the script counts inside it.
+/// Frame `i` of the animation: deform, draw, BGR readback.
+void draw_frame(Scene& s, int i) {
+    s.deformer.apply(bench::talking_frame(i), s.positions, s.normals);
+    s.renderer.draw(s.positions, s.normals);
+    s.renderer.read_bgr(s.bgr);
+}
+
+/// Frames first .. first + count - 1. Not inlined: the script counts inside it.
 [[gnu::noinline]] void draw_frames(Scene& s, int first, int count) {
     for (int i = first; i < first + count; ++i) {
-        s.deformer.apply(bench::talking_frame(i), s.positions, s.normals);
-        s.renderer.draw(s.positions, s.normals);
-        s.renderer.read_bgr(s.bgr);
+        draw_frame(s, i);
     }
 }
 
@@ -68,8 +73,7 @@ int main(int argc, char** argv) {
     Scene scene{deformer, renderer, head.positions, head.normals, {}};
     constexpr int kWarmUp = 4;
     for (int i = 0; i < kWarmUp; ++i) {
-        deformer.apply(bench::talking_frame(i), scene.positions, scene.normals);
-        renderer.draw(scene.positions, scene.normals);
+        draw_frame(scene, i);
     }
     draw_frames(scene, kWarmUp, frames);
     std::printf("%zu triangles drawn a frame\n", renderer.drawn_triangle_count());
