@@ -33,8 +33,11 @@ const std::vector<Degradation>& degradations() {
              "low-bit-rate H.264: libx264 at 64 kbit/s, constant rate, one intra frame every "
              "10 s, no B frames"},
             {"noise", K::Noise, "sensor noise: Gaussian, sigma 10 gray levels, fixed seed"},
-            {"large", K::Scale, "face twice as large: frame upscaled 2x (720x576, bilinear)"},
-            {"small", K::Scale, "face at 2/3 size: frame downscaled (240x192, area)"},
+            {"large", K::Scale, "face twice as large: frame upscaled 2x (720x576, bilinear)", 2.0},
+            {"near", K::Scale,
+             "face 1.3x as large: frame upscaled (468x374, bilinear; franck's IOD 57 -> 74 px)",
+             1.3},
+            {"small", K::Scale, "face at 2/3 size: frame downscaled (240x192, area)", 2.0 / 3.0},
             {"roll8", K::Roll,
              "head roll: frame rotated 8 degrees counter-clockwise about the face centre"},
             {"absence", K::Absence,
@@ -143,7 +146,7 @@ FrameDegrader::FrameDegrader(const Degradation& d, cv::Size source_size, cv::Poi
     : kind_(d.kind), size_(source_size), rng_(0x5eed) {
     switch (kind_) {
         case DegradationKind::Scale: {
-            const double s = d.name == "large" ? 2.0 : 2.0 / 3.0;
+            const double s = d.scale;
             size_ = cv::Size(static_cast<int>(std::lround(source_size.width * s)),
                              static_cast<int>(std::lround(source_size.height * s)));
             // cv::resize maps pixel centres: x' + 0.5 = s (x + 0.5).

@@ -17,6 +17,7 @@ struct Degradation {
     std::string name;  ///< "dim", ...: the name on the command line and in the tables
     DegradationKind kind;
     std::string what;  ///< the settings, in words
+    double scale = 1;  ///< Scale: the frame's (and the face's) size against the source
 };
 
 /// The conditions, in table order. Each is at least as hard as issue 8's table says.

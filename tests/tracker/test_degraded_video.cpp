@@ -39,7 +39,7 @@ cv::Mat test_frame(int i) {
 
 TEST(DegradedVideo, geometric_conditions_map_points_as_they_move_pixels) {
     const std::vector<cv::Point2f> spots{{100, 80}, {260, 200}, {170, 150}};
-    for (const char* name : {"large", "small", "roll8", "clean"}) {
+    for (const char* name : {"large", "near", "small", "roll8", "clean"}) {
         for (const cv::Point2f& spot : spots) {
             FrameDegrader d(named(name), kSize, kFaceCentre);
             cv::Mat f = cv::Mat::zeros(kSize, CV_8UC1);
@@ -58,6 +58,7 @@ TEST(DegradedVideo, geometric_conditions_map_points_as_they_move_pixels) {
         }
     }
     EXPECT_EQ(FrameDegrader(named("large"), kSize, kFaceCentre).size(), cv::Size(720, 576));
+    EXPECT_EQ(FrameDegrader(named("near"), kSize, kFaceCentre).size(), cv::Size(468, 374));
     EXPECT_EQ(FrameDegrader(named("small"), kSize, kFaceCentre).size(), cv::Size(240, 192));
 }
 

@@ -77,7 +77,7 @@ using detail::P;
 // Inter-ocular distance (px) the stages are tuned at, and the range tracked without resampling.
 constexpr float kCanonicalIod = 55.0f;
 constexpr float kMinNativeIod = 45.0f;
-constexpr float kMaxNativeIod = 80.0f;
+constexpr float kMaxNativeIod = 70.0f;
 // Face-region similarity to the init face (FaceSignature) below which the face is not there,
 // and above which a candidate found while lost is taken as the face; candidates tried per frame.
 constexpr float kPresentSimilarity = 0.25f;
