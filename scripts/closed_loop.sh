@@ -6,6 +6,8 @@
 # The clone's face comes from frame 0 of the demo clip (scripts/fetch_media.sh; CLIP=FILE uses
 # that video instead). COMPARE_ARGS are passed to compare_fap (e.g. its --require checks, whose
 # miss makes this script exit 3); PLAYER_ARGS are passed to player_node (e.g. --full-mesh).
+# The tracker is told the render's focal length (player_node's camera_focal_px), as a sender whose
+# camera is known; FOCAL=0 gives it its default instead (the frame's width, a webcam's).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,9 +28,12 @@ clip=${CLIP:-$(scripts/fetch_media.sh)}
 # 2. Render the reference animation on the clone.
 "$bin/player_node" --fap "$fap" --out "$out/render.mp4" --size "${SIZE:-360x288}" \
   --texture "$out/face_neutral.png" --texture-points "$out/face.json" --no-progress \
-  ${PLAYER_ARGS:-}
+  --stats-json "$out/render_stats.json" ${PLAYER_ARGS:-}
+focal=$(sed -n 's/.*"camera_focal_px": *\([0-9.]*\).*/\1/p' "$out/render_stats.json")
+[ -n "$focal" ] || { echo "closed_loop: error: no camera_focal_px in $out/render_stats.json" >&2; exit 1; }
 # 3. Track the render; its first frame is the tracker's neutral.
-"$bin/tracker_node" --input "$out/render.mp4" --auto-init --fap-out "$out/recovered.fap" \
+"$bin/tracker_node" --input "$out/render.mp4" --auto-init --focal "${FOCAL:-$focal}" \
+  --fap-out "$out/recovered.fap" \
   --track-out "$out/recovered.csv" --overlay "$out/render_overlay.mp4" --log-level warn
 # 4. Compare, with each file's first frame as its baseline.
 "$bin/compare_fap" "$fap" "$out/recovered.fap" --baseline-first --per-fap \

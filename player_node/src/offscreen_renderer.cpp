@@ -855,6 +855,11 @@ std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) c
 
 std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
 
+double OffscreenRenderer::focal_length_px() const {
+    const double half_fov = gl_->camera.fov_y_deg * std::numbers::pi / 360.0;
+    return 0.5 * height_ / std::tan(half_fov);
+}
+
 std::size_t OffscreenRenderer::drawn_triangle_count() const {
     return static_cast<std::size_t>(gl_->moving.count() + gl_->still.count()) / 3;
 }

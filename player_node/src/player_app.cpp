@@ -152,6 +152,9 @@ std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
     j["render_fps"] = s.render_fps;
     j["wall_s"] = s.wall_s;
     j["fps"] = s.fps;
+    if (s.camera_focal_px > 0) {
+        j["camera_focal_px"] = s.camera_focal_px;
+    }
     const char* lp = std::getenv("LP_NUM_THREADS");
     j["lp_num_threads"] = lp != nullptr ? nlohmann::ordered_json(lp) : nlohmann::ordered_json();
     return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
@@ -265,8 +268,8 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
         frame_ms.push_back(detail::ms_since(t0));
         progress.update(++done);
     }
-    const RenderStats s =
-            detail::summarise(render_ms, frame_ms, detail::ms_since(t_start) / 1000.0);
+    RenderStats s = detail::summarise(render_ms, frame_ms, detail::ms_since(t_start) / 1000.0);
+    s.camera_focal_px = renderer->focal_length_px();
     // Both outputs are complete before either is renamed, so a failure of one leaves neither.
     stats_out.finish(s);
     sink->commit();

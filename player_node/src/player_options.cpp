@@ -89,8 +89,10 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--export-model", export_model,
                    "Write the built-in head as glTF (.glb/.gltf) and exit");
     app.add_option("--stats-json", stats,
-                   "Write frames, render ms per frame (median, p99) and fps as JSON; live also "
-                   "samples, losses and resyncs per face and the latency to the pixel");
+                   "Write frames, render ms per frame (median, p99) and fps as JSON; offline also "
+                   "the camera's focal length in pixels (camera_focal_px, for tracker_node "
+                   "--focal), live the samples, losses and resyncs per face and the latency to "
+                   "the pixel");
     app.add_option("--fps", fps, "Video frame rate (default: the .fap file's)");
     app.add_option("--texture", texture, "Clone mode: frontal photo of the face to wear");
     app.add_option("--texture-points", points,

@@ -84,6 +84,7 @@ public:
     }
     [[nodiscard]] int width() const override { return inner_.width(); }
     [[nodiscard]] int height() const override { return inner_.height(); }
+    [[nodiscard]] double focal_length_px() const override { return inner_.focal_length_px(); }
 
 private:
     RenderLog& log_;

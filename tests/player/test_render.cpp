@@ -8,7 +8,9 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
+#include "player/null_renderer.hpp"
 #include "player/offscreen_renderer.hpp"
 #include "render_test_util.hpp"
 
@@ -106,6 +108,24 @@ TEST(OffscreenRenderer, frames_the_head_in_the_centre) {
     EXPECT_LT(stats.bbox.height, 96);
     // Corners show the background.
     EXPECT_FALSE(render_test::is_skin(img.at<cv::Vec3b>(0, 0)));
+}
+
+// A pinhole maps a sideways step dx at view depth d to f dx / d pixels; two depths give d and f.
+TEST(OffscreenRenderer, focal_length_is_the_one_its_projection_uses) {
+    const ToyFace f = make_toy_face();
+    for (const auto& [w, h] : {std::pair{96, 96}, std::pair{320, 240}}) {
+        player::OffscreenRenderer r(w, h);
+        r.set_mesh(f.mesh);
+        constexpr float dx = 0.01f, dz = 0.05f;  // the camera looks down -z, level
+        const auto step = [&r](float z) {
+            return r.project({dx, 0.f, z})[0] - r.project({0.f, 0.f, z})[0];
+        };
+        const double near = step(dz), far = step(0.f);  // the nearer point moves more
+        const double depth_far = dz / (1.0 - far / near);
+        EXPECT_NEAR(far * depth_far / dx, r.focal_length_px(), 1e-3 * r.focal_length_px())
+                << w << "x" << h;
+    }
+    EXPECT_EQ(player::NullRenderer(64, 64).focal_length_px(), 0);
 }
 
 TEST(OffscreenRenderer, rgba_is_bottom_up_and_bgr_top_down) {

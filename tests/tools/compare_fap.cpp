@@ -5,6 +5,8 @@
 // FAPs masked in both frames of a pair count. --baseline-first subtracts each file's first-frame
 // value, for a candidate whose neutral is the reference's first frame (a tracker run on a render).
 // --require FAP:corr>=X / FAP:mae<=X makes it a check: exit 3 naming each figure that misses.
+// --where FAP<=X / FAP>=X keeps only the pairs whose reference frame has that FAP within X (after
+// the baseline), e.g. the frames of a known animation with the head level or raised.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
@@ -15,6 +17,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "fap/error.hpp"
@@ -72,6 +76,28 @@ nlohmann::ordered_json to_json(const Figures& f) {
             {"mean_cand", num(f.mean_b)}};
 }
 
+// The FAP number s[0, end) and the limit after `limit_at` of a --require or --where spec; throws
+// `bad` unless both parse whole (a FAP of 3..68, a finite number).
+template <typename Bad>
+std::pair<int, double> parse_fap_and_limit(const std::string& s, std::size_t end,
+                                           std::size_t limit_at, const Bad& bad) {
+    try {
+        std::size_t used = 0;
+        const int fap = std::stoi(s.substr(0, end), &used);
+        if (used != end || fap < 3 || fap > fap::kNumFaps) {
+            throw bad();
+        }
+        const std::string num = s.substr(limit_at);
+        const double limit = std::stod(num, &used);
+        if (used != num.size() || !std::isfinite(limit)) {
+            throw bad();
+        }
+        return {fap, limit};
+    } catch (const std::logic_error&) {
+        throw bad();
+    }
+}
+
 // One --require: "49:corr>=0.9" or "49:mae<=5236" (mae in the FAP's units).
 struct Requirement {
     int fap = 0;
@@ -91,31 +117,43 @@ Requirement parse_requirement(const std::string& s) {
     if (colon == std::string::npos) {
         throw bad();
     }
-    try {
-        std::size_t used = 0;
-        r.fap = std::stoi(s.substr(0, colon), &used);
-        if (used != colon || r.fap < 3 || r.fap > fap::kNumFaps) {
-            throw bad();
-        }
-        const std::string rest = s.substr(colon + 1);
-        std::string num;
-        if (rest.rfind("corr>=", 0) == 0) {
-            r.corr = true;
-            num = rest.substr(6);
-        } else if (rest.rfind("mae<=", 0) == 0) {
-            r.corr = false;
-            num = rest.substr(5);
-        } else {
-            throw bad();
-        }
-        r.limit = std::stod(num, &used);
-        if (used != num.size() || !std::isfinite(r.limit)) {
-            throw bad();
-        }
-    } catch (const std::logic_error&) {
+    const std::string rest = s.substr(colon + 1);
+    if (rest.rfind("corr>=", 0) == 0) {
+        r.corr = true;
+    } else if (rest.rfind("mae<=", 0) == 0) {
+        r.corr = false;
+    } else {
         throw bad();
     }
+    std::tie(r.fap, r.limit) = parse_fap_and_limit(s, colon, colon + (r.corr ? 7 : 6), bad);
     return r;
+}
+
+// One --where: "48<=8727" or "48>=8728" on the reference frame's value (after the baseline).
+struct Condition {
+    int fap = 0;
+    bool at_most = true;  // else at least
+    double limit = 0;
+    std::string text;
+
+    [[nodiscard]] bool holds(double v) const { return at_most ? v <= limit : v >= limit; }
+};
+
+Condition parse_condition(const std::string& s) {
+    Condition c;
+    c.text = s;
+    const auto op = s.find_first_of("<>");
+    const auto bad = [&] {
+        return fap::UsageError("--where '" + s +
+                               "': expected FAP<=X or FAP>=X, e.g. 48<=8727 (the reference's "
+                               "value, in the FAP's units)");
+    };
+    if (op == std::string::npos || op + 1 >= s.size() || s[op + 1] != '=') {
+        throw bad();
+    }
+    c.at_most = s[op] == '<';
+    std::tie(c.fap, c.limit) = parse_fap_and_limit(s, op, op + 2, bad);
+    return c;
 }
 
 }  // namespace
@@ -136,7 +174,11 @@ int main(int argc, char** argv) {
                  "Subtract each file's first-frame value (candidate neutral = reference frame 0)");
     app.add_flag("--per-fap", per_fap, "Also print one row per FAP");
     app.add_option("--json", json_path, "Also write the figures as JSON");
-    std::vector<std::string> require_specs;
+    std::vector<std::string> require_specs, where_specs;
+    app.add_option("--where", where_specs,
+                   "Only the frames whose reference has FAP<=X or FAP>=X (after the baseline), "
+                   "e.g. 48<=8727 for a head pitched down by 5 degrees at most; repeatable, all "
+                   "must hold (a frame without that FAP is left out)");
     app.add_option("--require", require_specs,
                    "A figure that must be met, FAP:corr>=X or FAP:mae<=X (mae in the FAP's units); "
                    "repeatable. Any miss (or a FAP with no pairs) exits 3");
@@ -146,9 +188,13 @@ int main(int argc, char** argv) {
         return app.exit(e);
     }
     std::vector<Requirement> requirements;
+    std::vector<Condition> conditions;
     try {
         for (const std::string& spec : require_specs) {
             requirements.push_back(parse_requirement(spec));
+        }
+        for (const std::string& spec : where_specs) {
+            conditions.push_back(parse_condition(spec));
         }
     } catch (const fap::UsageError& e) {
         std::cerr << "compare_fap: usage error: " << e.what() << '\n';
@@ -173,9 +219,19 @@ int main(int argc, char** argv) {
             }
         }
         std::array<Pairs, fap::kNumFaps + 1> per;
+        std::size_t kept = 0;
         for (std::size_t i = 0; i < n; ++i) {
             const fap::FapFrame& a = ref.frames[i + static_cast<std::size_t>(offset)];
             const fap::FapFrame& b = cand.frames[i];
+            const bool selected =
+                    std::all_of(conditions.begin(), conditions.end(), [&](const Condition& c) {
+                        return a.has(c.fap) &&
+                               c.holds(a.value(c.fap) - base_ref[static_cast<std::size_t>(c.fap)]);
+                    });
+            if (!selected) {
+                continue;
+            }
+            ++kept;
             for (int k = 3; k <= fap::kNumFaps; ++k) {
                 if (a.has(k) && b.has(k)) {
                     const auto ku = static_cast<std::size_t>(k);
@@ -190,9 +246,18 @@ int main(int argc, char** argv) {
         out["frames_paired"] = n;
         out["offset"] = offset;
         out["baseline_first"] = baseline_first;
+        out["where"] = where_specs;
+        out["frames_kept"] = kept;
         std::printf("%zu frames paired (reference %zu, candidate %zu, offset %d%s)\n", n,
                     ref.frames.size(), cand.frames.size(), offset,
                     baseline_first ? ", first-frame baseline removed" : "");
+        if (!conditions.empty()) {
+            std::string all;
+            for (const std::string& w : where_specs) {
+                all += (all.empty() ? "" : " and ") + w;
+            }
+            std::printf("%zu of them where %s\n", kept, all.c_str());
+        }
         std::printf("%-6s %-8s %8s %7s %9s %9s %9s\n", "group", "faps", "pairs", "corr", "mae_fapu",
                     "mean_ref", "mean_cand");
         for (int g = 2; g <= fap::kNumFapGroups; ++g) {

@@ -27,7 +27,8 @@ target_include_directories(test_head_pose PRIVATE ${PROJECT_SOURCE_DIR}/tracker_
 target_link_libraries(test_head_pose PRIVATE tracker::core fap::core GTest::gtest_main fap_warnings)
 gtest_discover_tests(test_head_pose PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
 # --- closed_loop.head_pose: a known head-pose animation rendered on the clone, tracked back, and
-# FAPs 48/49/50/23/24 checked against thresholds (scripts/closed_loop_head_pose.sh; ~15 s) ---
+# FAPs 48/49/50/23/24 and 3 (head level or raised) checked against thresholds
+# (scripts/closed_loop_head_pose.sh; ~15 s) ---
 add_test(NAME closed_loop.head_pose
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/closed_loop_head_pose.sh
                  ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_head_pose)

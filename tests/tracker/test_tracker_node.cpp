@@ -979,6 +979,39 @@ TEST(CompareFap, correlation_and_error_of_known_files) {
     EXPECT_EQ(j["groups"]["4"]["n"], 0);
 }
 
+TEST(CompareFap, where_keeps_the_frames_whose_reference_meets_it) {
+    TempDir dir;
+    fap::FapAnimation a, b;
+    for (int i = 0; i < 6; ++i) {
+        fap::FapFrame fa, fb;
+        fa.frame_number = fb.frame_number = static_cast<std::uint32_t>(i);
+        fa.set(48, 10 * i);  // head pitch 0..50: the last two frames are beyond 30
+        fa.set(3, 100 * i);
+        fb.set(3, i < 4 ? 50 * i : -500);  // right while the pitch is at most 30
+        a.frames.push_back(fa);
+        b.frames.push_back(fb);
+    }
+    fap::write_fap_file(dir / "a.fap", a);
+    fap::write_fap_file(dir / "b.fap", b);
+    const std::string fa = (dir / "a.fap").string(), fb = (dir / "b.fap").string();
+    const auto all = run(COMPARE_FAP_PATH, {fa, fb, "--require", "3:corr>=0.9"});
+    EXPECT_EQ(all.code, 3) << all.output;
+    const auto level = run(COMPARE_FAP_PATH, {fa, fb, "--where", "48<=30", "--require",
+                                              "3:corr>=0.9", "--json", (dir / "c.json").string()});
+    ASSERT_EQ(level.code, 0) << level.output;
+    const auto j = read_json(dir / "c.json");
+    EXPECT_EQ(j["frames_paired"], 6);
+    EXPECT_EQ(j["frames_kept"], 4);
+    EXPECT_NEAR(j["faps"]["3"]["corr"].get<double>(), 1, 1e-9);
+    const auto high = run(COMPARE_FAP_PATH,
+                          {fa, fb, "--where", "48>=40", "--json", (dir / "d.json").string()});
+    ASSERT_EQ(high.code, 0) << high.output;
+    EXPECT_EQ(read_json(dir / "d.json")["frames_kept"], 2);
+    const auto bad = run(COMPARE_FAP_PATH, {fa, fb, "--where", "48=30"});
+    EXPECT_EQ(bad.code, 2) << bad.output;
+    EXPECT_NE(bad.output.find("48=30"), std::string::npos) << bad.output;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Real data (skipped without /work/shared/data)
 // ---------------------------------------------------------------------------------------------

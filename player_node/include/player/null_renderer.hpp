@@ -25,6 +25,7 @@ public:
 
     [[nodiscard]] int width() const override { return width_; }
     [[nodiscard]] int height() const override { return height_; }
+    [[nodiscard]] double focal_length_px() const override { return 0; }
     [[nodiscard]] int draws() const { return draws_; }
     [[nodiscard]] std::size_t vertex_count() const { return vertex_count_; }
 

@@ -77,6 +77,7 @@ public:
 
     [[nodiscard]] int width() const override { return width_; }
     [[nodiscard]] int height() const override { return height_; }
+    [[nodiscard]] double focal_length_px() const override;
 
 private:
     struct Gl;

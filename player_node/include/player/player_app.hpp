@@ -81,6 +81,7 @@ struct RenderStats {
     double wall_s = 0;           ///< whole loop
     double fps = 0;              ///< frames / wall_s
     double render_fps = 0;       ///< 1000 / mean render time
+    double camera_focal_px = 0;  ///< offline: the render's focal length (0: no camera)
 };
 
 /// Runs the mode the options select (export the model, render --fap to --out, or --live: render

@@ -45,6 +45,9 @@ public:
 
     [[nodiscard]] virtual int width() const = 0;
     [[nodiscard]] virtual int height() const = 0;
+    /// The camera's focal length in pixels (a pinhole's f): what a tracker that reads these
+    /// images as a camera's needs to know (tracker_node --focal); 0 for a backend without one.
+    [[nodiscard]] virtual double focal_length_px() const = 0;
 
 protected:
     // The contract every backend checks, with the same messages (FAP_REQUIRE).
