@@ -156,6 +156,14 @@ void apply_clone_tones(Look& look, const CloneTexture& texture) {
     }
     look.parts[static_cast<std::size_t>(Part::Hair)].color = texture.hair_rgb;
     look.parts[static_cast<std::size_t>(Part::Clothes)].color = texture.clothes_rgb;
+    // The sockets' back: the person's skin in shadow, as the default's is the default skin's.
+    const auto& dflt = default_look().parts;
+    auto& socket = look.parts[static_cast<std::size_t>(Part::EyeSockets)].color;
+    for (std::size_t c = 0; c < 3; ++c) {
+        socket[c] = texture.skin_rgb[c] *
+                    dflt[static_cast<std::size_t>(Part::EyeSockets)].color[c] /
+                    dflt[static_cast<std::size_t>(Part::Skin)].color[c];
+    }
 }
 
 }  // namespace player

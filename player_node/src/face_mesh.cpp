@@ -11,7 +11,7 @@ constexpr std::array<std::string_view, kNumParts> kPartNames = {
         "Skin",          "Lips",         "MouthInside",   "UpperTeeth",   "LowerTeeth",
         "Tongue",        "LeftEyeWhite", "RightEyeWhite", "LeftIris",     "RightIris",
         "LeftPupil",     "RightPupil",   "UpperLeftLid",  "LowerLeftLid", "UpperRightLid",
-        "LowerRightLid", "Brow",         "Hair",          "Clothes"};
+        "LowerRightLid", "Brow",         "Hair",          "Clothes",      "EyeSockets"};
 
 }  // namespace
 

@@ -846,6 +846,33 @@ void build_shoulders(Builder& b) {
     }
 }
 
+/// The back of the eye sockets: a head turned 15-30° looks through a corner of an eye slit
+/// (which lies well in front of the eyeball, the inner one 24 mm from its centre) past the
+/// eyeball into the head, where only the skin's culled back is. A plate behind each eyeball,
+/// through its centre and facing forward, closes that view; nothing else ever shows it.
+void build_eye_socket(Builder& b, P3 centre) {
+    constexpr double kNasal = 0.030, kTemporal = 0.017, kHalfHeight = 0.013;  // m from the centre
+    constexpr int kCols = 6, kRows = 3;
+    const double dir = centre.x > 0 ? 1.0 : -1.0;  // +x is temporal for the left eye
+    std::vector<std::uint32_t> ids;
+    for (int r = 0; r <= kRows; ++r) {
+        for (int c = 0; c <= kCols; ++c) {
+            const double x = centre.x + dir * (-kNasal + (kNasal + kTemporal) * c / kCols);
+            const double y = centre.y - kHalfHeight + 2 * kHalfHeight * r / kRows;
+            ids.push_back(b.add({x, y, centre.z}, Part::EyeSockets));
+        }
+    }
+    const auto id = [&](int r, int c) {
+        return ids[static_cast<std::size_t>(r * (kCols + 1) + c)];
+    };
+    for (int r = 0; r < kRows; ++r) {
+        for (int c = 0; c < kCols; ++c) {
+            b.tri_facing(id(r, c), id(r + 1, c), id(r, c + 1), {0, 0, 1});
+            b.tri_facing(id(r + 1, c), id(r + 1, c + 1), id(r, c + 1), {0, 0, 1});
+        }
+    }
+}
+
 FaceMesh build_head() {
     Builder b;
     const Eyes eyes = make_eyes();
@@ -1081,6 +1108,7 @@ FaceMesh build_head() {
         add_band(b, c, kEyeRadius, a_pupil, a_iris, 2, 20, left ? Part::LeftIris : Part::RightIris);
         add_band(b, c, kEyeRadius, a_iris, kPi * 0.62, 6, 20,
                  left ? Part::LeftEyeWhite : Part::RightEyeWhite);
+        build_eye_socket(b, c);
     }
     build_ear(b, true);
     build_ear(b, false);

@@ -30,6 +30,7 @@ Look default_look() {
     set(Part::Brow, {0.30f, 0.21f, 0.15f}, 0.02f, 8.f);
     set(Part::Hair, {0.24f, 0.16f, 0.10f}, 0.12f, 20.f);
     set(Part::Clothes, {0.22f, 0.26f, 0.33f}, 0.03f, 8.f);
+    set(Part::EyeSockets, {0.45f, 0.26f, 0.25f}, 0.0f, 8.f);  // skin in shadow
     return l;
 }
 

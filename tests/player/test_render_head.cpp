@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "fap/fap_frame.hpp"
 #include "player/deformer.hpp"
@@ -73,6 +74,43 @@ TEST_F(RenderHead, neutral_face_is_centred_and_skin_coloured) {
     EXPECT_GT(left.x, 80);
     EXPECT_LT(right.x, 80);
     EXPECT_NEAR(left.y, right.y, 1);
+}
+
+// A head turned 15-30° looks through the inner corner of an eye slit, 24 mm in front of the
+// eyeball's centre, past the eyeball into the head: the eye sockets' back must be there, not the
+// background.
+TEST_F(RenderHead, a_turned_head_shows_no_background_through_the_eye_corners) {
+    player::OffscreenRenderer r(640, 480);
+    r.set_mesh(*head_);
+    for (const int yaw_deg : {-30, -20, 20, 30}) {
+        fap::FapFrame f;
+        f.set(49, yaw_deg * 1745);
+        std::vector<float> pos(head_->positions.size()), nrm(head_->positions.size());
+        deformer_->apply(f, pos, nrm);
+        r.draw(pos, nrm);
+        cv::Mat img;
+        r.read_bgr(img);
+        const cv::Vec3b background = img.at<cv::Vec3b>(0, 0);
+        const auto is_background = [&background](const cv::Vec3b& c) {
+            return std::abs(c[0] - background[0]) + std::abs(c[1] - background[1]) +
+                           std::abs(c[2] - background[2]) <
+                   12;
+        };
+        // The nearer eye's inner corner: the left eye's (3.11) when the head turns to its right.
+        const char* corner = yaw_deg < 0 ? "3.11" : "3.12";
+        const auto v = static_cast<std::size_t>(head_->vertex_of(fap::fp(corner)));
+        const auto px = r.project({pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]});
+        const cv::Rect box =
+                cv::Rect(static_cast<int>(px[0]) - 10, static_cast<int>(px[1]) - 8, 21, 17) &
+                cv::Rect(0, 0, img.cols, img.rows);
+        int seen = 0;
+        for (int y = box.y; y < box.br().y; ++y) {
+            for (int x = box.x; x < box.br().x; ++x) {
+                seen += is_background(img.at<cv::Vec3b>(y, x)) ? 1 : 0;
+            }
+        }
+        EXPECT_EQ(seen, 0) << "yaw " << yaw_deg << "°, corner " << corner;
+    }
 }
 
 TEST_F(RenderHead, opening_the_jaw_darkens_the_mouth) {

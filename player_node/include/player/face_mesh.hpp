@@ -36,9 +36,10 @@ enum class Part : std::uint8_t {
     LowerRightLid,
     Brow,
     Hair,
-    Clothes,  ///< shoulders and chest: never moved by a FAP
+    Clothes,     ///< shoulders and chest: never moved by a FAP
+    EyeSockets,  ///< the back of the eye sockets, seen only through the slits: moved by the head
 };
-inline constexpr int kNumParts = 19;
+inline constexpr int kNumParts = 20;
 
 /// A named blend shape: per-vertex position deltas (same vertex count as the mesh).
 struct MorphTarget {
