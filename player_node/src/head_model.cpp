@@ -224,7 +224,11 @@ std::array<float, 2> detail_fields(P3 p) {
     return {static_cast<float>(std::clamp(hair, -1.0, 2.0)),
             static_cast<float>(std::clamp(brow, -1.0, 2.0))};
 }
-constexpr int kSkinColumns = 76;
+// Skin columns round the head, and the layout whose eye and mouth columns they keep
+// (make_skin_columns); face rows (brow to chin), radians apart.
+constexpr int kSkinColumns = 52;
+constexpr int kShapedOnColumns = 76;
+constexpr double kFaceRowStep = 0.030;
 
 struct Builder {
     FaceMesh mesh;
@@ -335,6 +339,44 @@ int nearest_column(const std::vector<double>& phi, double row_theta, double x) {
     return best;
 }
 
+// The skin's columns: kSkinColumns spread by make_columns, except that the columns of the eye
+// slits' corners and centres and of the mouth's inner and outer corners and centre are those of
+// the 76-column layout the slits, lids and lips were shaped on: their feature points stay where
+// they were when the face had 76 columns (14.3k triangles), at three quarters of the triangles.
+std::vector<double> make_skin_columns(double th_eye, double th_mouth) {
+    const std::vector<double> shaped_on = make_columns(kShapedOnColumns);
+    std::vector<double> phi;
+    const auto keep = [&](int c) { phi.push_back(shaped_on[static_cast<std::size_t>(c)]); };
+    for (const double sx : {1.0, -1.0}) {
+        for (const double x :
+             {sx * kEyeX - kEyeHalfWidth, sx * kEyeX, sx * kEyeX + kEyeHalfWidth}) {
+            keep(nearest_column(shaped_on, th_eye, x));
+        }
+    }
+    const int mouth_a = nearest_column(shaped_on, th_mouth, -kMouthCorner);
+    const int mouth_b = nearest_column(shaped_on, th_mouth, kMouthCorner);
+    for (const int c :
+         {mouth_a - 1, mouth_a, nearest_column(shaped_on, th_mouth, 0.0), mouth_b, mouth_b + 1}) {
+        keep(c);
+    }
+    const std::size_t kept = phi.size();
+    // A spread column within half its spacing of a kept one would make a sliver strip.
+    const std::vector<double> spread = make_columns(kSkinColumns);
+    for (std::size_t i = 0; i < spread.size(); ++i) {
+        const double half = 0.5 * (i + 1 < spread.size() ? spread[i + 1] - spread[i]
+                                                         : spread[i] - spread[i - 1]);
+        const bool near_kept =
+                std::any_of(phi.begin(), phi.begin() + static_cast<std::ptrdiff_t>(kept),
+                            [&](double k) { return std::abs(k - spread[i]) < half; });
+        if (!near_kept) {
+            phi.push_back(spread[i]);
+        }
+    }
+    std::sort(phi.begin(), phi.end());
+    phi.erase(std::unique(phi.begin(), phi.end()), phi.end());  // a column kept twice: no strip
+    return phi;
+}
+
 double falloff(double t) {  // 1 at 0, 0 at 1, flat at both ends
     t = clamp01(t);
     return (1 - t) * (1 - t) * (1 + 2 * t);
@@ -408,10 +450,10 @@ P3 skin_point(const SkinGrid& g, const Eyes& eyes, int col, double theta, double
 
 SkinGrid build_skin(Builder& b, const Eyes& eyes) {
     SkinGrid g;
-    g.phi = make_columns(kSkinColumns);
     const double phi_eye = std::atan2(kEyeX, 0.08);
     const double th_eye = theta_for_height(phi_eye, kEyeY);
     const double th_mouth = theta_for_height(0.0, kMouthY);
+    g.phi = make_skin_columns(th_eye, th_mouth);
     const double th_brow = theta_for_height(0.0, 0.075);
     const double th_chin = theta_for_height(0.0, -0.095);
     // Face rows are fine only on the front columns; every third of them (and the crown and neck
@@ -419,11 +461,11 @@ SkinGrid build_skin(Builder& b, const Eyes& eyes) {
     std::vector<double> rows{kPi / 2};
     append_segment(rows, kPi / 2, th_brow, 0.12);
     const std::size_t first_face = rows.size();
-    append_segment(rows, th_brow, th_eye, 0.026);
+    append_segment(rows, th_brow, th_eye, kFaceRowStep);
     g.eye_row = static_cast<int>(rows.size()) - 1;
-    append_segment(rows, th_eye, th_mouth, 0.026);
+    append_segment(rows, th_eye, th_mouth, kFaceRowStep);
     g.mouth_row = static_cast<int>(rows.size()) - 1;
-    append_segment(rows, th_mouth, th_chin, 0.026);
+    append_segment(rows, th_mouth, th_chin, kFaceRowStep);
     const std::size_t last_face = rows.size() - 1;
     append_segment(rows, th_chin, -kPi / 2 + 0.05, 0.12);
     rows.push_back(-kPi / 2);
