@@ -134,14 +134,12 @@ struct Condition {
     int fap = 0;
     bool at_most = true;  // else at least
     double limit = 0;
-    std::string text;
 
     [[nodiscard]] bool holds(double v) const { return at_most ? v <= limit : v >= limit; }
 };
 
 Condition parse_condition(const std::string& s) {
     Condition c;
-    c.text = s;
     const auto op = s.find_first_of("<>");
     const auto bad = [&] {
         return fap::UsageError("--where '" + s +
