@@ -243,6 +243,50 @@ GLuint link_program(const char* vertex_main, const char* fragment, const char* d
 
 GLsizeiptr bytes(std::size_t n, std::size_t elem) { return static_cast<GLsizeiptr>(n * elem); }
 
+/// Photo texels a picture pixel, the median over the pixels of the neutral head's front-facing
+/// triangles that the photo covers whole (weight 1 at each vertex), with `project` giving a point's
+/// pixel (y down); 0 when there are none.
+template <typename Project>
+double photo_texels_per_pixel(std::span<const float> positions, std::span<const float> uvs,
+                              std::span<const float> weights, int photo_width, int photo_height,
+                              std::span<const std::uint32_t> moving,
+                              std::span<const std::uint32_t> still, Project&& project) {
+    std::vector<std::pair<double, double>> ratio_area;  // texels a pixel (linear), pixel area
+    double total = 0;
+    for (const auto layer : {moving, still}) {
+        for (std::size_t t = 0; t + 2 < layer.size(); t += 3) {
+            std::array<std::array<float, 2>, 3> px{}, tx{};
+            bool whole = true;
+            for (std::size_t k = 0; k < 3; ++k) {
+                const std::size_t v = layer[t + k];
+                whole = whole && weights[v] >= 1.f;
+                px[k] = project({positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]});
+                tx[k] = {uvs[2 * v] * static_cast<float>(photo_width),
+                         uvs[2 * v + 1] * static_cast<float>(photo_height)};
+            }
+            const auto twice_area = [](const std::array<std::array<float, 2>, 3>& q) {
+                return static_cast<double>((q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) -
+                                           (q[2][0] - q[0][0]) * (q[1][1] - q[0][1]));
+            };
+            // Counter-clockwise seen from the camera is clockwise in y-down pixels.
+            const double pixels = -twice_area(px) / 2, texels = std::abs(twice_area(tx)) / 2;
+            if (whole && pixels > 0 && texels > 0) {
+                ratio_area.emplace_back(std::sqrt(texels / pixels), pixels);
+                total += pixels;
+            }
+        }
+    }
+    std::sort(ratio_area.begin(), ratio_area.end());
+    double seen = 0;
+    for (const auto& [ratio, area] : ratio_area) {
+        seen += area;
+        if (seen >= total / 2) {
+            return ratio;
+        }
+    }
+    return 0;
+}
+
 /// A framebuffer object with an RGBA8 colour and a 24-bit depth renderbuffer of `samples`
 /// samples (0: single-sampled); false when it is incomplete.
 bool make_framebuffer(int w, int h, int samples, GLuint& fbo, GLuint& color, GLuint& depth) {
@@ -302,7 +346,10 @@ struct OffscreenRenderer::Gl {
     std::vector<std::uint32_t> mesh_indices;  // the mesh's own, drawn without draw indices
     std::int32_t chin_vertex = -1;
     std::size_t vertex_count = 0;
-    std::vector<float> photo_weights;   // per vertex, of the bound texture; empty: none bound
+    std::vector<float> photo_weights;  // per vertex, of the bound texture; empty: none bound
+    std::vector<float> photo_uvs;      // per vertex, of the bound texture
+    int photo_width = 0, photo_height = 0;
+    int photo_level = 0;  // the mip level the photo is sampled from (choose_photo_level)
     std::optional<FrontWindow> window;  // the bound photo's view, framed instead of the box
     Look look = default_look();
     CameraSettings camera;
@@ -555,6 +602,30 @@ void OffscreenRenderer::set_camera(const CameraSettings& camera) {
     const float near = std::max(dist - 2.f * radius, dist * 0.05f);
     const float far = dist + 2.f * radius;
     g.proj = perspective(fov, aspect, near, far);
+    if (g.textured()) {
+        choose_photo_level();
+    }
+}
+
+// The level whose texels come closest to one a pixel over the photographed front of the neutral
+// head (log2 of the median texels a pixel, rounded): a photo larger than the picture is sampled
+// from a smaller copy instead of aliasing. Against trilinear sampling the pictures are the same
+// from the front; a head turned 30° differs on its far cheek, sharper there (the astronaut clone
+// at 640x480: 244 pixels by more than 8 grey levels).
+void OffscreenRenderer::choose_photo_level() {
+    Gl& g = *gl_;
+    const double texels =
+            photo_texels_per_pixel(g.positions, g.photo_uvs, g.photo_weights, g.photo_width,
+                                   g.photo_height, g.moving.indices, g.still.indices,
+                                   [this](const std::array<float, 3>& p) { return project(p); });
+    const int top_level = static_cast<int>(
+            std::floor(std::log2(std::max(1, std::max(g.photo_width, g.photo_height)))));
+    g.photo_level =
+            texels > 0 ? std::clamp(static_cast<int>(std::lround(std::log2(texels))), 0, top_level)
+                       : 0;
+    make_current(g.ctx, rgba_, width_, height_);
+    glBindTexture(GL_TEXTURE_2D, g.texture);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, g.photo_level);
 }
 
 void OffscreenRenderer::set_look(const Look& look) {
@@ -714,6 +785,9 @@ void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
     g.upload(g.moving);
     g.upload(g.still);
     g.backdrop = g.still.count() > 0 ? Gl::Backdrop::Stale : Gl::Backdrop::None;
+    if (g.textured()) {
+        choose_photo_level();
+    }
 }
 
 void OffscreenRenderer::stale_backdrop() {
@@ -739,8 +813,11 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
     // Row 0 is the photo's top row, so v = y / height samples the photo upright.
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, texture.width, texture.height, 0, GL_BGR,
                  GL_UNSIGNED_BYTE, texture.bgr);
+    // Bilinear from one level, the one choose_photo_level picks for the framing: sampling
+    // without mipmap filtering skips llvmpipe's per-pixel level of detail, a fifth of a clone's
+    // frame, and the frontal photo is the same picture (it is magnified there).
     glGenerateMipmap(GL_TEXTURE_2D);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
@@ -749,6 +826,9 @@ void OffscreenRenderer::set_texture(const TextureBinding& texture) {
         glUniform1i(prog.u_tex, 0);
     }
     g.photo_weights.assign(texture.weights.begin(), texture.weights.end());
+    g.photo_uvs.assign(texture.uvs.begin(), texture.uvs.end());
+    g.photo_width = texture.width;
+    g.photo_height = texture.height;
     g.upload(g.moving);
     g.upload(g.still);
     g.window = texture.view;
@@ -865,6 +945,8 @@ std::size_t OffscreenRenderer::drawn_triangle_count() const {
 }
 
 bool OffscreenRenderer::draws_still_once() const { return gl_->backdrop == Gl::Backdrop::Ready; }
+
+int OffscreenRenderer::photo_level() const { return gl_->textured() ? gl_->photo_level : -1; }
 
 void OffscreenRenderer::read_bgr(cv::Mat& out) const {
     out.create(height_, width_, CV_8UC3);

@@ -229,6 +229,45 @@ TEST(OffscreenRenderer, each_photo_cover_draws_what_mixing_by_weight_draws) {
     EXPECT_TRUE(render_test::is_skin(by_cover.at<cv::Vec3b>(64, 88)));
 }
 
+// The photo is sampled bilinearly from one level, the one nearest a texel a pixel: a photo of fine
+// detail far larger than the picture must come out as its average, not as aliasing.
+TEST(OffscreenRenderer, a_photo_larger_than_the_picture_is_sampled_from_a_smaller_level) {
+    const ToyFace f = make_toy_face();
+    const std::size_t n = f.mesh.vertex_count();
+    std::vector<float> uvs(2 * n), weights(n, 1.f);
+    for (std::size_t v = 0; v < n; ++v) {  // the sphere's front spans 0.8 of the photo
+        uvs[2 * v] = 0.5f + 4.f * f.mesh.positions[3 * v];
+        uvs[2 * v + 1] = 0.5f - 4.f * f.mesh.positions[3 * v + 1];
+    }
+    const auto draw = [&](int photo_size, int* level) {
+        cv::Mat checker(photo_size, photo_size, CV_8UC3);
+        for (int y = 0; y < photo_size; ++y) {
+            for (int x = 0; x < photo_size; ++x) {
+                const auto grey = static_cast<std::uint8_t>((x + y) % 2 == 0 ? 40 : 220);
+                checker.at<cv::Vec3b>(y, x) = cv::Vec3b(grey, grey, grey);
+            }
+        }
+        player::OffscreenRenderer r(128, 128);
+        r.set_mesh(f.mesh);
+        r.set_texture({checker.data, photo_size, photo_size, uvs, weights, std::nullopt});
+        *level = r.photo_level();
+        return render(r, f.mesh, f.mesh.positions);
+    };
+    int level = -1;
+    // 410 texels across the sphere's 46-pixel radius: 4.5 texels a pixel, level 2.
+    const cv::Mat big = draw(512, &level);
+    EXPECT_EQ(level, 2);
+    cv::Mat grey;
+    cv::cvtColor(big(cv::Rect(54, 54, 20, 20)), grey, cv::COLOR_BGR2GRAY);
+    cv::Scalar mean, spread;
+    cv::meanStdDev(grey, mean, spread);
+    EXPECT_LT(spread[0], 8.0) << "grey levels of spread where the checker should average out";
+    EXPECT_GT(mean[0], 90.0);
+    EXPECT_LT(mean[0], 190.0);
+    draw(64, &level);  // 0.56 texels a pixel: its own level
+    EXPECT_EQ(level, 0);
+}
+
 // Detail fields paint hair where they exceed 0.5, interpolated per pixel: a slanted border
 // given only at the sphere's (horizontal) ring vertices comes out as a straight slanted line.
 TEST(OffscreenRenderer, detail_field_paints_a_smooth_hair_border) {

@@ -74,6 +74,9 @@ public:
     [[nodiscard]] std::size_t drawn_triangle_count() const;
     /// Whether the last draw() started from the still triangles' backdrop.
     [[nodiscard]] bool draws_still_once() const;
+    /// The mip level of the bound photo that is sampled (bilinear, one level): the one nearest
+    /// a texel a pixel over the neutral head's photographed front in this framing; -1 unbound.
+    [[nodiscard]] int photo_level() const;
 
     [[nodiscard]] int width() const override { return width_; }
     [[nodiscard]] int height() const override { return height_; }
@@ -84,6 +87,7 @@ private:
     void upload_materials();
     void stale_backdrop();
     void build_backdrop();
+    void choose_photo_level();
     int width_;
     int height_;
     std::vector<std::uint8_t> rgba_;
