@@ -169,9 +169,12 @@ double ms_since(Clock::time_point t0) {
 }
 
 Scene::Scene(const PlayerOptions& o) : head(scene_head(o, clone)), deformer(head) {
-    draw_lists =
-            split_still(head, deformer,
-                        o.full_mesh || clone ? head.indices : render_lod_indices(head, deformer));
+    RenderLodOptions lod;
+    if (clone) {
+        lod.fields = photo_lod_fields(clone->binding());
+    }
+    draw_lists = split_still(head, deformer,
+                             o.full_mesh ? head.indices : render_lod_indices(head, deformer, lod));
 }
 
 std::unique_ptr<Renderer> Scene::make_renderer(const RendererFactory& factory, int w, int h,

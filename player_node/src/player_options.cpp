@@ -101,7 +101,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
             ->capture_default_str();
     app.add_flag("--full-mesh", o.full_mesh,
                  "Draw every triangle of the head (by default the parts no FAP bends are drawn "
-                 "simplified, within 0.4 mm; a clone is always drawn whole)");
+                 "simplified, within 0.4 mm, a clone's photo within half a texel)");
     std::string face_id, dds_config, secure_dir, on_gone = "hold";
     app.add_flag("--live", o.live, "Live mode: render the FAP frames published over DDS");
     app.add_option("--face-id", face_id, "Live: the one face to show (default: all faces, a grid)");

@@ -199,6 +199,13 @@ std::vector<Field> fields_to_keep(const FaceMesh& mesh, const Deformer& deformer
     if (!mesh.detail.empty()) {
         fields.push_back({mesh.detail, 2, 0.03});  // of a smoothstep window 0.36 wide
     }
+    for (const LodField& extra : options.fields) {
+        FAP_REQUIRE(extra.dims > 0 && extra.values.size() == extra.dims * mesh.vertex_count(),
+                    "LOD field needs " << extra.dims << " values per vertex ("
+                                       << mesh.vertex_count() << " vertices), got "
+                                       << extra.values.size());
+        fields.push_back({{extra.values.begin(), extra.values.end()}, extra.dims, extra.tolerance});
+    }
     return fields;
 }
 
@@ -227,6 +234,12 @@ std::vector<std::uint32_t> simplify(std::span<const std::uint32_t> subset,
 }
 
 }  // namespace
+
+std::vector<LodField> photo_lod_fields(const TextureBinding& photo) {
+    FAP_REQUIRE(photo.width > 0 && photo.height > 0,
+                "photo needs pixels, got " << photo.width << "x" << photo.height);
+    return {{photo.uvs, 2, 0.5 / std::max(photo.width, photo.height)}, {photo.weights, 1, 0.25}};
+}
 
 std::vector<std::uint32_t> render_lod_indices(const FaceMesh& neutral, const Deformer& deformer,
                                               const RenderLodOptions& options,

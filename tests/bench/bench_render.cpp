@@ -20,7 +20,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const int w = static_cast<int>(state.range(0));
     const int h = static_cast<int>(state.range(1));
     const int msaa = static_cast<int>(state.range(2));
-    // The render LOD, as player_node draws the built-in head by default (never a clone).
+    // The render LOD, as player_node draws the head by default (a clone's with its photo's fields).
     const bool lod = state.range(3) != 0;
     const std::optional<player::Clone> person = clone ? bench::astronaut_clone() : std::nullopt;
     if (clone && !person) {
@@ -96,6 +96,7 @@ BENCHMARK(BM_Render_deform_draw_readback)
 BENCHMARK(BM_Render_clone_deform_draw_readback)
         ->ArgNames({"w", "h", "msaa", "lod"})
         ->Args({640, 480, 0, 0})
+        ->Args({640, 480, 0, 1})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 BENCHMARK(BM_Render_draw_only)

@@ -43,15 +43,20 @@ inline std::optional<player::Clone> astronaut_clone() {
                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
 }
 
-/// Gives `renderer` the head's triangles as player_node does: the built-in head through the
-/// render LOD when `lod`, a clone whole, the still ones (shoulders) drawn once when they cover
-/// enough; and the clone's photo.
+/// Gives `renderer` the head's triangles as player_node does: through the render LOD when `lod`
+/// (a clone's keeping its photo's UVs and weights), the still ones (shoulders) drawn once when
+/// they cover enough; and the clone's photo.
 inline void draw_as_player(player::OffscreenRenderer& renderer, const player::FaceMesh& head,
                            const player::Deformer& deformer, bool lod,
                            const std::optional<player::Clone>& person) {
     renderer.set_mesh(head);
+    player::RenderLodOptions lod_options;
+    if (person) {
+        lod_options.fields = player::photo_lod_fields(person->texture.binding());
+    }
     const player::DrawLists lists = player::split_still(
-            head, deformer, lod ? player::render_lod_indices(head, deformer) : head.indices);
+            head, deformer,
+            lod ? player::render_lod_indices(head, deformer, lod_options) : head.indices);
     renderer.set_draw_indices(lists.moving, lists.still);
     if (person) {
         renderer.set_texture(person->texture.binding());

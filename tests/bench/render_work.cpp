@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
     const player::FaceMesh head = person ? person->head : player::make_default_head();
     const player::Deformer deformer(head);
     player::OffscreenRenderer renderer(width, height, 0);
-    bench::draw_as_player(renderer, head, deformer, !clone, person);
+    bench::draw_as_player(renderer, head, deformer, true, person);
     Scene scene{deformer, renderer, head.positions, head.normals, {}};
     constexpr int kWarmUp = 4;
     for (int i = 0; i < kWarmUp; ++i) {

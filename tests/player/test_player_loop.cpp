@@ -230,8 +230,10 @@ TEST_F(PlayerLoop, clone_mode_binds_the_photo_and_its_skin_tone) {
     options_.texture_points = fs::path(FAP_TEST_DATA) / "astronaut_points.json";
     ASSERT_EQ(run().frames, 2);
     EXPECT_TRUE(log_.textured);
-    // The clone is drawn whole (no render LOD).
-    EXPECT_EQ(log_.draw_triangles, player::make_default_head().triangle_count());
+    // The clone is drawn through the render LOD, which keeps its photo (render_lod.hpp).
+    const std::size_t full = player::make_default_head().triangle_count();
+    EXPECT_LT(log_.draw_triangles, full * 9 / 10);
+    EXPECT_GT(log_.draw_triangles, full / 2);
     const auto skin = [](const player::Look& l) {
         return l.parts[static_cast<std::size_t>(player::Part::Skin)].color;
     };

@@ -49,14 +49,20 @@ Difference difference(const cv::Mat& a, const cv::Mat& b) {
     return {cv::countNonZero(gray > 24), cv::mean(gray)[0]};
 }
 
-/// Renders every expressive frame with all triangles and with `lod`, and checks that the two
-/// pictures agree: a few hundred pixels of 640x480 along the silhouette at most.
-void expect_same_pictures(const player::FaceMesh& head, const std::vector<std::uint32_t>& lod) {
+/// Renders every expressive frame with all triangles and with `lod` (with `texture` when given),
+/// and checks that the two pictures agree: a few hundred pixels of 640x480 along the silhouette at
+/// most.
+void expect_same_pictures(const player::FaceMesh& head, const std::vector<std::uint32_t>& lod,
+                          const player::TextureBinding* texture = nullptr) {
     const player::Deformer deformer(head);
     player::OffscreenRenderer full(640, 480), simplified(640, 480);
     full.set_mesh(head);
     simplified.set_mesh(head);
     simplified.set_draw_indices(lod, {});
+    if (texture != nullptr) {
+        full.set_texture(*texture);
+        simplified.set_texture(*texture);
+    }
     std::vector<float> pos(head.positions.size()), nrm(head.positions.size());
     cv::Mat a, b;
     const auto frames = expressive_frames();
@@ -183,6 +189,31 @@ TEST(RenderLod, clone_draws_its_shoulders_once) {
     const player::TextureBinding binding = clone.texture.binding();
     expect_backdrop_changes_nothing(clone.head, &binding, true);
     expect_backdrop_changes_nothing(clone.head, &binding, true, 2);  // multisampled backdrop
+}
+
+// A clone's LOD also keeps its photo: the UVs within half a texel and the weights, where the photo
+// fades out to the part's tone, within 0.25; that holds more triangles than the shape alone does.
+TEST(RenderLod, clone_keeps_its_photo_with_fewer_triangles) {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    }
+    const player::Clone clone =
+            player::make_clone(player::make_default_head(), photo,
+                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    const player::TextureBinding binding = clone.texture.binding();
+    const player::Deformer deformer(clone.head);
+    player::RenderLodOptions with_photo;
+    with_photo.fields = player::photo_lod_fields(binding);
+    player::RenderLodStats shape_only, kept;
+    (void)player::render_lod_indices(clone.head, deformer, {}, &shape_only);
+    const auto lod = player::render_lod_indices(clone.head, deformer, with_photo, &kept);
+    EXPECT_LT(kept.triangles_after, clone.head.triangle_count() * 9 / 10);
+    EXPECT_GT(kept.triangles_after, shape_only.triangles_after);
+    expect_same_pictures(clone.head, lod, &binding);
+    player::RenderLodOptions wrong = with_photo;
+    wrong.fields[1].values = wrong.fields[1].values.first(10);
+    EXPECT_THROW((void)player::render_lod_indices(clone.head, deformer, wrong), std::logic_error);
 }
 
 TEST(RenderLod, rejects_a_mismatched_deformer_and_bad_draw_indices) {

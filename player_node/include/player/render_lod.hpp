@@ -11,8 +11,17 @@
 
 #include "player/deformer.hpp"
 #include "player/face_mesh.hpp"
+#include "player/look.hpp"
 
 namespace player {
+
+/// A per-vertex quantity the picture also depends on (a clone photo's UVs and weights): a removed
+/// vertex must find it interpolated by the coarse triangle within `tolerance`.
+struct LodField {
+    std::span<const float> values;  ///< `dims` per vertex
+    std::size_t dims = 1;
+    double tolerance = 0;
+};
 
 struct RenderLodOptions {
     /// Largest distance of the simplified surface from the full one in the neutral pose, metres
@@ -22,7 +31,13 @@ struct RenderLodOptions {
     /// under a morph target strays by more than this from the coarse triangle standing for it is
     /// kept, metres.
     float bend_m = 0.00025f;
+    /// Checked besides the motions, the morph targets and the mesh's detail fields.
+    std::vector<LodField> fields;
 };
+
+/// The fields that keep a clone's photo where the full mesh has it: its UVs within half a texel,
+/// its weight within 0.25 (where it fades out, to the part's tone, which is taken from the photo).
+[[nodiscard]] std::vector<LodField> photo_lod_fields(const TextureBinding& photo);
 
 /// What render_lod_indices() did, for logs and tests.
 struct RenderLodStats {
@@ -31,17 +46,15 @@ struct RenderLodStats {
     std::size_t removed_vertices = 0;  ///< vertices no drawn triangle uses any more
 };
 
-/// Index buffer for drawing `neutral` as `deformer` animates it, without a clone photo (the
-/// player draws the clone whole: the head-pose closed loop fails on its simplified picture, see
-/// docs/player.md, Performance). The skin, the hair
+/// Index buffer for drawing `neutral` as `deformer` animates it. The skin, the hair
 /// cap and the clothes are simplified in the neutral pose (each part on its own, its border
 /// locked, so parts keep their seams; feature points stay). Then every vertex that went is
 /// compared with the coarse triangle nearest it, through what that triangle interpolates: the
 /// motion of each FAP at a probe value (both signs; the head's rotation is rigid and skipped),
-/// each morph target, the painted hair and brow fields (to 0.03). Vertices that stray are kept
-/// and the parts simplified again, until none strays. The result is ordered for the vertex
-/// cache. Vertex data are untouched: the same positions and normals feed both meshes every
-/// frame. Deterministic.
+/// each morph target, the painted hair and brow fields (to 0.03), and `options.fields` (a
+/// clone's photo: photo_lod_fields). Vertices that stray are kept and the parts simplified again,
+/// until none strays. The result is ordered for the vertex cache. Vertex data are untouched: the
+/// same positions and normals feed both meshes every frame. Deterministic.
 [[nodiscard]] std::vector<std::uint32_t> render_lod_indices(const FaceMesh& neutral,
                                                             const Deformer& deformer,
                                                             const RenderLodOptions& options = {},
