@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <vector>
@@ -174,18 +175,26 @@ void expect_backdrop_changes_nothing(const player::FaceMesh& head,
     EXPECT_EQ(b.at<cv::Vec3b>(2, 2), cv::Vec3b(0, 0, 255));
 }
 
+/// The clone of the astronaut photo (shared data), or nullopt when the data is absent.
+std::optional<player::Clone> astronaut_clone() {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        return std::nullopt;
+    }
+    return player::make_clone(player::make_default_head(), photo,
+                              fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+}
+
 TEST(RenderLod, default_head_draws_its_few_shoulder_pixels_every_frame) {
     expect_backdrop_changes_nothing(player::make_default_head(), nullptr, false);
 }
 
 TEST(RenderLod, clone_draws_its_shoulders_once) {
-    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
-    if (photo.empty()) {
+    const std::optional<player::Clone> person = astronaut_clone();
+    if (!person) {
         GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
     }
-    const player::Clone clone =
-            player::make_clone(player::make_default_head(), photo,
-                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    const player::Clone& clone = *person;
     const player::TextureBinding binding = clone.texture.binding();
     expect_backdrop_changes_nothing(clone.head, &binding, true);
     expect_backdrop_changes_nothing(clone.head, &binding, true, 2);  // multisampled backdrop
@@ -194,13 +203,11 @@ TEST(RenderLod, clone_draws_its_shoulders_once) {
 // A clone's LOD also keeps its photo: the UVs within half a texel and the weights, where the photo
 // fades out to the part's tone, within 0.25; that holds more triangles than the shape alone does.
 TEST(RenderLod, clone_keeps_its_photo_with_fewer_triangles) {
-    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
-    if (photo.empty()) {
+    const std::optional<player::Clone> person = astronaut_clone();
+    if (!person) {
         GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
     }
-    const player::Clone clone =
-            player::make_clone(player::make_default_head(), photo,
-                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    const player::Clone& clone = *person;
     const player::TextureBinding binding = clone.texture.binding();
     const player::Deformer deformer(clone.head);
     player::RenderLodOptions with_photo;
