@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 #include <mutex>
@@ -243,6 +244,19 @@ GLuint link_program(const char* vertex_main, const char* fragment, const char* d
 
 GLsizeiptr bytes(std::size_t n, std::size_t elem) { return static_cast<GLsizeiptr>(n * elem); }
 
+bool has_extension(const char* name) {
+    GLint count = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+    for (GLint i = 0; i < count; ++i) {
+        const auto* ext =
+                reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
+        if (ext != nullptr && std::strcmp(ext, name) == 0) {
+            return true;
+        }
+    }
+    return false;
+}
+
 /// Photo texels a picture pixel, the median over the pixels of the neutral head's front-facing
 /// triangles that the photo covers whole (weight 1 at each vertex), with `project` giving a point's
 /// pixel (y down); 0 when there are none.
@@ -456,7 +470,9 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
         gl_fail("glGetString(GL_VERSION) is null: gl* calls do not reach OSMesa (is libGL "
                 "linked?)");
     }
-    OSMesaPixelStore(OSMESA_Y_UP, 1);
+    // The picture top row first in every path (OSMesa's own buffer, the frame read back from a
+    // framebuffer object), so that read_bgr converts it in one pass instead of row by row.
+    OSMesaPixelStore(OSMESA_Y_UP, 0);
     Gl& g = *gl_;
     try {
         std::vector<std::tuple<Gl::Program*, const char*, const char*, const char*>> programs = {
@@ -493,6 +509,11 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
         OSMesaDestroyContext(g.ctx);
         gl_fail("multisampled framebuffer incomplete (msaa " + std::to_string(msaa_samples) + ")");
     }
+    if (!has_extension("GL_MESA_pack_invert")) {
+        OSMesaDestroyContext(g.ctx);
+        gl_fail("GL_MESA_pack_invert is missing (needed to read frames top row first)");
+    }
+    glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
     glViewport(0, 0, width, height);
     glEnable(GL_DEPTH_TEST);
     // Halves the rasterised triangles; set_backface_culling(false) for meshes wound inconsistently.
@@ -883,7 +904,7 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     }
     g.draw(g.moving);
     if (target != 0 && target == g.frame_fbo) {
-        // Straight into the RGBA buffer (bottom row first, as OSMesa's own); waits for the draw.
+        // Straight into the RGBA buffer (top row first, as OSMesa's own); waits for the draw.
         glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
         glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba_.data());
@@ -949,17 +970,9 @@ bool OffscreenRenderer::draws_still_once() const { return gl_->backdrop == Gl::B
 int OffscreenRenderer::photo_level() const { return gl_->textured() ? gl_->photo_level : -1; }
 
 void OffscreenRenderer::read_bgr(cv::Mat& out) const {
-    out.create(height_, width_, CV_8UC3);
-    // One pass: each GL row (bottom-up) converts straight into its top-down place. The
-    // const_cast only lets a header wrap the buffer; cvtColor reads it.
-    const std::size_t stride = static_cast<std::size_t>(width_) * 4;
-    for (int y = 0; y < height_; ++y) {
-        const cv::Mat src(1, width_, CV_8UC4,
-                          const_cast<std::uint8_t*>(rgba_.data()) +
-                                  stride * static_cast<std::size_t>(height_ - 1 - y));
-        cv::Mat dst = out.row(y);
-        cv::cvtColor(src, dst, cv::COLOR_RGBA2BGR);
-    }
+    // The const_cast only lets a header wrap the buffer; cvtColor reads it.
+    const cv::Mat rgba(height_, width_, CV_8UC4, const_cast<std::uint8_t*>(rgba_.data()));
+    cv::cvtColor(rgba, out, cv::COLOR_RGBA2BGR);
 }
 
 std::unique_ptr<Renderer> make_offscreen_renderer(int width, int height, int msaa_samples) {

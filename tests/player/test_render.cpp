@@ -128,7 +128,7 @@ TEST(OffscreenRenderer, focal_length_is_the_one_its_projection_uses) {
     EXPECT_EQ(player::NullRenderer(64, 64).focal_length_px(), 0);
 }
 
-TEST(OffscreenRenderer, rgba_is_bottom_up_and_bgr_top_down) {
+TEST(OffscreenRenderer, rgba_and_bgr_are_top_down) {
     player::FaceMesh m;
     m.feature_vertex.fill(-1);
     add_quad(m, -1.f, 0.f, 1.f, 1.f, 0.f, Part::Skin);      // upper half only
@@ -140,9 +140,11 @@ TEST(OffscreenRenderer, rgba_is_bottom_up_and_bgr_top_down) {
     ASSERT_EQ(rgba.size(), 64u * 64u * 4u);
     EXPECT_TRUE(render_test::is_skin(bgr.at<cv::Vec3b>(16, 32)));   // top row area: skin
     EXPECT_FALSE(render_test::is_skin(bgr.at<cv::Vec3b>(40, 32)));  // lower half: background
-    const std::size_t top_in_gl = (64 - 1 - 16) * 64 + 32;          // GL row 47 = image row 16
-    const cv::Vec3b px(rgba[4 * top_in_gl + 2], rgba[4 * top_in_gl + 1], rgba[4 * top_in_gl]);
-    EXPECT_EQ(px, bgr.at<cv::Vec3b>(16, 32));
+    for (const int row : {16, 40}) {
+        const std::size_t at = static_cast<std::size_t>(row) * 64 + 32;
+        const cv::Vec3b px(rgba[4 * at + 2], rgba[4 * at + 1], rgba[4 * at]);
+        EXPECT_EQ(px, bgr.at<cv::Vec3b>(row, 32)) << "row " << row;
+    }
 }
 
 TEST(OffscreenRenderer, opening_the_lips_darkens_the_mouth) {

@@ -60,8 +60,7 @@ public:
     /// Draws positions/normals (3 floats per vertex each, the set_mesh vertex count) and waits
     /// for the image. Normals need not be unit length.
     void draw(std::span<const float> positions, std::span<const float> normals) override;
-    /// The last image: width*height*4 bytes RGBA, bottom row first (GL order). Valid until the
-    /// next draw().
+    /// The last image: width*height*4 bytes RGBA, top row first. Valid until the next draw().
     [[nodiscard]] std::span<const std::uint8_t> read_rgba() const;
     /// The last image as top-down BGR (CV_8UC3), reusing `out`'s memory when it fits.
     void read_bgr(cv::Mat& out) const override;
