@@ -244,6 +244,54 @@ GLuint link_program(const char* vertex_main, const char* fragment, const char* d
 
 GLsizeiptr bytes(std::size_t n, std::size_t elem) { return static_cast<GLsizeiptr>(n * elem); }
 
+/// A rectangle of pixels in GL's window coordinates (origin bottom left), [x0, x1) x [y0, y1).
+struct PixelBox {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    [[nodiscard]] bool empty() const { return x1 <= x0 || y1 <= y0; }
+    [[nodiscard]] PixelBox united(const PixelBox& o) const {
+        if (empty() || o.empty()) {
+            return empty() ? o : *this;
+        }
+        return {std::min(x0, o.x0), std::min(y0, o.y0), std::max(x1, o.x1), std::max(y1, o.y1)};
+    }
+};
+
+// The screen box of the corners of `vertices`' bounding box, 2 pixels wider each way
+// (rasterisation rounds outward), which holds every triangle between them; the whole picture if
+// a corner is behind the camera, empty for no vertices or none on screen.
+PixelBox screen_box(std::span<const std::uint32_t> vertices, std::span<const float> positions,
+                    const Eigen::Matrix4f& to_clip, int width, int height) {
+    const PixelBox whole{0, 0, width, height};
+    if (vertices.empty()) {
+        return {};
+    }
+    Eigen::AlignedBox3f box;
+    for (const std::uint32_t v : vertices) {
+        box.extend(Eigen::Vector3f(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]));
+    }
+    float x_lo = std::numeric_limits<float>::infinity(), y_lo = x_lo;
+    float x_hi = -x_lo, y_hi = -x_lo;
+    for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3f corner = box.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c));
+        const Eigen::Vector4f clip = to_clip * corner.homogeneous();
+        if (clip.w() <= 0.f) {
+            return whole;
+        }
+        const float x = (clip.x() / clip.w() + 1.f) * 0.5f * static_cast<float>(width);
+        const float y = (clip.y() / clip.w() + 1.f) * 0.5f * static_cast<float>(height);
+        x_lo = std::min(x_lo, x);
+        x_hi = std::max(x_hi, x);
+        y_lo = std::min(y_lo, y);
+        y_hi = std::max(y_hi, y);
+    }
+    constexpr int kPad = 2;
+    const auto clamp_to = [](float v, int hi) {
+        return static_cast<int>(std::clamp(v, 0.f, static_cast<float>(hi)));
+    };
+    return {clamp_to(std::floor(x_lo) - kPad, width), clamp_to(std::floor(y_lo) - kPad, height),
+            clamp_to(std::ceil(x_hi) + kPad, width), clamp_to(std::ceil(y_hi) + kPad, height)};
+}
+
 bool has_extension(const char* name) {
     GLint count = 0;
     glGetIntegerv(GL_NUM_EXTENSIONS, &count);
@@ -352,6 +400,11 @@ struct OffscreenRenderer::Gl {
     GLuint backdrop_fbo = 0, backdrop_color = 0, backdrop_depth = 0;
     GLuint frame_fbo = 0, frame_color = 0, frame_depth = 0;
     enum class Backdrop { None, Stale, Ready } backdrop = Backdrop::None;
+    /// Without msaa a frame changes the frame framebuffer and the RGBA buffer only inside the
+    /// moving triangles' box on screen, so only the union of this frame's box and the last one's
+    /// is copied from the backdrop and read back; no `last_box`: everything (a new backdrop).
+    std::vector<std::uint32_t> moving_vertices;  // each vertex the moving triangles use, once
+    std::optional<PixelBox> last_box;
     int msaa = 0;
     bool has_detail = false;       // mesh carries detail fields: Hair/Brow vertices get skin colour
     std::vector<Part> parts;       // per vertex, to rebuild the material buffers on set_look()
@@ -803,6 +856,14 @@ void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
     const std::span<const std::uint32_t> drawn = own ? g.mesh_indices : moving;
     g.moving.indices.assign(drawn.begin(), drawn.end());
     g.still.indices.assign(still.begin(), still.end());
+    std::vector<bool> used(g.vertex_count, false);
+    g.moving_vertices.clear();
+    for (const std::uint32_t v : g.moving.indices) {
+        if (!used[v]) {
+            used[v] = true;
+            g.moving_vertices.push_back(v);
+        }
+    }
     g.upload(g.moving);
     g.upload(g.still);
     g.backdrop = g.still.count() > 0 ? Gl::Backdrop::Stale : Gl::Backdrop::None;
@@ -888,12 +949,21 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
         build_backdrop();
     }
     GLuint target = g.fbo;  // 0: OSMesa's own buffer
+    const PixelBox whole{0, 0, width_, height_};
+    PixelBox changed = whole;  // of the frame framebuffer, restored from the backdrop, read back
     if (g.backdrop == Gl::Backdrop::Ready) {
         target = g.fbo != 0 ? g.fbo : g.frame_fbo;
+        if (target == g.frame_fbo) {
+            const PixelBox box =
+                    screen_box(g.moving_vertices, positions, g.proj * g.view, width_, height_);
+            changed = g.last_box ? box.united(*g.last_box) : whole;
+            g.last_box = box;
+        }
         glBindFramebuffer(GL_READ_FRAMEBUFFER, g.backdrop_fbo);
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
-        glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_,
-                          GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+        glBlitFramebuffer(changed.x0, changed.y0, changed.x1, changed.y1, changed.x0, changed.y0,
+                          changed.x1, changed.y1, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,
+                          GL_NEAREST);
         glBindFramebuffer(GL_FRAMEBUFFER, target);
     } else {
         glBindFramebuffer(GL_FRAMEBUFFER, target);
@@ -904,10 +974,20 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
     }
     g.draw(g.moving);
     if (target != 0 && target == g.frame_fbo) {
-        // Straight into the RGBA buffer (top row first, as OSMesa's own); waits for the draw.
+        // Straight into the RGBA buffer (top row first, as OSMesa's own), which holds the last
+        // frame outside `changed`; waits for the draw.
+        if (changed.empty()) {  // nothing on screen, now or before
+            glFinish();
+            return;
+        }
         glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
-        glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba_.data());
+        glPixelStorei(GL_PACK_ROW_LENGTH, width_);
+        const std::size_t top_row = static_cast<std::size_t>(height_ - changed.y1);
+        glReadPixels(changed.x0, changed.y0, changed.x1 - changed.x0, changed.y1 - changed.y0,
+                     GL_RGBA, GL_UNSIGNED_BYTE,
+                     rgba_.data() + 4 * (top_row * static_cast<std::size_t>(width_) +
+                                         static_cast<std::size_t>(changed.x0)));
         return;
     }
     if (target != 0) {  // multisampled: resolved into OSMesa's buffer
@@ -945,6 +1025,7 @@ void OffscreenRenderer::build_backdrop() {
     glDeleteQueries(1, &covered_query);
     const double pixels = static_cast<double>(width_) * height_ * std::max(1, g.msaa);
     g.backdrop = covered >= pixels / 16 ? Gl::Backdrop::Ready : Gl::Backdrop::None;
+    g.last_box.reset();  // the next frame restores and reads everything
 }
 
 std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) const {

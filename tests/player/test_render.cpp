@@ -270,6 +270,36 @@ TEST(OffscreenRenderer, a_photo_larger_than_the_picture_is_sampled_from_a_smalle
     EXPECT_EQ(level, 0);
 }
 
+// Without msaa a frame restores from the backdrop and reads back only the box the moving
+// triangles cover, now and the frame before: a part that jumps across the picture leaves nothing
+// behind, and the pictures are those of drawing everything every frame.
+TEST(OffscreenRenderer, a_moving_part_leaves_no_trail_on_the_backdrop) {
+    player::FaceMesh m;
+    m.feature_vertex.fill(-1);
+    add_quad(m, -1.f, -1.f, 1.f, 0.f, 0.f, Part::Clothes);    // still: the lower half
+    add_quad(m, -0.9f, 0.3f, -0.6f, 0.6f, 0.1f, Part::Skin);  // moving, starts upper left
+    add_quad(m, -1.f, 0.99f, 1.f, 1.f, 0.f, Part::Hair);      // a still sliver framing the top
+    const std::vector<std::uint32_t> still = {0, 1, 2, 0, 2, 3, 8, 9, 10, 8, 10, 11};
+    const std::vector<std::uint32_t> moving = {4, 5, 6, 4, 6, 7};
+    player::OffscreenRenderer backdrop(96, 96), every_frame(96, 96);
+    backdrop.set_mesh(m);
+    every_frame.set_mesh(m);
+    backdrop.set_draw_indices(moving, still);
+    std::vector<float> pos = m.positions;
+    for (const float dx : {0.f, 1.4f, 0.7f, 0.f}) {  // right, back halfway, home
+        for (std::size_t v = 4; v < 8; ++v) {
+            pos[3 * v] = m.positions[3 * v] + dx;
+        }
+        const cv::Mat a = render(backdrop, m, pos), b = render(every_frame, m, pos);
+        ASSERT_TRUE(backdrop.draws_still_once());
+        cv::Mat diff;
+        cv::absdiff(a, b, diff);
+        double worst = 0;
+        cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+        EXPECT_LE(worst, 2.0) << "grey levels off with the part moved by " << dx;
+    }
+}
+
 // Detail fields paint hair where they exceed 0.5, interpolated per pixel: a slanted border
 // given only at the sphere's (horizontal) ring vertices comes out as a straight slanted line.
 TEST(OffscreenRenderer, detail_field_paints_a_smooth_hair_border) {
