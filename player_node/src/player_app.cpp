@@ -169,12 +169,8 @@ double ms_since(Clock::time_point t0) {
 }
 
 Scene::Scene(const PlayerOptions& o) : head(scene_head(o, clone)), deformer(head) {
-    RenderLodOptions lod;
-    if (clone) {
-        lod.fields = photo_lod_fields(clone->binding());
-    }
-    draw_lists = split_still(head, deformer,
-                             o.full_mesh ? head.indices : render_lod_indices(head, deformer, lod));
+    draw_lists = make_draw_lists(
+            head, deformer, clone ? std::optional(clone->binding()) : std::nullopt, !o.full_mesh);
 }
 
 std::unique_ptr<Renderer> Scene::make_renderer(const RendererFactory& factory, int w, int h,

@@ -29,8 +29,8 @@ struct Scene {
     std::optional<CloneTexture> clone;
     FaceMesh head;
     Deformer deformer;
-    /// What the renderer draws: the render LOD (the mesh's own triangles with --full-mesh and
-    /// for the clone), split into moving and still triangles.
+    /// What the renderer draws: the render LOD (keeping a clone's photo; the mesh's own
+    /// triangles with --full-mesh), split into moving and still triangles.
     DrawLists draw_lists;
 
     /// Loads --model (or builds the head) and the --texture; throws fap::InputError for bad files.

@@ -372,4 +372,16 @@ DrawLists split_still(const FaceMesh& neutral, const Deformer& deformer,
     return lists;
 }
 
+DrawLists make_draw_lists(const FaceMesh& neutral, const Deformer& deformer,
+                          const std::optional<TextureBinding>& photo, bool simplified) {
+    if (!simplified) {
+        return split_still(neutral, deformer, neutral.indices);
+    }
+    RenderLodOptions options;
+    if (photo) {
+        options.fields = photo_lod_fields(*photo);
+    }
+    return split_still(neutral, deformer, render_lod_indices(neutral, deformer, options));
+}
+
 }  // namespace player

@@ -50,16 +50,12 @@ inline void draw_as_player(player::OffscreenRenderer& renderer, const player::Fa
                            const player::Deformer& deformer, bool lod,
                            const std::optional<player::Clone>& person) {
     renderer.set_mesh(head);
-    player::RenderLodOptions lod_options;
-    if (person) {
-        lod_options.fields = player::photo_lod_fields(person->texture.binding());
-    }
-    const player::DrawLists lists = player::split_still(
-            head, deformer,
-            lod ? player::render_lod_indices(head, deformer, lod_options) : head.indices);
+    const std::optional<player::TextureBinding> photo =
+            person ? std::optional(person->texture.binding()) : std::nullopt;
+    const player::DrawLists lists = player::make_draw_lists(head, deformer, photo, lod);
     renderer.set_draw_indices(lists.moving, lists.still);
-    if (person) {
-        renderer.set_texture(person->texture.binding());
+    if (photo) {
+        renderer.set_texture(*photo);
     }
 }
 

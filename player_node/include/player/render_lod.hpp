@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -72,5 +73,11 @@ struct DrawLists {
 /// ones once and starts each frame from that picture (Renderer::set_draw_indices).
 [[nodiscard]] DrawLists split_still(const FaceMesh& neutral, const Deformer& deformer,
                                     std::span<const std::uint32_t> triangles);
+
+/// What player_node draws: the render LOD (keeping `photo`'s UVs and weights when a clone's photo
+/// is given), or the mesh's own triangles when not `simplified`, split by split_still.
+[[nodiscard]] DrawLists make_draw_lists(const FaceMesh& neutral, const Deformer& deformer,
+                                        const std::optional<TextureBinding>& photo,
+                                        bool simplified);
 
 }  // namespace player
