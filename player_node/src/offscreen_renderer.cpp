@@ -187,6 +187,12 @@ void main() {
 
 /// How the photo covers a triangle: at all three vertices (weight 1), at some, or at none.
 enum PhotoCover : std::size_t { kPhotoFull, kPhotoPartial, kPhotoNone };
+
+/// The cover of triangle `tri` (3 vertex indices) under per-vertex photo `weights`.
+PhotoCover photo_cover(std::span<const float> weights, std::span<const std::uint32_t> tri) {
+    const auto [lo, hi] = std::minmax({weights[tri[0]], weights[tri[1]], weights[tri[2]]});
+    return lo >= 1.f ? kPhotoFull : hi <= 0.f ? kPhotoNone : kPhotoPartial;
+}
 /// The defines of each textured variant, in PhotoCover order.
 constexpr std::array<const char*, 3> kCoverDefines = {"#define PHOTO\n", "", "#define BARE\n"};
 
@@ -306,8 +312,8 @@ bool has_extension(const char* name) {
 }
 
 /// Photo texels a picture pixel, the median over the pixels of the neutral head's front-facing
-/// triangles that the photo covers whole (weight 1 at each vertex), with `project` giving a point's
-/// pixel (y down); 0 when there are none.
+/// triangles that the photo covers whole (kPhotoFull), with `project` giving a point's pixel
+/// (y down); 0 when there are none.
 template <typename Project>
 double photo_texels_per_pixel(std::span<const float> positions, std::span<const float> uvs,
                               std::span<const float> weights, int photo_width, int photo_height,
@@ -317,11 +323,12 @@ double photo_texels_per_pixel(std::span<const float> positions, std::span<const 
     double total = 0;
     for (const auto layer : {moving, still}) {
         for (std::size_t t = 0; t + 2 < layer.size(); t += 3) {
+            if (photo_cover(weights, layer.subspan(t, 3)) != kPhotoFull) {
+                continue;
+            }
             std::array<std::array<float, 2>, 3> px{}, tx{};
-            bool whole = true;
             for (std::size_t k = 0; k < 3; ++k) {
                 const std::size_t v = layer[t + k];
-                whole = whole && weights[v] >= 1.f;
                 px[k] = project({positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]});
                 tx[k] = {uvs[2 * v] * static_cast<float>(photo_width),
                          uvs[2 * v + 1] * static_cast<float>(photo_height)};
@@ -332,7 +339,7 @@ double photo_texels_per_pixel(std::span<const float> positions, std::span<const 
             };
             // Counter-clockwise seen from the camera is clockwise in y-down pixels.
             const double pixels = -twice_area(px) / 2, texels = std::abs(twice_area(tx)) / 2;
-            if (whole && pixels > 0 && texels > 0) {
+            if (pixels > 0 && texels > 0) {
                 ratio_area.emplace_back(std::sqrt(texels / pixels), pixels);
                 total += pixels;
             }
@@ -441,11 +448,7 @@ struct OffscreenRenderer::Gl {
             std::array<std::vector<std::uint32_t>, 3> by_cover;
             for (std::size_t t = 0; t + 2 < layer.indices.size(); t += 3) {
                 const auto tri = std::span(layer.indices).subspan(t, 3);
-                const auto [lo, hi] = std::minmax(
-                        {photo_weights[tri[0]], photo_weights[tri[1]], photo_weights[tri[2]]});
-                const PhotoCover cover = lo >= 1.f   ? kPhotoFull
-                                         : hi <= 0.f ? kPhotoNone
-                                                     : kPhotoPartial;
+                const PhotoCover cover = photo_cover(photo_weights, tri);
                 by_cover[cover].insert(by_cover[cover].end(), tri.begin(), tri.end());
             }
             for (std::size_t c = 0; c < by_cover.size(); ++c) {
