@@ -31,6 +31,7 @@ packages=(
   libopencv-dev opencv-data libavcodec-dev libeigen3-dev cyclonedds-dev cyclonedds-tools
   libtinygltf-dev libosmesa6-dev libmeshoptimizer-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev clang-format
+  ccache  # rebuilds after a branch switch or in a second checkout reuse the objects
   openssl  # scripts/make_security.sh: the test PKI for --secure (DDS Security)
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts
 )
