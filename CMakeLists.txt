@@ -63,5 +63,12 @@ add_subdirectory(tracker_node)
 if(FAP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  # Tests read real data from ../shared/data when it is there and skip cleanly when it is not.
+  get_filename_component(FAP_SHARED_DATA_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+  set(FAP_SHARED_DATA "${FAP_SHARED_DATA_DEFAULT}" CACHE PATH
+      "Real test data (faces, .fap files, video); optional")
+  set(FAP_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data")
   add_subdirectory(tests)
+  add_subdirectory(tools/eval)
+  add_subdirectory(tests/include_rules)
 endif()

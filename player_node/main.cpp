@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "fap/error.hpp"
-#include "fap/node/log.hpp"
+#include "fap/program/log.hpp"
 #include "player/offscreen_renderer.hpp"
 #include "player/player_app.hpp"
 
@@ -15,11 +15,11 @@ int main(int argc, char** argv) {
             std::cout << options.help;
             return 0;
         }
-        const fap::node::Log log("player_node", options.log_level);
+        const fap::program::Log log("player_node", options.log_level);
         const player::RenderStats stats =
                 player::run_player(options, log, player::make_offscreen_renderer);
         if (stats.frames > 0) {
-            FAP_NODE_LOG(log, Info,
+            FAP_LOG(log, Info,
                          stats.frames << " frames -> " << options.out.string() << " (render "
                                       << stats.render_ms_median << " ms/frame median, " << stats.fps
                                       << " frames/s overall)");

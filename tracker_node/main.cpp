@@ -5,25 +5,25 @@
 #include <iostream>
 
 #include "fap/error.hpp"
-#include "fap/node/log.hpp"
-#include "fap/node/stop_signals.hpp"
-#include "node/run_tracker.hpp"
-#include "node/tracker_options.hpp"
+#include "fap/program/log.hpp"
+#include "fap/program/stop_signals.hpp"
+#include "tracker_app/run_tracker.hpp"
+#include "tracker_app/tracker_options.hpp"
 
 int main(int argc, char** argv) {
     try {
-        const tracker::node::TrackerNodeOptions options =
-                tracker::node::parse_tracker_options(argc, argv);
+        const tracker::app::TrackerNodeOptions options =
+                tracker::app::parse_tracker_options(argc, argv);
         if (options.help) {
             std::cout << *options.help;
             return 0;
         }
-        const fap::node::StopOnSignals stop_on_signals;
-        const fap::node::Log log("tracker_node", options.log_level);
-        if (tracker::node::is_fap_input(options.input)) {
-            tracker::node::run_replay(options, log);
+        const fap::program::StopOnSignals stop_on_signals;
+        const fap::program::Log log("tracker_node", options.log_level);
+        if (tracker::app::is_fap_input(options.input)) {
+            tracker::app::run_replay(options, log);
         } else {
-            tracker::node::run_tracker(options, log);
+            tracker::app::run_tracker(options, log);
         }
         return 0;
     } catch (const fap::UsageError& e) {

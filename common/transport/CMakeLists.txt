@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # fap_transport: thin RAII adapter from fapcast's types to Cyclone DDS's C API (no dds_* in headers).
 add_library(fap_transport STATIC
-  src/dds_util.cpp
+  src/dds_entity.cpp
   src/participant.cpp
   src/security.cpp
   src/endpoint.cpp

@@ -3,7 +3,7 @@
 
 # --- player render: deform + draw + readback per frame (OSMesa) ---
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE player::render player::deform player::clone
+target_link_libraries(bench_render PRIVATE player::render_osmesa player::deform player::clone
                       opencv_imgcodecs benchmark::benchmark fap_warnings)
 target_compile_definitions(bench_render PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}"
                            FAP_TEST_DATA="${FAP_TEST_DATA}")
@@ -23,7 +23,7 @@ target_compile_definitions(bench_codec PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DAT
 add_executable(bench_transport_peer bench_transport_peer.cpp)
 target_link_libraries(bench_transport_peer PRIVATE fap::transport fap_warnings)
 add_executable(bench_transport bench_transport.cpp)
-target_include_directories(bench_transport PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
+target_include_directories(bench_transport PRIVATE ${PROJECT_SOURCE_DIR}/tests/common/transport)
 target_link_libraries(bench_transport PRIVATE fap::transport benchmark::benchmark fap_test_support
   fap_warnings)
 target_compile_definitions(bench_transport PRIVATE
@@ -41,7 +41,7 @@ target_link_libraries(bench_security PRIVATE fap::transport fap_warnings)
 
 # --- player render work: instructions per frame under callgrind (run by tests/bench/render_work.sh) ---
 add_executable(render_work render_work.cpp)
-target_link_libraries(render_work PRIVATE player::render player::deform player::clone
+target_link_libraries(render_work PRIVATE player::render_osmesa player::deform player::clone
                       opencv_imgcodecs CLI11::CLI11 fap_warnings)
 target_compile_definitions(render_work PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}"
                            FAP_TEST_DATA="${FAP_TEST_DATA}")

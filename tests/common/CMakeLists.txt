@@ -1,29 +1,20 @@
 # SPDX-License-Identifier: MIT
-add_executable(test_common
-  test_fap_table.cpp
-  test_feature_points.cpp
-  test_fapu.cpp
-  test_fap_frame.cpp
-  test_fap_file.cpp
-  test_fap_codec.cpp
-  test_stream_coding.cpp
-  test_texture_points.cpp
-  test_atomic_output.cpp
-  test_node_plumbing.cpp
-)
-target_link_libraries(test_common PRIVATE fap::core fap::node nlohmann_json::nlohmann_json GTest::gtest_main
-                      fap_test_support fap_warnings)
-target_compile_definitions(test_common PRIVATE
-  FAP_SHARED_DATA="${FAP_SHARED_DATA}" FAP_TEST_DATA="${FAP_TEST_DATA}"
-  FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>")
-add_dependencies(test_common fap_tool)
-gtest_discover_tests(test_common PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+# The shared libraries' tests (common/): core, program, transport, and the tools with the media
+# library they write through.
+fap_add_gtest(test_fap_core LABEL unit
+  SOURCES core/test_fap_table.cpp core/test_feature_points.cpp core/test_fapu.cpp
+          core/test_fap_frame.cpp core/test_fap_file.cpp core/test_fap_codec.cpp
+          core/test_loss_recovery.cpp core/test_texture_points.cpp core/test_atomic_output.cpp
+  LIBS fap::core nlohmann_json::nlohmann_json
+  DEFINES FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>" DEPENDS fap_tool)
 
-# The demo's media tools (fap_tool plot, side_by_side) and the video writer they share with the nodes.
-add_executable(test_demo_tools test_demo_tools.cpp)
-target_link_libraries(test_demo_tools PRIVATE fap::core fap::media opencv_imgcodecs opencv_imgproc
-                      GTest::gtest_main fap_test_support fap_warnings)
-target_compile_definitions(test_demo_tools PRIVATE
-  FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>" SIDE_BY_SIDE_PATH="$<TARGET_FILE:side_by_side>")
-add_dependencies(test_demo_tools fap_tool side_by_side)
-gtest_discover_tests(test_demo_tools PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+fap_add_gtest(test_fap_program LABEL unit SOURCES program/test_fap_program.cpp LIBS fap::program)
+
+# The tools (fap_tool plot, side_by_side) run as built, and the video writer they share with the
+# programs (fap_media).
+fap_add_gtest(test_fap_tools LABEL unit SOURCES tools/test_fap_tools.cpp
+  LIBS fap::core fap::media opencv_imgcodecs opencv_imgproc
+  DEFINES FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>" SIDE_BY_SIDE_PATH="$<TARGET_FILE:side_by_side>"
+  DEPENDS fap_tool side_by_side)
+
+add_subdirectory(transport)

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dds_util.hpp"
+#include "dds_entity.hpp"
 
 namespace fap::transport {
 class FapReader;

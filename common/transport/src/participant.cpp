@@ -9,7 +9,7 @@
 #include <system_error>
 #include <utility>
 
-#include "dds_util.hpp"
+#include "dds_entity.hpp"
 #include "fap/error.hpp"
 #include "fap/transport/security.hpp"
 #include "security_log.hpp"

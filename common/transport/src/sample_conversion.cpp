@@ -7,7 +7,7 @@
 #include <cstring>
 #include <string>
 
-#include "dds_util.hpp"
+#include "dds_entity.hpp"
 #include "fap/error.hpp"
 
 namespace fap::transport::detail {

@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: MIT
+// fap_node: the levelled log, the shared flags and their checks, stop-on-signal.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fap/error.hpp"
+#include "fap/program/log.hpp"
+#include "fap/program/shared_flags.hpp"
+#include "fap/program/stop_signals.hpp"
+
+namespace {
+
+using fap::program::LogLevel;
+
+TEST(NodeLog, prints_its_level_and_above_with_program_and_level) {
+    std::ostringstream out;
+    const fap::program::Log log("some_node", LogLevel::Warn, out);
+    FAP_LOG(log, Error, "broken " << 1);
+    FAP_LOG(log, Warn, "odd");
+    FAP_LOG(log, Info, "chatty");
+    FAP_LOG(log, Debug, "noisy");
+    EXPECT_EQ(out.str(), "some_node: error: broken 1\nsome_node: warn: odd\n");
+}
+
+TEST(NodeLog, levels_round_trip_through_their_names) {
+    for (const LogLevel l : {LogLevel::Error, LogLevel::Warn, LogLevel::Info, LogLevel::Debug}) {
+        EXPECT_EQ(fap::program::log_level_named(fap::program::to_string(l)), l);
+    }
+    EXPECT_FALSE(fap::program::log_level_named("loud"));
+    EXPECT_FALSE(fap::program::log_level_named("INFO"));
+}
+
+// Parses `args` with the shared flags; returns the UsageError text, or "" when all is well.
+struct Parsed {
+    std::string error;
+    int domain = 0;
+    std::string dds_config;
+    std::string log_level = "info";
+    LogLevel level = LogLevel::Info;
+};
+
+Parsed parse(std::vector<std::string> args) {
+    Parsed p;
+    CLI::App app{"test", "test"};
+    fap::program::add_dds_options(app, p.domain, p.dds_config, "Live: ");
+    fap::program::add_log_level_option(app, p.log_level);
+    args.insert(args.begin(), "test");
+    std::vector<const char*> argv;
+    for (const auto& a : args) {
+        argv.push_back(a.c_str());
+    }
+    try {
+        app.parse(static_cast<int>(argv.size()), argv.data());
+        fap::program::check_dds_options(app, p.domain, p.dds_config);
+        p.level = fap::program::parse_log_level_option(p.log_level);
+    } catch (const fap::UsageError& e) {
+        p.error = e.what();
+    }
+    return p;
+}
+
+TEST(NodeOptions, shared_flags_parse_with_their_defaults) {
+    const Parsed defaults = parse({});
+    EXPECT_EQ(defaults.error, "");
+    EXPECT_EQ(defaults.domain, 0);
+    EXPECT_EQ(defaults.level, LogLevel::Info);
+    const Parsed p = parse({"--domain", "230", "--dds-config", "lo.xml", "--log-level", "debug"});
+    EXPECT_EQ(p.error, "");
+    EXPECT_EQ(p.domain, 230);
+    EXPECT_EQ(p.dds_config, "lo.xml");
+    EXPECT_EQ(p.level, LogLevel::Debug);
+}
+
+TEST(NodeOptions, bad_values_name_the_flag_and_value) {
+    EXPECT_EQ(parse({"--domain", "231"}).error, "--domain must be in [0,230], got 231");
+    EXPECT_EQ(parse({"--domain", "-1"}).error, "--domain must be in [0,230], got -1");
+    EXPECT_EQ(parse({"--dds-config", ""}).error, "--dds-config needs a file name, got ''");
+    EXPECT_EQ(parse({"--log-level", "loud"}).error,
+              "--log-level must be error, warn, info or debug, got 'loud'");
+}
+
+TEST(NodeOptions, secure_takes_a_directory_and_lists_its_files) {
+    CLI::App app{"test", "test"};
+    std::string secure;
+    fap::program::add_secure_option(app, secure, "Live: ");
+    const std::string help = app.help();
+    for (const char* f : {"--secure DIR", "Live: DDS Security", "identity_ca.pem", "identity.pem",
+                          "identity_key.pem", "permissions_ca.pem", "governance.p7s",
+                          "permissions.p7s", "scripts/make_security.sh"}) {
+        EXPECT_NE(help.find(f), std::string::npos) << f << " in " << help;
+    }
+    std::vector<const char*> argv{"test", "--secure", ""};
+    app.parse(static_cast<int>(argv.size()), argv.data());
+    EXPECT_THROW(fap::program::check_secure_option(app, secure), fap::UsageError);
+    app.clear();
+    argv = {"test", "--secure", "pki/tracker"};
+    app.parse(static_cast<int>(argv.size()), argv.data());
+    EXPECT_EQ(secure, "pki/tracker");
+    EXPECT_NO_THROW(fap::program::check_secure_option(app, secure));
+}
+
+TEST(NodeOptions, help_names_the_mode_and_the_range) {
+    CLI::App app{"test", "test"};
+    int domain = 0;
+    std::string config, level = "info";
+    fap::program::add_dds_options(app, domain, config, "Live: ");
+    fap::program::add_log_level_option(app, level);
+    const std::string help = app.help();
+    EXPECT_NE(help.find("Live: DDS domain id (0..230)"), std::string::npos) << help;
+    EXPECT_NE(help.find("Live: Cyclone DDS XML config"), std::string::npos) << help;
+    EXPECT_NE(help.find("error, warn, info or debug"), std::string::npos) << help;
+}
+
+TEST(StopOnSignals, a_signal_requests_a_stop_and_the_old_handler_comes_back) {
+    struct sigaction before {};
+    sigaction(SIGTERM, nullptr, &before);
+    {
+        const fap::program::StopOnSignals stop;
+        EXPECT_FALSE(fap::program::stop_requested());
+        std::raise(SIGTERM);
+        EXPECT_TRUE(fap::program::stop_requested());
+    }
+    struct sigaction after {};
+    sigaction(SIGTERM, nullptr, &after);
+    EXPECT_EQ(after.sa_handler, before.sa_handler);
+    const fap::program::StopOnSignals again;  // a new run starts without the old request
+    EXPECT_FALSE(fap::program::stop_requested());
+}
+
+TEST(StopOnSignals, the_second_signal_kills) {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        const fap::program::StopOnSignals stop;
+        std::raise(SIGINT);
+        if (!fap::program::stop_requested()) {
+            ::_exit(3);
+        }
+        std::raise(SIGINT);
+        ::_exit(0);  // not reached: the second SIGINT has the default action
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "exit code " << WEXITSTATUS(status);
+    EXPECT_EQ(WTERMSIG(status), SIGINT);
+}
+
+}  // namespace

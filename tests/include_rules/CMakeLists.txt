@@ -1,0 +1,32 @@
+# SPDX-License-Identifier: MIT
+# The include rules, enforced: a library sees its own src/ and the include/ of what it links, and
+# nothing else. Each probe is one source file including one header, linked against one library
+# (built only by the check, never by `all`); the check builds every probe and requires the
+# allowed ones to compile and the forbidden ones to fail with the header not found.
+set(probes)
+function(include_probe name library expect header)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
+  file(WRITE ${src} "#include \"${header}\"\nint main() { return 0; }\n")
+  add_executable(${name} EXCLUDE_FROM_ALL ${src})
+  target_link_libraries(${name} PRIVATE ${library})
+  set(probes ${probes} "${name}:${expect}:${header}" PARENT_SCOPE)
+endfunction()
+
+# Allowed: a library's API through the library.
+include_probe(probe_deform_api player::deform pass "player/deformer.hpp")
+include_probe(probe_tracker_api tracker::core pass "tracker/face_tracker.hpp")
+# Forbidden: another library's private header, or a library one does not link.
+include_probe(probe_app_sees_deform_private player::app fail "neutral_face.hpp")
+include_probe(probe_deform_sees_gl player::deform fail "player/offscreen_renderer.hpp")
+include_probe(probe_app_sees_gl player::app fail "player/offscreen_renderer.hpp")
+include_probe(probe_render_sees_lod player::render fail "player/render_lod.hpp")
+include_probe(probe_tracker_app_sees_core_private tracker::app fail "head/head_pose.hpp")
+include_probe(probe_core_sees_transport fap::core fail "fap/transport/participant.hpp")
+include_probe(probe_transport_private fap::transport fail "dds_entity.hpp")
+include_probe(probe_tracker_core_sees_dds tracker::core fail "fap/transport/transport.hpp")
+
+add_test(NAME include_rules.forbidden_headers_do_not_compile
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check.sh ${CMAKE_BINARY_DIR} ${probes})
+# The probes are built in this build folder, one ninja at a time.
+set_tests_properties(include_rules.forbidden_headers_do_not_compile PROPERTIES LABELS integration
+                     RUN_SERIAL TRUE TIMEOUT 300)

@@ -1,0 +1,405 @@
+// SPDX-License-Identifier: MIT
+// player_node's command line: parse_player_options errors, and the built binary end to end.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "fap/error.hpp"
+#include "player/player_app.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+player::PlayerOptions parse(std::vector<const char*> args) {
+    args.insert(args.begin(), "player_node");
+    return player::parse_player_options(static_cast<int>(args.size()), args.data());
+}
+
+std::string usage_error(std::vector<const char*> args) {
+    try {
+        (void)parse(std::move(args));
+    } catch (const fap::UsageError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+TEST(PlayerOptions, defaults_and_values) {
+    const auto o = parse({"--fap", "a.fap", "--out", "x.mp4"});
+    EXPECT_EQ(o.width, 640);
+    EXPECT_EQ(o.height, 480);
+    EXPECT_EQ(o.fap_file, "a.fap");
+    EXPECT_FALSE(o.fps.has_value());
+    const auto p = parse({"--fap", "a.fap", "--out", "d", "--size", "320x240", "--fps", "30",
+                          "--msaa", "0", "--stats-json", "s.json"});
+    EXPECT_EQ(p.width, 320);
+    EXPECT_EQ(p.height, 240);
+    EXPECT_EQ(p.fps.value_or(0), 30.0);
+    EXPECT_EQ(p.msaa, 0);
+    EXPECT_EQ(p.stats_json, "s.json");
+    EXPECT_TRUE(parse({"--export-model", "h.glb"}).fap_file.empty());
+}
+
+TEST(PlayerOptions, live_mode_flags) {
+    const auto o = parse({"--live", "--out", "d", "--face-id", "alice", "--domain", "7", "--frames",
+                          "10", "--on-gone", "neutral", "--reliable"});
+    EXPECT_TRUE(o.live);
+    EXPECT_EQ(o.face_id, "alice");
+    EXPECT_EQ(o.domain, 7);
+    EXPECT_EQ(o.max_frames, 10);
+    EXPECT_TRUE(o.neutral_when_gone);
+    EXPECT_TRUE(o.reliable);
+    EXPECT_NE(usage_error({"--live", "--out", "d", "--domain", "231"}).find("--domain"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--live", "--out", "d", "--on-gone", "fade"}).find("'fade'"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--face-id", "x"}).find("--live"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--live", "--fap", "a", "--out", "d"}).find("--fap"), std::string::npos);
+    EXPECT_NE(usage_error({"--live"}).find("--out"), std::string::npos);
+}
+
+TEST(PlayerOptions, no_render_and_record_fap_are_live_options) {
+    const auto o = parse({"--live", "--no-render", "--record-fap", "got.fap", "--frames", "5"});
+    EXPECT_TRUE(o.no_render);
+    EXPECT_TRUE(o.out.empty());  // nothing is drawn, so no --out is needed
+    EXPECT_EQ(o.record_fap, std::filesystem::path("got.fap"));
+    EXPECT_EQ(parse({"--live", "--out", "d", "--record-fap", "got.fap"}).record_fap,
+              std::filesystem::path("got.fap"));
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--no-render"}).find("--live"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--record-fap", "g.fap"}).find("--live"),
+              std::string::npos);
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--out", "d"}),
+              "--out is about images: --no-render draws none (drop one)");
+    EXPECT_NE(usage_error({"--live", "--no-render", "--size", "64x48"}).find("--size"),
+              std::string::npos);
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--full-mesh"}),
+              "--full-mesh is about images: --no-render draws none (drop one)");
+    EXPECT_TRUE(parse({"--fap", "a.fap", "--out", "d", "--full-mesh"}).full_mesh);
+    EXPECT_FALSE(parse({"--fap", "a.fap", "--out", "d"}).full_mesh);
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--record-fap", ""}),
+              "--record-fap needs a file name, got ''");
+    EXPECT_NE(usage_error({"--live", "--out", "d", "--record-fap", "d"}).find("--record-fap 'd'"),
+              std::string::npos);
+    const std::string help = parse({"--help"}).help;
+    EXPECT_NE(help.find("--no-render"), std::string::npos) << help;
+    EXPECT_NE(help.find("--record-fap"), std::string::npos) << help;
+}
+
+TEST(PlayerOptions, log_level_takes_the_trackers_levels) {
+    EXPECT_EQ(parse({"--fap", "a", "--out", "d"}).log_level, fap::program::LogLevel::Info);
+    EXPECT_EQ(parse({"--fap", "a", "--out", "d", "--log-level", "warn"}).log_level,
+              fap::program::LogLevel::Warn);
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "d", "--log-level", "loud"}),
+              "--log-level must be error, warn, info or debug, got 'loud'");
+    EXPECT_EQ(usage_error({"--live", "--out", "d", "--dds-config", ""}),
+              "--dds-config needs a file name, got ''");
+}
+
+TEST(PlayerOptions, secure_is_a_live_option) {
+    EXPECT_EQ(parse({"--live", "--out", "d", "--secure", "pki/player"}).secure_dir,
+              std::filesystem::path("pki/player"));
+    EXPECT_EQ(usage_error({"--live", "--out", "d", "--secure", ""}),
+              "--secure needs a directory, got ''");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--secure", "pki"}).find("--secure"),
+              std::string::npos);
+    const std::string help = parse({"--help"}).help;
+    EXPECT_NE(help.find("--secure DIR"), std::string::npos) << help;
+    EXPECT_NE(help.find("permissions.p7s"), std::string::npos) << help;
+}
+
+TEST(PlayerOptions, help_is_returned_not_printed) {
+    const auto o = parse({"--help"});
+    EXPECT_NE(o.help.find("--fap"), std::string::npos);
+    EXPECT_NE(o.help.find("--texture-points"), std::string::npos);
+    EXPECT_NE(o.help.find("--log-level"), std::string::npos);
+}
+
+TEST(PlayerOptions, errors_name_the_flag_and_value) {
+    EXPECT_EQ(usage_error({"--fap", "a.fap", "--out", "d", "--size", "abc"}),
+              "--size must be WxH with 16..4096, got 'abc'");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--size", "8x8"}).find("'8x8'"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--size", "640x480x2"}).find("--size"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--out", "d"}).find("--fap"), std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a"}).find("--out"), std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--fps", "0"}).find("--fps"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--msaa", "3"}).find("--msaa"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--texture", "p.png"})
+                      .find("--texture-points"),
+              std::string::npos);
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--bogus"}).find("--bogus"),
+              std::string::npos);
+}
+
+// Issue 11, defect 5: what the player would not write as asked is refused up front.
+TEST(PlayerOptions, outputs_it_would_not_write_as_asked_are_usage_errors) {
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.mkv"}),
+              "--out 'x.mkv': unknown extension '.mkv', expected a directory (no extension), "
+              ".mp4 or .avi");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "x.gif"}).find("'.gif'"), std::string::npos);
+    EXPECT_EQ(usage_error({"--export-model", "head.obj"}),
+              "--export-model 'head.obj': expected a .glb or .gltf file, got '.obj'");
+    EXPECT_NE(usage_error({"--fap", "a", "--out", "d", "--model", "m.obj"}).find("--model"),
+              std::string::npos);
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.mp4", "--size", "641x480"}),
+              "--size 641x480: a .mp4 video needs an even width and height");
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "d", "--msaa", "8"}),
+              "--msaa must be 0, 2 or 4, got 8");
+    // What it does write stays accepted: folders, odd sizes as PNGs, .glb/.gltf in any case.
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "frames", "--size", "641x481"}), "no error");
+    EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.AVI"}), "no error");
+    EXPECT_EQ(usage_error({"--export-model", "h.GLTF"}), "no error");
+}
+
+struct RunResult {
+    int code = -1;
+    std::string output;
+};
+
+RunResult run(const std::string& args) {
+    const std::string cmd = std::string(FAP_PLAYER_NODE) + " " + args + " 2>&1";
+    RunResult r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (p == nullptr) {
+        return r;
+    }
+    char buf[512];
+    while (fgets(buf, sizeof buf, p) != nullptr) {
+        r.output += buf;
+    }
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+class PlayerNode : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("fapcast_player_cli_" + std::to_string(::getpid()) + "_" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    fs::path write(const std::string& name, const std::string& text) {
+        const fs::path p = dir_ / name;
+        std::ofstream(p) << text;
+        return p;
+    }
+    /// Three frames: neutral, jaw open, neutral (68-token masks, FAP 3 only).
+    fs::path three_frames() {
+        std::string mask(68 * 2, ' ');
+        for (int i = 0; i < 68; ++i) {
+            mask[static_cast<std::size_t>(2 * i)] = i == 2 ? '1' : '0';
+        }
+        return write("three.fap",
+                     "2.1 test 25 3\n" + mask + "\n0 0\n" + mask + "\n1 300\n" + mask + "\n2 0\n");
+    }
+    fs::path dir_;
+};
+
+TEST_F(PlayerNode, bad_fap_file_exits_1_naming_file_and_line) {
+    const fs::path bad = write("bad.fap", "2.1 test 25 2\n0 0 1\n");
+    const auto r = run("--fap " + bad.string() + " --out " + (dir_ / "out").string());
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("player_node: error:"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(bad.string() + ":2"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(PlayerNode, usage_error_exits_2) {
+    const auto r = run("--fap x.fap --out d --size abc");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("--size must be WxH with 16..4096, got 'abc'"), std::string::npos)
+            << r.output;
+}
+
+TEST_F(PlayerNode, renders_one_png_per_frame_and_stats) {
+    const fs::path out = dir_ / "frames";
+    const fs::path stats = dir_ / "stats.json";
+    const auto r = run("--fap " + three_frames().string() + " --out " + out.string() +
+                       " --size 64x48 --msaa 0 --stats-json " + stats.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("player_node: info: 3 frames -> "), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(out / "frame_00000.png"));
+    EXPECT_TRUE(fs::exists(out / "frame_00002.png"));
+    EXPECT_FALSE(fs::exists(out / "frame_00003.png"));
+    std::ifstream in(stats);
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_EQ(j.at("frames").get<int>(), 3);
+    EXPECT_GT(j.at("render_ms_median").get<double>(), 0.0);
+    EXPECT_GE(j.at("render_ms_p99").get<double>(), j.at("render_ms_median").get<double>());
+}
+
+TEST_F(PlayerNode, writes_a_video_with_the_files_frame_count) {
+    const fs::path out = dir_ / "anim.avi";
+    const auto r = run("--fap " + three_frames().string() + " --out " + out.string() +
+                       " --size 64x48 --msaa 0 --log-level warn");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(r.output, "") << "--log-level warn keeps the info lines out";
+    cv::VideoCapture cap(out.string());
+    ASSERT_TRUE(cap.isOpened());
+    int n = 0;
+    cv::Mat f;
+    while (cap.read(f)) {
+        ++n;
+        EXPECT_EQ(f.cols, 64);
+        EXPECT_EQ(f.rows, 48);
+    }
+    EXPECT_EQ(n, 3);
+    // Nothing but the final file is left in the folder.
+    int files = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_)) {
+        ++files;
+    }
+    EXPECT_EQ(files, 2);  // three.fap + anim.avi
+}
+
+TEST_F(PlayerNode, exports_the_default_head) {
+    const fs::path glb = dir_ / "head.glb";
+    const auto r = run("--export-model " + glb.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_GT(fs::file_size(glb), 10000u);
+    // ... and renders with it as --model.
+    const auto again = run("--fap " + three_frames().string() + " --out " + (dir_ / "f").string() +
+                           " --size 32x32 --msaa 0 --model " + glb.string());
+    EXPECT_EQ(again.code, 0) << again.output;
+}
+
+// Issue 11, defect 1: on a full disk every writer fails naming its file, exit 1, and leaves
+// nothing under the final name and no temporary. RLIMIT_FSIZE stands in for the full disk (a
+// write past it fails with EFBIG as one on a full disk fails with ENOSPC); SIGXFSZ is ignored
+// so the write returns the error. 16 blocks: 8 KiB in dash, 16 KiB in bash.
+TEST_F(PlayerNode, a_full_disk_fails_every_writer_and_leaves_nothing) {
+    std::string mask(68 * 2, ' ');
+    for (int i = 0; i < 68; ++i) {
+        mask[static_cast<std::size_t>(2 * i)] = i == 2 ? '1' : '0';
+    }
+    std::string text = "2.1 test 25 40\n";
+    for (int i = 0; i < 40; ++i) {
+        text += mask + "\n" + std::to_string(i) + " " + std::to_string(30 * i) + "\n";
+    }
+    const fs::path fap = write("forty.fap", text);
+    for (const std::string& args :
+         {"--fap " + fap.string() + " --size 320x240 --msaa 0 --out " + (dir_ / "a.mp4").string(),
+          "--fap " + fap.string() + " --size 320x240 --msaa 0 --out " + (dir_ / "a.avi").string(),
+          "--fap " + fap.string() + " --size 320x240 --msaa 0 --out " + (dir_ / "f").string(),
+          "--export-model " + (dir_ / "h.glb").string(),
+          "--export-model " + (dir_ / "h.gltf").string()}) {
+        const std::string cmd = "/bin/sh -c 'trap \"\" XFSZ; ulimit -f 16; exec \"$@\"' sh " +
+                                std::string(FAP_PLAYER_NODE) + " " + args + " 2>&1";
+        std::string output;
+        FILE* p = popen(cmd.c_str(), "r");
+        ASSERT_NE(p, nullptr);
+        char buf[512];
+        while (fgets(buf, sizeof buf, p) != nullptr) {
+            output += buf;
+        }
+        const int status = pclose(p);
+        EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << args << "\n" << output;
+        EXPECT_NE(output.find("player_node: error: cannot write '" + dir_.string()),
+                  std::string::npos)
+                << output;
+        EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+        for (const auto& e : fs::directory_iterator(dir_)) {
+            EXPECT_EQ(e.path().filename(), "forty.fap") << args << " left " << e.path();
+        }
+    }
+}
+
+// A PNG of w x h one-bit pixels, all black: small on disk (zeros deflate well), 3 bytes a pixel
+// once decoded as a colour image.
+void write_one_bit_png(const fs::path& path, std::uint32_t w, std::uint32_t h) {
+    const auto be32 = [](std::string& out, std::uint32_t v) {
+        for (int s = 24; s >= 0; s -= 8) {
+            out += static_cast<char>((v >> s) & 0xffU);
+        }
+    };
+    const auto chunk = [&](std::string& out, const char* type, const std::string& data) {
+        be32(out, static_cast<std::uint32_t>(data.size()));
+        const std::string body = std::string(type, 4) + data;
+        out += body;
+        be32(out, static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()),
+                                                   static_cast<uInt>(body.size()))));
+    };
+    std::string ihdr;
+    be32(ihdr, w);
+    be32(ihdr, h);
+    ihdr += std::string("\x01\x00\x00\x00\x00", 5);  // bit depth 1, grey, deflate, no filter/lace
+    const std::string row(1 + (w + 7) / 8, '\0');
+    z_stream z{};
+    deflateInit(&z, 9);
+    std::string idat;
+    std::vector<unsigned char> buf(1 << 16);
+    for (std::uint32_t y = 0; y <= h; ++y) {
+        z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(row.data()));
+        z.avail_in = y < h ? static_cast<uInt>(row.size()) : 0;
+        do {
+            z.next_out = buf.data();
+            z.avail_out = static_cast<uInt>(buf.size());
+            deflate(&z, y < h ? Z_NO_FLUSH : Z_FINISH);
+            idat.append(reinterpret_cast<char*>(buf.data()), buf.size() - z.avail_out);
+        } while (z.avail_out == 0);
+    }
+    deflateEnd(&z);
+    std::string png = "\x89PNG\r\n\x1a\n";
+    chunk(png, "IHDR", ihdr);
+    chunk(png, "IDAT", idat);
+    chunk(png, "IEND", "");
+    std::ofstream(path, std::ios::binary) << png;
+}
+
+// Issue 11, defect 7: a small PNG declaring 30000x30000 (2.7 GB decoded) is refused from its
+// header, naming the flag, the file and the size, before anything is decoded.
+TEST_F(PlayerNode, a_huge_texture_is_refused_from_its_header) {
+    const fs::path png = dir_ / "huge.png";
+    write_one_bit_png(png, 30000, 30000);
+    ASSERT_LT(fs::file_size(png), 2'000'000U);
+    const fs::path points = write("p.json", R"({"image": "huge.png", "width": 30000,
+        "height": 30000, "points": {"3.5": [100, 100], "3.6": [200, 100]}})");
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run("--fap " + three_frames().string() + " --out " + (dir_ / "o").string() +
+                       " --size 64x48 --msaa 0 --texture " + png.string() + " --texture-points " +
+                       points.string());
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output, "player_node: error: --texture '" + png.string() +
+                                "': 30000x30000 pixels, expected at most 8192 on a side\n");
+    EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+// Issue 11, defect 6: a stats file that cannot be written fails the run before any frame and
+// leaves no video behind (the video used to be committed before the stats failed).
+TEST_F(PlayerNode, an_unwritable_stats_file_leaves_no_video) {
+    fs::create_directory(dir_ / "taken");
+    const auto r = run("--fap " + three_frames().string() + " --out " + (dir_ / "a.avi").string() +
+                       " --size 64x48 --msaa 0 --stats-json " + (dir_ / "taken").string());
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output, "player_node: error: cannot write '" + (dir_ / "taken").string() +
+                                "': it is a directory; expected a file name\n");
+    EXPECT_FALSE(fs::exists(dir_ / "a.avi"));
+    for (const auto& e : fs::directory_iterator(dir_)) {
+        EXPECT_TRUE(e.path().filename() == "three.fap" || e.path().filename() == "taken")
+                << "left " << e.path();
+    }
+}
+
+}  // namespace

@@ -1,0 +1,216 @@
+// SPDX-License-Identifier: MIT
+// Head pose (tracker_node/src/head_pose.*): the fit recovers known poses of a synthetic head, the
+// neutral is exactly 0, one bad point cannot pull the head, a frame with too little is held, and
+// to_faps takes the pose out of the other points (a yawed mouth is not a wider mouth).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "head/head_pose.hpp"
+#include "tracker/face_tracker.hpp"
+
+namespace {
+
+using tracker::HeadPose;
+using tracker::HeadPoseState;
+using tracker::TrackedPoint;
+using tracker::TrackResult;
+using tracker::TrackState;
+using tracker::detail::HeadModel;
+using tracker::detail::HeadPoseEstimator;
+using P = TrackedPoint;
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kEs = 55.0;  // pupil separation, px
+constexpr double kFocal = 400.0;
+const cv::Point2d kCentre(180, 144);
+
+// A frontal neutral face at 360x288, IOD 55 px, in image pixels.
+TrackResult neutral_face() {
+    TrackResult r;
+    r.state = TrackState::Tracking;
+    const auto set = [&](P p, double x, double y) {
+        r.point(p) =
+                cv::Point2f(static_cast<float>(170 + x * kEs), static_cast<float>(120 - y * kEs));
+    };
+    set(P::LeftPupil, 0.5, 0);
+    set(P::RightPupil, -0.5, 0);
+    set(P::LeftUpperLid, 0.5, 0.1);
+    set(P::RightUpperLid, -0.5, 0.1);
+    set(P::LeftLowerLid, 0.5, -0.1);
+    set(P::RightLowerLid, -0.5, -0.1);
+    set(P::LeftBrowInner, 0.18, 0.29);
+    set(P::RightBrowInner, -0.18, 0.29);
+    set(P::LeftBrowMiddle, 0.49, 0.47);
+    set(P::RightBrowMiddle, -0.49, 0.47);
+    set(P::LeftBrowOuter, 0.91, 0.30);
+    set(P::RightBrowOuter, -0.91, 0.30);
+    set(P::UpperLipOuter, 0, -0.94);
+    set(P::LowerLipOuter, 0, -1.22);
+    set(P::LeftLipCorner, 0.44, -1.06);
+    set(P::RightLipCorner, -0.44, -1.06);
+    set(P::UpperLipInner, 0, -1.08);
+    set(P::LowerLipInner, 0, -1.08);
+    set(P::NoseBase, 0, -0.73);
+    set(P::Chin, 0, -1.73);
+    return r;
+}
+
+HeadModel model_of(const TrackResult& n) { return HeadModel(n.points, kEs, kFocal, kCentre); }
+
+HeadPose pose(double yaw_deg, double pitch_deg, double roll_deg, cv::Point3f t = {0, 0, 0}) {
+    HeadPose p;
+    p.state = HeadPoseState::Measured;
+    p.yaw_rad = static_cast<float>(yaw_deg * kDeg);
+    p.pitch_rad = static_cast<float>(pitch_deg * kDeg);
+    p.roll_rad = static_cast<float>(roll_deg * kDeg);
+    p.smooth_yaw_rad = p.yaw_rad;
+    p.smooth_pitch_rad = p.pitch_rad;
+    p.smooth_roll_rad = p.roll_rad;
+    p.translation = t;
+    return p;
+}
+
+// Every point of the model seen under a pose.
+TrackResult seen(const HeadModel& m, const HeadPose& p) {
+    TrackResult r;
+    r.state = TrackState::Tracking;
+    for (const P q : tracker::tracked_points()) {
+        if (const auto& mp = m.point(q)) {
+            const cv::Point2d img = m.project(p, *mp);
+            r.point(q) = cv::Point2f(static_cast<float>(img.x), static_cast<float>(img.y));
+        }
+    }
+    return r;
+}
+
+TEST(HeadPose, NeutralReprojectsExactlyAndFitsToZero) {
+    const TrackResult n = neutral_face();
+    const HeadModel m = model_of(n);
+    ASSERT_TRUE(m.valid());
+    for (const P q : tracker::tracked_points()) {
+        const cv::Point2d img = m.project(HeadPose{}, *m.point(q));
+        EXPECT_NEAR(img.x, n.point(q)->x, 1e-3);
+        EXPECT_NEAR(img.y, n.point(q)->y, 1e-3);
+    }
+    const HeadPoseEstimator e(m);
+    const auto fit = e.fit(n, HeadPose{});
+    ASSERT_TRUE(fit);
+    EXPECT_NEAR(fit->yaw_rad, 0, 1e-6);
+    EXPECT_NEAR(fit->pitch_rad, 0, 1e-6);
+    EXPECT_NEAR(fit->roll_rad, 0, 1e-6);
+}
+
+TEST(HeadPose, RecoversKnownPoses) {
+    const HeadModel m = model_of(neutral_face());
+    const HeadPoseEstimator e(m);
+    for (const auto& [y, p, r] : {std::array{20.0, 0.0, 0.0}, std::array{-30.0, 10.0, 5.0},
+                                  std::array{10.0, -20.0, -8.0}, std::array{0.0, 20.0, 0.0}}) {
+        const HeadPose truth = pose(y, p, r, {4, -3, 10});
+        // From rest, the pull towards the last pose costs a little of a sudden turn (< 2.5 deg;
+        // it grows as the rigid points' depths shrink: 2.1 deg at -30 since the nose base sits
+        // at 0.24 ES0, under 2 at 0.35)...
+        auto fit = e.fit(seen(m, truth), HeadPose{});
+        ASSERT_TRUE(fit);
+        EXPECT_NEAR(fit->yaw_rad / kDeg, y, 2.5);
+        // ... and a head that stays there is fitted exactly within a few frames.
+        for (int frame = 0; frame < 12; ++frame) {
+            fit = e.fit(seen(m, truth), *fit);
+            ASSERT_TRUE(fit);
+        }
+        EXPECT_NEAR(fit->yaw_rad / kDeg, y, 0.05) << y << " " << p << " " << r;
+        EXPECT_NEAR(fit->pitch_rad / kDeg, p, 0.05) << y << " " << p << " " << r;
+        EXPECT_NEAR(fit->roll_rad / kDeg, r, 0.05) << y << " " << p << " " << r;
+        EXPECT_NEAR(fit->translation.z, 10, 0.5);
+    }
+}
+
+TEST(HeadPose, OneBadBrowCannotPullTheHead) {
+    const HeadModel m = model_of(neutral_face());
+    const HeadPoseEstimator e(m);
+    TrackResult r = seen(m, pose(15, 5, 0));
+    *r.point(P::LeftBrowInner) += cv::Point2f(0, -12);  // a frown, or a brow lost in the hair
+    const auto fit = e.fit(r, HeadPose{});
+    ASSERT_TRUE(fit);
+    // Within what the pull towards the last pose costs from rest (see RecoversKnownPoses).
+    EXPECT_NEAR(fit->yaw_rad / kDeg, 15, 2.5);
+    EXPECT_NEAR(fit->pitch_rad / kDeg, 5, 3.0);
+}
+
+TEST(HeadPose, HoldsWithoutBothPupilsAndForgetsWhenLost) {
+    HeadPoseEstimator e(model_of(neutral_face()));
+    const HeadModel& m = e.model();
+    const HeadPose first = e.update(seen(m, pose(12, 0, 0)));
+    EXPECT_EQ(first.state, HeadPoseState::Measured);
+    TrackResult blink = seen(m, pose(12, 0, 0));
+    blink.point(P::LeftPupil).reset();
+    const HeadPose held = e.update(blink);
+    EXPECT_EQ(held.state, HeadPoseState::Held);
+    EXPECT_FLOAT_EQ(held.yaw_rad, first.yaw_rad);
+    TrackResult lost;
+    lost.state = TrackState::Lost;
+    EXPECT_EQ(e.update(lost).state, HeadPoseState::None);
+    EXPECT_EQ(e.update(blink).state, HeadPoseState::None);  // nothing to hold after Lost
+}
+
+TEST(HeadPose, FarSideIsHiddenBeyondThirtyDegrees) {
+    HeadPoseEstimator e(model_of(neutral_face()));
+    HeadPose p;
+    for (int i = 0; i < 60; ++i) {  // the smoothing settles
+        p = e.update(seen(e.model(), pose(38, 0, 0)));
+    }
+    EXPECT_NEAR(p.yaw_rad / kDeg, 38, 0.05);
+    EXPECT_NEAR(p.smooth_yaw_rad / kDeg, 38, 0.5);
+    EXPECT_TRUE(p.left_hidden);  // turned to its left: the left side faces away
+    EXPECT_FALSE(p.right_hidden);
+}
+
+TEST(HeadPose, FaceDisplacementTakesThePoseOut) {
+    const HeadModel m = model_of(neutral_face());
+    const HeadPose p = pose(-25, 15, 6, {3, 2, -20});
+    // The left lip corner moved 4 px sideways and 2 px up in the face plane.
+    const cv::Point3d moved = *m.point(P::LeftLipCorner) + cv::Point3d(4, 2, 0);
+    const cv::Point2d img = m.project(p, moved);
+    const auto d = m.face_displacement(
+            p, P::LeftLipCorner, cv::Point2f(static_cast<float>(img.x), static_cast<float>(img.y)));
+    ASSERT_TRUE(d);
+    EXPECT_NEAR(d->x, 4, 0.05);
+    EXPECT_NEAR(d->y, 2, 0.05);
+}
+
+TEST(HeadPose, ToFapsGivesPoseFapsAndAStillMouthUnderYaw) {
+    const TrackResult n = neutral_face();
+    fap::FeaturePointSet neutral;
+    for (const P q : tracker::tracked_points()) {
+        neutral.set(tracker::feature_point_of(q), fap::Vec3{n.point(q)->x, n.point(q)->y, 0});
+    }
+    const fap::Fapu fapu = fap::Fapu::from_neutral(neutral);
+    const HeadModel m(n.points, fapu.es0, kFocal, kCentre);
+    TrackResult r = seen(m, pose(20, -10, 5));
+    r.head_pose = pose(20, -10, 5);
+    r.head_pose.focal_px = static_cast<float>(kFocal);
+    r.head_pose.centre = cv::Point2f(kCentre);
+    const fap::FapFrame f = tracker::to_faps(r, neutral, fapu);
+    EXPECT_NEAR(f.value(49), 20 * kDeg * 1e5, 2);
+    EXPECT_NEAR(f.value(48), -10 * kDeg * 1e5, 2);
+    EXPECT_NEAR(f.value(50), 5 * kDeg * 1e5, 2);
+    for (const int k : {3, 4, 5, 6, 7, 23, 24, 25, 26, 31, 32, 51, 52, 53, 54}) {
+        EXPECT_TRUE(f.has(k)) << k;
+        EXPECT_LE(std::abs(f.value(k)), 3) << "FAP " << k;
+    }
+    // Turned past 30 degrees: the far side's FAPs are not sent, the near side's are.
+    r = seen(m, pose(-36, 0, 0));
+    r.head_pose = pose(-36, 0, 0);
+    r.head_pose.right_hidden = true;
+    r.head_pose.focal_px = static_cast<float>(kFocal);
+    r.head_pose.centre = cv::Point2f(kCentre);
+    const fap::FapFrame g = tracker::to_faps(r, neutral, fapu);
+    EXPECT_FALSE(g.has(24));  // right eyeball
+    EXPECT_FALSE(g.has(54));  // right outer lip corner
+    EXPECT_FALSE(g.has(32));  // right inner brow
+    EXPECT_TRUE(g.has(23));
+    EXPECT_TRUE(g.has(53));
+    EXPECT_TRUE(g.has(49));
+}
+
+}  // namespace

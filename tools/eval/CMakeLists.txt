@@ -1,0 +1,66 @@
+# SPDX-License-Identifier: MIT
+# The evaluation harnesses: how fapcast is scored against ground truth, degraded video, a
+# landmark model (dlib, for comparison only) and closed loops through the avatar. Built with the
+# tests; their runs are ctests labelled slow (skipped without the shared data).
+set(eval_dir ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Scoring a run: eval_tracking (points against the GT), compare_fap (two .fap files, per FAP),
+# head_pose_fap (a known head-pose animation for the closed loop).
+add_executable(eval_tracking eval_tracking.cpp)
+target_link_libraries(eval_tracking PRIVATE fap::core CLI11::CLI11 nlohmann_json::nlohmann_json
+                      fap_warnings fap_sanitize)
+add_executable(compare_fap compare_fap.cpp)
+target_link_libraries(compare_fap PRIVATE fap::core CLI11::CLI11 nlohmann_json::nlohmann_json
+                      fap_warnings fap_sanitize)
+add_executable(head_pose_fap head_pose_fap.cpp)
+target_link_libraries(head_pose_fap PRIVATE fap::core CLI11::CLI11 fap_warnings fap_sanitize)
+
+# eval_franck: per-feature errors against the FG-NET GT (a developer's harness, not run by ctest).
+add_executable(eval_franck eval_franck.cpp)
+target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcodecs opencv_imgproc
+                      opencv_videoio fap_warnings)
+
+find_package(dlib CONFIG QUIET)
+set(dlib_model /usr/share/dlib/shape_predictor_68_face_landmarks.dat)
+if(dlib_FOUND AND EXISTS ${dlib_model})
+  set(have_dlib TRUE)
+endif()
+
+# eval_robustness: the tracker on degraded copies of franck (dim, low-bit-rate H.264, noise, size,
+# roll, absence), scored as eval_tracking scores. libavcodec (libx264) comes with libopencv-dev.
+pkg_check_modules(LIBAV QUIET IMPORTED_TARGET libavcodec libavutil)
+if(LIBAV_FOUND)
+  # One harness, two trackers under test: fapcast's, and dlib's 68-point model for comparison
+  # (eval_robustness_dlib, only when dlib is installed: scripts/setup.sh --with-dlib).
+  function(add_robustness_tool name subject_source)
+    add_executable(${name} eval_robustness.cpp degraded_video.cpp ${subject_source})
+    target_link_libraries(${name} PRIVATE tracker::core fap::core PkgConfig::LIBAV
+                          opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
+                          fap_warnings ${ARGN})
+    target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
+  endfunction()
+  add_robustness_tool(eval_robustness tracker_under_test_fapcast.cpp)
+  if(have_dlib)
+    add_robustness_tool(eval_robustness_dlib tracker_under_test_dlib.cpp dlib::dlib)
+    target_compile_definitions(eval_robustness_dlib PRIVATE DLIB_68_MODEL="${dlib_model}")
+  endif()
+  # degrade_video: one condition's degraded copy as PNG frames, for tracker_node / player_node.
+  add_executable(degrade_video degrade_video.cpp degraded_video.cpp)
+  target_link_libraries(degrade_video PRIVATE PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs
+                        opencv_videoio CLI11::CLI11 fap_warnings)
+else()
+  message(STATUS "libavcodec/libavutil not found: eval_robustness and degrade_video are not built")
+endif()
+
+# eval_likeness: a render against the person's photo by dlib's 68 landmarks (comparison only).
+if(have_dlib)
+  add_executable(eval_likeness eval_likeness.cpp)
+  target_link_libraries(eval_likeness PRIVATE dlib::dlib opencv_imgproc opencv_imgcodecs
+                        Eigen3::Eigen CLI11::CLI11 nlohmann_json::nlohmann_json fap_warnings)
+  target_compile_definitions(eval_likeness PRIVATE DLIB_68_MODEL="${dlib_model}")
+endif()
+
+if(NOT FAP_BUILD_TESTS)
+  return()
+endif()
+add_subdirectory(tests)

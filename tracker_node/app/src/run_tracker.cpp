@@ -1,0 +1,349 @@
+// SPDX-License-Identifier: MIT
+// run_tracker: the node's loop; all algorithm work is tracker_core's, all I/O is the adapters'.
+#include "tracker_app/run_tracker.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <thread>
+#include <utility>
+
+#include "fap/atomic_output.hpp"
+#include "fap/error.hpp"
+#include "fap/fap_file.hpp"
+#include "fap/latency.hpp"
+#include "fap/media/video_check.hpp"
+#include "fap/media/video_file_writer.hpp"
+#include "fap/program/stop_signals.hpp"
+#include "fap_publisher.hpp"
+#include "overlay.hpp"
+#include "points_out.hpp"
+#include "track_csv.hpp"
+#include "video_source.hpp"
+#include "tracker/face_tracker.hpp"
+#include "tracker/fap_smoother.hpp"
+#include "tracker/init_boxes.hpp"
+
+namespace tracker::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A face cannot be found where the frame is flat (a black or blank video, a covered camera):
+// every energy is zero there and the tracker would "track" noise. A few grey levels of spread
+// in each pupil box and the mouth box is the least a face gives.
+void require_contrast(const InitBoxes& b, const cv::Mat& gray, const TrackerNodeOptions& o,
+                      std::int64_t frame) {
+    constexpr double kMinStdDev = 2.0;
+    for (const auto& [name, box] :
+         {std::pair{"left_pupil", b.left_pupil}, std::pair{"right_pupil", b.right_pupil},
+          std::pair{"mouth", b.mouth}}) {
+        cv::Scalar mean;
+        cv::Scalar dev;
+        cv::meanStdDev(gray(box & cv::Rect(0, 0, gray.cols, gray.rows)), mean, dev);
+        if (dev[0] < kMinStdDev) {
+            throw fap::InputError("frame " + std::to_string(frame) + " of '" + o.input +
+                                  "' is flat in the " + name + " box (grey level " +
+                                  std::to_string(static_cast<int>(mean[0])) +
+                                  ", no contrast): no face to track there");
+        }
+    }
+}
+
+InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::int64_t frame) {
+    if (!o.auto_init) {
+        InitBoxes b = load_init_boxes(o.init_path);
+        validate_init_boxes(b, gray.size());
+        require_contrast(b, gray, o, frame);
+        return b;
+    }
+    std::optional<InitBoxes> b = auto_init(gray);
+    if (!b) {
+        throw fap::InputError("--auto-init found no frontal face with two eyes on frame " +
+                              std::to_string(frame) + " of '" + o.input +
+                              "' (try --start-frame or --init boxes.json)");
+    }
+    return *b;
+}
+
+}  // namespace
+
+double RunStats::fps_tracking() const {
+    return track_seconds > 0 ? static_cast<double>(frames) / track_seconds : 0;
+}
+
+double RunStats::fps_end_to_end() const {
+    return wall_seconds > 0 ? static_cast<double>(frames) / wall_seconds : 0;
+}
+
+std::optional<fap::CodecConfig> wire_codec(const TrackerNodeOptions& o) {
+    if (o.wire == Wire::Raw) {
+        return std::nullopt;
+    }
+    fap::CodecConfig c;
+    c.fap_quant = o.fap_quant;
+    c.intra_period = o.intra_period;
+    return c;
+}
+
+std::string format_stats_json(const RunStats& s, const TrackerNodeOptions& o) {
+    nlohmann::ordered_json j;
+    j["input"] = o.input;
+    j["width"] = s.width;
+    j["height"] = s.height;
+    j["fps_stream"] = s.fps;
+    j["frames"] = s.frames;
+    j["frames_lost"] = s.frames_lost;
+    j["frames_eye_closed"] = s.frames_eye_closed;
+    j["frames_held"] = s.frames_held;
+    j["frames_published"] = s.frames_published;
+    j["frames_dropped"] = s.frames_dropped;
+    j["face_id_shared"] = s.face_id_shared;
+    j["track_seconds"] = s.track_seconds;
+    j["wall_seconds"] = s.wall_seconds;
+    j["fps_tracking"] = s.fps_tracking();
+    j["fps_end_to_end"] = s.fps_end_to_end();
+    if (o.publish) {
+        j["wire"] = o.wire == Wire::Coded ? "coded" : "raw";
+        const fap::Percentiles p = fap::percentiles_of(s.publish_latency_ms);
+        j["publish_latency_ms"] = {
+                {"median", p.median}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}};
+    }
+    if (s.coded) {
+        j["coded_packets"] = s.coded->packets;
+        j["intra_packets"] = s.coded->intra;
+        j["forced_intra_packets"] = s.coded->forced_intra;
+        j["coded_payload_bytes_per_frame"] = s.coded->packets > 0
+                                                     ? static_cast<double>(s.coded->bytes) /
+                                                               static_cast<double>(s.coded->packets)
+                                                     : 0.0;
+    }
+    return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) {
+    if (o.publish && !o.secure_dir.empty()) {
+        FapPublisher::check_secure_dir(o.secure_dir);
+    }
+    const Clock::time_point t_start = Clock::now();
+    fap::media::quiet_library_logs(log.enabled(fap::program::LogLevel::Debug));
+    std::unique_ptr<VideoSource> source = open_video_source(o.input);
+    FAP_LOG(log, Info, "input " << source->describe());
+
+    cv::Mat bgr;
+    cv::Mat gray;
+    for (std::int64_t i = 0; i < o.start_frame; ++i) {
+        if (!source->read(bgr)) {
+            throw fap::InputError("--start-frame " + std::to_string(o.start_frame) + ": '" +
+                                  o.input + "' has only " + std::to_string(i) + " frames");
+        }
+    }
+    if (!source->read(bgr)) {
+        throw fap::InputError("'" + o.input + "' has no frame " + std::to_string(o.start_frame));
+    }
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+
+    RunStats stats;
+    stats.width = bgr.cols;
+    stats.height = bgr.rows;
+    stats.fps = o.fps > 0 ? o.fps : (source->fps() > 0 ? source->fps() : 25.0);
+
+    const InitBoxes boxes = obtain_boxes(o, gray, o.start_frame);
+    TrackerOptions topt;
+    topt.head_pose = o.head_pose;
+    topt.focal_px = static_cast<float>(o.focal_px);
+    FaceTracker tracker(boxes, gray, topt);
+    // Every streamed output is opened first, so a bad name fails before anything is written.
+    std::optional<fap::FapRecorder> recorder;
+    if (!o.fap_out.empty()) {
+        recorder.emplace(o.fap_out, o.face_id, stats.fps);
+        FAP_LOG(log, Info,
+                     "recording to '" << recorder->partial_path().string()
+                                      << "' until the end (after a crash, fap_tool recover "
+                                         "turns it into a .fap)");
+    }
+    std::unique_ptr<TrackCsvWriter> csv;
+    if (!o.track_out.empty()) {
+        csv = std::make_unique<TrackCsvWriter>(o.track_out);
+    }
+    std::unique_ptr<fap::media::VideoFileWriter> overlay;
+    if (!o.overlay.empty()) {
+        overlay = std::make_unique<fap::media::VideoFileWriter>(o.overlay, bgr.size(), stats.fps);
+    }
+    // The stats file is claimed up front so an unwritable name fails before the long run.
+    std::optional<fap::AtomicFile> stats_file;
+    if (!o.stats_json.empty()) {
+        stats_file.emplace(o.stats_json);
+    }
+    // Outputs known now are written to temporaries now and put in place with the others.
+    std::optional<fap::AtomicFile> init_file;
+    if (!o.init_out.empty()) {
+        init_file.emplace(o.init_out);
+        init_file->stream() << format_init_boxes(tracker.boxes(), gray.size());
+        init_file->finish();
+    }
+    const fap::FeaturePointSet neutral = tracker.neutral_points();
+    FapSmoother smoother;
+    const fap::Fapu& fapu = tracker.fapu();
+    FAP_LOG(log, Info,
+                 "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
+                                              << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
+                                              << fapu.mw0 << "; init vs tracked neutral up to "
+                                              << tracker.neutral_rebase_px() << " px");
+    std::optional<PointsOutWriter> points;
+    if (!o.points_out.empty()) {
+        points.emplace(o.points_out, neutral, bgr);
+    }
+
+    std::unique_ptr<FapPublisher> publisher;
+    if (o.publish) {
+        publisher = std::make_unique<FapPublisher>(
+                static_cast<std::uint32_t>(o.domain), o.dds_config, o.secure_dir, o.face_id, fapu,
+                neutral, stats.fps, wire_codec(o), o.wait_readers, log);
+    }
+    const Clock::time_point t_loop = Clock::now();
+    // Source times (fap/latency.hpp): a paced frame's is when it is due, so a regular stream
+    // has regular timestamps (the coder spends no bits on them); any other frame's is when it
+    // was read (the first, read before the init, when tracking starts).
+    const std::int64_t source_t0 = fap::source_time_now_ns();
+    std::int64_t read_at = source_t0;
+    const auto read_next = [&] {
+        const bool more = source->read(bgr);
+        read_at = fap::source_time_now_ns();
+        return more;
+    };
+    Clock::time_point t_report = t_loop;
+    do {
+        if (o.max_frames > 0 && stats.frames >= o.max_frames) {
+            break;
+        }
+        if (fap::program::stop_requested()) {
+            FAP_LOG(log, Warn, "stopped by a signal after " << stats.frames << " frames");
+            break;
+        }
+        if (stats.frames > 0) {
+            cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        }
+        const auto frame = static_cast<std::uint32_t>(stats.frames);
+        if (o.realtime) {
+            std::this_thread::sleep_until(
+                    t_loop + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(frame / stats.fps)));
+        }
+        const Clock::time_point t0 = Clock::now();
+        const TrackResult r = tracker.track(gray);
+        fap::FapFrame faps = to_faps(r, neutral, fapu);
+        if (o.smooth) {
+            if (r.state == TrackState::Lost) {
+                smoother.reset();  // the neutral face comes back at once
+            } else {
+                smoother.apply(faps, 1.0 / stats.fps);
+            }
+        }
+        stats.track_seconds += seconds_since(t0);
+        faps.frame_number = frame;
+        faps.timestamp_ns =
+                o.realtime ? source_t0 + std::llround(frame * 1e9 / stats.fps) : read_at;
+
+        switch (r.state) {
+            case TrackState::Lost:
+                ++stats.frames_lost;
+                break;
+            case TrackState::EyeClosed:
+                ++stats.frames_eye_closed;
+                break;
+            case TrackState::Held:
+                ++stats.frames_held;
+                break;
+            case TrackState::Tracking:
+                break;
+        }
+        // CSV and overlay count input frames, so they line up with ground truth and the video.
+        const auto input_frame = static_cast<std::uint32_t>(o.start_frame) + frame;
+        if (csv) {
+            csv->write(input_frame, r);
+        }
+        if (overlay) {
+            draw_overlay(bgr, r, tracker.boxes(), input_frame);
+            overlay->write(bgr);
+        }
+        if (publisher) {
+            if (publisher->publish(faps)) {
+                ++stats.frames_published;
+            } else {
+                ++stats.frames_dropped;
+            }
+            if (const auto ms = fap::ms_since_source(faps.timestamp_ns)) {
+                stats.publish_latency_ms.push_back(*ms);
+            }
+            if (publisher->warn_if_face_id_shared(log)) {
+                stats.face_id_shared = true;
+            }
+        }
+        if (recorder) {
+            recorder->append(faps);
+        }
+        ++stats.frames;
+        if (seconds_since(t_report) >= 5.0) {
+            t_report = Clock::now();
+            FAP_LOG(log, Info,
+                         "frame " << stats.frames << ": tracking " << stats.fps_tracking()
+                                  << " fps, end to end "
+                                  << static_cast<double>(stats.frames) / seconds_since(t_loop)
+                                  << " fps, lost " << stats.frames_lost);
+        }
+    } while (read_next());
+
+    // Every output is complete and checked in its temporary before any is renamed, so a
+    // failure of one (a full disk) leaves none of them, nor a temporary, behind.
+    if (csv) {
+        csv->finish();
+    }
+    if (overlay) {
+        overlay->finish();
+    }
+    if (recorder) {
+        recorder->finish();
+    }
+    stats.wall_seconds = seconds_since(t_start);
+    if (publisher) {
+        stats.coded = publisher->coded_counts();
+    }
+    if (stats_file) {
+        stats_file->stream() << format_stats_json(stats, o);
+        stats_file->finish();
+    }
+    if (init_file) {
+        init_file->commit();
+    }
+    if (points) {
+        points->commit();
+    }
+    if (csv) {
+        csv->commit();
+    }
+    if (overlay) {
+        overlay->commit();
+    }
+    if (recorder) {
+        recorder->commit();
+    }
+    if (stats_file) {
+        stats_file->commit();
+    }
+    FAP_LOG(log, Info,
+                 "done: " << stats.frames << " frames, lost " << stats.frames_lost
+                          << ", eye closed " << stats.frames_eye_closed << ", held "
+                          << stats.frames_held << "; tracking " << stats.fps_tracking()
+                          << " fps, end to end " << stats.fps_end_to_end() << " fps");
+    return stats;
+}
+
+}  // namespace tracker::app

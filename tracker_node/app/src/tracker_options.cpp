@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: MIT
+// parse_tracker_options: CLI11 definitions plus the range and consistency checks CLI11 cannot do.
+#include "tracker_app/tracker_options.hpp"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "fap/error.hpp"
+#include "fap/fap_codec.hpp"
+#include "fap/media/video_file_writer.hpp"
+#include "fap/program/shared_flags.hpp"
+
+namespace tracker::app {
+namespace {
+
+// CLI11 says "Could not convert: --x = abc"; say what was expected as well.
+std::string conversion_hint(const std::string& what,
+                            const std::map<std::string, std::string>& kinds) {
+    for (const auto& [flag, kind] : kinds) {
+        if (what.find(flag + " ") != std::string::npos ||
+            what.find(flag + "=") != std::string::npos) {
+            return what + " (expected " + kind + ")";
+        }
+    }
+    return what;
+}
+
+}  // namespace
+
+bool is_fap_input(const std::string& input) {
+    std::string ext = std::filesystem::path(input).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext == ".fap";
+}
+
+TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
+    TrackerNodeOptions o;
+    CLI::App app{
+            "tracker_node: tracks the features of one face in a video and turns them into MPEG-4 "
+            "FAPs (file and/or Cyclone DDS on loopback); or replays a .fap file onto DDS.",
+            "tracker_node"};
+    app.set_help_flag("-h,--help", "Print this help and exit");
+    std::string init_path, init_out, fap_out, track_out, overlay, stats_json, points_out,
+            dds_config, secure_dir;
+    std::string log_level = "info";
+    app.add_option(
+               "-i,--input", o.input,
+               "Video file (mp4, webm, avi, ...), folder of images (sorted by name), camera:N, or "
+               "a .fap file to replay onto DDS (with --publish, paced at its frame rate)")
+            ->required();
+    auto* init = app.add_option("--init", init_path, "Init boxes JSON (see docs/tracker-node.md)");
+    auto* autoi = app.add_flag("--auto-init", o.auto_init,
+                               "Find the init boxes on the first frame (Haar face + eye search)");
+    init->excludes(autoi);
+    app.add_option("--init-out", init_out, "Write the init boxes used to this JSON file");
+    app.add_option("--face-id", o.face_id,
+                   "Face id: DDS key and .fap name (1..64 printable ASCII, no spaces)")
+            ->capture_default_str();
+    app.add_option("--fap-out", fap_out,
+                   "Write the FAPs as an ASCII .fap file (recorded frame by frame into "
+                   "NAME.partial-PID-N.fap; after a crash `fap_tool recover` turns that into a "
+                   ".fap)");
+    app.add_option("--track-out", track_out,
+                   "Write per-frame pixel positions, head yaw/pitch/roll (degrees) and pose state "
+                   "as CSV");
+    app.add_option("--overlay", overlay,
+                   "Write the input video with the tracked features and the head axes drawn");
+    app.add_option("--stats-json", stats_json, "Write run statistics (frames, fps, lost) as JSON");
+    app.add_option("--points-out", points_out,
+                   "Write the neutral face's feature points (player texture-points JSON, plus the "
+                   "neutral frame image next to it)");
+    app.add_option("--max-frames", o.max_frames, "Stop after this many frames (0 = all)")
+            ->capture_default_str();
+    app.add_option("--start-frame", o.start_frame, "Skip this many input frames first")
+            ->capture_default_str();
+    app.add_option("--fps", o.fps, "Frame rate to assume (0 = the input's own, else 25)")
+            ->capture_default_str();
+    app.add_flag("--realtime", o.realtime,
+                 "Pace the frames at the frame rate, as a camera would (for a file or folder)");
+    app.add_flag("--smooth", o.smooth,
+                 "One-euro filter on the FAPs: less jitter, no lag on fast motion (default: raw; "
+                 "the head angles 48-50 are always smoothed by the head pose)");
+    bool no_head_pose = false;
+    app.add_flag("--no-head-pose", no_head_pose,
+                 "Do not estimate the head's yaw and pitch (FAPs 48/49 unmasked; the other FAPs "
+                 "measured in the image plane, roll from the pupil line)");
+    app.add_option("--focal", o.focal_px,
+                   "Camera focal length in pixels for the head pose (0 = the frame's width, a "
+                   "webcam's ~53 degree field of view)")
+            ->check(CLI::Range(0.0, 1e6))
+            ->capture_default_str();
+    app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
+    std::string wire = "coded";
+    app.add_option("--wire", wire,
+                   "What --publish sends: coded (CodedStream, the MPEG-4 style FAP coder: 8-30 "
+                   "bytes a frame) or raw (FapStream, every value as an int32: 312 bytes)")
+            ->capture_default_str();
+    app.add_option("--intra-period", o.intra_period,
+                   "Coded: an intra packet every N frames, where a player that lost packets starts "
+                   "again (0 = only the first; a player that joins gets one at once anyway)")
+            ->capture_default_str();
+    app.add_option("--fap-quant", o.fap_quant,
+                   "Coded: MPEG-4 fap_quant 0..31, the quantiser step of FAP k is fap_quant x "
+                   "QP(k) (0 = lossless)")
+            ->capture_default_str();
+    app.add_flag("--loop", o.loop, "With a .fap --input: play it again and again (a soak test)");
+    fap::program::add_dds_options(app, o.domain, dds_config);
+    fap::program::add_secure_option(app, secure_dir);
+    app.add_option("--wait-readers", o.wait_readers,
+                   "Before the first frame, wait up to 10 s for this many stream readers (players)")
+            ->capture_default_str();
+    fap::program::add_log_level_option(app, log_level);
+
+    try {
+        app.parse(argc, argv);
+        o.head_pose = !no_head_pose;
+    } catch (const CLI::CallForHelp&) {
+        o.help = app.help();
+        return o;
+    } catch (const CLI::ParseError& e) {
+        throw fap::UsageError(conversion_hint(e.what(), {{"--max-frames", "an integer >= 0"},
+                                                         {"--start-frame", "an integer >= 0"},
+                                                         {"--fps", "a number"},
+                                                         {"--focal", "a number >= 0"},
+                                                         {"--domain", "an integer 0..230"},
+                                                         {"--wait-readers", "an integer >= 0"},
+                                                         {"--intra-period", "an integer >= 0"},
+                                                         {"--fap-quant", "an integer 0..31"}}) +
+                              " (see --help)");
+    }
+
+    auto usage = [](const std::string& msg) { throw fap::UsageError(msg); };
+    if (o.input.empty()) {
+        usage("--input must not be empty");
+    }
+    const bool replay = is_fap_input(o.input);
+    if (init_path.empty() && !o.auto_init && !replay) {
+        usage("need --init FILE or --auto-init to know where the face is");
+    }
+    if (o.max_frames < 0) {
+        usage("--max-frames must be >= 0 (0 = all), got " + std::to_string(o.max_frames));
+    }
+    if (o.start_frame < 0) {
+        usage("--start-frame must be >= 0, got " + std::to_string(o.start_frame));
+    }
+    if (!(o.fps == 0 || (o.fps >= 1 && o.fps <= 240))) {
+        std::ostringstream os;
+        os << "--fps must be 0 (input's rate) or in [1,240], got " << o.fps;
+        usage(os.str());
+    }
+    fap::program::check_dds_options(app, o.domain, dds_config);
+    fap::program::check_secure_option(app, secure_dir);
+    if (o.wait_readers < 0 || o.wait_readers > 100) {
+        usage("--wait-readers must be in [0,100], got " + std::to_string(o.wait_readers));
+    }
+    if (o.wait_readers > 0 && !o.publish) {
+        usage("--wait-readers " + std::to_string(o.wait_readers) + " needs --publish");
+    }
+    if (wire != "coded" && wire != "raw") {
+        usage("--wire must be coded or raw, got '" + wire + "'");
+    }
+    o.wire = wire == "raw" ? Wire::Raw : Wire::Coded;
+    if (o.intra_period < 0 || o.intra_period > 100000) {
+        usage("--intra-period must be in [0,100000], got " + std::to_string(o.intra_period));
+    }
+    if (o.fap_quant < 0 || o.fap_quant > fap::kMaxFapQuant) {
+        usage("--fap-quant must be in [0,31], got " + std::to_string(o.fap_quant));
+    }
+    for (const char* flag : {"--wire", "--intra-period", "--fap-quant"}) {
+        if (app.count(flag) > 0 && !o.publish) {
+            usage(std::string(flag) + " needs --publish");
+        }
+    }
+    for (const char* flag : {"--intra-period", "--fap-quant"}) {
+        if (app.count(flag) > 0 && o.wire == Wire::Raw) {
+            usage(std::string(flag) + " codes the stream: it needs --wire coded, not raw");
+        }
+    }
+    const bool printable = std::all_of(o.face_id.begin(), o.face_id.end(),
+                                       [](char ch) { return ch > ' ' && ch < 127; });
+    if (o.face_id.empty() || o.face_id.size() > 64 || !printable) {
+        usage("--face-id must be 1..64 printable ASCII characters without spaces, got '" +
+              o.face_id + "'");
+    }
+    o.log_level = fap::program::parse_log_level_option(log_level);
+    if (!dds_config.empty() && !o.publish) {
+        usage("--dds-config '" + dds_config + "' needs --publish");
+    }
+    if (!secure_dir.empty() && !o.publish) {
+        usage("--secure '" + secure_dir + "' needs --publish");
+    }
+
+    // Empty values ("--fap-out ''") would silently mean "not requested": reject them.
+    const std::vector<std::pair<const char*, std::string*>> paths{
+            {"--init", &init_path},       {"--init-out", &init_out}, {"--fap-out", &fap_out},
+            {"--track-out", &track_out},  {"--overlay", &overlay},   {"--stats-json", &stats_json},
+            {"--points-out", &points_out}};
+    for (const auto& [flag, value] : paths) {
+        if (app.count(flag) > 0 && value->empty()) {
+            usage(std::string(flag) + " needs a file name, got ''");
+        }
+    }
+    o.init_path = init_path;
+    o.init_out = init_out;
+    o.fap_out = fap_out;
+    o.track_out = track_out;
+    o.overlay = overlay;
+    o.stats_json = stats_json;
+    o.points_out = points_out;
+    o.dds_config = dds_config;
+    o.secure_dir = secure_dir;
+
+    if (replay) {
+        // A .fap holds FAPs, no pictures: nothing to find a face in, track, draw or smooth.
+        for (const char* flag :
+             {"--init", "--auto-init", "--init-out", "--fap-out", "--track-out", "--overlay",
+              "--points-out", "--smooth", "--no-head-pose", "--focal"}) {
+            if (app.count(flag) > 0) {
+                usage(std::string(flag) + " needs a video --input; '" + o.input +
+                      "' is a .fap file, which tracker_node replays onto DDS");
+            }
+        }
+        if (!o.publish) {
+            usage("a .fap --input is replayed onto DDS: add --publish");
+        }
+    } else if (o.loop) {
+        usage("--loop replays a .fap --input, not '" + o.input + "'");
+    }
+    if (!o.overlay.empty()) {
+        if (const std::string why = fap::media::video_extension_error(o.overlay); !why.empty()) {
+            usage("--overlay '" + o.overlay.string() + "': " + why);
+        }
+    }
+    // Two outputs on one name would overwrite each other at the final rename.
+    const std::vector<std::pair<const char*, std::filesystem::path>> outs{
+            {"--init-out", o.init_out},     {"--fap-out", o.fap_out},
+            {"--track-out", o.track_out},   {"--overlay", o.overlay},
+            {"--stats-json", o.stats_json}, {"--points-out", o.points_out}};
+    bool any_output = o.publish;
+    for (std::size_t i = 0; i < outs.size(); ++i) {
+        if (outs[i].second.empty()) {
+            continue;
+        }
+        any_output = true;
+        for (std::size_t j = i + 1; j < outs.size(); ++j) {
+            if (outs[j].second == outs[i].second) {
+                usage(std::string(outs[i].first) + " and " + outs[j].first + " both name '" +
+                      outs[i].second.string() + "'");
+            }
+        }
+        if (outs[i].second == std::filesystem::path(o.input)) {
+            usage(std::string(outs[i].first) + " '" + outs[i].second.string() +
+                  "' would overwrite the --input");
+        }
+    }
+    if (!any_output) {
+        usage("nothing to do: give at least one of --fap-out, --track-out, --overlay, "
+              "--stats-json, --points-out, --init-out or --publish");
+    }
+    return o;
+}
+
+}  // namespace tracker::app

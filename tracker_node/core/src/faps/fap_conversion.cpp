@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: MIT
+// to_faps (4.4): neutral-relative displacements of the tracked points in FAPU, head motion removed.
+#include <algorithm>
+#include <cmath>
+
+#include "head/head_pose.hpp"
+#include "tracker/face_tracker.hpp"
+
+namespace tracker {
+namespace {
+
+using P = TrackedPoint;
+
+struct Disp {
+    double x = 0, y = 0;  // face axes: +x subject's left (image right), +y up; neutral pixels
+};
+
+// A FAP driven by the displacement of one tracked point or the mean of two (the midpoints 2.6,
+// 8.5, ... between a lip middle and a corner are not tracked; their motion is interpolated).
+struct FapSource {
+    int fap;
+    P a;
+    std::optional<P> b;
+};
+
+constexpr std::array<FapSource, 40> kSources = {{
+        {3, P::Chin, {}},
+        {4, P::UpperLipInner, {}},
+        {5, P::LowerLipInner, {}},
+        {6, P::LeftLipCorner, {}},
+        {7, P::RightLipCorner, {}},
+        {8, P::UpperLipInner, P::LeftLipCorner},
+        {9, P::UpperLipInner, P::RightLipCorner},
+        {10, P::LowerLipInner, P::LeftLipCorner},
+        {11, P::LowerLipInner, P::RightLipCorner},
+        {12, P::LeftLipCorner, {}},
+        {13, P::RightLipCorner, {}},
+        {19, P::LeftUpperLid, {}},
+        {20, P::RightUpperLid, {}},
+        {21, P::LeftLowerLid, {}},
+        {22, P::RightLowerLid, {}},
+        {31, P::LeftBrowInner, {}},
+        {32, P::RightBrowInner, {}},
+        {33, P::LeftBrowMiddle, {}},
+        {34, P::RightBrowMiddle, {}},
+        {35, P::LeftBrowOuter, {}},
+        {36, P::RightBrowOuter, {}},
+        {37, P::LeftBrowInner, {}},
+        {38, P::RightBrowInner, {}},
+        {51, P::UpperLipOuter, {}},
+        {52, P::LowerLipOuter, {}},
+        {53, P::LeftLipCorner, {}},
+        {54, P::RightLipCorner, {}},
+        {55, P::UpperLipOuter, P::LeftLipCorner},
+        {56, P::UpperLipOuter, P::RightLipCorner},
+        {57, P::LowerLipOuter, P::LeftLipCorner},
+        {58, P::LowerLipOuter, P::RightLipCorner},
+        {59, P::LeftLipCorner, {}},
+        {60, P::RightLipCorner, {}},
+        // Eyeballs are rotations, handled below; listed for the Lost case.
+        {23, P::LeftPupil, {}},
+        {24, P::RightPupil, {}},
+        {25, P::LeftPupil, {}},
+        {26, P::RightPupil, {}},
+        {48, P::NoseBase, {}},
+        {49, P::NoseBase, {}},
+        {50, P::NoseBase, {}},
+}};
+
+// The subject's side a point is on: -1 right, +1 left, 0 the midline.
+int side_of(P p) {
+    switch (p) {
+        case P::LeftPupil:
+        case P::LeftUpperLid:
+        case P::LeftLowerLid:
+        case P::LeftBrowInner:
+        case P::LeftBrowMiddle:
+        case P::LeftBrowOuter:
+        case P::LeftLipCorner:
+            return 1;
+        case P::RightPupil:
+        case P::RightUpperLid:
+        case P::RightLowerLid:
+        case P::RightBrowInner:
+        case P::RightBrowMiddle:
+        case P::RightBrowOuter:
+        case P::RightLipCorner:
+            return -1;
+        default:
+            return 0;
+    }
+}
+
+std::int32_t clamp_value(int fap, double v) {
+    const fap::FapInfo& info = fap::fap_info(fap);
+    const double lo = info.min_value();
+    const double hi = info.max_abs_value();
+    return static_cast<std::int32_t>(std::lround(std::clamp(v, lo, hi)));
+}
+
+}  // namespace
+
+fap::FapFrame to_faps(const TrackResult& r, const fap::FeaturePointSet& neutral,
+                      const fap::Fapu& fapu) {
+    fap::FapFrame f;
+    f.frame_number = r.frame_index;
+    if (r.state == TrackState::Lost) {
+        // Hold the neutral face: every FAP the tracker drives is sent as 0.
+        for (const FapSource& s : kSources) {
+            f.set(s.fap, 0);
+        }
+        return f;
+    }
+    const auto neutral_of = [&](P p) -> std::optional<cv::Point2d> {
+        const auto v = neutral.get(feature_point_of(p));
+        if (!v) {
+            return std::nullopt;
+        }
+        return cv::Point2d(v->x, v->y);
+    };
+    const HeadPose& pose = r.head_pose;
+    const bool have_pose = pose.state != HeadPoseState::None;
+    // The far side of a face turned beyond 30 degrees is not followed.
+    const auto hidden = [&](P p) {
+        const int side = side_of(p);
+        return (side > 0 && pose.left_hidden) || (side < 0 && pose.right_hidden);
+    };
+    detail::HeadModel model;
+    if (have_pose) {
+        std::array<std::optional<cv::Point2f>, kNumTrackedPoints> n{};
+        for (const P p : tracked_points()) {
+            if (const auto v = neutral_of(p)) {
+                n[static_cast<std::size_t>(p)] = cv::Point2f(*v);
+            }
+        }
+        model = detail::HeadModel(n, fapu.es0, pose.focal_px, cv::Point2d(pose.centre));
+    }
+    // Without a pose, undo the head's image-plane motion: p_neutral_frame = A0 + R(-roll_img)
+    // (p - A) / scale, with A the nose base now and A0 the neutral one. roll_img is
+    // clockwise-positive (image axes).
+    const auto nb0 = neutral_of(P::NoseBase);
+    const auto& nb = r.point(P::NoseBase);
+    const double roll_img = -static_cast<double>(r.head_roll_rad);
+    const double c = std::cos(-roll_img);
+    const double s = std::sin(-roll_img);
+    const double scale = r.head_scale > 0.1f ? static_cast<double>(r.head_scale) : 1.0;
+    const auto disp_2d = [&](P p) -> std::optional<Disp> {
+        const auto& cur = r.point(p);
+        const auto n0 = neutral_of(p);
+        if (!cur || !n0 || !nb0 || !nb) {
+            return std::nullopt;
+        }
+        // The nose base moves rigidly with the head, so it anchors the head frame.
+        const cv::Point2d a(nb->x, nb->y);
+        const cv::Point2d v(cur->x - a.x, cur->y - a.y);
+        const cv::Point2d q(nb0->x + (c * v.x - s * v.y) / scale,
+                            nb0->y + (s * v.x + c * v.y) / scale);
+        // Non-mirrored camera: image x right is towards the subject's LEFT, face +x (the viewer's
+        // right); image y down is face -y.
+        return Disp{q.x - n0->x, -(q.y - n0->y)};
+    };
+    // With a pose: the displacement in the face plane that, on the turned model, lands on the
+    // tracked point (face axes already).
+    const auto disp_3d = [&](P p) -> std::optional<Disp> {
+        const auto& cur = r.point(p);
+        if (!cur) {
+            return std::nullopt;
+        }
+        const auto d = model.face_displacement(pose, p, *cur);
+        if (!d) {
+            return std::nullopt;
+        }
+        return Disp{d->x, d->y};
+    };
+    const auto disp = [&](P p) -> std::optional<Disp> {
+        if (hidden(p)) {
+            return std::nullopt;
+        }
+        if (!have_pose) {
+            return disp_2d(p);
+        }
+        if (p == P::Chin) {
+            // The chin is not measured: the tracker places it at its neutral place in the
+            // image-plane head frame, lowered by the inner-lip gap's growth. That growth, with the
+            // pose out, is what it stands for.
+            const auto up = disp_3d(P::UpperLipInner);
+            const auto lo = disp_3d(P::LowerLipInner);
+            if (!up || !lo || !r.point(P::Chin)) {
+                return std::nullopt;
+            }
+            return Disp{0, lo->y - up->y};
+        }
+        return disp_3d(p);
+    };
+    const auto project = [&](int fap, const Disp& d) {
+        const fap::FapInfo& info = fap::fap_info(fap);
+        const double dx = info.direction.x;
+        const double dy = info.direction.y;
+        const double n = std::hypot(dx, dy);
+        if (n < 1e-9) {
+            return 0.0;
+        }
+        return (d.x * dx + d.y * dy) / n;
+    };
+    for (const FapSource& src : kSources) {
+        const fap::FapInfo& info = fap::fap_info(src.fap);
+        if (info.unit == fap::FapuKind::AU || info.unit == fap::FapuKind::None) {
+            continue;
+        }
+        auto da = disp(src.a);
+        if (!da) {
+            continue;
+        }
+        Disp d = *da;
+        if (src.b) {
+            const auto db = disp(*src.b);
+            if (!db) {
+                continue;
+            }
+            d = {0.5 * (d.x + db->x), 0.5 * (d.y + db->y)};
+        }
+        f.set(src.fap, clamp_value(src.fap, to_fap_value(project(src.fap, d), info.unit, fapu)));
+    }
+    // Eyeballs: the pupil's displacement in the head's frame (with the pose out: the eye's own
+    // rotation, not the head's) over an eyeball radius of 0.19 ES0
+    // (12 mm against a 63 mm eye separation) gives the rotation; yaw + is to the subject's left,
+    // pitch + is down.
+    const double eyeball_r = 0.19 * fapu.es0;
+    const std::array<std::pair<P, std::pair<int, int>>, 2> eyes = {
+            {{P::LeftPupil, {23, 25}}, {P::RightPupil, {24, 26}}}};
+    for (const auto& [p, faps] : eyes) {
+        // The eye's rotation in the head needs this frame's pose: a held (stale) pose would
+        // turn the head's motion into a glance.
+        if (pose.eyes_covered || pose.state == HeadPoseState::Held) {
+            break;
+        }
+        if (const auto d = disp(p)) {
+            const double yaw = std::atan2(d->x, eyeball_r);
+            const double pitch = std::atan2(-d->y, eyeball_r);
+            f.set(faps.first, clamp_value(faps.first, to_fap_value(yaw, fap::FapuKind::AU, fapu)));
+            f.set(faps.second,
+                  clamp_value(faps.second, to_fap_value(pitch, fap::FapuKind::AU, fapu)));
+        }
+    }
+    if (have_pose) {
+        f.set(48, clamp_value(48, to_fap_value(pose.smooth_pitch_rad, fap::FapuKind::AU, fapu)));
+        f.set(49, clamp_value(49, to_fap_value(pose.smooth_yaw_rad, fap::FapuKind::AU, fapu)));
+        f.set(50, clamp_value(50, to_fap_value(pose.smooth_roll_rad, fap::FapuKind::AU, fapu)));
+    } else {
+        f.set(50, clamp_value(50, to_fap_value(r.head_roll_rad, fap::FapuKind::AU, fapu)));
+    }
+    return f;
+}
+
+}  // namespace tracker

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+// Head pose: a 3-D model of the neutral face (the init frame's points, given the depths of a
+// generic head) and a robust perspective fit of its rigid points to each frame's points, giving
+// yaw, pitch, roll and translation; and the inverse, a point's displacement in the face's own
+// plane with the pose taken out (what the FAPs measure).
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <optional>
+
+#include "tracker/face_tracker.hpp"
+
+namespace tracker::detail {
+
+/// Depth of a tracked point in front of the pupils (towards the camera), in units of the pupil
+/// separation ES0: the MPEG-4 feature points of player_node's built-in head (scripts measure the
+/// same head), a generic adult face.
+[[nodiscard]] double model_depth_es(TrackedPoint p);
+
+/// Weights of a point in the pose fit, per image axis (x, y): 0 for the points that move with
+/// the expression (lids, lips, jaw); the pupils and the nose base are rigid; the brows are rigid
+/// sideways and only weakly vertically (they rise and frown).
+[[nodiscard]] cv::Point2d pose_weight(TrackedPoint p);
+
+/// Degrees beyond which the far side of the face is foreshortened into the nose's shadow: its
+/// eye, brow and lip corner are not followed (their FAPs unmasked).
+inline constexpr double kMaxFollowYawDeg = 30.0;
+/// Pitch beyond which the lids cover the pupils from the camera's view (eyeball FAPs unmasked).
+inline constexpr double kMaxFollowPitchDeg = 25.0;
+
+/// The neutral face as 3-D points in face axes (x the subject's left = image right, y up, z
+/// towards the camera), in image pixels at the neutral face's depth, with the origin at the
+/// neutral pupils' midpoint (the pivot). Built from the init frame's points: each point's image
+/// position is back-projected to the generic depth, so the neutral pose reprojects it exactly.
+class HeadModel {
+public:
+    HeadModel() = default;
+    /// `neutral` holds image pixels (as FaceTracker::neutral()); needs both pupils. es0_px is the
+    /// pupil separation, focal_px > 0 the assumed focal length, centre the principal point.
+    HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& neutral,
+              double es0_px, double focal_px, cv::Point2d centre);
+
+    [[nodiscard]] bool valid() const { return valid_; }
+    [[nodiscard]] double focal() const { return f_; }
+    [[nodiscard]] cv::Point2d centre() const { return c_; }
+    [[nodiscard]] double es0() const { return es0_; }
+    [[nodiscard]] const std::optional<cv::Point3d>& point(TrackedPoint p) const {
+        return m_[static_cast<std::size_t>(p)];
+    }
+    /// Image position of a face-axes model point under the pose (rotation about the pivot, then
+    /// the pivot's translation).
+    [[nodiscard]] cv::Point2d project(const HeadPose& pose, const cv::Point3d& m) const;
+    /// The same with the pose's rotation matrix (pose_rotation) and translation given.
+    [[nodiscard]] cv::Point2d project(const cv::Matx33d& rot, const cv::Point3d& t,
+                                      const cv::Point3d& m) const;
+    /// The displacement (dx, dy) in the face plane (face axes, neutral pixels) that takes point
+    /// p's model position to image position `img` under the pose; nullopt without a model point.
+    [[nodiscard]] std::optional<cv::Point2d> face_displacement(const HeadPose& pose, TrackedPoint p,
+                                                               cv::Point2f img) const;
+
+private:
+    bool valid_ = false;
+    double f_ = 1;
+    double es0_ = 1;
+    cv::Point2d c_;
+    cv::Point3d pivot_cam_;  // the pivot in camera axes (x right, y down, z forward), neutral
+    std::array<std::optional<cv::Point3d>, kNumTrackedPoints> m_{};
+};
+
+/// Fits the head model's rigid points to one frame's points (weighted Gauss-Newton on the
+/// reprojection error, Huber-weighted so one bad point cannot pull the head), and smooths the
+/// FAP angles over time (a one-euro filter in frame units; the pose itself stays the frame's).
+/// Holds the last pose when the frame gives too little to fit (a pupil undefined: a blink) or the
+/// fit does not explain the points.
+class HeadPoseEstimator {
+public:
+    HeadPoseEstimator() = default;
+    explicit HeadPoseEstimator(HeadModel model) : model_(std::move(model)) {}
+
+    [[nodiscard]] const HeadModel& model() const { return model_; }
+    /// The pose of this frame's points (state None while the model is invalid or r is Lost).
+    HeadPose update(const TrackResult& r);
+    /// The last pose given out (state None before the first or after reset()).
+    [[nodiscard]] const HeadPose& last() const { return last_; }
+    /// Forgets the history (after a Lost frame the head is found again anywhere).
+    void reset();
+
+    /// The raw fit of one frame from `start`, without smoothing or holding; nullopt when too few
+    /// rigid points are defined. For tests and update().
+    [[nodiscard]] std::optional<HeadPose> fit(const TrackResult& r, const HeadPose& start) const;
+
+private:
+    HeadModel model_;
+    HeadPose last_;      // the last pose given out
+    HeadPose last_raw_;  // the last raw fit (start of the next)
+    bool have_ = false;
+    std::array<double, 3> speed_{};  // smoothed per-frame change of each FAP angle
+};
+
+}  // namespace tracker::detail
