@@ -3,7 +3,7 @@
 
 # --- player render: deform + draw + readback per frame (OSMesa) ---
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE player::render_osmesa player::deform player::clone
+target_link_libraries(bench_render PRIVATE player::render_osmesa player::lod player::clone
                       opencv_imgcodecs benchmark::benchmark fap_warnings)
 target_compile_definitions(bench_render PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}"
                            FAP_TEST_DATA="${FAP_TEST_DATA}")
@@ -32,7 +32,7 @@ add_dependencies(bench_transport bench_transport_peer)
 
 # --- player deform: Deformer::apply per frame on the default head (with / without normals) ---
 add_executable(bench_deform bench_deform.cpp)
-target_link_libraries(bench_deform PRIVATE player::deform benchmark::benchmark fap_warnings)
+target_link_libraries(bench_deform PRIVATE player::lod benchmark::benchmark fap_warnings)
 
 # --- transport security: latency and bytes on lo per frame at 25 fps, plain vs --secure
 #     (run by tests/bench/security_cost.sh) ---
@@ -41,7 +41,7 @@ target_link_libraries(bench_security PRIVATE fap::transport fap_warnings)
 
 # --- player render work: instructions per frame under callgrind (run by tests/bench/render_work.sh) ---
 add_executable(render_work render_work.cpp)
-target_link_libraries(render_work PRIVATE player::render_osmesa player::deform player::clone
+target_link_libraries(render_work PRIVATE player::render_osmesa player::lod player::clone
                       opencv_imgcodecs CLI11::CLI11 fap_warnings)
 target_compile_definitions(render_work PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}"
                            FAP_TEST_DATA="${FAP_TEST_DATA}")

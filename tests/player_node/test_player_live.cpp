@@ -198,7 +198,7 @@ TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {
     EXPECT_EQ(pngs, 60U);
 }
 
-// --- Faults (issue 11): a publisher killed, a player killed and restarted, a flood ---
+// --- Faults: a publisher killed, a player killed and restarted, a flood ---
 
 // A domain no other test process uses, so that another test's reader neither satisfies
 // wait_for_readers nor shares the flood.
@@ -401,7 +401,7 @@ TEST_F(PlayerLive, stats_count_every_received_sample) {
     EXPECT_GT(with_face, 0);
 }
 
-// Issue 11: two publishers of one face id (two trackers started with the same --face-id) merge
+// Two publishers of one face id (two trackers started with the same --face-id) merge
 // into one face. The live loop warns once naming the face and counts it in the stats JSON; two
 // faces with a publisher each are not counted.
 TEST_F(PlayerLive, two_publishers_of_one_face_are_warned_once_and_counted) {

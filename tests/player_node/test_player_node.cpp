@@ -17,6 +17,7 @@
 
 #include "fap/error.hpp"
 #include "player/player_app.hpp"
+#include "temp_folder.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -147,7 +148,7 @@ TEST(PlayerOptions, errors_name_the_flag_and_value) {
               std::string::npos);
 }
 
-// Issue 11, defect 5: what the player would not write as asked is refused up front.
+// What the player would not write as asked is refused up front.
 TEST(PlayerOptions, outputs_it_would_not_write_as_asked_are_usage_errors) {
     EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.mkv"}),
               "--out 'x.mkv': unknown extension '.mkv', expected a directory (no extension), "
@@ -188,17 +189,11 @@ RunResult run(const std::string& args) {
     return r;
 }
 
-class PlayerNode : public ::testing::Test {
+class PlayerNode : public fap::testing::TempFolderTest {
 protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("fapcast_player_cli_" + std::to_string(::getpid()) + "_" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
         setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
     }
-    void TearDown() override { fs::remove_all(dir_); }
     fs::path write(const std::string& name, const std::string& text) {
         const fs::path p = dir_ / name;
         std::ofstream(p) << text;
@@ -213,7 +208,6 @@ protected:
         return write("three.fap",
                      "2.1 test 25 3\n" + mask + "\n0 0\n" + mask + "\n1 300\n" + mask + "\n2 0\n");
     }
-    fs::path dir_;
 };
 
 TEST_F(PlayerNode, bad_fap_file_exits_1_naming_file_and_line) {
@@ -284,7 +278,7 @@ TEST_F(PlayerNode, exports_the_default_head) {
     EXPECT_EQ(again.code, 0) << again.output;
 }
 
-// Issue 11, defect 1: on a full disk every writer fails naming its file, exit 1, and leaves
+// On a full disk every writer fails naming its file, exit 1, and leaves
 // nothing under the final name and no temporary. RLIMIT_FSIZE stands in for the full disk (a
 // write past it fails with EFBIG as one on a full disk fails with ENOSPC); SIGXFSZ is ignored
 // so the write returns the error. 16 blocks: 8 KiB in dash, 16 KiB in bash.
@@ -367,7 +361,7 @@ void write_one_bit_png(const fs::path& path, std::uint32_t w, std::uint32_t h) {
     std::ofstream(path, std::ios::binary) << png;
 }
 
-// Issue 11, defect 7: a small PNG declaring 30000x30000 (2.7 GB decoded) is refused from its
+// A small PNG declaring 30000x30000 (2.7 GB decoded) is refused from its
 // header, naming the flag, the file and the size, before anything is decoded.
 TEST_F(PlayerNode, a_huge_texture_is_refused_from_its_header) {
     const fs::path png = dir_ / "huge.png";
@@ -386,7 +380,7 @@ TEST_F(PlayerNode, a_huge_texture_is_refused_from_its_header) {
     EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
-// Issue 11, defect 6: a stats file that cannot be written fails the run before any frame and
+// A stats file that cannot be written fails the run before any frame and
 // leaves no video behind (the video used to be committed before the stats failed).
 TEST_F(PlayerNode, an_unwritable_stats_file_leaves_no_video) {
     fs::create_directory(dir_ / "taken");

@@ -34,6 +34,7 @@
 #include "tracker_app/tracker_options.hpp"
 #include "video_source.hpp"
 #include "tracker/init_boxes.hpp"
+#include "temp_folder.hpp"
 
 namespace fs = std::filesystem;
 using tracker::app::parse_tracker_options;
@@ -61,26 +62,7 @@ std::string usage_error(const std::vector<std::string>& args) {
     return {};
 }
 
-// A fresh, empty folder per test, removed at the end.
-class TempDir {
-public:
-    TempDir() {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        path_ = fs::temp_directory_path() /
-                ("fap_tn_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-        fs::remove_all(path_);
-        fs::create_directories(path_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path_, ec);
-    }
-    [[nodiscard]] const fs::path& path() const { return path_; }
-    fs::path operator/(const std::string& name) const { return path_ / name; }
-
-private:
-    fs::path path_;
-};
+using TempDir = fap::testing::TempFolder;
 
 struct ProcessResult {
     int code = -1;
@@ -554,7 +536,7 @@ TEST(TrackerNodeBinary, bad_output_name_fails_before_writing_anything) {
     TempDir dir;
     const fs::path video = write_synthetic_video(dir.path(), 3);
     tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
-    fs::create_directory(dir / "folder");  // a file output named like a folder (issue 11)
+    fs::create_directory(dir / "folder");  // a file output named like a folder
     for (const std::vector<std::string>& bad :
          {std::vector<std::string>{"--overlay", (dir / "o.xyz").string()},
           std::vector<std::string>{"--fap-out", (dir / "nodir" / "t.fap").string()},
@@ -566,7 +548,7 @@ TEST(TrackerNodeBinary, bad_output_name_fails_before_writing_anything) {
                                       "--track-out",  (dir / "t.csv").string()};
         args.insert(args.end(), bad.begin(), bad.end());
         const auto r = run(TRACKER_NODE_PATH, args);
-        // An extension the writer does not know is a usage error (issue 11: it exited 1).
+        // An extension the writer does not know is a usage error (it once exited 1).
         EXPECT_EQ(r.code, bad[0] == "--overlay" ? 2 : 1) << r.output;
         EXPECT_NE(r.output.find(bad[1]), std::string::npos) << r.output;
         for (const char* f : {"p.json", "p_neutral.png", "b2.json", "t.csv"}) {
@@ -597,7 +579,7 @@ std::size_t fap_frames_in(const fs::path& p) {
     return lines > 0 ? (lines - 1) / 2 : 0;
 }
 
-// Issue 11, item 2: kill -9 of a live recording keeps every frame it had written: the partial
+// Kill -9 of a live recording keeps every frame it had written: the partial
 // beside the target holds them and `fap_tool recover` makes it a valid .fap, frame for frame the
 // same as an uninterrupted run over the same frames.
 TEST(TrackerNodeBinary, kill_9_mid_recording_keeps_every_frame_written) {
@@ -667,7 +649,7 @@ ProcessResult run_on_a_full_disk(const std::string& exe, const std::vector<std::
     return run("/bin/sh", sh);
 }
 
-// Issue 11, defects 1 and 6: every streamed writer on a full disk fails with a one-line error
+// Every streamed writer on a full disk fails with a one-line error
 // naming its file, exit 1, and leaves nothing under any final name (earlier outputs included)
 // and no temporary.
 TEST(TrackerNodeBinary, full_disk_fails_every_writer_and_leaves_nothing) {
@@ -694,7 +676,7 @@ TEST(TrackerNodeBinary, full_disk_fails_every_writer_and_leaves_nothing) {
     }
 }
 
-// Issue 11, defects 4 and 8: a Latin-1 input name still gives valid JSON stats, and a file
+// A Latin-1 input name still gives valid JSON stats, and a file
 // that is not a video gives one line, with no FFmpeg/GStreamer chatter before it.
 TEST(TrackerNodeBinary, latin1_names_give_valid_json_and_bad_video_one_line) {
     TempDir dir;
@@ -718,7 +700,7 @@ TEST(TrackerNodeBinary, latin1_names_give_valid_json_and_bad_video_one_line) {
                                   "': not a video OpenCV can decode (mp4, webm, avi, ...)\n");
 }
 
-// Issue 11, defect 5: a black video with valid init boxes is not "tracked" (it was: 100 frames,
+// A black video with valid init boxes is not "tracked" (it was: 100 frames,
 // 0 lost, points above the image); the error names the frame, the file and the box.
 TEST(TrackerNodeBinary, a_black_video_is_refused_not_tracked) {
     TempDir dir;
@@ -742,7 +724,7 @@ TEST(TrackerNodeBinary, a_black_video_is_refused_not_tracked) {
     EXPECT_TRUE(partial_files(dir.path()).empty());
 }
 
-// Issue 11, defect 5: an odd-sized input is not cropped to even in the overlay video (H.264
+// An odd-sized input is not cropped to even in the overlay video (H.264
 // needs even sizes): the overlay gets a black column and row, and keeps every input pixel.
 TEST(TrackerNodeBinary, an_odd_sized_input_keeps_every_pixel_in_the_overlay) {
     TempDir dir;
@@ -853,7 +835,7 @@ TEST(TrackerNodeBinary, publish_sends_description_and_every_frame_coded_by_defau
     }
 }
 
-// Issue 11: two trackers publishing one --face-id used to merge into one stream without a word.
+// Two trackers publishing one --face-id used to merge into one stream without a word.
 // Each of them now warns once naming the face and says so in its stats; trackers with faces of
 // their own (on the same domain, at the same time) do not.
 TEST(TrackerNodeBinary, two_trackers_with_one_face_id_both_warn_and_two_ids_do_not) {

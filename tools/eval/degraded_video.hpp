@@ -20,7 +20,7 @@ struct Degradation {
     double scale = 1;  ///< Scale: the frame's (and the face's) size against the source
 };
 
-/// The conditions, in table order. Each is at least as hard as issue 8's table says.
+/// The conditions, in table order, each at least as hard as the robustness goals ask.
 const std::vector<Degradation>& degradations();
 
 /// `absence`: this many black frames are inserted (where is the harness's choice).

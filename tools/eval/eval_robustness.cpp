@@ -450,8 +450,8 @@ LimitCount compare(const nlohmann::ordered_json& conditions, const nlohmann::ord
     return n;
 }
 
-/// --check: the "guard" thresholds for this half and init (any miss fails), then issue 8's
-/// "targets" (printed only). Returns whether every guard threshold was met.
+/// --check: the "guard" thresholds for this half and init (any miss fails), then the robustness
+/// goals, "targets" (printed only). Returns whether every guard threshold was met.
 bool check(const nlohmann::ordered_json& out, const std::string& path) {
     std::ifstream in(path);
     if (!in) {
@@ -471,7 +471,7 @@ bool check(const nlohmann::ordered_json& out, const std::string& path) {
     const LimitCount guard = compare(out["conditions"], t["guard"][half][init], path, "FAIL");
     if (t.contains("targets")) {
         const LimitCount target = compare(out["conditions"], t["targets"], path, "target missed:");
-        std::printf("issue 8 targets: %d of %d met\n", target.checked - target.failed,
+        std::printf("robustness targets: %d of %d met\n", target.checked - target.failed,
                     target.checked);
     }
     std::printf("guard thresholds (%s, %s init): %d of %d met\n", half.c_str(), init.c_str(),

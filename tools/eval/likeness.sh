@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# How much the neutral clone looks like the person (issue 13): the clip's first frame is the photo
+# How much the neutral clone looks like the person: the clip's first frame is the photo
 # (tracker_node --points-out), the clone is rendered frontally and neutral by player_node, and
 # eval_likeness (dlib's 68 landmarks; built only with scripts/setup.sh --with-dlib) measures the
 # shape residual (IOD) and the inner-face NCC against the photo. Exit 3 when the shape residual

@@ -25,13 +25,13 @@ for f in "$data"/fap/xface-new/*.fap; do
   "$bin/fap_tool" encode "$f" "enc_$n.fapc" >/dev/null
   "$bin/fap_tool" decode "enc_$n.fapc" "dec_$n.fap" >/dev/null
 done
-# The player: the built-in head and the clone, PNG frames of real animation.
+# The player: the built-in head on a real animation, and the clone of franck's first frame
+# playing what the tracker made of him, as PNG frames.
 first=$(ls "$data"/fap/xface-new/*.fap | head -1)
-"$bin/player_node" --fap "$first" --out head_frames --max-frames 12 --log-level warn
-"$bin/player_node" --fap franck.fap --texture "$data/faces/astronaut.png" \
-  --texture-points "$(dirname "$0" 2>/dev/null)/../../tests/data/astronaut_points.json" \
-  --out clone_frames --max-frames 12 --log-level warn 2>/dev/null ||
-  "$bin/player_node" --fap franck.fap --out clone_frames --max-frames 12 --log-level warn
+"$bin/player_node" --fap "$first" --out head_frames --size 320x240 --log-level warn
+"$bin/tracker_node" --input "$data/video/franck.webm" --init init.json --max-frames 1 \
+  --points-out clone_points.json --log-level warn
+"$bin/player_node" --fap franck.fap --texture clone_points_neutral.png \
+  --texture-points clone_points.json --out clone_frames --size 320x240 --log-level warn
 "$bin/player_node" --export-model head.glb --log-level warn
-find . -type f ! -name '*.json' -o -type f -name 'init.json' -o -type f -name 'points.json' |
-  sort | xargs sha256sum
+find . -type f | sort | xargs sha256sum

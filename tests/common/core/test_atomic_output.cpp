@@ -13,25 +13,14 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
+#include "temp_folder.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh, empty folder per test, removed at the end.
-class AtomicOutputTest : public ::testing::Test {
+class AtomicOutputTest : public fap::testing::TempFolderTest {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("fap_atomic_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
     [[nodiscard]] std::vector<std::string> entries() const {
         std::vector<std::string> names;
         for (const auto& e : fs::directory_iterator(dir_)) {
@@ -39,7 +28,6 @@ protected:
         }
         return names;
     }
-    fs::path dir_;
 };
 
 std::string read_all(const fs::path& p) {
@@ -186,7 +174,7 @@ TEST_F(AtomicOutputTest, a_failing_rename_is_an_input_error_not_a_filesystem_err
     EXPECT_NE(msg.find("renaming"), std::string::npos) << msg;
 }
 
-// Issue 11: a file output named like an existing folder fails before anything is written (it
+// A file output named like an existing folder fails before anything is written (it
 // used to fail at the rename, after the whole run).
 TEST_F(AtomicOutputTest, a_file_onto_a_folder_fails_up_front_naming_it) {
     const fs::path target = dir_ / "taken";

@@ -661,7 +661,7 @@ fs::path fresh_dir(const std::string& name) {
     return dir;
 }
 
-// Issue 11: a decoded header the .fap reader would reject is refused, not written; and an
+// A decoded header the .fap reader would reject is refused, not written; and an
 // output that is the input is a usage error that leaves the input as it was.
 TEST(FapTool, decode_refuses_headers_a_fap_file_cannot_hold_and_never_overwrites_its_input) {
     const fs::path dir = fresh_dir("fap_codec_hdr");
@@ -707,7 +707,7 @@ TEST(FapTool, decode_refuses_headers_a_fap_file_cannot_hold_and_never_overwrites
     fs::remove_all(dir);
 }
 
-// Issue 11: `fap_tool recover` turns a file cut at any byte into a valid .fap of its whole frames.
+// `fap_tool recover` turns a file cut at any byte into a valid .fap of its whole frames.
 TEST(FapTool, recover_keeps_every_complete_frame_of_a_cut_file) {
     const fs::path dir = fresh_dir("fap_codec_recover");
     FapAnimation anim = fap_file_animation(8, 12);
@@ -744,7 +744,7 @@ TEST(FapTool, recover_keeps_every_complete_frame_of_a_cut_file) {
     fs::remove_all(dir);
 }
 
-// Issue 11: a name that is not UTF-8 (a Latin-1 .fap header) still gives valid JSON.
+// A name that is not UTF-8 (a Latin-1 .fap header) still gives valid JSON.
 TEST(FapTool, info_of_a_latin1_name_is_valid_json) {
     const fs::path dir = fresh_dir("fap_codec_latin1");
     FapAnimation anim = fap_file_animation(9, 3);

@@ -323,7 +323,7 @@ TEST(FapTool, usage_errors_exit_2_and_help_exits_0) {
     EXPECT_NE(help.output.find("info"), std::string::npos) << help.output;
 }
 
-// Issue 11: a recording cut at any byte (kill -9) gives back exactly its complete frames.
+// A recording cut at any byte (kill -9) gives back exactly its complete frames.
 TEST(FapRecover, a_file_cut_at_any_byte_keeps_its_whole_frames) {
     fap::FapAnimation anim;
     anim.name = "cut";
@@ -363,7 +363,7 @@ TEST(FapRecover, a_file_cut_at_any_byte_keeps_its_whole_frames) {
     EXPECT_THROW((void)fap::recover_fap(damaged, "damaged"), fap::FapParseError);
 }
 
-// Issue 11: the recorder's partial holds every appended frame at once (no buffering that a
+// The recorder's partial holds every appended frame at once (no buffering that a
 // kill -9 would lose), is refused by the reader, and commit() leaves only the canonical file.
 TEST(FapRecorder, the_partial_holds_every_frame_and_commit_leaves_only_the_file) {
     const fs::path dir = fs::temp_directory_path() / ("fap_rec_" + std::to_string(::getpid()));
@@ -401,7 +401,7 @@ TEST(FapRecorder, the_partial_holds_every_frame_and_commit_leaves_only_the_file)
     fs::remove_all(dir);
 }
 
-// Issue 11: no writer emits a header the reader rejects.
+// No writer emits a header the reader rejects.
 TEST(FapFile, the_writer_refuses_a_header_the_reader_would_reject) {
     fap::FapAnimation a;
     a.version = "beta";
@@ -415,7 +415,7 @@ TEST(FapFile, the_writer_refuses_a_header_the_reader_would_reject) {
     EXPECT_NO_THROW((void)fap::parse_fap(fap::format_fap(a), "ok"));
 }
 
-// Issue 11, defect 8: a folder given as an input is named as one, not read as an empty file.
+// A folder given as an input is named as one, not read as an empty file.
 TEST(FapFile, a_folder_as_input_is_named_as_a_folder) {
     const fs::path dir = fs::temp_directory_path();
     try {

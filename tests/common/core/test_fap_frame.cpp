@@ -40,7 +40,7 @@ TEST(FapFrame, range_violations_name_the_fap_and_the_limit) {
     EXPECT_NE(v[2].find("1801"), std::string::npos) << v[2];
 }
 
-// Issue 11: what a receiver does with a flood of out-of-range values.
+// What a receiver does with a flood of out-of-range values.
 TEST(FapFrame, clamp_to_table_brings_every_field_into_range_and_counts_them) {
     fap::FapFrame f;
     f.set(3, 32767);    // open_jaw, unidirectional

@@ -19,7 +19,7 @@ namespace {
 
 using fap::program::LogLevel;
 
-TEST(NodeLog, prints_its_level_and_above_with_program_and_level) {
+TEST(Log, prints_its_level_and_above_with_program_and_level) {
     std::ostringstream out;
     const fap::program::Log log("some_node", LogLevel::Warn, out);
     FAP_LOG(log, Error, "broken " << 1);
@@ -29,7 +29,7 @@ TEST(NodeLog, prints_its_level_and_above_with_program_and_level) {
     EXPECT_EQ(out.str(), "some_node: error: broken 1\nsome_node: warn: odd\n");
 }
 
-TEST(NodeLog, levels_round_trip_through_their_names) {
+TEST(Log, levels_round_trip_through_their_names) {
     for (const LogLevel l : {LogLevel::Error, LogLevel::Warn, LogLevel::Info, LogLevel::Debug}) {
         EXPECT_EQ(fap::program::log_level_named(fap::program::to_string(l)), l);
     }
@@ -66,7 +66,7 @@ Parsed parse(std::vector<std::string> args) {
     return p;
 }
 
-TEST(NodeOptions, shared_flags_parse_with_their_defaults) {
+TEST(SharedFlags, shared_flags_parse_with_their_defaults) {
     const Parsed defaults = parse({});
     EXPECT_EQ(defaults.error, "");
     EXPECT_EQ(defaults.domain, 0);
@@ -78,7 +78,7 @@ TEST(NodeOptions, shared_flags_parse_with_their_defaults) {
     EXPECT_EQ(p.level, LogLevel::Debug);
 }
 
-TEST(NodeOptions, bad_values_name_the_flag_and_value) {
+TEST(SharedFlags, bad_values_name_the_flag_and_value) {
     EXPECT_EQ(parse({"--domain", "231"}).error, "--domain must be in [0,230], got 231");
     EXPECT_EQ(parse({"--domain", "-1"}).error, "--domain must be in [0,230], got -1");
     EXPECT_EQ(parse({"--dds-config", ""}).error, "--dds-config needs a file name, got ''");
@@ -86,7 +86,7 @@ TEST(NodeOptions, bad_values_name_the_flag_and_value) {
               "--log-level must be error, warn, info or debug, got 'loud'");
 }
 
-TEST(NodeOptions, secure_takes_a_directory_and_lists_its_files) {
+TEST(SharedFlags, secure_takes_a_directory_and_lists_its_files) {
     CLI::App app{"test", "test"};
     std::string secure;
     fap::program::add_secure_option(app, secure, "Live: ");
@@ -106,7 +106,7 @@ TEST(NodeOptions, secure_takes_a_directory_and_lists_its_files) {
     EXPECT_NO_THROW(fap::program::check_secure_option(app, secure));
 }
 
-TEST(NodeOptions, help_names_the_mode_and_the_range) {
+TEST(SharedFlags, help_names_the_mode_and_the_range) {
     CLI::App app{"test", "test"};
     int domain = 0;
     std::string config, level = "info";

@@ -14,24 +14,14 @@
 #include "fap/fap_file.hpp"
 #include "fap/media/video_file_writer.hpp"
 #include "run_command.hpp"
+#include "temp_folder.hpp"
 
 namespace fs = std::filesystem;
 using fap::testing::run_command;
 
 namespace {
 
-class DemoTools : public ::testing::Test {
-protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("fap_demo_tools_" + std::to_string(::getpid()) + "_" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    fs::path dir_;
-};
+using DemoTools = fap::testing::TempFolderTest;
 
 // Uniform gray frames, frame i at level levels[i] (MJPG keeps a flat frame within a few levels).
 void write_levels(const fs::path& path, const std::vector<int>& levels, cv::Size size = {64, 48}) {

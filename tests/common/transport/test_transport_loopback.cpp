@@ -327,7 +327,7 @@ TEST_F(TransportLoopback, best_effort_reader_matches_reliable_writer) {
     EXPECT_EQ(got[0].frame, pattern_frame(5));
 }
 
-// Issue 11: two trackers with one --face-id merge into one stream. Every reader tells a face
+// Two trackers with one --face-id merge into one stream. Every reader tells a face
 // whose samples come from two live writers at once, once; two faces with a writer each are not.
 TEST_F(TransportLoopback, two_writers_of_one_face_are_reported_once_and_two_faces_are_not) {
     const std::string shared = unique_face("shared");

@@ -21,6 +21,7 @@
 #include "player/head_model.hpp"
 #include "player/null_renderer.hpp"
 #include "player/player_app.hpp"
+#include "temp_folder.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -91,21 +92,14 @@ private:
     player::NullRenderer inner_;
 };
 
-class PlayerLoop : public ::testing::Test {
+class PlayerLoop : public fap::testing::TempFolderTest {
 protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("fapcast_player_loop_" + std::to_string(::getpid()) + "_" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
         options_.width = 64;
         options_.height = 48;
         options_.msaa = 2;
         options_.progress = false;
     }
-    void TearDown() override { fs::remove_all(dir_); }
-
     /// `n` frames at `fps`: the jaw opens by 40 units a frame, the head turns from frame 2 on.
     fap::FapAnimation animation(int n, double fps) const {
         fap::FapAnimation anim;
@@ -133,7 +127,6 @@ protected:
         });
     }
 
-    fs::path dir_;
     player::PlayerOptions options_;
     RenderLog log_;
 };

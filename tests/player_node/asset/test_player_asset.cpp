@@ -118,7 +118,7 @@ std::string gltf_load_error(const std::filesystem::path& path) {
     return "no error";
 }
 
-// Issue 11, defect 7: an accessor count of 2e9 is an error naming the file, not std::bad_alloc.
+// An accessor count of 2e9 is an error naming the file, not std::bad_alloc.
 TEST(Gltf, a_huge_accessor_count_is_an_input_error_not_an_allocation) {
     const auto path = temp_path("huge.gltf");
     player::write_gltf(player::make_default_head(), path);

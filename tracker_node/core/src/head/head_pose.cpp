@@ -94,7 +94,7 @@ double model_depth_es(TrackedPoint p) {
             // The tracker's nose base is the nose template's match: the template spans the
             // nostrils (the head's 9.15 is at 0.267) and the tip (9.3, 0.64), and moves with both,
             // so its depth depends on the nose's shape. Fitted on the head-pose closed loop, whose
-            // clone since issue 13 has the person's own proportions: 0.24 (yaw error 2.7, pitch
+            // clone has the person's own proportions: 0.24 (yaw error 2.7, pitch
             // 1.9 degrees; 0.35, fitted on the generic-shaped clone before, gives yaw 4.5; 0.2
             // gives pitch 4.0).
             return 0.24;
