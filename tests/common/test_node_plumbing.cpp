@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <csignal>
 #include <sstream>
 #include <string>
@@ -134,22 +135,72 @@ TEST(StopOnSignals, a_signal_requests_a_stop_and_the_old_handler_comes_back) {
     EXPECT_FALSE(fap::node::stop_requested());
 }
 
-TEST(StopOnSignals, the_second_signal_kills) {
+// Runs `body` in a forked child; its wait status.
+template <class Body>
+int status_of_child(Body body) {
     const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
     if (child == 0) {
-        const fap::node::StopOnSignals stop;
-        std::raise(SIGINT);
-        if (!fap::node::stop_requested()) {
-            ::_exit(3);
-        }
-        std::raise(SIGINT);
-        ::_exit(0);  // not reached: the second SIGINT has the default action
+        ::_exit(body());
     }
     int status = 0;
-    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    if (child < 0 || ::waitpid(child, &status, 0) != child) {
+        ADD_FAILURE() << "fork/waitpid failed";
+    }
+    return status;
+}
+
+// GNU timeout, a shell's Ctrl-C and systemd deliver one stop twice (to the process, then to its
+// group): signals right after the first are the same request, not "kill now".
+TEST(StopOnSignals, a_signal_repeated_at_once_is_one_request) {
+    const int status = status_of_child([] {
+        const fap::node::StopOnSignals stop;  // the default window
+        std::raise(SIGINT);
+        std::raise(SIGINT);
+        std::raise(SIGTERM);
+        std::raise(SIGINT);
+        if (!fap::node::stop_requested()) {
+            return 3;
+        }
+        return fap::node::stop_signal() == SIGINT ? 0 : 4;  // the first one is the request
+    });
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    EXPECT_GE(fap::node::kRepeatedSignalWindow, std::chrono::milliseconds(1000));
+    EXPECT_LE(fap::node::kRepeatedSignalWindow, std::chrono::milliseconds(2000));
+}
+
+// A user who insists: a signal after the window has the default action.
+TEST(StopOnSignals, a_signal_after_the_window_kills) {
+    const int status = status_of_child([] {
+        const fap::node::StopOnSignals stop(std::chrono::milliseconds(300));
+        std::raise(SIGTERM);
+        ::usleep(100'000);
+        std::raise(SIGINT);  // 0.1 s later: still the same request
+        if (!fap::node::stop_requested() || fap::node::stop_signal() != SIGTERM) {
+            return 3;
+        }
+        ::usleep(300'000);
+        std::raise(SIGINT);  // 0.4 s after the first: kills
+        return 0;            // not reached
+    });
     ASSERT_TRUE(WIFSIGNALED(status)) << "exit code " << WEXITSTATUS(status);
     EXPECT_EQ(WTERMSIG(status), SIGINT);
+}
+
+TEST(StopOnSignals, an_offline_run_stops_with_128_plus_the_signal) {
+    EXPECT_EQ(fap::node::stopped_exit_code(SIGINT), 130);
+    EXPECT_EQ(fap::node::stopped_exit_code(SIGTERM), 143);
+    const fap::node::StopOnSignals stop;
+    EXPECT_NO_THROW(fap::node::throw_if_stop_requested("after 3 frames"));
+    std::raise(SIGTERM);
+    try {
+        fap::node::throw_if_stop_requested("after 3 frames");
+        ADD_FAILURE() << "no Stopped thrown";
+    } catch (const fap::node::Stopped& e) {
+        EXPECT_EQ(e.signal(), SIGTERM);
+        EXPECT_EQ(e.exit_code(), 143);
+        EXPECT_STREQ(e.what(), "stopped by SIGTERM after 3 frames");
+    }
 }
 
 }  // namespace
