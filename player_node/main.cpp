@@ -5,6 +5,7 @@
 
 #include "fap/error.hpp"
 #include "fap/node/log.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "player/offscreen_renderer.hpp"
 #include "player/player_app.hpp"
 
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
                                       << " frames/s overall)");
         }
         return 0;
+    } catch (const fap::node::Stopped& e) {  // an offline render cut short: nothing written
+        std::cerr << "player_node: " << e.what() << "\n";
+        return e.exit_code();
     } catch (const fap::UsageError& e) {
         std::cerr << "player_node: error: " << e.what() << "\n";
         return 2;

@@ -21,6 +21,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/media/video_check.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
 #include "player/clone.hpp"
@@ -52,12 +53,21 @@ public:
         log_ << "\rrendering [" << std::string(static_cast<std::size_t>(filled), '#')
              << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/"
              << total_ << (done == total_ ? "\n" : "") << std::flush;
+        open_line_ = done != total_;
+    }
+    /// Ends a bar cut short, so the next message starts on a line of its own.
+    void finish() {
+        if (open_line_) {
+            log_ << '\n' << std::flush;
+            open_line_ = false;
+        }
     }
 
 private:
     std::ostream& log_;
     bool on_;
     int total_;
+    bool open_line_ = false;
 };
 
 // The width and height a PNG or JPEG header declares, read before decoding (a 1 MB PNG can
@@ -236,6 +246,9 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
     if (o.live) {
         return detail::run_live(o, log, factory);
     }
+    // A render stopped half way is no video: a stop request ends the loop with fap::node::Stopped,
+    // and unwinding removes the partial outputs.
+    const fap::node::StopOnSignals stop_on_signals;
     // Read every input before creating any output, so a bad input leaves nothing behind.
     const fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
     if (anim.frames.empty()) {
@@ -258,6 +271,13 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
     const auto t_start = detail::Clock::now();
     int done = 0;
     for (const fap::FapFrame& frame : anim.frames) {
+        if (fap::node::stop_requested()) {
+            progress.finish();
+            throw fap::node::Stopped(fap::node::stop_signal(),
+                                     "after " + std::to_string(done) + " of " +
+                                             std::to_string(anim.frames.size()) +
+                                             " frames: nothing written");
+        }
         const auto t0 = detail::Clock::now();
         scene.deformer.apply(frame, positions, normals);
         renderer->draw(positions, normals);

@@ -296,6 +296,9 @@ long long first_face_frame(const std::map<std::string, LiveFace>& faces) {
 
 RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
                      const RendererFactory& factory) {
+    // From the start: a signal while the renderer and DDS start up is a stop request too (the run
+    // ends where the loop begins), not a kill that leaves the partial outputs behind.
+    const fap::node::StopOnSignals stop_on_signals;
     // Inputs and outputs first (a bad name fails before any frame), then DDS.
     LiveFaces faces(o, log);
     std::optional<GridPainter> painter;
@@ -322,7 +325,6 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
                        << (o.no_render ? std::string("decode only (--no-render)")
                                        : std::to_string(fps) + " frames/s -> " + o.out.string()));
 
-    const fap::node::StopOnSignals stop_on_signals;
     std::vector<double> render_ms, frame_ms, latency_ms;
     // The video holds one frame per slot of 1/fps since the start, so it stays on the wall clock.
     // A new pose goes out at once, for the lowest latency, as long as the video is at most one

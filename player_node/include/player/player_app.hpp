@@ -89,8 +89,10 @@ struct RenderStats {
 /// (frames = 0 for --export-model). Frames are drawn by renderers from `factory`
 /// (player_node: make_offscreen_renderer; tests: a NullRenderer). Messages go to `log`; the
 /// progress bar goes to stderr when it is a terminal and `log` shows info.
-/// Throws fap::InputError for bad files, std::runtime_error for render/encode failures; on a
-/// throw no output is left under the final name.
+/// Throws fap::InputError for bad files, std::runtime_error for render/encode failures, and
+/// fap::node::Stopped when SIGINT/SIGTERM stop an offline render before its last frame (a live
+/// run stopped commits what it has); on a throw no output is left under the final name, nor a
+/// partial.
 RenderStats run_player(const PlayerOptions& options, const fap::node::Log& log,
                        const RendererFactory& factory);
 
