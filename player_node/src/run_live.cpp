@@ -272,7 +272,8 @@ public:
         if (latency_ms) {
             out << *latency_ms;
         }
-        out << '\n';
+        // Row by row to the file, so a player killed (kill -9) leaves every row in its partial.
+        out << '\n' << std::flush;
     }
     void finish() { file_.finish(); }
     void commit() { file_.commit(); }
