@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "fap/error.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "fap_tool_commands.hpp"
 
 int main(int argc, char** argv) {
@@ -21,12 +22,24 @@ int main(int argc, char** argv) {
         std::cerr << "fap_tool: usage error: " << e.what() << "\n(run fap_tool --help)\n";
         return 2;
     }
+    // SIGINT/SIGTERM: a command finishes the output it is writing (each output is written
+    // whole, then renamed), or, stopped before it, writes nothing and exits 128 + the signal.
+    const fap::node::StopOnSignals stop_on_signals;
     try {
         return run();
+    } catch (const fap::node::Stopped& e) {
+        std::cerr << "fap_tool: " << e.what() << "\n";
+        return e.exit_code();
     } catch (const fap::UsageError& e) {
         std::cerr << "fap_tool: usage error: " << e.what() << "\n";
         return 2;
     } catch (const std::exception& e) {
+        if (const int signal = fap::node::stop_signal(); signal != 0) {
+            // A read the signal interrupted (a FIFO, a terminal) fails; the stop is what happened.
+            std::cerr << "fap_tool: stopped by " << fap::node::signal_name(signal)
+                      << ": nothing written (" << e.what() << ")\n";
+            return fap::node::stopped_exit_code(signal);
+        }
         std::cerr << "fap_tool: error: " << e.what() << "\n";
         return 1;
     }

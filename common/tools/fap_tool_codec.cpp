@@ -17,6 +17,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "fap/read_file.hpp"
 #include "fap_tool_commands.hpp"
 
@@ -28,8 +29,14 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
     return {text.begin(), text.end()};
 }
 
+// Nothing once a stop was requested (fap_tool.cpp), else the whole output.
+void stop_before_writing(const std::string& path) {
+    fap::node::throw_if_stop_requested("before '" + path + "' was written: nothing written");
+}
+
 // Atomically, so a failed run never leaves a partial file under `path`.
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+    stop_before_writing(path);
     write_file_atomically(
             path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
@@ -153,7 +160,9 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         cmd->callback([&run, o] {
             run = [o] {
                 require_distinct(o->in, o->out);
-                write_fap_file(o->out, decode_animation(read_bytes(o->in), o->in));
+                const FapAnimation anim = decode_animation(read_bytes(o->in), o->in);
+                stop_before_writing(o->out);
+                write_fap_file(o->out, anim);
                 return 0;
             };
         });
@@ -171,6 +180,7 @@ void add_codec_commands(CLI::App& app, Runner& run) {
             run = [o] {
                 require_distinct(o->in, o->out);
                 const FapAnimation anim = recover_fap_file(o->in);
+                stop_before_writing(o->out);
                 write_fap_file(o->out, anim);
                 nlohmann::ordered_json j;
                 j["file"] = o->out;

@@ -16,6 +16,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fap_table.hpp"
+#include "fap/node/stop_signals.hpp"
 #include "fap_tool_commands.hpp"
 
 namespace fap::tool {
@@ -211,6 +212,8 @@ void add_plot_command(CLI::App& app, Runner& run) {
             }
             std::vector<unsigned char> png;
             cv::imencode(".png", draw_plot(anims, labels, faps, size), png);
+            fap::node::throw_if_stop_requested("before '" + o->out +
+                                               "' was written: nothing written");
             write_file_atomically(
                     o->out,
                     std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));

@@ -16,6 +16,7 @@
 #include "fap/error.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/media/video_file_writer.hpp"
+#include "fap/node/stop_signals.hpp"
 
 namespace {
 
@@ -176,6 +177,9 @@ int run(const Options& o) {
     std::optional<fap::media::VideoFileWriter> writer;
     long t = 0;
     for (; o.max_frames == 0 || t < o.max_frames; ++t) {
+        // A video cut short is not the one asked for: unwinding removes the writer's partial.
+        fap::node::throw_if_stop_requested("after " + std::to_string(t) +
+                                           " frames: nothing written");
         std::vector<cv::Mat> frames;
         for (auto& p : panels) {
             frames.push_back(p.frame_for(t));
@@ -226,12 +230,23 @@ int main(int argc, char** argv) {
         std::cerr << "side_by_side: usage error: " << e.what() << "\n(run side_by_side --help)\n";
         return 2;
     }
+    // SIGINT/SIGTERM stop the run and remove the partial video: exit 128 + the signal.
+    const fap::node::StopOnSignals stop_on_signals;
     try {
         return run(o);
+    } catch (const fap::node::Stopped& e) {
+        std::cerr << "side_by_side: " << e.what() << "\n";
+        return e.exit_code();
     } catch (const fap::UsageError& e) {
         std::cerr << "side_by_side: usage error: " << e.what() << "\n";
         return 2;
     } catch (const std::exception& e) {
+        if (const int signal = fap::node::stop_signal(); signal != 0) {
+            // A read the signal interrupted fails; the stop is what happened.
+            std::cerr << "side_by_side: stopped by " << fap::node::signal_name(signal)
+                      << ": nothing written (" << e.what() << ")\n";
+            return fap::node::stopped_exit_code(signal);
+        }
         std::cerr << "side_by_side: error: " << e.what() << "\n";
         return 1;
     }
