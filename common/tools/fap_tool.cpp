@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
         return 2;
     } catch (const std::exception& e) {
         if (const int signal = fap::node::stop_signal(); signal != 0) {
-            // A read the signal interrupted (a FIFO, a terminal) fails; the stop is what happened.
+            // A failure after the stop request (a read the signal cut short): the stop, with it.
             std::cerr << "fap_tool: stopped by " << fap::node::signal_name(signal)
                       << ": nothing written (" << e.what() << ")\n";
             return fap::node::stopped_exit_code(signal);
