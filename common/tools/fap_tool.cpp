@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "fap/error.hpp"
+#include "fap/program/stop_signals.hpp"
 #include "fap_tool_commands.hpp"
 
 int main(int argc, char** argv) {
@@ -21,12 +22,24 @@ int main(int argc, char** argv) {
         std::cerr << "fap_tool: usage error: " << e.what() << "\n(run fap_tool --help)\n";
         return 2;
     }
+    // SIGINT/SIGTERM: a command finishes the output it is writing (each output is written
+    // whole, then renamed), or, stopped before it, writes nothing and exits 128 + the signal.
+    const fap::program::StopOnSignals stop_on_signals;
     try {
         return run();
+    } catch (const fap::program::Stopped& e) {
+        std::cerr << "fap_tool: " << e.what() << "\n";
+        return e.exit_code();
     } catch (const fap::UsageError& e) {
         std::cerr << "fap_tool: usage error: " << e.what() << "\n";
         return 2;
     } catch (const std::exception& e) {
+        if (const int signal = fap::program::stop_signal(); signal != 0) {
+            // A failure after the stop request (a read the signal cut short): the stop, with it.
+            std::cerr << "fap_tool: stopped by " << fap::program::signal_name(signal)
+                      << ": nothing written (" << e.what() << ")\n";
+            return fap::program::stopped_exit_code(signal);
+        }
         std::cerr << "fap_tool: error: " << e.what() << "\n";
         return 1;
     }

@@ -13,7 +13,7 @@ player_gtest(test_player_deform LABEL unit SOURCES deform/test_player_deform.cpp
 player_gtest(test_player_asset LABEL unit SOURCES asset/test_player_asset.cpp
   LIBS player::asset player::deform)
 player_gtest(test_player_render LABEL unit SOURCES render/test_player_render.cpp
-  LIBS player::render)
+  LIBS player::render_osmesa)
 # The pixels: the OSMesa renderer and the default head as it is drawn.
 player_gtest(test_player_render_osmesa LABEL unit
   SOURCES render_osmesa/test_offscreen_renderer.cpp render_osmesa/test_default_head_pixels.cpp
