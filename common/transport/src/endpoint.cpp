@@ -41,10 +41,12 @@ bool WriterCore::write(const void* sample, const char* what) const {
 
 ReaderCore::ReaderCore(Participant& participant, const dds_topic_descriptor_t& type,
                        const char* topic_name, const Qos& qos, ReaderOptions options,
-                       FaceIdOf face_id_of)
+                       FaceIdOf face_id_of, OnSample on_sample, Ready ready)
     : state_(ParticipantAccess::state(participant)),
       options_(std::move(options)),
-      face_id_of_(face_id_of) {
+      face_id_of_(face_id_of),
+      on_sample_(std::move(on_sample)),
+      ready_(std::move(ready)) {
     if (options_.face_id) {
         validate_face_id(*options_.face_id, "reader face filter");
     }
@@ -88,7 +90,7 @@ void ReaderCore::on_liveliness_changed(dds_entity_t /*reader*/,
     (void)dds_set_guardcondition(core->guard_.get(), true);
 }
 
-void ReaderCore::pump(const OnSample& on_sample) {
+void ReaderCore::pump() {
     constexpr std::size_t kBatch = 64;
     std::array<void*, kBatch> samples{};
     std::array<dds_sample_info_t, kBatch> infos{};
@@ -105,7 +107,7 @@ void ReaderCore::pump(const OnSample& on_sample) {
             }
             if (info.valid_data) {
                 note_writer(face, info.publication_handle);
-                on_sample(sample);
+                on_sample_(sample);
             }
             if (info.instance_state != DDS_IST_ALIVE &&
                 std::find(gone_.begin(), gone_.end(), face) == gone_.end()) {
@@ -165,12 +167,11 @@ bool ReaderCore::take_new_events() {
     return std::exchange(liveliness_dirty_, false) || gone;
 }
 
-bool ReaderCore::wait_for(std::chrono::milliseconds timeout, const OnSample& on_sample,
-                          const std::function<bool()>& ready) {
+bool ReaderCore::wait_for(std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
-        pump(on_sample);
-        if (take_new_events() || ready()) {
+        pump();
+        if (take_new_events() || ready_()) {
             return true;
         }
         const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -191,11 +192,11 @@ void ReaderCore::attach(dds_entity_t waitset) {
     check(dds_waitset_attach(waitset, guard_.get(), 0), "dds_waitset_attach(guard)");
 }
 
-bool ReaderCore::poll(const OnSample& on_sample, const std::function<bool()>& ready) {
+bool ReaderCore::poll() {
     bool triggered = false;
     (void)dds_take_guardcondition(guard_.get(), &triggered);
-    pump(on_sample);
-    return take_new_events() || ready();
+    pump();
+    return take_new_events() || ready_();
 }
 
 std::vector<std::string> ReaderCore::faces_gone() { return std::exchange(gone_, {}); }

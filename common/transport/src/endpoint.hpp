@@ -15,11 +15,7 @@
 #include <vector>
 
 #include "dds_entity.hpp"
-
-namespace fap::transport {
-class FapReader;
-class CodedReader;
-}  // namespace fap::transport
+#include "fap/transport/topic.hpp"
 
 namespace fap::transport::detail {
 
@@ -43,21 +39,23 @@ class ReaderCore {
 public:
     /// Called once per valid sample of a matching face.
     using OnSample = std::function<void(const void* sample)>;
+    /// Whether the caller's queue holds samples for its take().
+    using Ready = std::function<bool()>;
     /// The face id (key) of a sample of this topic.
     using FaceIdOf = std::string_view (*)(const void* sample);
 
     ReaderCore(Participant& participant, const dds_topic_descriptor_t& type, const char* topic_name,
-               const Qos& qos, ReaderOptions options, FaceIdOf face_id_of);
+               const Qos& qos, ReaderOptions options, FaceIdOf face_id_of, OnSample on_sample,
+               Ready ready);
     ~ReaderCore();
     ReaderCore(const ReaderCore&) = delete;
     ReaderCore& operator=(const ReaderCore&) = delete;
 
     /// Takes everything DDS holds: valid samples of matching faces go to `on_sample`,
     /// instances that became not-alive go to the faces_gone() list.
-    void pump(const OnSample& on_sample);
+    void pump();
     /// Pumps until `ready()`, a new event (face gone, liveliness change) or the timeout.
-    [[nodiscard]] bool wait_for(std::chrono::milliseconds timeout, const OnSample& on_sample,
-                                const std::function<bool()>& ready);
+    [[nodiscard]] bool wait_for(std::chrono::milliseconds timeout);
 
     [[nodiscard]] std::vector<std::string> faces_gone();
     [[nodiscard]] WriterLiveliness liveliness();
@@ -70,7 +68,7 @@ public:
     void attach(dds_entity_t waitset);
     /// One pass of such a wait: clears the event guard, pumps, and says whether `ready()` or an
     /// event is pending (as wait_for would return true).
-    [[nodiscard]] bool poll(const OnSample& on_sample, const std::function<bool()>& ready);
+    [[nodiscard]] bool poll();
 
 private:
     static void on_liveliness_changed(dds_entity_t reader, dds_liveliness_changed_status_t status,
@@ -85,6 +83,8 @@ private:
     std::shared_ptr<ParticipantState> state_;
     ReaderOptions options_;
     FaceIdOf face_id_of_;
+    OnSample on_sample_;
+    Ready ready_;
     std::mutex mutex_;  // guards liveliness_ / liveliness_dirty_ (written by Cyclone's thread)
     WriterLiveliness liveliness_;
     bool liveliness_dirty_ = false;                    // changed since wait_for() last reported it
@@ -102,13 +102,12 @@ private:
     Entity reader_;  // declared last: deleted first, which also stops the listener
 };
 
-/// What StreamWaitSet needs of a reader's private core: FapReader's overloads are defined in
-/// fap_stream.cpp, CodedReader's in coded_stream.cpp, next to their Impl.
+/// What StreamWaitSet needs of a reader: its private core.
 struct ReaderAccess {
-    static void attach(FapReader& reader, dds_entity_t waitset);
-    [[nodiscard]] static bool poll(FapReader& reader);
-    static void attach(CodedReader& reader, dds_entity_t waitset);
-    [[nodiscard]] static bool poll(CodedReader& reader);
+    template <class Topic>
+    [[nodiscard]] static ReaderCore& core(TopicReader<Topic>& reader) {
+        return reader.core();
+    }
 };
 
 /// Moves up to `max` elements off the front of `queue`.

@@ -18,8 +18,8 @@ StreamWaitSet::StreamWaitSet(Participant& participant, FapReader& raw, CodedRead
               Impl{raw, coded, detail::ParticipantAccess::state(participant), {}})) {
     impl_->waitset = detail::Entity(detail::check(
             dds_create_waitset(impl_->state->participant.get()), "dds_create_waitset"));
-    detail::ReaderAccess::attach(raw, impl_->waitset.get());
-    detail::ReaderAccess::attach(coded, impl_->waitset.get());
+    detail::ReaderAccess::core(raw).attach(impl_->waitset.get());
+    detail::ReaderAccess::core(coded).attach(impl_->waitset.get());
 }
 
 StreamWaitSet::~StreamWaitSet() = default;
@@ -28,8 +28,8 @@ bool StreamWaitSet::wait_for(std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
         // Both are polled every time, so neither reader's events wait behind the other's.
-        const bool raw_ready = detail::ReaderAccess::poll(impl_->raw);
-        const bool coded_ready = detail::ReaderAccess::poll(impl_->coded);
+        const bool raw_ready = detail::ReaderAccess::core(impl_->raw).poll();
+        const bool coded_ready = detail::ReaderAccess::core(impl_->coded).poll();
         if (raw_ready || coded_ready) {
             return true;
         }

@@ -9,3 +9,4 @@
 #include "fap/transport/qos.hpp"
 #include "fap/transport/security.hpp"
 #include "fap/transport/stream_waitset.hpp"
+#include "fap/transport/topic.hpp"
