@@ -15,6 +15,20 @@ target_link_libraries(compare_fap PRIVATE fap::core CLI11::CLI11 nlohmann_json::
 add_executable(head_pose_fap head_pose_fap.cpp)
 target_link_libraries(head_pose_fap PRIVATE fap::core CLI11::CLI11 fap_warnings fap_sanitize)
 
+# pose_reference: a head-pose reference from the FG-NET annotation (PnP against a mean 3-D
+# face, OpenCV calib3d) and a tracker's FAPs 48-50 against it.
+if(TARGET opencv_calib3d)
+  add_library(pose_reference_core STATIC pose_reference_core.cpp)
+  target_include_directories(pose_reference_core PUBLIC ${eval_dir})
+  target_link_libraries(pose_reference_core PUBLIC fap::core opencv_core opencv_calib3d
+                        PRIVATE fap_warnings fap_sanitize)
+  add_executable(pose_reference pose_reference.cpp)
+  target_link_libraries(pose_reference PRIVATE pose_reference_core fap::core CLI11::CLI11
+                        fap_warnings fap_sanitize)
+else()
+  message(STATUS "OpenCV calib3d not found: pose_reference is not built")
+endif()
+
 # eval_franck: per-feature errors against the FG-NET GT (a developer's harness, not run by ctest).
 add_executable(eval_franck eval_franck.cpp)
 target_link_libraries(eval_franck PRIVATE tracker::core fap::core opencv_imgcodecs opencv_imgproc
