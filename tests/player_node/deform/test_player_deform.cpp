@@ -11,13 +11,13 @@
 #include <numbers>
 #include <string>
 
+#include "face_fixture.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fapu.hpp"
 #include "player/deformer.hpp"
 #include "player/expression_tables.hpp"
 #include "player/head_model.hpp"
-#include "face_fixture.hpp"
 
 namespace {
 using namespace player_test;
@@ -78,6 +78,47 @@ TEST(Deformer, opposite_signs_move_opposite_ways) {
         EXPECT_NEAR(along_p, -along_m, 1e-6) << info.name;
         const double expected = 200 * deformer().fapu().distance(info.unit) / 1024.0;
         EXPECT_NEAR(along_p, expected, 0.02 * expected) << info.name;
+    }
+}
+
+// The FAPs the tracker sends for mouth width, lip corners, brows and the jaw: each moves its
+// feature point's vertex by value x its FAPU along its direction, alone, with its inner/outer
+// sibling at the same value (as the tracker sends 6 with 53, 12 with 59), the three brow points
+// of a side together, and the stretch with the jaw open. The tolerance is 1 %: at its own vertex
+// a region's weight is 1 less (1e-6 m / d)^2 of a neighbouring region d away (2.4 and 8.3 are
+// 3 mm apart: 1e-7), and float positions add about 1e-7 m; 1 % of a 4 mm move is 0.04 mm, under
+// a tenth of a pixel at 640x480.
+TEST(Deformer, each_feature_point_moves_by_its_fap_times_its_fapu) {
+    const auto n = head().feature_points();
+    const auto check = [&](std::initializer_list<std::pair<int, int>> faps, const char* what) {
+        const auto s = deformer().deformed_feature_points(frame_with(faps));
+        for (const auto& [fap, v] : faps) {
+            const auto& info = fap::fap_info(fap);
+            const auto id = fap::fp(info.feature_point);
+            const fap::Vec3 a = n.at(id), b = s.at(id);
+            const fap::Vec3 d{b.x - a.x, b.y - a.y, b.z - a.z};
+            const double expected = v * deformer().fapu().distance(info.unit) / 1024.0;
+            if (fap == 3) {  // the jaw turns: 2.1 drops by the value (and goes back a little)
+                EXPECT_NEAR(-d.y, expected, 0.01 * std::abs(expected)) << what << " fap 3";
+                EXPECT_NEAR(d.x, 0, 1e-6) << what << " fap 3";
+                continue;
+            }
+            const auto& u = info.direction;
+            const double along = d.x * u.x + d.y * u.y + d.z * u.z;
+            EXPECT_NEAR(along, expected, 0.01 * std::abs(expected))
+                    << what << ": fap " << fap << " " << info.name << " = " << v;
+        }
+    };
+    for (const int v : {-300, -100, 100, 300}) {
+        for (const int fap : {3, 6, 7, 12, 13, 31, 32, 33, 34, 35, 36, 53, 54, 59, 60}) {
+            check({{fap, v}}, "alone");
+        }
+        check({{6, v}, {53, v}, {7, v}, {54, v}}, "inner and outer stretch");
+        check({{12, v}, {59, v}, {13, v}, {60, v}}, "inner and outer raise");
+        check({{6, v}, {53, v}, {12, v}, {59, v}}, "stretch and raise");
+        check({{31, v}, {33, v}, {35, v}}, "left brow");
+        check({{32, v}, {34, v}, {36, v}}, "right brow");
+        check({{3, 400}, {6, v}, {53, v}, {7, v}, {54, v}}, "stretch with the jaw open");
     }
 }
 

@@ -2,6 +2,8 @@
 // The default head deformed by FAPs and rendered: framing, jaw/lips opening, lids closing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -125,6 +127,56 @@ TEST_F(RenderHead, opening_the_jaw_darkens_the_mouth) {
     open.set(5, -300);  // raise_b_midlip < 0: the lower inner lip goes down
     const double opened = render_test::mean_luma(render(r, open)(mouth));
     EXPECT_LT(opened, closed - 20) << "closed " << closed << " open " << opened;
+}
+
+// Mouth width in the picture: the lips' horizontal extent (lip-coloured pixels in a band around
+// the mouth) changes as the outer lip corners' feature points do, whose displacement is the
+// stretch FAPs' value x MW0 (test_player_deform), when the inner and outer corners get the same
+// value, as the tracker sends them. Measured at 640x480: +18, +36, +54, -17 px for +17.7, +35.4,
+// +53.1, -17.7 px of the feature points. (Only 53/54, the inner corners left at 0, widen the
+// picture by half of that: the lips' outline runs between the two corners.) The tolerance is
+// 10 % and 2 px: the lips' extent is read to the pixel, and their shading at the very corner is
+// not the feature point's.
+TEST_F(RenderHead, mouth_width_in_the_picture_follows_the_stretch_faps) {
+    player::OffscreenRenderer r(640, 480);
+    r.set_mesh(*head_);
+    const cv::Rect band = box_around(r, {"8.1", "8.2", "8.3", "8.4"}, 60);
+    const auto is_lip = [](const cv::Vec3b& c) {
+        return c[2] > 60 && c[1] < 0.62 * c[2] && c[0] < 0.62 * c[2];
+    };
+    const auto lip_width = [&](const cv::Mat& img) {
+        int lo = img.cols, hi = -1;
+        for (int y = band.y; y < band.br().y; ++y) {
+            for (int x = band.x; x < band.br().x; ++x) {
+                if (is_lip(img.at<cv::Vec3b>(y, x))) {
+                    lo = std::min(lo, x);
+                    hi = std::max(hi, x);
+                }
+            }
+        }
+        return hi - lo;
+    };
+    const auto corners_px = [&](const fap::FapFrame& f) {
+        const auto s = deformer_->deformed_feature_points(f);
+        const auto at = [&](const char* id) {
+            const auto p = s.at(fap::fp(id));
+            return r.project(
+                    {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
+        };
+        return static_cast<double>(at("8.3")[0] - at("8.4")[0]);
+    };
+    const int neutral = lip_width(render(r, fap::FapFrame{}));
+    const double neutral_fp = corners_px(fap::FapFrame{});
+    ASSERT_GT(neutral, 40);
+    for (const int v : {-100, 100, 200, 300}) {
+        fap::FapFrame f;
+        for (const int n : {6, 7, 53, 54}) {
+            f.set(n, v);
+        }
+        const double picture = lip_width(render(r, f)) - neutral;
+        const double points = corners_px(f) - neutral_fp;
+        EXPECT_NEAR(picture, points, 2.0 + 0.1 * std::abs(points)) << "stretch " << v;
+    }
 }
 
 TEST_F(RenderHead, closed_lids_hide_the_eyes) {
