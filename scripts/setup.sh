@@ -33,6 +33,7 @@ packages=(
   libgtest-dev libbenchmark-dev clang-format
   ccache  # rebuilds after a branch switch or in a second checkout reuse the objects
   openssl  # scripts/make_security.sh: the test PKI for --secure (DDS Security)
+  libssl-dev  # libcrypto: --secure checks the identity's key and certificate before DDS starts
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts
 )
 # npm fetches the demo's sample clip; Debian's npm conflicts with a nodejs that already bundles one.

@@ -12,7 +12,9 @@ add_library(fap_transport STATIC
   src/stream_waitset.cpp
 )
 add_library(fap::transport ALIAS fap_transport)
+# libcrypto (Debian libssl-dev): the --secure identity's key, certificate and CA checked up front.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_include_directories(fap_transport PUBLIC include PRIVATE src)
 target_link_libraries(fap_transport
   PUBLIC fap::core fap_sanitize
-  PRIVATE fap_idl CycloneDDS::ddsc Threads::Threads fap_warnings)
+  PRIVATE fap_idl CycloneDDS::ddsc OpenSSL::Crypto Threads::Threads fap_warnings)

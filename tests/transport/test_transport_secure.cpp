@@ -5,6 +5,7 @@
 // openssl or Cyclone's security plugins).
 #include <dlfcn.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -226,7 +227,9 @@ TEST_F(Secure, player_node_and_the_tracker_identity) {
         EXPECT_EQ(sender->read_line(20s), "ready");
         player.join();
         const std::string log = slurp(work / (name + ".log"));
-        EXPECT_EQ(status.load(), 0) << log;
+        // The injected player received nothing: it says so in its exit status.
+        EXPECT_TRUE(WIFEXITED(status.load())) << log;
+        EXPECT_EQ(WEXITSTATUS(status.load()), permitted ? 0 : 3) << log;
         EXPECT_NE(log.find("DDS Security on"), std::string::npos) << log;
         const bool live = log.find("face '" + face + "' is live") != std::string::npos;
         EXPECT_EQ(live, permitted) << log;
@@ -273,7 +276,8 @@ TEST_F(Secure, tracker_node_reaches_the_secure_player_node_only) {
     EXPECT_NE(tracker_log.find("DDS Security on"), std::string::npos) << tracker_log;
     EXPECT_NE(tracker_log.find("done: 50 frames"), std::string::npos) << tracker_log;
     EXPECT_EQ(secure_status.load(), 0) << secure_log;
-    EXPECT_EQ(plain_status.load(), 0) << plain_log;
+    EXPECT_TRUE(WIFEXITED(plain_status.load())) << plain_log;
+    EXPECT_EQ(WEXITSTATUS(plain_status.load()), 3) << plain_log;  // nothing arrived
     const std::string live = "face '" + face + "' is live";
     EXPECT_NE(secure_log.find(live), std::string::npos) << secure_log;
     EXPECT_EQ(plain_log.find(live), std::string::npos) << plain_log;
@@ -360,11 +364,79 @@ TEST(SecurityFiles, errors_name_the_file_and_what_was_expected) {
                 << message();
         std::ofstream(d / name) << content;
     }
-    EXPECT_EQ(message(), "no error");
-    const auto files_found = ft::security_files(d);
-    EXPECT_TRUE(files_found.permissions.is_absolute());
-    EXPECT_EQ(files_found.identity_key.filename(), "identity_key.pem");
+    // The markers alone are not a certificate (the files' contents: Secure.* below).
+    EXPECT_NE(message().find((d / "identity_ca.pem").string() +
+                             "' is not a certificate OpenSSL can read"),
+              std::string::npos)
+            << message();
     fs::remove_all(d);
+}
+
+// The identity's key and certificate are checked against each other and the identity CA before
+// any participant exists: a key of another identity, or a certificate of another CA, is named.
+TEST_F(Secure, a_key_of_another_identity_or_a_foreign_certificate_is_named_before_dds_starts) {
+    const auto message = [](const fs::path& d) {
+        try {
+            const auto files = ft::security_files(d);
+            EXPECT_TRUE(files.permissions.is_absolute());
+            EXPECT_EQ(files.identity_key.filename(), "identity_key.pem");
+        } catch (const fap::InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    for (const char* who : {"tracker", "player", "mallory", "forger"}) {
+        EXPECT_EQ(message(pki_ / who), "no error") << who;
+    }
+    const fs::path wrong_key = pki_ / "wrong_key";
+    fs::create_directories(wrong_key);
+    for (const auto& e : fs::directory_iterator(pki_ / "player")) {
+        fs::copy_file(e.path(), wrong_key / e.path().filename(),
+                      fs::copy_options::overwrite_existing);
+    }
+    fs::copy_file(pki_ / "tracker" / "identity_key.pem", wrong_key / "identity_key.pem",
+                  fs::copy_options::overwrite_existing);
+    EXPECT_NE(message(wrong_key).find((wrong_key / "identity_key.pem").string() +
+                                      "' is not the key of '" +
+                                      (wrong_key / "identity.pem").string() + "'"),
+              std::string::npos)
+            << message(wrong_key);
+
+    // A certificate and its own key, self-signed: not of the identity CA.
+    const fs::path foreign = pki_ / "foreign";
+    fs::create_directories(foreign);
+    for (const auto& e : fs::directory_iterator(pki_ / "player")) {
+        fs::copy_file(e.path(), foreign / e.path().filename(),
+                      fs::copy_options::overwrite_existing);
+    }
+    const std::string make =
+            "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 "
+            "-nodes -days 2 -subj /CN=player/O=fapcast -keyout " +
+            (foreign / "identity_key.pem").string() + " -out " +
+            (foreign / "identity.pem").string() + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(make.c_str()), 0);
+    EXPECT_NE(message(foreign).find((foreign / "identity.pem").string() +
+                                    "' does not chain to the identity CA '" +
+                                    (foreign / "identity_ca.pem").string() + "'"),
+              std::string::npos)
+            << message(foreign);
+
+    // Both nodes refuse the wrong key before they run (today: "DDS Security on", exit 0).
+    const fs::path log = pki_ / "wrong_key.log";
+    const auto run = [&](const std::string& cmd) {
+        const int status = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
+        return std::pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(log));
+    };
+    const std::string dds = " --domain " + std::to_string(test_domain()) + " --secure ";
+    for (const std::string& node :
+         {std::string(FAP_PLAYER_NODE) + " --live --no-render --duration 3" + dds,
+          std::string(FAP_TRACKER_NODE) + " --input " + (pki_ / "nothing.webm").string() +
+                  " --auto-init --publish" + dds}) {
+        const auto [rc, out] = run(node + wrong_key.string());
+        EXPECT_EQ(rc, 1) << node << "\n" << out;
+        EXPECT_NE(out.find("' is not the key of '"), std::string::npos) << out;
+        EXPECT_EQ(out.find("DDS Security on"), std::string::npos) << out;
+    }
 }
 
 }  // namespace

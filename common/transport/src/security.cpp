@@ -1,11 +1,20 @@
 // SPDX-License-Identifier: MIT
-// security_files: finds and sanity-checks the files of a --secure DIR before Cyclone sees them.
+// security_files: finds and checks the files of a --secure DIR before Cyclone sees them (the
+// identity's key, certificate and CA with OpenSSL's libcrypto).
 #include "fap/transport/security.hpp"
 
 #include <dds/dds.h>
+#include <openssl/bio.h>
+#include <openssl/err.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+#include <openssl/x509_vfy.h>
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <string>
@@ -48,6 +57,101 @@ std::filesystem::path checked(const std::filesystem::path& dir, const char* name
         throw InputError(shown + " has no '" + marker + "'" + expected);
     }
     return std::filesystem::absolute(file, ec);
+}
+
+// OpenSSL objects, freed on every path.
+struct X509Free {
+    void operator()(X509* x) const { X509_free(x); }
+};
+struct KeyFree {
+    void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
+};
+struct StoreFree {
+    void operator()(X509_STORE* s) const { X509_STORE_free(s); }
+};
+struct StoreCtxFree {
+    void operator()(X509_STORE_CTX* c) const { X509_STORE_CTX_free(c); }
+};
+using X509Ptr = std::unique_ptr<X509, X509Free>;
+using KeyPtr = std::unique_ptr<EVP_PKEY, KeyFree>;
+
+// OpenSSL's oldest queued error as text (and the queue emptied), for the message's tail.
+std::string openssl_reason() {
+    const unsigned long code = ERR_get_error();
+    ERR_clear_error();
+    if (code == 0) {
+        return "";
+    }
+    const char* reason = ERR_reason_error_string(code);
+    return reason != nullptr ? std::string(": ") + reason : std::string();
+}
+
+// The whole file (checked readable already).
+std::string whole(const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+X509Ptr read_certificate(const std::filesystem::path& dir, const std::filesystem::path& file,
+                         const char* what) {
+    const std::string text = whole(file);
+    BIO* bio = BIO_new_mem_buf(text.data(), static_cast<int>(text.size()));
+    X509Ptr cert(bio != nullptr ? PEM_read_bio_X509(bio, nullptr, nullptr, nullptr) : nullptr);
+    BIO_free(bio);
+    if (!cert) {
+        throw InputError("--secure '" + dir.string() + "': '" + file.string() +
+                         "' is not a certificate OpenSSL can read" + openssl_reason() +
+                         " (expected " + what + ")");
+    }
+    return cert;
+}
+
+// The password callback: never asks (a protected key is an error, not a prompt).
+int no_password(char* /*buf*/, int /*size*/, int /*rwflag*/, void* /*user*/) { return -1; }
+
+// The identity's key belongs to its certificate and the certificate chains to the identity CA:
+// Cyclone would otherwise create the participant and fail every handshake without a word to
+// the user (a tracker publishing to nobody, a player receiving nothing).
+void check_identity(const std::filesystem::path& dir, const SecurityFiles& f) {
+    const X509Ptr ca = read_certificate(dir, f.identity_ca, "the identity CA's certificate, PEM");
+    const X509Ptr cert = read_certificate(
+            dir, f.identity,
+            "this participant's identity certificate, PEM, signed by the identity CA");
+    const std::string key_text = whole(f.identity_key);
+    BIO* bio = BIO_new_mem_buf(key_text.data(), static_cast<int>(key_text.size()));
+    const KeyPtr key(bio != nullptr ? PEM_read_bio_PrivateKey(bio, nullptr, &no_password, nullptr)
+                                    : nullptr);
+    BIO_free(bio);
+    const std::string shown = "--secure '" + dir.string() + "': '";
+    if (!key) {
+        throw InputError(shown + f.identity_key.string() +
+                         "' is not a private key OpenSSL can read without a password" +
+                         openssl_reason() +
+                         " (expected the private key of identity.pem, PEM, not "
+                         "password protected)");
+    }
+    if (X509_check_private_key(cert.get(), key.get()) != 1) {
+        ERR_clear_error();
+        throw InputError(shown + f.identity_key.string() + "' is not the key of '" +
+                         f.identity.string() +
+                         "' (the certificate's public key differs: a key of another identity?); "
+                         "expected the private key that identity.pem was made for");
+    }
+    const std::unique_ptr<X509_STORE, StoreFree> store(X509_STORE_new());
+    const std::unique_ptr<X509_STORE_CTX, StoreCtxFree> ctx(X509_STORE_CTX_new());
+    if (!store || !ctx || X509_STORE_add_cert(store.get(), ca.get()) != 1 ||
+        X509_STORE_CTX_init(ctx.get(), store.get(), cert.get(), nullptr) != 1) {
+        ERR_clear_error();
+        throw InputError(shown + f.identity.string() + "': cannot check it against '" +
+                         f.identity_ca.string() + "' (OpenSSL out of memory?)");
+    }
+    if (X509_verify_cert(ctx.get()) != 1) {
+        const int err = X509_STORE_CTX_get_error(ctx.get());
+        ERR_clear_error();
+        throw InputError(shown + f.identity.string() + "' does not chain to the identity CA '" +
+                         f.identity_ca.string() + "': " + X509_verify_cert_error_string(err) +
+                         " (expected a certificate signed by identity_ca.pem and valid now)");
+    }
 }
 
 struct RejectionLog {
@@ -186,6 +290,7 @@ SecurityFiles security_files(const std::filesystem::path& dir) {
     f.permissions = checked(
             dir, "permissions.p7s",
             "this identity's permissions document, S/MIME signed by the permissions CA", kSmime);
+    check_identity(dir, f);
     return f;
 }
 

@@ -24,8 +24,10 @@ struct SecurityFiles {
 [[nodiscard]] const std::string& security_dir_contents();
 
 /// Checks `dir` and its six files (present, readable, regular, of the expected kind: PEM
-/// certificate, PEM private key, S/MIME signed document). Throws InputError naming the file
-/// and what was expected. Signatures and the chain are checked later by Cyclone's plugins.
+/// certificate, PEM private key, S/MIME signed document), then that identity_key.pem is the
+/// private key of identity.pem and that identity.pem chains to identity_ca.pem and is valid now.
+/// Throws InputError naming the file and what was expected. The documents' signatures are
+/// checked later by Cyclone's plugins.
 [[nodiscard]] SecurityFiles security_files(const std::filesystem::path& dir);
 
 /// What this process's secure participants refused so far (from Cyclone's log, which still
