@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -388,59 +389,93 @@ std::string format_fap(const FapAnimation& anim) {
     return out;
 }
 
-FapAnimation recover_fap(std::string_view text, const std::string& source) {
+namespace {
+
+// What a FapParseError expected, without its "source:line: ".
+std::string reason_of(const FapParseError& e) {
+    const std::string what = e.what();
+    const std::size_t at = what.find(": ", e.source().size() + 1);
+    return at == std::string::npos ? what : what.substr(at + 2);
+}
+
+}  // namespace
+
+FapAnimation recover_fap(std::string_view text, const std::string& source,
+                         std::vector<SkippedFapLine>* skipped) {
     // The header is the first line that is neither blank nor a comment; every later such line is
-    // a mask or a value line. Only whole pairs that end in a newline are kept.
+    // a mask or a value line. Only lines that end in a newline count (the last may be cut off).
+    struct Line {
+        int number;
+        std::string_view text;
+    };
+    std::vector<Line> records;
+    std::optional<Line> header_line;
     std::size_t pos = 0;
-    bool header_seen = false;
-    std::size_t records = 0;
-    std::size_t cut = 0;  // end of the last complete frame in `text`
-    std::size_t header_start = 0;
-    std::size_t header_end = 0;
-    std::string header;
+    int number = 0;
     while (pos < text.size()) {
         const std::size_t nl = text.find('\n', pos);
         if (nl == std::string_view::npos) {
             break;  // a line cut short by the crash
         }
-        std::string_view line = text.substr(pos, nl - pos);
+        ++number;
+        const std::string_view line = text.substr(pos, nl - pos);
         const std::size_t first = line.find_first_not_of(" \t\r");
-        const bool skip = first == std::string_view::npos || line[first] == '#';
-        if (!skip) {
-            if (!header_seen) {
-                header_seen = true;
-                header = std::string(line);
-                header_start = pos;
-                header_end = nl + 1;
-            } else if (++records % 2 == 0) {
-                cut = nl + 1;
+        if (first != std::string_view::npos && line[first] != '#') {
+            if (!header_line) {
+                header_line = Line{number, line};
+            } else {
+                records.push_back({number, line});
             }
         }
         pos = nl + 1;
     }
-    if (!header_seen) {
+    if (!header_line) {
         throw FapParseError(source, 1, "expected a header 'version name fps nframes' to recover");
     }
+    std::string header(header_line->text);
     while (!header.empty() &&
            (header.back() == '\r' || header.back() == ' ' || header.back() == '\t')) {
         header.pop_back();
     }
     const std::size_t last_space = header.find_last_of(" \t");
     if (last_space == std::string::npos) {
-        throw FapParseError(source, 1, "expected a header 'version name fps nframes' to recover");
+        throw FapParseError(source, header_line->number,
+                            "expected a header 'version name fps nframes' to recover");
     }
-    std::string out;
-    // Comments and blank lines before the header stay, so line numbers in errors still match.
-    out.append(text.substr(0, header_start));
-    out += header.substr(0, last_space + 1) + std::to_string(records / 2) + "\n";
-    if (cut > header_end) {
-        out.append(text.substr(header_end, cut - header_end));
+    header.resize(last_space + 1);
+    // The header alone (no frames) must parse: without it no frame can be read.
+    FapAnimation anim;
+    try {
+        anim = parse_fap(header + "0\n", source);
+    } catch (const FapParseError& e) {
+        throw FapParseError(source, header_line->number, reason_of(e));
     }
-    return parse_fap(out, source);
+    // Frame by frame, each pair parsed on its own: a pair that does not parse loses its first
+    // line and the reading resumes at the next one, so it finds the pairs again after a damaged,
+    // missing or extra line.
+    const std::string one = header + "1\n";
+    for (std::size_t i = 0; i + 1 < records.size();) {
+        try {
+            FapAnimation frame = parse_fap(one + std::string(records[i].text) + "\n" +
+                                                   std::string(records[i + 1].text) + "\n",
+                                           source);
+            anim.frames.push_back(std::move(frame.frames.front()));
+            i += 2;
+        } catch (const FapParseError& e) {
+            if (skipped != nullptr) {
+                const int bad = e.line() == 3 ? records[i + 1].number : records[i].number;
+                skipped->push_back({records[i].number,
+                                    source + ":" + std::to_string(bad) + ": " + reason_of(e)});
+            }
+            ++i;
+        }
+    }
+    return anim;
 }
 
-FapAnimation recover_fap_file(const std::filesystem::path& path) {
-    return recover_fap(read_file(path, "recording"), path.string());
+FapAnimation recover_fap_file(const std::filesystem::path& path,
+                              std::vector<SkippedFapLine>* skipped) {
+    return recover_fap(read_file(path, "recording"), path.string(), skipped);
 }
 
 FapRecorder::FapRecorder(const std::filesystem::path& target, std::string name, double fps)

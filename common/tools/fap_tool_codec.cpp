@@ -163,18 +163,28 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         auto* cmd = app.add_subcommand(
                 "recover",
                 "Turn a recording cut short (tracker_node's partial file after a crash, "
-                "NAME.partial-PID-N.fap, or a truncated .fap) into a valid .fap holding every "
-                "complete frame; prints the frame count kept as JSON.");
+                "NAME.partial-PID-N.fap, or a truncated or damaged .fap) into a valid .fap holding "
+                "every complete frame that parses (a damaged line loses its frame only, with a "
+                "warning naming it); prints the frame count kept and the lines skipped as JSON.");
         cmd->add_option("in", o->in, "the partial or truncated file")->required();
         cmd->add_option("out", o->out, "the .fap file to write")->required();
         cmd->callback([&run, o] {
             run = [o] {
                 require_distinct(o->in, o->out);
-                const FapAnimation anim = recover_fap_file(o->in);
+                std::vector<SkippedFapLine> skipped;
+                const FapAnimation anim = recover_fap_file(o->in, &skipped);
+                for (const auto& s : skipped) {
+                    std::cerr << "fap_tool: warning: skipped " << s.why << "\n";
+                }
                 write_fap_file(o->out, anim);
                 nlohmann::ordered_json j;
                 j["file"] = o->out;
                 j["frames"] = anim.frames.size();
+                nlohmann::ordered_json lines = nlohmann::ordered_json::array();
+                for (const auto& s : skipped) {
+                    lines.push_back(s.line);
+                }
+                j["lines_skipped"] = lines;
                 std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
                           << "\n";
                 return 0;

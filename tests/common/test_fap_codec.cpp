@@ -744,6 +744,43 @@ TEST(FapTool, recover_keeps_every_complete_frame_of_a_cut_file) {
     fs::remove_all(dir);
 }
 
+// One damaged line in the middle of a recording loses its frame only: the frames after it are
+// kept, the line is named on stderr and in the JSON.
+TEST(FapTool, recover_skips_a_damaged_line_and_keeps_the_frames_after_it) {
+    const fs::path dir = fresh_dir("fap_codec_recover_damaged");
+    const FapAnimation anim = fap_file_animation(8, 12);
+    std::string text = format_fap(anim);
+    // Line 5 is frame 1's value line (1: the header, then a mask and a value line per frame):
+    // garble its first value.
+    std::size_t at = 0;
+    for (int l = 1; l < 5; ++l) {
+        at = text.find('\n', at) + 1;
+    }
+    text.replace(text.find(' ', at) + 1, 1, "?");
+    {
+        std::ofstream f(dir / "damaged.fap", std::ios::binary);
+        f << text;
+    }
+    std::string out;
+    ASSERT_EQ(run_tool("recover " + (dir / "damaged.fap").string() + " " +
+                               (dir / "back.fap").string(),
+                       &out),
+              0)
+            << out;
+    const FapAnimation back = read_fap_file(dir / "back.fap");
+    ASSERT_EQ(back.frames.size(), anim.frames.size() - 1) << out;
+    const FapAnimation parsed = parse_fap(format_fap(anim), "full");
+    EXPECT_EQ(back.frames[0], parsed.frames[0]);
+    for (std::size_t i = 1; i < back.frames.size(); ++i) {
+        EXPECT_EQ(back.frames[i], parsed.frames[i + 1]) << i;
+    }
+    EXPECT_NE(out.find("warning: skipped " + (dir / "damaged.fap").string() + ":5: "),
+              std::string::npos)
+            << out;
+    EXPECT_NE(out.find("\"lines_skipped\": [\n    4,\n    5\n  ]"), std::string::npos) << out;
+    fs::remove_all(dir);
+}
+
 // Issue 11: a name that is not UTF-8 (a Latin-1 .fap header) still gives valid JSON.
 TEST(FapTool, info_of_a_latin1_name_is_valid_json) {
     const fs::path dir = fresh_dir("fap_codec_latin1");

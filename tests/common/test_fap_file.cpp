@@ -8,6 +8,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "fap/fap_file.hpp"
 #include "run_command.hpp"
@@ -357,10 +360,65 @@ TEST(FapRecover, a_file_cut_at_any_byte_keeps_its_whole_frames) {
     }
     EXPECT_EQ(last, full.frames.size());
     EXPECT_THROW((void)fap::recover_fap("# only a comment\n", "c"), fap::FapParseError);
-    // What is kept must still parse: a damaged value is an error with its line, not dropped.
-    std::string damaged = text;
-    damaged.replace(damaged.find("\n0 ") + 1, 1, "x");
-    EXPECT_THROW((void)fap::recover_fap(damaged, "damaged"), fap::FapParseError);
+    // A damaged header leaves nothing to read: an error with its line.
+    std::string bad_header = text;
+    bad_header.replace(bad_header.find(" 25 "), 4, " x ");
+    EXPECT_THROW((void)fap::recover_fap(bad_header, "bad_header"), fap::FapParseError);
+}
+
+// One damaged line loses its frame, not the frames after it: every other frame is kept, in
+// order, and the skipped line is named (a damaged value line, a torn mask, an extra line).
+TEST(FapRecover, a_damaged_line_loses_its_frame_and_keeps_the_good_ones) {
+    fap::FapAnimation anim;
+    anim.name = "d";
+    anim.fps = 25;
+    for (int i = 0; i < 6; ++i) {
+        fap::FapFrame f;
+        f.frame_number = static_cast<std::uint32_t>(i);
+        f.set(3, 100 * i);
+        f.set(19, -7 * i);
+        anim.frames.push_back(f);
+    }
+    const std::string text = fap::format_fap(anim);
+    std::vector<std::string> lines;
+    for (std::size_t at = 0; at < text.size();) {
+        const std::size_t nl = text.find('\n', at);
+        lines.emplace_back(text.substr(at, nl - at));
+        at = nl + 1;
+    }
+    ASSERT_EQ(lines.size(), 13U);  // header, then a mask and a value line per frame
+    const auto join = [](const std::vector<std::string>& l) {
+        std::string out;
+        for (const auto& x : l) {
+            out += x + "\n";
+        }
+        return out;
+    };
+    // Frame 2's value line (file line 7) garbled; frame 3's mask (line 8) torn; an extra line.
+    std::vector<std::string> value = lines;
+    value[6] = "2 x 1";
+    std::vector<std::string> mask = lines;
+    mask[7] = mask[7].substr(0, 20);
+    std::vector<std::string> extra = lines;
+    extra.insert(extra.begin() + 5, "garbage line");
+    for (const auto& [name, damaged, lost] :
+         {std::tuple{"value", value, 2}, std::tuple{"mask", mask, 3},
+          std::tuple{"extra", extra, -1}}) {
+        std::vector<fap::SkippedFapLine> skipped;
+        const fap::FapAnimation back = fap::recover_fap(join(damaged), name, &skipped);
+        ASSERT_EQ(back.frames.size(), lost < 0 ? 6U : 5U) << name;
+        std::size_t k = 0;
+        for (int i = 0; i < 6; ++i) {
+            if (i != lost) {
+                EXPECT_EQ(back.frames[k++], anim.frames[static_cast<std::size_t>(i)]) << name;
+            }
+        }
+        ASSERT_FALSE(skipped.empty()) << name;
+        const int line = std::string(name) == "value" ? 7 : (std::string(name) == "mask" ? 8 : 6);
+        EXPECT_NE(skipped.front().why.find(std::string(name) + ":" + std::to_string(line) + ": "),
+                  std::string::npos)
+                << skipped.front().why;
+    }
 }
 
 // Issue 11: the recorder's partial holds every appended frame at once (no buffering that a

@@ -53,13 +53,23 @@ void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim)
 /// writer emits a file the reader rejects.
 void check_fap_header(const FapAnimation& anim, const std::string& source);
 
+/// A line recover_fap left out, with why: `source:line: what was expected`.
+struct SkippedFapLine {
+    int line = 0;
+    std::string why;
+};
+
 /// The frames of a recording cut short (a FapRecorder's partial file after a crash, or a .fap
-/// truncated at any byte): the header's frame count is ignored, every complete frame (mask and
-/// value line, each ending in a newline) is kept, a cut-off last frame is dropped. The frames
-/// kept must still parse; otherwise FapParseError names `source` and the line.
-[[nodiscard]] FapAnimation recover_fap(std::string_view text, const std::string& source);
+/// truncated at any byte) or damaged: the header's frame count is ignored, every complete frame
+/// (mask and value line, each ending in a newline) that parses is kept, a cut-off last frame is
+/// dropped, and a damaged line is skipped (with the frame it belongs to) and reading goes on at
+/// the next line: one bad line loses one frame, not the rest. The lines skipped go to
+/// `skipped` when given. A header that does not parse is a FapParseError naming `source`.
+[[nodiscard]] FapAnimation recover_fap(std::string_view text, const std::string& source,
+                                       std::vector<SkippedFapLine>* skipped = nullptr);
 /// recover_fap on a file's contents; throws InputError naming `path` when it cannot be read.
-[[nodiscard]] FapAnimation recover_fap_file(const std::filesystem::path& path);
+[[nodiscard]] FapAnimation recover_fap_file(const std::filesystem::path& path,
+                                            std::vector<SkippedFapLine>* skipped = nullptr);
 
 /// Records an animation frame by frame so that a crash (kill -9, power cut of the process)
 /// loses at most the frame in flight: each frame is appended to a partial file beside the
