@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -1040,4 +1041,137 @@ TEST(TrackerNodeReal, franck_first_100_frames_follow_the_gt) {
     EXPECT_LT(j["groups"]["pupils"]["median_iod_pct"].get<double>(), 15) << e.output;
     EXPECT_GT(j["groups"]["pupils"]["coverage"].get<double>(), 0.8) << e.output;
     EXPECT_LT(j["groups"]["lip_corners"]["median_iod_pct"].get<double>(), 35) << e.output;
+}
+
+namespace {
+
+// The first `n` frames of franck.webm as PNGs in `dir` (created), each flipped by cv::flip
+// with `flip_code` (2: not flipped) and resized to `resize` when given.
+bool franck_frames(const fs::path& dir, int n, int flip_code, cv::Size resize = {}) {
+    cv::VideoCapture cap((fs::path(FAP_SHARED_DATA) / "video" / "franck.webm").string());
+    fs::create_directories(dir);
+    cv::Mat f;
+    for (int i = 0; i < n; ++i) {
+        if (!cap.read(f)) {
+            return false;
+        }
+        if (flip_code != 2) {
+            cv::flip(f, f, flip_code);
+        }
+        if (!resize.empty()) {
+            cv::resize(f, f, resize);
+        }
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05d.png", i);
+        cv::imwrite((dir / name).string(), f);
+    }
+    return true;
+}
+
+}  // namespace
+
+// The upright clip's boxes on an upside-down (or flipped) copy: the pupil boxes hold hair and
+// skin, not pupils, and the tracker would "track" them with full confidence. The data check
+// refuses them, naming the box; on the upright clip the same boxes still track.
+TEST(TrackerNodeReal, upright_boxes_on_an_upside_down_copy_are_refused) {
+    if (!fs::exists(fs::path(FAP_SHARED_DATA) / "video" / "franck.webm")) {
+        GTEST_SKIP() << "no franck.webm in " << FAP_SHARED_DATA;
+    }
+    TempDir dir;
+    ASSERT_TRUE(franck_frames(dir / "upright", 10, 2));
+    const fs::path boxes = dir / "boxes.json";
+    const auto made = run(TRACKER_NODE_PATH, {"--input", (dir / "upright").string(), "--auto-init",
+                                              "--init-out", boxes.string(), "--max-frames", "1"});
+    ASSERT_EQ(made.code, 0) << made.output;
+    const auto upright = run(TRACKER_NODE_PATH, {"--input", (dir / "upright").string(), "--init",
+                                                 boxes.string(), "--log-level", "warn"});
+    EXPECT_EQ(upright.code, 0) << upright.output;
+    for (const int code : {-1, 0}) {  // rotated 180 degrees; upside down (mirrored vertically)
+        const fs::path video = dir / ("flipped" + std::to_string(code));
+        ASSERT_TRUE(franck_frames(video, 10, code));
+        const auto r = run(TRACKER_NODE_PATH, {"--input", video.string(), "--init", boxes.string(),
+                                               "--stats-json", (dir / "s.json").string()});
+        EXPECT_EQ(r.code, 1) << code << "\n" << r.output;
+        EXPECT_NE(r.output.find("frame 0 of '" + video.string() + "': no dark pupil in the "),
+                  std::string::npos)
+                << r.output;
+        EXPECT_NE(r.output.find("the boxes do not fit this face"), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(dir / "s.json"));
+    }
+}
+
+// Boxes carry the frame size they were made for: on a video of another size they are an
+// error naming both sizes (not a silent mis-track, nor a misleading "flat in the box").
+TEST(TrackerNodeReal, boxes_made_for_another_frame_size_are_refused) {
+    if (!fs::exists(fs::path(FAP_SHARED_DATA) / "video" / "franck.webm")) {
+        GTEST_SKIP() << "no franck.webm in " << FAP_SHARED_DATA;
+    }
+    TempDir dir;
+    ASSERT_TRUE(franck_frames(dir / "small", 2, 2));
+    const fs::path boxes = dir / "boxes.json";
+    const auto made = run(TRACKER_NODE_PATH, {"--input", (dir / "small").string(), "--auto-init",
+                                              "--init-out", boxes.string(), "--max-frames", "1"});
+    ASSERT_EQ(made.code, 0) << made.output;
+    for (const cv::Size size : {cv::Size(720, 576), cv::Size(400, 300)}) {
+        const fs::path video = dir / ("big" + std::to_string(size.width));
+        ASSERT_TRUE(franck_frames(video, 2, 2, size));
+        const auto r =
+                run(TRACKER_NODE_PATH, {"--input", video.string(), "--init", boxes.string()});
+        EXPECT_EQ(r.code, 1) << r.output;
+        EXPECT_NE(r.output.find("--init '" + boxes.string() + "' on '" + video.string() +
+                                "': init boxes: made for 360x288 frames (their frame_size), but "
+                                "the frame is " +
+                                std::to_string(size.width) + "x" + std::to_string(size.height)),
+                  std::string::npos)
+                << r.output;
+    }
+}
+
+// A video cut short (a copy that stopped half way) is tracked to its cut and says so: a
+// warning naming the frames read and announced, and input_truncated in the stats.
+TEST(TrackerNodeReal, a_truncated_video_is_tracked_to_its_cut_with_a_warning) {
+    const fs::path clip = fs::path(FAP_SHARED_DATA) / "video" / "franck.webm";
+    if (!fs::exists(clip)) {
+        GTEST_SKIP() << "no " << clip;
+    }
+    TempDir dir;
+    const fs::path whole = dir / "whole.avi";
+    {
+        cv::VideoCapture cap(clip.string());
+        cv::VideoWriter out;
+        cv::Mat f;
+        for (int i = 0; i < 60 && cap.read(f); ++i) {
+            if (!out.isOpened()) {
+                ASSERT_TRUE(out.open(whole.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                                     25, f.size()));
+            }
+            out.write(f);
+        }
+    }
+    const fs::path cut = dir / "cut.avi";
+    {
+        std::ifstream in(whole, std::ios::binary);
+        const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+        std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    }
+    for (const bool truncated : {false, true}) {
+        const fs::path video = truncated ? cut : whole;
+        const fs::path stats = dir / "stats.json";
+        const auto r = run(TRACKER_NODE_PATH, {"--input", video.string(), "--auto-init",
+                                               "--stats-json", stats.string()});
+        ASSERT_EQ(r.code, 0) << r.output;
+        const auto j = read_json(stats);
+        EXPECT_EQ(j.at("input_truncated").get<bool>(), truncated) << j.dump();
+        const bool warned =
+                r.output.find("'" + video.string() + "' ended after ") != std::string::npos;
+        EXPECT_EQ(warned, truncated) << r.output;
+        if (truncated) {
+            EXPECT_LT(j.at("frames").get<int>(), 40) << j.dump();
+            EXPECT_EQ(j.at("input_frames_announced").get<int>(), 60) << j.dump();
+            EXPECT_NE(r.output.find(" of the 60 frames its header announces"), std::string::npos)
+                    << r.output;
+        } else {
+            EXPECT_EQ(j.at("frames").get<int>(), 60) << j.dump();
+        }
+    }
 }

@@ -88,6 +88,15 @@ void validate_init_boxes(const InitBoxes& b, cv::Size frame_size) {
                                                              {"left_corner", &b.left_corner},
                                                              {"right_corner", &b.right_corner}};
     const cv::Rect frame(0, 0, frame_size.width, frame_size.height);
+    if (!frame.empty() && !b.frame_size.empty() && b.frame_size != frame_size) {
+        std::ostringstream os;
+        os << "init boxes: made for " << b.frame_size.width << "x" << b.frame_size.height
+           << " frames (their frame_size), but the frame is " << frame_size.width << "x"
+           << frame_size.height
+           << "; expected boxes made on this video (tracker_node --auto-init "
+              "--init-out, or boxes drawn on its first frame)";
+        throw fap::InputError(os.str());
+    }
     for (const auto& [name, r] : boxes) {
         if (r->width <= 0 || r->height <= 0) {
             throw fap::InputError(std::string("init boxes: '") + name + "' is empty (" +
@@ -116,6 +125,14 @@ void validate_init_boxes(const InitBoxes& b, cv::Size frame_size) {
     if (b.nose.y + b.nose.height / 2 <= b.left_pupil.y ||
         b.mouth.y + b.mouth.height / 2 <= b.nose.y + b.nose.height / 2) {
         throw fap::InputError("init boxes: expected pupils above the nose above the mouth");
+    }
+    const auto cy = [](const cv::Rect& r) { return r.y + r.height / 2; };
+    if (cy(b.left_brow) >= cy(b.left_pupil) || cy(b.right_brow) >= cy(b.right_pupil)) {
+        throw fap::InputError("init boxes: expected each brow above its pupil; got left_brow y=" +
+                              std::to_string(cy(b.left_brow)) +
+                              " vs left_pupil y=" + std::to_string(cy(b.left_pupil)) +
+                              ", right_brow y=" + std::to_string(cy(b.right_brow)) +
+                              " vs right_pupil y=" + std::to_string(cy(b.right_pupil)));
     }
 }
 
@@ -175,6 +192,7 @@ InitBoxes parse_init_boxes(const std::string& text, const std::string& source) {
         }
         frame_size = {fs[0].get<int>(), fs[1].get<int>()};
     }
+    b.frame_size = frame_size;
     try {
         validate_init_boxes(b, frame_size);
     } catch (const fap::InputError& e) {

@@ -28,6 +28,8 @@ struct InitBoxes {
     cv::Rect left_corner;   ///< subject's left lip corner region (image right end of the mouth)
     cv::Rect right_corner;  ///< subject's right lip corner region (image left end of the mouth)
     std::vector<cv::Rect> jaw_markers;  ///< optional small jaw markers (texture only, not tracked)
+    /// The size of the frame the boxes were made on (the JSON's "frame_size"); {0, 0} unknown.
+    cv::Size frame_size;
 };
 
 /// Fills the six mouth sub-regions of `boxes` from `boxes.mouth` with fixed proportions
@@ -37,8 +39,10 @@ struct InitBoxes {
 void split_mouth_box(InitBoxes& boxes);
 
 /// Checks that every required box is non-empty, the pupils are left/right of each other the right
-/// way (left_pupil.x > right_pupil.x), and all boxes lie inside `frame_size` when it is non-zero.
-/// Throws InputError naming the box and what was expected.
+/// way (left_pupil.x > right_pupil.x), the brows above the pupils above the nose above the mouth,
+/// and, when `frame_size` is non-zero, that the boxes were made for a frame of that size (their
+/// own frame_size, when known) and lie inside it. Throws InputError naming the box (or the
+/// sizes) and what was expected.
 void validate_init_boxes(const InitBoxes& boxes, cv::Size frame_size = {});
 
 /// Reads init boxes from JSON. Schema (version 1; every rectangle is [x, y, width, height] in

@@ -2,14 +2,17 @@
 // run_tracker: the node's loop; all algorithm work is tracker_core's, all I/O is the adapters'.
 #include "node/run_tracker.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
@@ -57,11 +60,63 @@ void require_contrast(const InitBoxes& b, const cv::Mat& gray, const TrackerNode
     }
 }
 
+// The grey level below which a fraction `q` of the pixels of `r` (clipped to the frame) lie.
+double grey_quantile(const cv::Mat& gray, cv::Rect r, double q) {
+    r &= cv::Rect(0, 0, gray.cols, gray.rows);
+    if (r.empty()) {
+        return 0;
+    }
+    std::vector<uchar> v;
+    v.reserve(static_cast<std::size_t>(r.area()));
+    for (int y = r.y; y < r.br().y; ++y) {
+        const uchar* row = gray.ptr<uchar>(y);
+        v.insert(v.end(), row + r.x, row + r.br().x);
+    }
+    const auto k =
+            std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+}
+
+// Boxes on something that is not the face they were made for (upright boxes on an upside-down
+// copy of their video) put the pupil boxes on hair, brows or skin, which the tracker would then
+// "track" with full confidence. A pupil is the darkest part of a face: the darkest tenth of
+// each pupil box is at most 60 % of the skin's grey level (the nose box's median or, where that
+// is in shadow, the median of the skin below the eye). On the project's clips it is 27-35 %;
+// with their boxes on the clips upside down or flipped, at least one pupil is at 70-93 %.
+void require_pupils(const InitBoxes& b, const cv::Mat& gray, const TrackerNodeOptions& o,
+                    std::int64_t frame) {
+    constexpr double kMaxPupilToSkin = 0.6;
+    const double nose = grey_quantile(gray, b.nose, 0.5);
+    for (const auto& [name, box] :
+         {std::pair{"left_pupil", b.left_pupil}, std::pair{"right_pupil", b.right_pupil}}) {
+        const cv::Rect cheek(box.x, box.y + box.height * 3 / 2, box.width, box.height);
+        const double skin = std::max(nose, grey_quantile(gray, cheek, 0.5));
+        const double pupil = grey_quantile(gray, box, 0.1);
+        if (pupil > kMaxPupilToSkin * skin) {
+            std::ostringstream os;
+            os << "frame " << frame << " of '" << o.input << "': no dark pupil in the " << name
+               << " box " << box << " (its darkest tenth is grey " << pupil
+               << ", the skin around it " << skin << "; a pupil is at most "
+               << static_cast<int>(kMaxPupilToSkin * 100)
+               << " % of the skin): the boxes do not fit this face (a video upside down or of "
+                  "another face? boxes made on another video?)";
+            throw fap::InputError(os.str());
+        }
+    }
+}
+
 InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::int64_t frame) {
     if (!o.auto_init) {
         InitBoxes b = load_init_boxes(o.init_path);
-        validate_init_boxes(b, gray.size());
+        try {
+            validate_init_boxes(b, gray.size());
+        } catch (const fap::InputError& e) {
+            throw fap::InputError("--init '" + o.init_path.string() + "' on '" + o.input +
+                                  "': " + e.what());
+        }
         require_contrast(b, gray, o, frame);
+        require_pupils(b, gray, o, frame);
         return b;
     }
     std::optional<InitBoxes> b = auto_init(gray);
@@ -105,6 +160,10 @@ std::string format_stats_json(const RunStats& s, const TrackerNodeOptions& o) {
     j["frames_held"] = s.frames_held;
     j["frames_published"] = s.frames_published;
     j["frames_dropped"] = s.frames_dropped;
+    j["input_truncated"] = s.input_frames_announced > 0;
+    if (s.input_frames_announced > 0) {
+        j["input_frames_announced"] = s.input_frames_announced;
+    }
     j["face_id_shared"] = s.face_id_shared;
     j["track_seconds"] = s.track_seconds;
     j["wall_seconds"] = s.wall_seconds;
@@ -214,9 +273,11 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     // was read (the first, read before the init, when tracking starts).
     const std::int64_t source_t0 = fap::source_time_now_ns();
     std::int64_t read_at = source_t0;
+    bool input_ended = false;  // the loop ended at the input's last frame (not --max-frames etc.)
     const auto read_next = [&] {
         const bool more = source->read(bgr);
         read_at = fap::source_time_now_ns();
+        input_ended = !more;
         return more;
     };
     Clock::time_point t_report = t_loop;
@@ -300,6 +361,18 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
                                   << " fps, lost " << stats.frames_lost);
         }
     } while (read_next());
+    // A file cut short (a copy that stopped, a damaged end) reads like a short one: compared
+    // with its header's count (an estimate for some containers: a few frames or 1 % of slack).
+    if (const long announced = source->frame_count(); input_ended && announced > 0) {
+        const std::int64_t read = o.start_frame + stats.frames;
+        if (read < announced - std::max<long>(2, announced / 100)) {
+            stats.input_frames_announced = announced;
+            FAP_NODE_LOG(log, Warn,
+                         "'" << o.input << "' ended after " << read << " of the " << announced
+                             << " frames its header announces: tracked up to the cut (a "
+                                "truncated or damaged file?)");
+        }
+    }
 
     // Every output is complete and checked in its temporary before any is renamed, so a
     // failure of one (a full disk) leaves none of them, nor a temporary, behind.

@@ -27,6 +27,9 @@ struct RunStats {
     double fps = 0;                   ///< frame rate of the FAP stream
     int width = 0;                    ///< of the video input (0 for a .fap replay)
     int height = 0;
+    /// Frames the input's header announces (0: it does not say); set when the input ended
+    /// well before them (a truncated or damaged file, tracked to its cut), else 0.
+    std::int64_t input_frames_announced = 0;
     /// --publish: each frame's source time -> its publish() returned, in ms.
     std::vector<double> publish_latency_ms;
     std::optional<fap::CodedStreamSender::Counts> coded;  ///< --wire coded: the coder's counts
