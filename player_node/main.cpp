@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
                                       << stats.render_ms_median << " ms/frame median, " << stats.fps
                                       << " frames/s overall)");
         }
-        return 0;
+        return stats.nothing_arrived ? player::kExitNothingArrived : 0;
     } catch (const fap::UsageError& e) {
         std::cerr << "player_node: error: " << e.what() << "\n";
         return 2;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -20,6 +21,7 @@
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/fap_frame.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
@@ -132,10 +134,15 @@ std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
         j["faces_with_several_writers"] = s.faces_with_several_writers;
         j["frames_decoded"] = s.frames_decoded;
         j["frames_lost"] = s.frames_lost;
-        j["latency_ms"] = {{"median", s.latency_ms.median},
-                           {"p99", s.latency_ms.p99},
-                           {"max", s.latency_ms.max},
+        // No latency measured is null, not 0 ms (a run that received nothing, say).
+        const auto ms = [&](double v) {
+            return s.latency_ms.count > 0 ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
+        };
+        j["latency_ms"] = {{"median", ms(s.latency_ms.median)},
+                           {"p99", ms(s.latency_ms.p99)},
+                           {"max", ms(s.latency_ms.max)},
                            {"count", s.latency_ms.count}};
+        j["nothing_arrived"] = s.nothing_arrived;
         nlohmann::ordered_json faces = nlohmann::ordered_json::object();
         for (const auto& [id, f] : s.faces) {
             faces[id] = {{"wire", f.coded ? "coded" : "raw"},
@@ -145,6 +152,9 @@ std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
                          {"skipped", f.skipped}};
         }
         j["faces"] = faces;
+    }
+    if (!o.live) {
+        j["frames_clamped"] = s.samples_clamped;
     }
     j["render_ms_median"] = s.render_ms_median;
     j["render_ms_p99"] = s.render_ms_p99;
@@ -237,9 +247,20 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
         return detail::run_live(o, log, factory);
     }
     // Read every input before creating any output, so a bad input leaves nothing behind.
-    const fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
+    fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
     if (anim.frames.empty()) {
         throw fap::InputError("'" + o.fap_file.string() + "' holds no frames");
+    }
+    // Values beyond the FAP table would tear the mesh: clamped, as the live player does, and
+    // counted (frames_clamped).
+    std::uint64_t clamped = 0;
+    for (std::size_t i = 0; i < anim.frames.size(); ++i) {
+        if (fap::clamp_to_table(anim.frames[i]) > 0 && clamped++ == 0) {
+            FAP_NODE_LOG(log, Warn,
+                         "'" << o.fap_file.string() << "': frame " << i
+                             << " (and maybe more) holds values beyond the FAP table's range; "
+                                "clamping them (counted in frames_clamped)");
+        }
     }
     const detail::Scene scene(o);
     auto renderer = scene.make_renderer(factory, o.width, o.height, o.msaa);
@@ -269,6 +290,7 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
     }
     RenderStats s = detail::summarise(render_ms, frame_ms, detail::ms_since(t_start) / 1000.0);
     s.camera_focal_px = renderer->focal_length_px();
+    s.samples_clamped = clamped;
     // Both outputs are complete before either is renamed, so a failure of one leaves neither.
     stats_out.finish(s);
     sink->commit();

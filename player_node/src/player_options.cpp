@@ -79,6 +79,11 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
             "Live:    player_node --live --out DIR|out.mp4 [--face-id ID] [--record-fap got.fap]\n"
             "         (raw FapStream and coded CodedStream alike; --no-render: decode only)",
             "player_node"};
+    app.footer("Exit status: 0 done; 1 bad input or a failure; 2 usage error; " +
+               std::to_string(kExitNothingArrived) +
+               " --live: nothing arrived (no frame of any face, or of --face-id, for the whole "
+               "run; the video, --stats-json and --frame-log are written all the same, "
+               "--record-fap is not)");
     std::string fap, out, size = "640x480", model, export_model, stats, texture, points;
     double fps = 0;
     app.add_option("--fap", fap, "Render this .fap file offline");
@@ -212,6 +217,17 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     check_output_names(o);
     if (o.texture.empty() != o.texture_points.empty()) {
         throw fap::UsageError("--texture and --texture-points go together (clone mode)");
+    }
+    if (!o.export_model.empty() && !o.live) {
+        // It writes the built-in head and exits: a flag it would ignore is a mistake to name.
+        for (const char* flag : {"--fap", "--out", "--model", "--texture", "--texture-points",
+                                 "--stats-json", "--size", "--fps", "--msaa", "--full-mesh"}) {
+            if (app.count(flag) > 0) {
+                throw fap::UsageError(std::string("--export-model writes the built-in head and "
+                                                  "exits: it takes no ") +
+                                      flag + " (drop one)");
+            }
+        }
     }
     if (o.live) {
         if (!o.fap_file.empty() || !o.export_model.empty()) {

@@ -89,12 +89,24 @@ public:
         recorder_->append(f.frame);
     }
 
-    /// Writes the recording to its temporary (commit() renames it).
+    /// Writes the recording to its temporary (commit() renames it). With no frame of its face
+    /// there is nothing to write: a .fap of no frames is not a recording (player_node refuses
+    /// one), so none is made and whatever is under the name stays.
     void finish(const LiveReceiver& receiver) {
+        if (!recorder_ && waiting_.empty()) {
+            FAP_NODE_LOG(log_, Warn,
+                         "--record-fap '" << target_.string()
+                                          << "': no frame to record, no file written");
+            return;
+        }
         open_when_described(receiver, true);
         recorder_->finish();
     }
-    void commit() { recorder_->commit(); }
+    void commit() {
+        if (recorder_) {
+            recorder_->commit();
+        }
+    }
 
 private:
     static constexpr std::chrono::seconds kWaitForDescription{1};
@@ -448,6 +460,20 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     }
     s.latency_ms = fap::percentiles_of(latency_ms);
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
+    s.nothing_arrived = s.frames_decoded == 0;
+    if (s.nothing_arrived) {
+        FAP_NODE_LOG(log, Warn,
+                     "nothing arrived: no frame of "
+                             << (o.face_id.empty() ? std::string("any face")
+                                                   : "face '" + o.face_id + "'")
+                             << " in " << s.wall_s << " s on DDS domain " << o.domain << " ("
+                             << s.samples_received << " samples"
+                             << (s.samples_malformed > 0 ? ", every one malformed" : "")
+                             << "); is a tracker_node --publish running with the same --domain"
+                             << (o.face_id.empty() ? "" : " and --face-id")
+                             << (o.secure_dir.empty() ? "" : " and a permitted --secure identity")
+                             << "? (exit status " << kExitNothingArrived << ")");
+    }
     // Every output is complete before any is renamed, so a failure of one leaves none.
     if (recording) {
         recording->finish(receiver);

@@ -16,6 +16,7 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/fap_frame.hpp"
 #include "fap/node/log.hpp"
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
@@ -128,10 +129,13 @@ protected:
     player::RenderStats run() {
         std::ostringstream out;
         const fap::node::Log log("player_node", fap::node::LogLevel::Warn, out);
-        return player::run_player(options_, log, [this](int w, int h, int msaa) {
+        auto stats = player::run_player(options_, log, [this](int w, int h, int msaa) {
             return std::make_unique<LoggingRenderer>(log_, w, h, msaa);
         });
+        messages_ = out.str();
+        return stats;
     }
+    std::string messages_;  ///< what the last run() logged
 
     fs::path dir_;
     player::PlayerOptions options_;
@@ -175,6 +179,34 @@ TEST_F(PlayerLoop, offline_draws_each_fap_frame_once_and_writes_it_in_order) {
         EXPECT_EQ(img.at<cv::Vec3b>(0, 0)[0], k) << png;
     }
     EXPECT_FALSE(fs::exists(options_.out / "frame_00005.png"));
+}
+
+TEST_F(PlayerLoop, out_of_range_values_are_clamped_with_a_warning_as_live) {
+    // A jaw opened far beyond the FAP table (and a head turned 100 turns) would tear the mesh:
+    // the offline player draws what the live one draws, the frame clamped to the table.
+    fap::FapAnimation wild = animation(3, 25);
+    wild.frames[1].set(3, 2000000000);
+    wild.frames[2].set(49, -2000000000);
+    fap::FapAnimation tamed = wild;
+    for (auto& f : tamed.frames) {
+        (void)fap::clamp_to_table(f);
+    }
+    ASSERT_NE(tamed.frames[1], wild.frames[1]);
+    options_.fap_file = write_fap(tamed);
+    options_.out = dir_ / "tamed";
+    (void)run();
+    const std::vector<std::uint64_t> expected = log_.drawn;
+    EXPECT_EQ(messages_, "");
+    log_ = {};
+    options_.fap_file = dir_ / "wild.fap";
+    fap::write_fap_file(options_.fap_file, wild);
+    options_.out = dir_ / "wild";
+    const player::RenderStats s = run();
+    EXPECT_EQ(log_.drawn, expected);
+    EXPECT_EQ(s.samples_clamped, 2U);
+    EXPECT_NE(messages_.find("frame 1 (and maybe more) holds values beyond the FAP table's range"),
+              std::string::npos)
+            << messages_;
 }
 
 TEST_F(PlayerLoop, full_mesh_draws_every_triangle) {

@@ -167,6 +167,26 @@ TEST(PlayerOptions, outputs_it_would_not_write_as_asked_are_usage_errors) {
     EXPECT_EQ(usage_error({"--export-model", "h.GLTF"}), "no error");
 }
 
+// --export-model writes the built-in head and exits: what it would ignore (an animation, a
+// video, a photo that may not even exist) is named, not dropped with exit 0.
+TEST(PlayerOptions, export_model_refuses_the_flags_it_would_ignore) {
+    EXPECT_EQ(usage_error({"--export-model", "h.glb", "--fap", "a.fap"}),
+              "--export-model writes the built-in head and exits: it takes no --fap (drop one)");
+    EXPECT_EQ(usage_error({"--export-model", "h.glb", "--out", "x.mp4"}),
+              "--export-model writes the built-in head and exits: it takes no --out (drop one)");
+    EXPECT_NE(usage_error({"--export-model", "h.glb", "--texture", "missing.png",
+                           "--texture-points", "missing.json"})
+                      .find("it takes no --texture"),
+              std::string::npos);
+    for (const char* flag : {"--model", "--stats-json"}) {
+        EXPECT_NE(usage_error({"--export-model", "h.glb", flag, "m.glb"}).find(flag),
+                  std::string::npos)
+                << flag;
+    }
+    EXPECT_NE(usage_error({"--export-model", "h.glb", "--size", "64x64"}).find("--size"),
+              std::string::npos);
+}
+
 struct RunResult {
     int code = -1;
     std::string output;

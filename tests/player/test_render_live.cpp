@@ -111,7 +111,9 @@ TEST_F(PlayerLive, a_player_slower_than_its_fps_keeps_the_video_on_the_wall_cloc
                             " --msaa 4 --out " +
                             out.string() + " --stats-json " + stats.string() + " > " +
                             (dir_ / "slow.log").string() + " 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << status;
+    ASSERT_EQ(WEXITSTATUS(status), player::kExitNothingArrived) << slurp(dir_ / "slow.log");
     std::ifstream in(stats);
     const auto j = nlohmann::json::parse(in);
     const int frames = j.at("frames").get<int>();
@@ -124,6 +126,57 @@ TEST_F(PlayerLive, a_player_slower_than_its_fps_keeps_the_video_on_the_wall_cloc
     }
     EXPECT_EQ(pngs, static_cast<std::size_t>(frames));
     RecordProperty("frames_repeated", repeated);
+}
+
+TEST_F(PlayerLive, a_player_that_receives_nothing_warns_says_so_and_records_no_fap) {
+    // Nobody publishes this face: a warning, stats that say "nothing" (null latency over 0
+    // samples, not 0 ms), the documented exit status, and no 0-frame .fap (which player_node
+    // --fap refuses: PlayerLoop.a_fap_without_frames_makes_no_renderer_and_no_output).
+    const fs::path stats = dir_ / "nothing.json";
+    const fs::path record = dir_ / "nothing.fap";
+    const fs::path frame_log = dir_ / "nothing.csv";
+    const fs::path log = dir_ / "nothing.log";
+    for (const bool render : {false, true}) {
+        std::vector<std::string> argv{FAP_PLAYER_NODE, "--live",
+                                      "--face-id",     "nobody-" + std::to_string(::getpid()),
+                                      "--domain",      fap::testing::test_domain_arg(),
+                                      "--duration",    "1.5",
+                                      "--record-fap",  record.string(),
+                                      "--frame-log",   frame_log.string(),
+                                      "--stats-json",  stats.string()};
+        if (render) {
+            argv.insert(argv.end(), {"--out", (dir_ / "nothing_frames").string(), "--size", "64x48",
+                                     "--msaa", "0", "--fps", "10"});
+        } else {
+            argv.emplace_back("--no-render");
+        }
+        EXPECT_EQ(wait_exit(spawn(argv, log)), player::kExitNothingArrived) << slurp(log);
+        const std::string text = slurp(log);
+        EXPECT_NE(text.find("nothing arrived: no frame of face 'nobody-"), std::string::npos)
+                << text;
+        EXPECT_NE(text.find("--record-fap '" + record.string() + "': no frame to record"),
+                  std::string::npos)
+                << text;
+        EXPECT_FALSE(fs::exists(record));
+        for (const auto& e : fs::directory_iterator(dir_)) {
+            EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos)
+                    << e.path();
+        }
+        std::ifstream in(stats);
+        const auto j = nlohmann::json::parse(in);
+        EXPECT_TRUE(j.at("latency_ms").at("median").is_null()) << j.dump();
+        EXPECT_TRUE(j.at("latency_ms").at("p99").is_null()) << j.dump();
+        EXPECT_EQ(j.at("latency_ms").at("count"), 0) << j.dump();
+        EXPECT_EQ(j.at("frames_decoded"), 0) << j.dump();
+        EXPECT_EQ(j.at("nothing_arrived"), true) << j.dump();
+    }
+    // The exit status is documented where the user looks.
+    const fs::path help = dir_ / "help.txt";
+    EXPECT_EQ(wait_exit(spawn({FAP_PLAYER_NODE, "--help"}, help)), 0);
+    EXPECT_NE(slurp(help).find(std::to_string(player::kExitNothingArrived) +
+                               " --live: nothing arrived"),
+              std::string::npos)
+            << slurp(help);
 }
 
 TEST_F(PlayerLive, the_grid_of_tiles_follows_the_faces_that_publish) {

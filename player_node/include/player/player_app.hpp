@@ -65,7 +65,8 @@ struct RenderStats {
     int frames_repeated = 0;  ///< live: ticks missed while rendering, filled with the last image
     std::uint64_t samples_received = 0;   ///< live: FAP samples taken from DDS (every face)
     std::uint64_t samples_malformed = 0;  ///< live: dropped by the transport (bad wire format)
-    std::uint64_t samples_clamped = 0;    ///< live: had values beyond the FAP table, clamped
+    /// had values beyond the FAP table, clamped: live samples; offline frames (frames_clamped)
+    std::uint64_t samples_clamped = 0;
     /// live: faces whose samples came from two or more publishers at once (one face id used by
     /// two trackers: their frames interleave)
     std::uint64_t faces_with_several_writers = 0;
@@ -82,7 +83,16 @@ struct RenderStats {
     double fps = 0;              ///< frames / wall_s
     double render_fps = 0;       ///< 1000 / mean render time
     double camera_focal_px = 0;  ///< offline: the render's focal length (0: no camera)
+    /// live: no face frame came out of the stream for the whole run (no tracker, a --face-id
+    /// nobody publishes, a domain or identity that matches none): player_node then exits with
+    /// kExitNothingArrived, its stats' latency_ms values are null (count 0) and --record-fap
+    /// writes no file.
+    bool nothing_arrived = false;
 };
+
+/// player_node's exit status for a live run in which nothing arrived (RenderStats's
+/// nothing_arrived); its outputs (video, --stats-json, --frame-log) are written all the same.
+inline constexpr int kExitNothingArrived = 3;
 
 /// Runs the mode the options select (export the model, render --fap to --out, or --live: render
 /// DDS frames at --fps until --frames/--duration or SIGINT/SIGTERM) and returns the stats
