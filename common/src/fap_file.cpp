@@ -459,7 +459,11 @@ FapAnimation recover_fap(std::string_view text, const std::string& source,
             FapAnimation frame = parse_fap(one + std::string(records[i].text) + "\n" +
                                                    std::string(records[i + 1].text) + "\n",
                                            source);
-            anim.frames.push_back(std::move(frame.frames.front()));
+            FapFrame& kept = frame.frames.front();
+            // The time parse_fap gives a frame: its place in the file (here: in what is kept).
+            kept.timestamp_ns = static_cast<std::int64_t>(
+                    std::llround(static_cast<double>(anim.frames.size()) / anim.fps * 1e9));
+            anim.frames.push_back(std::move(kept));
             i += 2;
         } catch (const FapParseError& e) {
             if (skipped != nullptr) {

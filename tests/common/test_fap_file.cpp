@@ -410,7 +410,10 @@ TEST(FapRecover, a_damaged_line_loses_its_frame_and_keeps_the_good_ones) {
         std::size_t k = 0;
         for (int i = 0; i < 6; ++i) {
             if (i != lost) {
-                EXPECT_EQ(back.frames[k++], anim.frames[static_cast<std::size_t>(i)]) << name;
+                fap::FapFrame expected = anim.frames[static_cast<std::size_t>(i)];
+                // A .fap holds no times: a frame's is its place (1/fps apart).
+                expected.timestamp_ns = static_cast<std::int64_t>(k) * 40'000'000;
+                EXPECT_EQ(back.frames[k++], expected) << name << " frame " << i;
             }
         }
         ASSERT_FALSE(skipped.empty()) << name;
