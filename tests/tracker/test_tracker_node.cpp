@@ -1083,8 +1083,9 @@ TEST(TrackerNodeReal, upright_boxes_on_an_upside_down_copy_are_refused) {
     const auto made = run(TRACKER_NODE_PATH, {"--input", (dir / "upright").string(), "--auto-init",
                                               "--init-out", boxes.string(), "--max-frames", "1"});
     ASSERT_EQ(made.code, 0) << made.output;
-    const auto upright = run(TRACKER_NODE_PATH, {"--input", (dir / "upright").string(), "--init",
-                                                 boxes.string(), "--log-level", "warn"});
+    const auto upright =
+            run(TRACKER_NODE_PATH, {"--input", (dir / "upright").string(), "--init", boxes.string(),
+                                    "--stats-json", (dir / "upright.json").string()});
     EXPECT_EQ(upright.code, 0) << upright.output;
     for (const int code : {-1, 0}) {  // rotated 180 degrees; upside down (mirrored vertically)
         const fs::path video = dir / ("flipped" + std::to_string(code));
@@ -1115,8 +1116,8 @@ TEST(TrackerNodeReal, boxes_made_for_another_frame_size_are_refused) {
     for (const cv::Size size : {cv::Size(720, 576), cv::Size(400, 300)}) {
         const fs::path video = dir / ("big" + std::to_string(size.width));
         ASSERT_TRUE(franck_frames(video, 2, 2, size));
-        const auto r =
-                run(TRACKER_NODE_PATH, {"--input", video.string(), "--init", boxes.string()});
+        const auto r = run(TRACKER_NODE_PATH, {"--input", video.string(), "--init", boxes.string(),
+                                               "--stats-json", (dir / "s.json").string()});
         EXPECT_EQ(r.code, 1) << r.output;
         EXPECT_NE(r.output.find("--init '" + boxes.string() + "' on '" + video.string() +
                                 "': init boxes: made for 360x288 frames (their frame_size), but "
