@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
                                       << stats.render_ms_median << " ms/frame median, " << stats.fps
                                       << " frames/s overall)");
         }
-        return 0;
+        return stats.nothing_arrived ? player::kExitNothingArrived : 0;
     } catch (const fap::program::Stopped& e) {  // an offline render cut short: nothing written
         std::cerr << "player_node: " << e.what() << "\n";
         return e.exit_code();
