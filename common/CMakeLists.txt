@@ -3,6 +3,7 @@
 # table, feature points, FAPU, frames, .fap files, coding, and the file formats the two nodes share.
 add_library(fap_core STATIC
   src/error.cpp
+  src/printable.cpp
   src/atomic_output.cpp
   src/read_file.cpp
   src/fap_table.cpp

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "fap/atomic_output.hpp"
+#include "fap/printable.hpp"
 #include "fap/read_file.hpp"
 
 namespace fap {
@@ -79,7 +80,7 @@ std::string quoted(std::string_view token) {
     std::string out;
     out.reserve(kMaxShown + 5);
     out += '\'';
-    out.append(token.substr(0, kMaxShown));
+    out += printable(token.substr(0, kMaxShown));
     if (token.size() > kMaxShown) {
         out += "...";
     }
@@ -99,6 +100,12 @@ std::optional<long long> parse_integer(std::string_view t) {
     return v;
 }
 
+// The frame rates a header may give, in frames/s. Below the least, frame i's time (i / fps) and
+// the step between frames overflow 64-bit nanoseconds in a long file, and the player and the
+// replay cannot use them; the reader and the writer hold to the same range.
+constexpr double kMinFapFps = 0.1;
+constexpr double kMaxFapFps = 10000;
+
 // What a header's version may be: a number such as 2.1, of at most this many characters; the
 // reader and the writer hold to the same rule, so whatever is read can be written again.
 constexpr std::size_t kMaxVersionLength = 32;
@@ -113,6 +120,12 @@ std::optional<double> parse_real(std::string_view t) {
         return std::nullopt;
     }
     return v;
+}
+
+std::string format_number(double v) {
+    char buf[64];
+    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    return ec == std::errc{} ? std::string(buf, p) : std::to_string(v);
 }
 
 class Parser {
@@ -169,8 +182,9 @@ private:
             anim.name.append(tokens_[i]);
         }
         const auto fps = parse_real(tokens_[n - 2]);
-        if (!fps || *fps <= 0 || *fps > 10000) {
-            fail("expected a frame rate in (0, 10000] as the header's fps field, found " +
+        if (!fps || !(*fps >= kMinFapFps && *fps <= kMaxFapFps)) {
+            fail("expected a frame rate in [" + format_number(kMinFapFps) + ", " +
+                 format_number(kMaxFapFps) + "] as the header's fps field, found " +
                  quoted(tokens_[n - 2]));
         }
         anim.fps = *fps;
@@ -293,12 +307,6 @@ private:
     long long declared_frames_ = 0;
 };
 
-std::string format_number(double v) {
-    char buf[64];
-    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-    return ec == std::errc{} ? std::string(buf, p) : std::to_string(v);
-}
-
 }  // namespace
 
 FapParseError::FapParseError(std::string source, int line, const std::string& what_expected)
@@ -371,9 +379,10 @@ void check_fap_header(const FapAnimation& anim, const std::string& source) {
         throw InputError(source + ": version '" + anim.version +
                          "' is not a number such as 2.1, which a .fap header needs");
     }
-    if (!(anim.fps > 0 && anim.fps <= 10000)) {
-        throw InputError(source + ": fps " + format_number(anim.fps) +
-                         " is outside (0, 10000], which a .fap header needs");
+    if (!(anim.fps >= kMinFapFps && anim.fps <= kMaxFapFps)) {
+        throw InputError(source + ": fps " + format_number(anim.fps) + " is outside [" +
+                         format_number(kMinFapFps) + ", " + format_number(kMaxFapFps) +
+                         "], which a .fap header needs");
     }
 }
 

@@ -270,6 +270,44 @@ TEST(FapFile, malformed_input_is_rejected_with_file_and_line) {
     }
 }
 
+TEST(FapFile, a_frame_rate_nothing_can_play_is_refused_naming_file_and_value) {
+    const std::string m3 = mask_with({3});
+    // 1e-300 passed the reader before and then broke the player and the replay.
+    for (const std::string fps :
+         {"1e-300", "0.05", "0", "-0", "-25", "nan", "inf", "1e300", "10000.5"}) {
+        SCOPED_TRACE(fps);
+        try {
+            (void)fap::parse_fap("2.1 n " + fps + " 1\n" + m3 + "\n0 1\n", "odd.fap");
+            ADD_FAILURE() << "accepted fps " << fps;
+        } catch (const fap::FapParseError& e) {
+            EXPECT_EQ(std::string(e.what()),
+                      "odd.fap:1: expected a frame rate in [0.1, 10000] "
+                      "as the header's fps field, found '" +
+                              fps + "'");
+        }
+    }
+    for (const std::string fps : {"0.1", "25", "10000"}) {
+        EXPECT_NO_THROW((void)fap::parse_fap("2.1 n " + fps + " 1\n" + m3 + "\n0 1\n", "ok"))
+                << fps;
+    }
+    fap::FapAnimation a;
+    a.fps = 1e-300;
+    EXPECT_THROW((void)fap::format_fap(a), fap::InputError);  // nor written
+}
+
+TEST(FapFile, control_bytes_from_the_file_are_escaped_in_the_message) {
+    const std::string m3 = mask_with({3});
+    try {
+        (void)fap::parse_fap("2.1 n 25 1\n" + m3 + "\n0 \x1b]0;owned\x07\n", "t.fap");
+        ADD_FAILURE() << "accepted";
+    } catch (const fap::FapParseError& e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
+        EXPECT_EQ(msg.find('\x07'), std::string::npos) << msg;
+        EXPECT_NE(msg.find("'\\x1b]0;owned\\x07'"), std::string::npos) << msg;
+    }
+}
+
 TEST(FapFile, unreadable_file_is_an_input_error_naming_it) {
     try {
         (void)fap::read_fap_file("/nonexistent/dir/x.fap");

@@ -49,7 +49,7 @@ private:
 void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim);
 
 /// Throws InputError (prefixed with `source`) unless the header is one parse_fap accepts: a
-/// numeric version (or none: "2.1") and an fps in (0, 10000]. format_fap checks it, so no
+/// numeric version (or none: "2.1") and an fps in [0.1, 10000]. format_fap checks it, so no
 /// writer emits a file the reader rejects.
 void check_fap_header(const FapAnimation& anim, const std::string& source);
 
