@@ -1,19 +1,15 @@
 // SPDX-License-Identifier: MIT
 // player_node: renders MPEG-4 FAP animation headless (see player/player_app.hpp, docs/player.md).
-#include <exception>
-#include <iostream>
-
-#include "fap/error.hpp"
 #include "fap/node/log.hpp"
+#include "fap/node/run_main.hpp"
 #include "player/offscreen_renderer.hpp"
 #include "player/player_app.hpp"
 
 int main(int argc, char** argv) {
-    try {
-        const player::PlayerOptions options = player::parse_player_options(argc, argv);
+    return fap::node::run_main("player_node", argc, argv, [](int n, char** args) {
+        const player::PlayerOptions options = player::parse_player_options(n, args);
         if (!options.help.empty()) {
-            std::cout << options.help;
-            return 0;
+            throw fap::node::HelpRequested(options.help);
         }
         const fap::node::Log log("player_node", options.log_level);
         const player::RenderStats stats =
@@ -25,11 +21,5 @@ int main(int argc, char** argv) {
                                       << " frames/s overall)");
         }
         return 0;
-    } catch (const fap::UsageError& e) {
-        std::cerr << "player_node: error: " << e.what() << "\n";
-        return 2;
-    } catch (const std::exception& e) {
-        std::cerr << "player_node: error: " << e.what() << "\n";
-        return 1;
-    }
+    });
 }

@@ -1,22 +1,18 @@
 // SPDX-License-Identifier: MIT
 // tracker_node: video of a face -> MPEG-4 FAPs (.fap file, CSV track, overlay, loopback DDS);
 // a .fap file -> DDS (replay).
-#include <exception>
-#include <iostream>
-
-#include "fap/error.hpp"
 #include "fap/node/log.hpp"
+#include "fap/node/run_main.hpp"
 #include "fap/node/stop_signals.hpp"
 #include "node/run_tracker.hpp"
 #include "node/tracker_options.hpp"
 
 int main(int argc, char** argv) {
-    try {
+    return fap::node::run_main("tracker_node", argc, argv, [](int n, char** args) {
         const tracker::node::TrackerNodeOptions options =
-                tracker::node::parse_tracker_options(argc, argv);
+                tracker::node::parse_tracker_options(n, args);
         if (options.help) {
-            std::cout << *options.help;
-            return 0;
+            throw fap::node::HelpRequested(*options.help);
         }
         const fap::node::StopOnSignals stop_on_signals;
         const fap::node::Log log("tracker_node", options.log_level);
@@ -26,11 +22,5 @@ int main(int argc, char** argv) {
             tracker::node::run_tracker(options, log);
         }
         return 0;
-    } catch (const fap::UsageError& e) {
-        std::cerr << "tracker_node: error: " << e.what() << '\n';
-        return 2;
-    } catch (const std::exception& e) {
-        std::cerr << "tracker_node: error: " << e.what() << '\n';
-        return 1;
-    }
+    });
 }

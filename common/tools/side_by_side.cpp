@@ -16,6 +16,7 @@
 #include "fap/error.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/media/video_file_writer.hpp"
+#include "fap/node/run_main.hpp"
 
 namespace {
 
@@ -199,9 +200,7 @@ int run(const Options& o) {
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int body(int argc, char** argv) {
     CLI::App app{
             "side_by_side: videos next to each other in one video (e.g. input | tracked overlay | "
             "avatar), in sync frame by frame or, for a live player's video, by the source frame "
@@ -217,22 +216,10 @@ int main(int argc, char** argv) {
                    "--frame-log) gives the source frame each of its frames shows");
     app.add_option("--max-frames", o.max_frames, "stop after this many frames (0 = all)")
             ->check(CLI::NonNegativeNumber);
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) {
-            return app.exit(e);
-        }
-        std::cerr << "side_by_side: usage error: " << e.what() << "\n(run side_by_side --help)\n";
-        return 2;
-    }
-    try {
-        return run(o);
-    } catch (const fap::UsageError& e) {
-        std::cerr << "side_by_side: usage error: " << e.what() << "\n";
-        return 2;
-    } catch (const std::exception& e) {
-        std::cerr << "side_by_side: error: " << e.what() << "\n";
-        return 1;
-    }
+    fap::node::parse_command_line(app, argc, argv);
+    return run(o);
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return fap::node::run_main("side_by_side", argc, argv, body); }

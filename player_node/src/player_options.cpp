@@ -156,6 +156,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     o.log_level = fap::node::parse_log_level_option(log_level);
     parse_size(size, o);
     o.face_id = face_id;
+    if (app.count("--face-id") > 0) {
+        fap::node::check_face_id_option(face_id);
+    }
     o.dds_config = dds_config;
     if (on_gone != "hold" && on_gone != "neutral") {
         throw fap::UsageError("--on-gone must be hold or neutral, got '" + on_gone + "'");

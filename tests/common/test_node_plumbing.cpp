@@ -1,19 +1,23 @@
 // SPDX-License-Identifier: MIT
-// fap_node: the levelled log, the shared flags and their checks, stop-on-signal.
+// fap_node: the main wrapper, the levelled log, the shared flags and their checks, stop-on-signal.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fap/error.hpp"
 #include "fap/node/log.hpp"
 #include "fap/node/node_options.hpp"
+#include "fap/node/run_main.hpp"
 #include "fap/node/stop_signals.hpp"
+#include "fap/printable.hpp"
 
 namespace {
 
@@ -116,6 +120,123 @@ TEST(NodeOptions, help_names_the_mode_and_the_range) {
     EXPECT_NE(help.find("Live: DDS domain id (0..230)"), std::string::npos) << help;
     EXPECT_NE(help.find("Live: Cyclone DDS XML config"), std::string::npos) << help;
     EXPECT_NE(help.find("error, warn, info or debug"), std::string::npos) << help;
+}
+
+// run_main over a body that throws `thrown`: the exit code, stdout and stderr.
+struct MainRun {
+    int code = -1;
+    std::string out;
+    std::string err;
+};
+
+MainRun run_main_with(const fap::node::MainBody& body) {
+    std::ostringstream out;
+    std::ostringstream err;
+    std::vector<std::string> args{"some_tool"};
+    std::vector<char*> argv;
+    for (auto& a : args) {
+        argv.push_back(a.data());
+    }
+    MainRun r;
+    r.code = fap::node::run_main("some_tool", static_cast<int>(argv.size()), argv.data(), body, out,
+                                 err);
+    r.out = out.str();
+    r.err = err.str();
+    return r;
+}
+
+template <class E>
+MainRun run_main_throwing(const std::string& what) {
+    return run_main_with([what](int, char**) -> int { throw E(what); });
+}
+
+TEST(RunMain, each_kind_of_failure_is_one_line_and_its_exit_code) {
+    const MainRun usage = run_main_throwing<fap::UsageError>("--size 0x0: expected WxH");
+    EXPECT_EQ(usage.code, 2);
+    EXPECT_EQ(usage.err, "some_tool: error: --size 0x0: expected WxH\n");
+    EXPECT_EQ(usage.out, "");
+    const MainRun input = run_main_throwing<fap::InputError>("x.fap:3: expected 2 values");
+    EXPECT_EQ(input.code, 1);
+    EXPECT_EQ(input.err, "some_tool: error: x.fap:3: expected 2 values\n");
+    const MainRun other = run_main_throwing<std::runtime_error>("disk on fire");
+    EXPECT_EQ(other.code, 1);
+    EXPECT_EQ(other.err, "some_tool: error: disk on fire\n");
+    const MainRun bug = run_main_throwing<std::logic_error>("requirement failed: n > 0");
+    EXPECT_EQ(bug.code, 1);
+    EXPECT_EQ(bug.err, "some_tool: internal error: requirement failed: n > 0\n");
+    const MainRun odd = run_main_with([](int, char**) -> int { throw 42; });
+    EXPECT_EQ(odd.code, 1);
+    EXPECT_EQ(odd.err, "some_tool: internal error: an exception of unknown type\n");
+    const MainRun fine = run_main_with([](int argc, char** argv) {
+        return argc == 1 && std::string(argv[0]) == "some_tool" ? 3 : 99;
+    });
+    EXPECT_EQ(fine.code, 3);  // the body's own code, untouched
+    EXPECT_EQ(fine.err, "");
+}
+
+TEST(RunMain, control_bytes_in_a_message_are_escaped_never_raw) {
+    // A terminal escape that sets the window title, read from a .fap value line, and a newline
+    // that would start a fake second message.
+    const MainRun r = run_main_throwing<fap::InputError>(
+            "x.fap:3: found '\x1b]0;owned\x07' \xc2\x9b"
+            "2J\nsome_tool: all is well");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(r.err,
+              "some_tool: error: x.fap:3: found '\\x1b]0;owned\\x07' \\xc2\\x9b2J\\x0asome_tool: "
+              "all is well\n");
+    EXPECT_EQ(fap::printable("caf\xc3\xa9 Latin-1 \xe9 tab\t"),
+              "caf\xc3\xa9 Latin-1 \xe9 tab\\x09");
+}
+
+// A CLI11 program as the tools build it: parse_command_line inside the body.
+MainRun run_cli(std::vector<std::string> args) {
+    std::ostringstream out;
+    std::ostringstream err;
+    args.insert(args.begin(), "some_tool");
+    std::vector<char*> argv;
+    for (auto& a : args) {
+        argv.push_back(a.data());
+    }
+    MainRun r;
+    r.code = fap::node::run_main(
+            "some_tool", static_cast<int>(argv.size()), argv.data(),
+            [](int argc, char** v) {
+                CLI::App app{"some_tool: does a thing"};
+                int n = 0;
+                app.add_option("--n", n, "how many")->required()->check(CLI::Range(1, 9));
+                fap::node::parse_command_line(app, argc, v);
+                return n;
+            },
+            out, err);
+    r.out = out.str();
+    r.err = err.str();
+    return r;
+}
+
+TEST(RunMain, cli11_errors_are_usage_errors_and_help_goes_to_stdout) {
+    EXPECT_EQ(run_cli({"--n", "4"}).code, 4);
+    for (const auto& args : std::vector<std::vector<std::string>>{
+                 {}, {"--n", "x"}, {"--n", "12"}, {"--n", "1", "--bogus"}, {"extra", "--n", "1"}}) {
+        const MainRun r = run_cli(args);
+        EXPECT_EQ(r.code, 2) << r.err;  // not CLI11's own 104/105/106/109/114
+        EXPECT_EQ(r.err.rfind("some_tool: error: ", 0), 0u) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_NE(r.err.find("(see --help)\n"), std::string::npos) << r.err;
+        EXPECT_EQ(r.out, "");
+    }
+    EXPECT_EQ(run_cli({"--n", "x"}).err.find("--n"), 18u);  // names the flag
+    const MainRun help = run_cli({"--help"});
+    EXPECT_EQ(help.code, 0);
+    EXPECT_EQ(help.err, "");
+    EXPECT_NE(help.out.find("some_tool: does a thing"), std::string::npos) << help.out;
+    EXPECT_NE(help.out.find("--n"), std::string::npos) << help.out;
+}
+
+TEST(NodeLog, control_bytes_in_a_message_are_escaped) {
+    std::ostringstream out;
+    const fap::node::Log log("some_node", LogLevel::Warn, out);
+    FAP_NODE_LOG(log, Warn, "face id '\x1b[31mred'");
+    EXPECT_EQ(out.str(), "some_node: warn: face id '\\x1b[31mred'\n");
 }
 
 TEST(StopOnSignals, a_signal_requests_a_stop_and_the_old_handler_comes_back) {

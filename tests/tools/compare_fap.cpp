@@ -24,6 +24,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fap_table.hpp"
+#include "fap/node/run_main.hpp"
 #include "tool_json.hpp"
 
 namespace {
@@ -154,9 +155,7 @@ Condition parse_condition(const std::string& s) {
     return c;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int compare(int argc, char** argv) {
     CLI::App app{"compare_fap: compares a candidate .fap with a reference .fap"};
     std::string ref_path, cand_path, json_path;
     int offset = 0;
@@ -180,132 +179,122 @@ int main(int argc, char** argv) {
     app.add_option("--require", require_specs,
                    "A figure that must be met, FAP:corr>=X or FAP:mae<=X (mae in the FAP's units); "
                    "repeatable. Any miss (or a FAP with no pairs) exits 3");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e);
-    }
+    fap::node::parse_command_line(app, argc, argv);
     std::vector<Requirement> requirements;
     std::vector<Condition> conditions;
-    try {
-        for (const std::string& spec : require_specs) {
-            requirements.push_back(parse_requirement(spec));
-        }
-        for (const std::string& spec : where_specs) {
-            conditions.push_back(parse_condition(spec));
-        }
-    } catch (const fap::UsageError& e) {
-        std::cerr << "compare_fap: usage error: " << e.what() << '\n';
-        return 2;
+    for (const std::string& spec : require_specs) {
+        requirements.push_back(parse_requirement(spec));
     }
-    try {
-        const fap::FapAnimation ref = fap::read_fap_file(ref_path);
-        const fap::FapAnimation cand = fap::read_fap_file(cand_path);
-        if (offset < 0 || static_cast<std::size_t>(offset) >= ref.frames.size()) {
-            throw fap::InputError("--offset " + std::to_string(offset) + " is outside the " +
-                                  std::to_string(ref.frames.size()) + " reference frames");
-        }
-        const std::size_t n =
-                std::min(ref.frames.size() - static_cast<std::size_t>(offset), cand.frames.size());
-        std::array<double, fap::kNumFaps + 1> base_ref{}, base_cand{};
-        if (baseline_first) {
-            for (int k = 3; k <= fap::kNumFaps; ++k) {
-                base_ref[static_cast<std::size_t>(k)] =
-                        ref.frames[static_cast<std::size_t>(offset)].value(k);
-                base_cand[static_cast<std::size_t>(k)] =
-                        cand.frames.empty() ? 0 : cand.frames[0].value(k);
-            }
-        }
-        std::array<Pairs, fap::kNumFaps + 1> per;
-        std::size_t kept = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            const fap::FapFrame& a = ref.frames[i + static_cast<std::size_t>(offset)];
-            const fap::FapFrame& b = cand.frames[i];
-            const bool selected =
-                    std::all_of(conditions.begin(), conditions.end(), [&](const Condition& c) {
-                        return a.has(c.fap) &&
-                               c.holds(a.value(c.fap) - base_ref[static_cast<std::size_t>(c.fap)]);
-                    });
-            if (!selected) {
-                continue;
-            }
-            ++kept;
-            for (int k = 3; k <= fap::kNumFaps; ++k) {
-                if (a.has(k) && b.has(k)) {
-                    const auto ku = static_cast<std::size_t>(k);
-                    per[ku].a.push_back(a.value(k) - base_ref[ku]);
-                    per[ku].b.push_back(b.value(k) - base_cand[ku]);
-                }
-            }
-        }
-        nlohmann::ordered_json out;
-        out["reference"] = ref_path;
-        out["candidate"] = cand_path;
-        out["frames_paired"] = n;
-        out["offset"] = offset;
-        out["baseline_first"] = baseline_first;
-        out["where"] = where_specs;
-        out["frames_kept"] = kept;
-        std::printf("%zu frames paired (reference %zu, candidate %zu, offset %d%s)\n", n,
-                    ref.frames.size(), cand.frames.size(), offset,
-                    baseline_first ? ", first-frame baseline removed" : "");
-        if (!conditions.empty()) {
-            std::string all;
-            for (const std::string& w : where_specs) {
-                all += (all.empty() ? "" : " and ") + w;
-            }
-            std::printf("%zu of them where %s\n", kept, all.c_str());
-        }
-        std::printf("%-6s %-8s %8s %7s %9s %9s %9s\n", "group", "faps", "pairs", "corr", "mae_fapu",
-                    "mean_ref", "mean_cand");
-        for (int g = 2; g <= fap::kNumFapGroups; ++g) {
-            const auto [lo, hi] = fap::fap_group_range(g);
-            Pairs pooled;
-            std::vector<double> corrs;
-            for (int k = lo; k <= hi; ++k) {
-                const Pairs& p = per[static_cast<std::size_t>(k)];
-                pooled.a.insert(pooled.a.end(), p.a.begin(), p.a.end());
-                pooled.b.insert(pooled.b.end(), p.b.begin(), p.b.end());
-            }
-            const Figures f = figures(pooled);
-            auto j = to_json(f);
-            j["faps"] = {lo, hi};
-            out["groups"][std::to_string(g)] = j;
-            if (f.n == 0) {
-                continue;
-            }
-            std::printf("%-6d %3d-%-4d %8zu %7.3f %9.1f %9.1f %9.1f\n", g, lo, hi, f.n, f.corr,
-                        f.mae, f.mean_a, f.mean_b);
-        }
+    for (const std::string& spec : where_specs) {
+        conditions.push_back(parse_condition(spec));
+    }
+    const fap::FapAnimation ref = fap::read_fap_file(ref_path);
+    const fap::FapAnimation cand = fap::read_fap_file(cand_path);
+    if (offset < 0 || static_cast<std::size_t>(offset) >= ref.frames.size()) {
+        throw fap::InputError("--offset " + std::to_string(offset) + " is outside the " +
+                              std::to_string(ref.frames.size()) + " reference frames");
+    }
+    const std::size_t n =
+            std::min(ref.frames.size() - static_cast<std::size_t>(offset), cand.frames.size());
+    std::array<double, fap::kNumFaps + 1> base_ref{}, base_cand{};
+    if (baseline_first) {
         for (int k = 3; k <= fap::kNumFaps; ++k) {
-            const Figures f = figures(per[static_cast<std::size_t>(k)]);
-            if (f.n == 0) {
-                continue;
-            }
-            auto j = to_json(f);
-            j["name"] = std::string(fap::fap_info(k).name);
-            out["faps"][std::to_string(k)] = j;
-            if (per_fap) {
-                std::printf("  fap %2d %-22s %6zu %7.3f %9.1f %9.1f %9.1f\n", k,
-                            std::string(fap::fap_info(k).name).c_str(), f.n, f.corr, f.mae,
-                            f.mean_a, f.mean_b);
-            }
+            base_ref[static_cast<std::size_t>(k)] =
+                    ref.frames[static_cast<std::size_t>(offset)].value(k);
+            base_cand[static_cast<std::size_t>(k)] =
+                    cand.frames.empty() ? 0 : cand.frames[0].value(k);
         }
-        if (!json_path.empty()) {
-            fap::tools::write_json_atomic(json_path, out);
-        }
-        int missed = 0;
-        for (const Requirement& q : requirements) {
-            const Figures f = figures(per[static_cast<std::size_t>(q.fap)]);
-            const double v = q.corr ? f.corr : f.mae;
-            const bool ok = f.n > 0 && std::isfinite(v) && (q.corr ? v >= q.limit : v <= q.limit);
-            std::printf("%s %s (measured %s %.4g over %zu pairs)\n", ok ? "ok  " : "FAIL",
-                        q.text.c_str(), q.corr ? "corr" : "mae", v, f.n);
-            missed += ok ? 0 : 1;
-        }
-        return missed > 0 ? 3 : 0;
-    } catch (const std::exception& e) {
-        std::cerr << "compare_fap: error: " << e.what() << '\n';
-        return 1;
     }
+    std::array<Pairs, fap::kNumFaps + 1> per;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const fap::FapFrame& a = ref.frames[i + static_cast<std::size_t>(offset)];
+        const fap::FapFrame& b = cand.frames[i];
+        const bool selected =
+                std::all_of(conditions.begin(), conditions.end(), [&](const Condition& c) {
+                    return a.has(c.fap) &&
+                           c.holds(a.value(c.fap) - base_ref[static_cast<std::size_t>(c.fap)]);
+                });
+        if (!selected) {
+            continue;
+        }
+        ++kept;
+        for (int k = 3; k <= fap::kNumFaps; ++k) {
+            if (a.has(k) && b.has(k)) {
+                const auto ku = static_cast<std::size_t>(k);
+                per[ku].a.push_back(a.value(k) - base_ref[ku]);
+                per[ku].b.push_back(b.value(k) - base_cand[ku]);
+            }
+        }
+    }
+    nlohmann::ordered_json out;
+    out["reference"] = ref_path;
+    out["candidate"] = cand_path;
+    out["frames_paired"] = n;
+    out["offset"] = offset;
+    out["baseline_first"] = baseline_first;
+    out["where"] = where_specs;
+    out["frames_kept"] = kept;
+    std::printf("%zu frames paired (reference %zu, candidate %zu, offset %d%s)\n", n,
+                ref.frames.size(), cand.frames.size(), offset,
+                baseline_first ? ", first-frame baseline removed" : "");
+    if (!conditions.empty()) {
+        std::string all;
+        for (const std::string& w : where_specs) {
+            all += (all.empty() ? "" : " and ") + w;
+        }
+        std::printf("%zu of them where %s\n", kept, all.c_str());
+    }
+    std::printf("%-6s %-8s %8s %7s %9s %9s %9s\n", "group", "faps", "pairs", "corr", "mae_fapu",
+                "mean_ref", "mean_cand");
+    for (int g = 2; g <= fap::kNumFapGroups; ++g) {
+        const auto [lo, hi] = fap::fap_group_range(g);
+        Pairs pooled;
+        std::vector<double> corrs;
+        for (int k = lo; k <= hi; ++k) {
+            const Pairs& p = per[static_cast<std::size_t>(k)];
+            pooled.a.insert(pooled.a.end(), p.a.begin(), p.a.end());
+            pooled.b.insert(pooled.b.end(), p.b.begin(), p.b.end());
+        }
+        const Figures f = figures(pooled);
+        auto j = to_json(f);
+        j["faps"] = {lo, hi};
+        out["groups"][std::to_string(g)] = j;
+        if (f.n == 0) {
+            continue;
+        }
+        std::printf("%-6d %3d-%-4d %8zu %7.3f %9.1f %9.1f %9.1f\n", g, lo, hi, f.n, f.corr, f.mae,
+                    f.mean_a, f.mean_b);
+    }
+    for (int k = 3; k <= fap::kNumFaps; ++k) {
+        const Figures f = figures(per[static_cast<std::size_t>(k)]);
+        if (f.n == 0) {
+            continue;
+        }
+        auto j = to_json(f);
+        j["name"] = std::string(fap::fap_info(k).name);
+        out["faps"][std::to_string(k)] = j;
+        if (per_fap) {
+            std::printf("  fap %2d %-22s %6zu %7.3f %9.1f %9.1f %9.1f\n", k,
+                        std::string(fap::fap_info(k).name).c_str(), f.n, f.corr, f.mae, f.mean_a,
+                        f.mean_b);
+        }
+    }
+    if (!json_path.empty()) {
+        fap::tools::write_json_atomic(json_path, out);
+    }
+    int missed = 0;
+    for (const Requirement& q : requirements) {
+        const Figures f = figures(per[static_cast<std::size_t>(q.fap)]);
+        const double v = q.corr ? f.corr : f.mae;
+        const bool ok = f.n > 0 && std::isfinite(v) && (q.corr ? v >= q.limit : v <= q.limit);
+        std::printf("%s %s (measured %s %.4g over %zu pairs)\n", ok ? "ok  " : "FAIL",
+                    q.text.c_str(), q.corr ? "corr" : "mae", v, f.n);
+        missed += ok ? 0 : 1;
+    }
+    return missed > 0 ? 3 : 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return fap::node::run_main("compare_fap", argc, argv, compare); }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "fap/node/run_main.hpp"
 #include "tool_json.hpp"
 #include "tracking_score.hpp"
 
@@ -150,9 +151,7 @@ std::pair<int, int> parse_range(const std::string& text) {
     }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int evaluate(int argc, char** argv) {
     CLI::App app{"eval_tracking: compares a tracker_node track.csv with FG-NET 68-point GT"};
     std::string track_path, gt_path, json_path, frames_text;
     std::vector<int> exclude{3977};
@@ -164,67 +163,61 @@ int main(int argc, char** argv) {
             ->capture_default_str();
     app.add_option("--fps", fps, "Frame rate, for gap lengths in seconds")->capture_default_str();
     app.add_option("--json", json_path, "Also write the figures as JSON");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+    fap::node::parse_command_line(app, argc, argv);
+    if (fps <= 0) {
+        fail("--fps must be > 0");
     }
-    try {
-        if (fps <= 0) {
-            fail("--fps must be > 0");
-        }
-        const std::map<int, GtFrame> gt = read_gt(gt_path);
-        const std::map<int, Row> track = read_track(track_path);
-        if (gt.empty()) {
-            fail("GT '" + gt_path + "' has no frames");
-        }
-        int first = gt.begin()->first;
-        int last = gt.rbegin()->first;
-        if (!frames_text.empty()) {
-            std::tie(first, last) = parse_range(frames_text);
-        }
-        const std::set<int> excluded(exclude.begin(), exclude.end());
-
-        fap::tools::TrackingScore score(fps);
-        for (int f = first; f <= last; ++f) {
-            const auto g = gt.find(f);
-            if (g == gt.end() || excluded.count(f)) {
-                continue;
-            }
-            const auto t = track.find(f);
-            if (t == track.end()) {
-                score.add(g->second, nullptr, true);
-            } else {
-                score.add(g->second, &t->second.pts, t->second.state == "lost");
-            }
-        }
-        if (score.frames() == 0) {
-            fail("no GT frames in range " + std::to_string(first) + "-" + std::to_string(last));
-        }
-
-        nlohmann::ordered_json out;
-        out["track"] = track_path;
-        out["gt"] = gt_path;
-        out["frames"] = {first, last};
-        out["frames_evaluated"] = score.frames();
-        out["frames_lost"] = score.lost();
-        out["longest_lost_s"] = score.longest_lost_s();
-        std::printf("frames %d-%d: %zu evaluated (excluded:", first, last, score.frames());
-        for (const int e : excluded) {
-            std::printf(" %d", e);
-        }
-        std::printf("), lost %zu, longest lost run %.2f s\n", score.lost(), score.longest_lost_s());
-        score.print_table();
-        score.write_json(out);
-        if (!json_path.empty()) {
-            fap::tools::write_json_atomic(json_path, out);
-        }
-        return 0;
-    } catch (const CLI::Error& e) {
-        std::cerr << "eval_tracking: error: " << e.what() << '\n';
-        return 2;
-    } catch (const std::exception& e) {
-        std::cerr << "eval_tracking: error: " << e.what() << '\n';
-        return 1;
+    const std::map<int, GtFrame> gt = read_gt(gt_path);
+    const std::map<int, Row> track = read_track(track_path);
+    if (gt.empty()) {
+        fail("GT '" + gt_path + "' has no frames");
     }
+    int first = gt.begin()->first;
+    int last = gt.rbegin()->first;
+    if (!frames_text.empty()) {
+        std::tie(first, last) = parse_range(frames_text);
+    }
+    const std::set<int> excluded(exclude.begin(), exclude.end());
+
+    fap::tools::TrackingScore score(fps);
+    for (int f = first; f <= last; ++f) {
+        const auto g = gt.find(f);
+        if (g == gt.end() || excluded.count(f)) {
+            continue;
+        }
+        const auto t = track.find(f);
+        if (t == track.end()) {
+            score.add(g->second, nullptr, true);
+        } else {
+            score.add(g->second, &t->second.pts, t->second.state == "lost");
+        }
+    }
+    if (score.frames() == 0) {
+        fail("no GT frames in range " + std::to_string(first) + "-" + std::to_string(last));
+    }
+
+    nlohmann::ordered_json out;
+    out["track"] = track_path;
+    out["gt"] = gt_path;
+    out["frames"] = {first, last};
+    out["frames_evaluated"] = score.frames();
+    out["frames_lost"] = score.lost();
+    out["longest_lost_s"] = score.longest_lost_s();
+    std::printf("frames %d-%d: %zu evaluated (excluded:", first, last, score.frames());
+    for (const int e : excluded) {
+        std::printf(" %d", e);
+    }
+    std::printf("), lost %zu, longest lost run %.2f s\n", score.lost(), score.longest_lost_s());
+    score.print_table();
+    score.write_json(out);
+    if (!json_path.empty()) {
+        fap::tools::write_json_atomic(json_path, out);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return fap::node::run_main("eval_tracking", argc, argv, evaluate);
 }

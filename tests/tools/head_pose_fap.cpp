@@ -13,6 +13,7 @@
 
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/node/run_main.hpp"
 
 namespace {
 
@@ -20,9 +21,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::int32_t au(double rad) { return static_cast<std::int32_t>(std::lround(rad * 1e5)); }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int write_head_pose(int argc, char** argv) {
     CLI::App app{
             "head_pose_fap: a .fap with known head yaw/pitch/roll sweeps, jaw openings and "
             "the eyes fixed in the head (closed-loop test input)"};
@@ -44,14 +43,7 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.0, 60.0));
     app.add_option("--jaw", jaw, "Peak open_jaw, MNS units (default 300)")
             ->check(CLI::Range(0, 1080));
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "head_pose_fap: usage error: " << e.what() << "\n";
-        return 2;
-    }
+    fap::node::parse_command_line(app, argc, argv);
     fap::FapAnimation anim;
     anim.name = "head_pose";
     anim.fps = fps;
@@ -73,11 +65,12 @@ int main(int argc, char** argv) {
         }
         anim.frames.push_back(f);
     }
-    try {
-        fap::write_fap_file(out, anim);
-    } catch (const std::exception& e) {
-        std::cerr << "head_pose_fap: error: " << e.what() << "\n";
-        return 1;
-    }
+    fap::write_fap_file(out, anim);
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return fap::node::run_main("head_pose_fap", argc, argv, write_head_pose);
 }

@@ -48,7 +48,7 @@ if(LIBAV_FOUND)
   function(add_robustness_tool name subject_source)
     add_executable(${name} eval_robustness.cpp degraded_video.cpp ${subject_source})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools)
-    target_link_libraries(${name} PRIVATE tracker::core fap::core PkgConfig::LIBAV
+    target_link_libraries(${name} PRIVATE tracker::core fap::core fap::node PkgConfig::LIBAV
                           opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
                           fap_warnings ${ARGN})
     target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
@@ -57,7 +57,7 @@ if(LIBAV_FOUND)
   # degrade_video: one condition's degraded copy as PNG frames, for tracker_node / player_node.
   add_executable(degrade_video degrade_video.cpp degraded_video.cpp)
   target_link_libraries(degrade_video PRIVATE PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs
-                        opencv_videoio CLI11::CLI11 fap_warnings)
+                        opencv_videoio fap::node CLI11::CLI11 fap_warnings)
   add_test(NAME degrade_video.writes_the_frames
            COMMAND bash -c "v='${FAP_SHARED_DATA}/video/franck.webm'; [ -f \"$v\" ] || exit 77; \
 d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \

@@ -11,6 +11,8 @@
 #include <string>
 
 #include "degraded_video.hpp"
+#include "fap/error.hpp"
+#include "fap/node/run_main.hpp"
 
 namespace {
 
@@ -20,9 +22,7 @@ std::string frame_name(const std::filesystem::path& dir, int n) {
     return (dir / buf).string();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int degrade(int argc, char** argv) {
     using tracker::test::DegradationKind;
     CLI::App app{
             "degrade_video: a degraded copy of a video as gray PNG frames <OUT_DIR>/000000.png, "
@@ -46,65 +46,60 @@ int main(int argc, char** argv) {
     app.add_option("--absence-at", absence_at, "absence: source frame the black frames precede")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-    CLI11_PARSE(app, argc, argv);
+    fap::node::parse_command_line(app, argc, argv);
 
     const tracker::test::Degradation* deg = nullptr;
     for (const auto& d : tracker::test::degradations()) {
         deg = d.name == condition ? &d : deg;
     }
     if (deg == nullptr) {
-        std::fprintf(stderr, "degrade_video: error: --condition '%s' is not one of: %s\n",
-                     condition.c_str(), names.c_str());
-        return 2;
+        throw fap::UsageError("--condition '" + condition + "' is not one of: " + names);
     }
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec || std::filesystem::exists(frame_name(out_dir, 0))) {
-        std::fprintf(stderr, "degrade_video: error: cannot use '%s' as the frame folder (%s)\n",
-                     out_dir.string().c_str(),
-                     ec ? ec.message().c_str() : "it already holds frames");
-        return 1;
+        throw fap::InputError("cannot use '" + out_dir.string() + "' as the frame folder (" +
+                              (ec ? ec.message() : std::string("it already holds frames")) + ")");
     }
     cv::VideoCapture cap(input);
     cv::Mat frame;
     if (!cap.isOpened() || !cap.read(frame)) {
-        std::fprintf(stderr, "degrade_video: error: cannot read a frame from '%s'\n",
-                     input.c_str());
-        return 1;
+        throw fap::InputError("cannot read a frame from '" + input + "'");
     }
-    try {
-        const cv::Size size = frame.size();
-        tracker::test::FrameDegrader degrader(
-                *deg, size,
-                {0.5f * static_cast<float>(size.width), 0.5f * static_cast<float>(size.height)});
-        cv::Mat gray;
-        cv::Mat out;
-        int written = 0;
-        const auto write = [&](const cv::Mat& img) {
-            const std::string path = frame_name(out_dir, written);
-            if (!cv::imwrite(path, img)) {
-                throw std::runtime_error("cannot write '" + path + "'");
-            }
-            ++written;
-        };
-        for (int n = 0; !frame.empty() && (max_frames == 0 || n < max_frames); ++n) {
-            if (deg->kind == DegradationKind::Absence && n == absence_at) {
-                for (int i = 0; i < tracker::test::kAbsenceFrames; ++i) {
-                    write(cv::Mat::zeros(degrader.size(), CV_8UC1));
-                }
-            }
-            cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-            degrader.apply(gray, out);
-            write(out);
-            if (!cap.read(frame)) {
-                frame.release();
+    const cv::Size size = frame.size();
+    tracker::test::FrameDegrader degrader(
+            *deg, size,
+            {0.5f * static_cast<float>(size.width), 0.5f * static_cast<float>(size.height)});
+    cv::Mat gray;
+    cv::Mat out;
+    int written = 0;
+    const auto write = [&](const cv::Mat& img) {
+        const std::string path = frame_name(out_dir, written);
+        if (!cv::imwrite(path, img)) {
+            throw std::runtime_error("cannot write '" + path + "'");
+        }
+        ++written;
+    };
+    for (int n = 0; !frame.empty() && (max_frames == 0 || n < max_frames); ++n) {
+        if (deg->kind == DegradationKind::Absence && n == absence_at) {
+            for (int i = 0; i < tracker::test::kAbsenceFrames; ++i) {
+                write(cv::Mat::zeros(degrader.size(), CV_8UC1));
             }
         }
-        std::printf("degrade_video: %d frames (%s: %s) -> %s\n", written, deg->name.c_str(),
-                    deg->what.c_str(), out_dir.string().c_str());
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "degrade_video: error: %s\n", e.what());
-        return 1;
+        cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+        degrader.apply(gray, out);
+        write(out);
+        if (!cap.read(frame)) {
+            frame.release();
+        }
     }
+    std::printf("degrade_video: %d frames (%s: %s) -> %s\n", written, deg->name.c_str(),
+                deg->what.c_str(), out_dir.string().c_str());
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return fap::node::run_main("degrade_video", argc, argv, degrade);
 }

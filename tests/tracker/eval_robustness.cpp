@@ -25,6 +25,7 @@
 
 #include "degraded_video.hpp"
 #include "fap/error.hpp"
+#include "fap/node/run_main.hpp"
 #include "franck_gt.hpp"
 #include "tool_json.hpp"
 #include "tracker_under_test.hpp"
@@ -481,10 +482,12 @@ bool check(const nlohmann::ordered_json& out, const std::string& path) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int evaluate(int argc, char** argv) {
     std::string help_conditions;
+    std::string names;
     for (const Degradation& c : tracker::test::degradations()) {
         help_conditions += "\n  " + c.name + ": " + c.what;
+        names += (names.empty() ? "" : ", ") + c.name;
     }
     const std::string tool = std::filesystem::path(argv[0]).filename().string();
     const std::string subject = tracker::test::tracker_under_test_name();
@@ -538,138 +541,134 @@ int main(int argc, char** argv) {
             }
             init = "auto";
         }
-    } catch (const CLI::ParseError& e) {
-        const int rc = app.exit(e);  // prints help, or the error
-        return rc == 0 ? 0 : 2;
+    } catch (const CLI::CallForHelp&) {
+        throw fap::node::HelpRequested(app.help());
     }
-    try {
-        std::vector<const Degradation*> selected;
-        for (const Degradation& c : tracker::test::degradations()) {
-            if (only.empty() || std::find(only.begin(), only.end(), c.name) != only.end()) {
-                selected.push_back(&c);
-            }
+    std::vector<const Degradation*> selected;
+    for (const Degradation& c : tracker::test::degradations()) {
+        if (only.empty() || std::find(only.begin(), only.end(), c.name) != only.end()) {
+            selected.push_back(&c);
         }
-        for (const std::string& name : only) {
-            if (std::none_of(tracker::test::degradations().begin(),
-                             tracker::test::degradations().end(),
-                             [&](const Degradation& c) { return c.name == name; })) {
-                std::cerr << tool << ": error: --conditions: unknown condition '" << name
-                          << "' (expected one of:" << help_conditions << ")\n";
-                return 2;
-            }
+    }
+    for (const std::string& name : only) {
+        if (std::none_of(tracker::test::degradations().begin(), tracker::test::degradations().end(),
+                         [&](const Degradation& c) { return c.name == name; })) {
+            throw fap::UsageError("--conditions: unknown condition '" + name +
+                                  "' (expected one of: " + names + ")");
         }
-        const std::filesystem::path video =
-                other_video.empty() ? std::filesystem::path(data) / "video" / "franck.webm"
-                                    : std::filesystem::path(other_video);
-        const std::filesystem::path gt_path =
-                std::filesystem::path(data) / "talking_face_gt" / "franck_gt68_webm360.txt";
-        if (other_video.empty() &&
-            (!std::filesystem::exists(video) || !std::filesystem::exists(gt_path))) {
-            std::cerr << tool << ": skipped: no " << video << " or " << gt_path << '\n';
-            return kSkippedReturnCode;
+    }
+    const std::filesystem::path video =
+            other_video.empty() ? std::filesystem::path(data) / "video" / "franck.webm"
+                                : std::filesystem::path(other_video);
+    const std::filesystem::path gt_path =
+            std::filesystem::path(data) / "talking_face_gt" / "franck_gt68_webm360.txt";
+    if (other_video.empty() &&
+        (!std::filesystem::exists(video) || !std::filesystem::exists(gt_path))) {
+        std::cerr << tool << ": skipped: no " << video << " or " << gt_path << '\n';
+        return kSkippedReturnCode;
+    }
+    if (!std::filesystem::exists(video)) {
+        throw fap::InputError("--video '" + video.string() + "' does not exist");
+    }
+    std::vector<std::vector<cv::Point2f>> gt;
+    if (other_video.empty()) {
+        gt = tracker::test::load_franck_gt(gt_path.string());
+        if (gt.empty()) {
+            throw fap::InputError("cannot parse GT '" + gt_path.string() + "'");
         }
-        if (!std::filesystem::exists(video)) {
-            throw fap::InputError("--video '" + video.string() + "' does not exist");
+    }
+    cv::VideoCapture cap(video.string());
+    cv::Mat bgr, gray;
+    if (!cap.isOpened() || !cap.read(bgr)) {
+        throw fap::InputError("cannot decode video '" + video.string() +
+                              "' (check the path and codec)");
+    }
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const bool report = half == "report";
+    const int first_scored = report && !gt.empty() ? kReportFirst : 0;
+    int end = gt.empty() ? std::numeric_limits<int>::max()
+                         : (report ? static_cast<int>(gt.size()) : kReportFirst);
+    if (max_frames > 0) {
+        end = std::min(end, max_frames);
+    }
+    // The centre `roll8` turns about: of the GT points, else of auto_init's boxes.
+    cv::Point2f face_centre(0, 0);
+    if (!gt.empty()) {
+        for (const cv::Point2f& p : gt[0]) {
+            face_centre += p / static_cast<float>(gt[0].size());
         }
-        std::vector<std::vector<cv::Point2f>> gt;
-        if (other_video.empty()) {
-            gt = tracker::test::load_franck_gt(gt_path.string());
-            if (gt.empty()) {
-                throw fap::InputError("cannot parse GT '" + gt_path.string() + "'");
-            }
-        }
-        cv::VideoCapture cap(video.string());
-        cv::Mat bgr, gray;
-        if (!cap.isOpened() || !cap.read(bgr)) {
-            throw fap::InputError("cannot decode video '" + video.string() +
-                                  "' (check the path and codec)");
-        }
-        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-        const bool report = half == "report";
-        const int first_scored = report && !gt.empty() ? kReportFirst : 0;
-        int end = gt.empty() ? std::numeric_limits<int>::max()
-                             : (report ? static_cast<int>(gt.size()) : kReportFirst);
-        if (max_frames > 0) {
-            end = std::min(end, max_frames);
-        }
-        // The centre `roll8` turns about: of the GT points, else of auto_init's boxes.
-        cv::Point2f face_centre(0, 0);
-        if (!gt.empty()) {
-            for (const cv::Point2f& p : gt[0]) {
-                face_centre += p / static_cast<float>(gt[0].size());
-            }
-        } else if (const auto boxes = tracker::auto_init(gray)) {
-            const auto centre = [](const cv::Rect& r) {
-                return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
-                                   static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
-            };
-            face_centre = (centre(boxes->left_pupil) + centre(boxes->right_pupil) +
-                           centre(boxes->mouth)) /
-                          3.0f;
-        } else {
-            throw fap::InputError("auto_init found no face on frame 0 of '" + video.string() + "'");
-        }
+    } else if (const auto boxes = tracker::auto_init(gray)) {
+        const auto centre = [](const cv::Rect& r) {
+            return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
+                               static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
+        };
+        face_centre =
+                (centre(boxes->left_pupil) + centre(boxes->right_pupil) + centre(boxes->mouth)) /
+                3.0f;
+    } else {
+        throw fap::InputError("auto_init found no face on frame 0 of '" + video.string() + "'");
+    }
 
-        const auto t0 = std::chrono::steady_clock::now();
-        std::vector<ConditionRun> runs;
-        runs.reserve(selected.size());
-        for (const Degradation* c : selected) {
-            runs.emplace_back(*c, gray.size(), face_centre,
-                              gt.empty() ? kVideoGapStarts : kFranckGapStarts);
-            if (!snap_dir.empty()) {
-                runs.back().snapshots(snap_dir, snap_every);
-            }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<ConditionRun> runs;
+    runs.reserve(selected.size());
+    for (const Degradation* c : selected) {
+        runs.emplace_back(*c, gray.size(), face_centre,
+                          gt.empty() ? kVideoGapStarts : kFranckGapStarts);
+        if (!snap_dir.empty()) {
+            runs.back().snapshots(snap_dir, snap_every);
         }
+    }
+    cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) {
+            runs[static_cast<std::size_t>(i)].init(gray, init == "auto" ? nullptr : &gt[0]);
+        }
+    });
+    int frame = 0;
+    for (; frame < end; ++frame) {
+        if (frame > 0) {
+            if (!cap.read(bgr)) {
+                break;
+            }
+            cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        }
+        const auto* g = frame < static_cast<int>(gt.size()) ? &gt[static_cast<std::size_t>(frame)]
+                                                            : nullptr;
+        const bool scored = frame >= first_scored;
         cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
             for (int i = r.start; i < r.end; ++i) {
-                runs[static_cast<std::size_t>(i)].init(gray, init == "auto" ? nullptr : &gt[0]);
+                runs[static_cast<std::size_t>(i)].step(gray, frame, g, scored);
             }
         });
-        int frame = 0;
-        for (; frame < end; ++frame) {
-            if (frame > 0) {
-                if (!cap.read(bgr)) {
-                    break;
-                }
-                cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-            }
-            const auto* g = frame < static_cast<int>(gt.size())
-                                    ? &gt[static_cast<std::size_t>(frame)]
-                                    : nullptr;
-            const bool scored = frame >= first_scored;
-            cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
-                for (int i = r.start; i < r.end; ++i) {
-                    runs[static_cast<std::size_t>(i)].step(gray, frame, g, scored);
-                }
-            });
-        }
-        const double seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-        nlohmann::ordered_json out;
-        out["tracker"] = subject;
-        out["video"] = video.string();
-        out["half"] = gt.empty() ? "all (no GT)" : half;
-        out["frames"] = std::to_string(first_scored) + "-" + std::to_string(frame - 1);
-        out["init"] = subject == "fapcast" ? init : "its own detector";  // dlib needs no boxes
-        out["frames_decoded"] = frame;
-        out["threads"] = cv::getNumThreads();
-        out["run_time_s"] = seconds;
-        for (const ConditionRun& r : runs) {
-            out["conditions"][r.condition().name] = r.figures();
-        }
-        print_markdown(out);
-        std::printf("\n%zu conditions x %d frames in %.1f s (%d threads)\n", runs.size(), frame,
-                    seconds, cv::getNumThreads());
-        if (!json_path.empty()) {
-            fap::tools::write_json_atomic(json_path, out);
-        }
-        if (!check_path.empty() && !check(out, check_path)) {
-            return kCheckFailedReturnCode;
-        }
-        return 0;
-    } catch (const std::exception& e) {
-        std::cerr << tool << ": error: " << e.what() << '\n';
-        return 1;
     }
+    const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    nlohmann::ordered_json out;
+    out["tracker"] = subject;
+    out["video"] = video.string();
+    out["half"] = gt.empty() ? "all (no GT)" : half;
+    out["frames"] = std::to_string(first_scored) + "-" + std::to_string(frame - 1);
+    out["init"] = subject == "fapcast" ? init : "its own detector";  // dlib needs no boxes
+    out["frames_decoded"] = frame;
+    out["threads"] = cv::getNumThreads();
+    out["run_time_s"] = seconds;
+    for (const ConditionRun& r : runs) {
+        out["conditions"][r.condition().name] = r.figures();
+    }
+    print_markdown(out);
+    std::printf("\n%zu conditions x %d frames in %.1f s (%d threads)\n", runs.size(), frame,
+                seconds, cv::getNumThreads());
+    if (!json_path.empty()) {
+        fap::tools::write_json_atomic(json_path, out);
+    }
+    if (!check_path.empty() && !check(out, check_path)) {
+        return kCheckFailedReturnCode;
+    }
+    return 0;
+}
+
+int main(int argc, char** argv) {
+    return fap::node::run_main(std::filesystem::path(argv[0]).filename().string(), argc, argv,
+                               evaluate);
 }

@@ -1012,6 +1012,45 @@ TEST(CompareFap, where_keeps_the_frames_whose_reference_meets_it) {
     EXPECT_NE(bad.output.find("48=30"), std::string::npos) << bad.output;
 }
 
+TEST(CompareFap, usage_errors_exit_2_with_one_line) {
+    TempDir dir;
+    fap::FapAnimation a;
+    a.frames.resize(2);
+    a.frames[1].frame_number = 1;
+    fap::write_fap_file(dir / "a.fap", a);
+    const std::string fa = (dir / "a.fap").string();
+    // CLI11's own codes were 106 (missing argument), 105 (conversion), 109 (extra), 114 (unknown).
+    for (const std::vector<std::string>& args :
+         std::vector<std::vector<std::string>>{{},
+                                               {fa},
+                                               {fa, fa, "--offset", "x"},
+                                               {fa, fa, "three"},
+                                               {fa, fa, "--bogus"},
+                                               {fa, fa, "--require", "3:corr~1"}}) {
+        const auto r = run(COMPARE_FAP_PATH, args);
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_EQ(r.output.rfind("compare_fap: error: ", 0), 0u) << r.output;
+        EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    }
+    const auto h = run(COMPARE_FAP_PATH, {"--help"});
+    EXPECT_EQ(h.code, 0) << h.output;
+    EXPECT_NE(h.output.find("--baseline-first"), std::string::npos) << h.output;
+}
+
+TEST(TrackerNodeBinary, a_replay_refuses_a_frame_rate_it_cannot_keep) {
+    TempDir dir;
+    std::ofstream(dir / "slow.fap") << "2.1 test 1e-300 1\n"
+                                    << std::string(68 * 2 - 1, '0') << "\n0\n";
+    const fs::path f = dir / "slow.fap";
+    // (The built-in loopback-only config.)
+    const auto r = run(TRACKER_NODE_PATH, {"--input", f.string(), "--publish", "--domain", "57"});
+    EXPECT_EQ(r.code, 1) << r.output;
+    // The reader names the file and the value; no "requirement failed" with the build's path.
+    EXPECT_EQ(r.output, "tracker_node: error: " + f.string() +
+                                ":1: expected a frame rate in [0.1, 10000] as the header's fps "
+                                "field, found '1e-300'\n");
+}
+
 // ---------------------------------------------------------------------------------------------
 // Real data (skipped without /work/shared/data)
 // ---------------------------------------------------------------------------------------------

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <utility>
 
+#include "fap/printable.hpp"
+
 namespace fap::node {
 
 const char* to_string(LogLevel level) {
@@ -37,7 +39,8 @@ Log::Log(std::string program, LogLevel level, std::ostream& out)
 
 void Log::write(LogLevel level, const std::string& message) const {
     if (enabled(level)) {
-        *out_ << (program_ + ": " + to_string(level) + ": " + message + "\n") << std::flush;
+        *out_ << (program_ + ": " + to_string(level) + ": " + printable(message) + "\n")
+              << std::flush;
     }
 }
 

@@ -2,6 +2,8 @@
 // Shared flags: one help text and one check per flag, so the two nodes cannot drift apart.
 #include "fap/node/node_options.hpp"
 
+#include <algorithm>
+
 #include "fap/error.hpp"
 
 namespace fap::node {
@@ -50,6 +52,15 @@ void add_secure_option(CLI::App& app, std::string& secure_dir, const std::string
 void check_secure_option(const CLI::App& app, const std::string& secure_dir) {
     if (app.count("--secure") > 0 && secure_dir.empty()) {
         throw UsageError("--secure needs a directory, got ''");
+    }
+}
+
+void check_face_id_option(const std::string& face_id) {
+    const bool printable = std::all_of(face_id.begin(), face_id.end(),
+                                       [](char ch) { return ch > ' ' && ch < 127; });
+    if (face_id.empty() || face_id.size() > kMaxFaceIdLength || !printable) {
+        throw UsageError("--face-id must be 1.." + std::to_string(kMaxFaceIdLength) +
+                         " printable ASCII characters without spaces, got '" + face_id + "'");
     }
 }
 

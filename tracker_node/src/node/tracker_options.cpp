@@ -182,12 +182,7 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             usage(std::string(flag) + " codes the stream: it needs --wire coded, not raw");
         }
     }
-    const bool printable = std::all_of(o.face_id.begin(), o.face_id.end(),
-                                       [](char ch) { return ch > ' ' && ch < 127; });
-    if (o.face_id.empty() || o.face_id.size() > 64 || !printable) {
-        usage("--face-id must be 1..64 printable ASCII characters without spaces, got '" +
-              o.face_id + "'");
-    }
+    fap::node::check_face_id_option(o.face_id);
     o.log_level = fap::node::parse_log_level_option(log_level);
     if (!dds_config.empty() && !o.publish) {
         usage("--dds-config '" + dds_config + "' needs --publish");

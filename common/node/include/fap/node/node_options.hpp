@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstddef>
 #include <string>
 
 #include "fap/node/log.hpp"
@@ -27,5 +28,10 @@ void add_secure_option(CLI::App& app, std::string& secure_dir, const std::string
 /// After parsing: throws UsageError for an empty --secure. The files themselves are checked
 /// when the participant is created (fap::transport::security_files, an InputError naming them).
 void check_secure_option(const CLI::App& app, const std::string& secure_dir);
+
+/// Throws UsageError naming --face-id and the value unless it is a face id a DDS stream takes:
+/// 1..kMaxFaceIdLength printable ASCII characters without spaces (fap::transport's rule).
+inline constexpr std::size_t kMaxFaceIdLength = 64;
+void check_face_id_option(const std::string& face_id);
 
 }  // namespace fap::node

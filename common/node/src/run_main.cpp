@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// run_main: the one catch ladder every program's main() goes through.
+#include "fap/node/run_main.hpp"
+
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include "fap/error.hpp"
+#include "fap/printable.hpp"
+
+namespace fap::node {
+namespace {
+
+int report(std::ostream& err, std::string_view program, std::string_view kind,
+           std::string_view message, int code) {
+    err << (std::string(program) + ": " + std::string(kind) + ": " + printable(message) + "\n")
+        << std::flush;
+    return code;
+}
+
+}  // namespace
+
+void parse_command_line(CLI::App& app, int argc, const char* const* argv) {
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        throw HelpRequested(app.help());
+    } catch (const CLI::CallForAllHelp&) {
+        throw HelpRequested(app.help("", CLI::AppFormatMode::All));
+    } catch (const CLI::ParseError& e) {
+        throw UsageError(std::string(e.what()) + " (see --help)");
+    }
+}
+
+int run_main(std::string_view program, int argc, char** argv, const MainBody& body) {
+    return run_main(program, argc, argv, body, std::cout, std::cerr);
+}
+
+int run_main(std::string_view program, int argc, char** argv, const MainBody& body,
+             std::ostream& out, std::ostream& err) {
+    try {
+        return body(argc, argv);
+    } catch (const HelpRequested& help) {
+        out << help.text() << std::flush;
+        return kExitOk;
+    } catch (const UsageError& e) {
+        return report(err, program, "error", e.what(), kExitUsage);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) {  // --help or --version thrown past parse_command_line
+            return kExitOk;
+        }
+        return report(err, program, "error", std::string(e.what()) + " (see --help)", kExitUsage);
+    } catch (const InputError& e) {
+        return report(err, program, "error", e.what(), kExitError);
+    } catch (const std::logic_error& e) {
+        return report(err, program, "internal error", e.what(), kExitError);
+    } catch (const std::exception& e) {
+        return report(err, program, "error", e.what(), kExitError);
+    } catch (...) {
+        return report(err, program, "internal error", "an exception of unknown type", kExitError);
+    }
+}
+
+}  // namespace fap::node
