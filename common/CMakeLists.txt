@@ -4,6 +4,7 @@
 add_library(fap_core STATIC
   src/error.cpp
   src/printable.cpp
+  src/stderr_capture.cpp
   src/atomic_output.cpp
   src/read_file.cpp
   src/fap_table.cpp

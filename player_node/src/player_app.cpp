@@ -21,6 +21,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/media/video_check.hpp"
+#include "fap/stderr_capture.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
 #include "player/clone.hpp"
@@ -107,7 +108,13 @@ FaceMesh scene_head(const PlayerOptions& o, std::optional<CloneTexture>& clone) 
         return head;
     }
     require_texture_size(o.texture);
-    const cv::Mat photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
+    cv::Mat photo;
+    {
+        // libpng warns on its own about colour profiles OpenCV ignores anyway (an sRGB profile
+        // it calls incorrect): not the user's business, and never before an error line.
+        const fap::StderrCapture png_warnings;
+        photo = cv::imread(o.texture.string(), cv::IMREAD_COLOR);
+    }
     if (photo.empty()) {
         throw fap::InputError("--texture '" + o.texture.string() + "': cannot read it as an image");
     }

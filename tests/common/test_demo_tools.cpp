@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -79,6 +80,65 @@ TEST_F(DemoTools, video_writer_pads_an_odd_frame_and_appears_only_when_committed
         EXPECT_NE(std::string(e.what()).find("x.gif"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("expected .mp4"), std::string::npos) << e.what();
     }
+}
+
+// Root writes into a read-only folder anyway: run the command as nobody then (setpriv), so the
+// folder refuses it as it refuses a user.
+static std::string as_a_user() {
+    if (::geteuid() != 0) {
+        return "";
+    }
+    return "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+}
+
+TEST_F(DemoTools, every_video_writer_names_a_read_only_folder) {
+    if (!as_a_user().empty() && !fs::exists("/usr/bin/setpriv")) {
+        GTEST_SKIP() << "running as root without setpriv";
+    }
+    write_levels(dir_ / "a.avi", {0, 10});
+    const fs::path ro = dir_ / "ro";
+    fs::create_directories(ro);
+    fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                                fs::perms::group_exec | fs::perms::others_read |
+                                fs::perms::others_exec);
+    for (const char* ext : {".mp4", ".mkv", ".mov", ".webm", ".avi"}) {
+        SCOPED_TRACE(ext);
+        const fs::path out = ro / (std::string("x") + ext);
+        const auto r =
+                run_command(as_a_user() + SIDE_BY_SIDE_PATH + " " + (dir_ / "a.avi").string() +
+                            " " + (dir_ / "a.avi").string() + " --out " + out.string());
+        EXPECT_EQ(r.status, 1) << r.output;
+        // One line, the folder and the reason; not FFmpeg's "no encoder could be opened".
+        EXPECT_EQ(r.output, "side_by_side: error: cannot write video '" + out.string() +
+                                    "': cannot create a file in '" + ro.string() +
+                                    "' (Permission denied)\n");
+    }
+    EXPECT_TRUE(fs::is_empty(ro));
+}
+
+TEST_F(DemoTools, a_webm_output_prints_no_library_lines) {
+    write_levels(dir_ / "a.avi", {0, 10});
+    const fs::path out = dir_ / "s.webm";
+    const auto r = run_command(std::string(SIDE_BY_SIDE_PATH) + " " + (dir_ / "a.avi").string() +
+                               " " + (dir_ / "a.avi").string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 0) << r.output;
+    // OpenCV's FFmpeg backend says "tag 'VP80' is not supported ... fallback" by itself.
+    EXPECT_EQ(r.output, "side_by_side: 2 frames -> " + out.string() + "\n");
+    EXPECT_EQ(read_all(out).size(), 2u);
+}
+
+TEST_F(DemoTools, usage_errors_read_the_same_in_every_tool) {
+    const auto sbs = run_command(std::string(SIDE_BY_SIDE_PATH) + " only_one.mp4 --out o.mp4");
+    EXPECT_EQ(sbs.status, 2) << sbs.output;
+    EXPECT_EQ(sbs.output.rfind("side_by_side: error: ", 0), 0u) << sbs.output;
+    EXPECT_EQ(std::count(sbs.output.begin(), sbs.output.end(), '\n'), 1) << sbs.output;
+    const auto tool = run_command(std::string(FAP_TOOL_PATH) + " info");
+    EXPECT_EQ(tool.status, 2) << tool.output;
+    EXPECT_EQ(tool.output.rfind("fap_tool: error: ", 0), 0u) << tool.output;  // not "usage error:"
+    EXPECT_EQ(std::count(tool.output.begin(), tool.output.end(), '\n'), 1) << tool.output;
+    const auto help = run_command(std::string(FAP_TOOL_PATH) + " --help 2>/dev/null");
+    EXPECT_EQ(help.status, 0);
+    EXPECT_NE(help.output.find("Usage:"), std::string::npos) << help.output;
 }
 
 TEST_F(DemoTools, plot_draws_each_fap_in_its_own_panel_over_time) {

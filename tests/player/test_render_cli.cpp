@@ -2,6 +2,7 @@
 // player_node's command line: parse_player_options errors, and the built binary end to end.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -230,6 +231,105 @@ TEST_F(PlayerNode, usage_error_exits_2) {
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.output.find("--size must be WxH with 16..4096, got 'abc'"), std::string::npos)
             << r.output;
+}
+
+TEST_F(PlayerNode, a_face_id_with_a_space_is_a_usage_error) {
+    const auto r = run("--live --out " + (dir_ / "d").string() + " --face-id 'a b'");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(r.output,
+              "player_node: error: --face-id must be 1..64 printable ASCII characters without "
+              "spaces, got 'a b'\n");
+}
+
+TEST_F(PlayerNode, a_frame_rate_it_cannot_play_is_refused_naming_file_and_value) {
+    std::string mask(68 * 2, ' ');
+    for (int i = 0; i < 68; ++i) {
+        mask[static_cast<std::size_t>(2 * i)] = i == 2 ? '1' : '0';
+    }
+    for (const std::string fps : {"1e-300", "0", "-25", "nan", "1e300"}) {
+        SCOPED_TRACE(fps);
+        const fs::path f = write(
+                "odd.fap", "2.1 test " + fps + " 2\n" + mask + "\n0 0\n" + mask + "\n1 300\n");
+        const auto r = run("--fap " + f.string() + " --out " + (dir_ / "o.mp4").string());
+        EXPECT_EQ(r.code, 1) << r.output;
+        // One line naming the file, the line and the value; no internal requirement message.
+        EXPECT_EQ(r.output, "player_node: error: " + f.string() +
+                                    ":1: expected a frame rate in [0.1, 10000] as the header's "
+                                    "fps field, found '" +
+                                    fps + "'\n");
+        EXPECT_FALSE(fs::exists(dir_ / "o.mp4"));
+    }
+}
+
+TEST_F(PlayerNode, a_read_only_output_folder_is_named_as_such) {
+    // Root writes into a read-only folder anyway: run as nobody then.
+    const std::string as_a_user =
+            ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+    if (!as_a_user.empty() && !fs::exists("/usr/bin/setpriv")) {
+        GTEST_SKIP() << "running as root without setpriv";
+    }
+    const fs::path ro = dir_ / "ro";
+    fs::create_directories(ro);
+    fs::permissions(ro, fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+                    fs::perm_options::remove);
+    const fs::path fap = three_frames();
+    for (const char* name : {"x.mp4", "x.avi"}) {
+        const fs::path out = ro / name;
+        const std::string cmd = as_a_user + FAP_PLAYER_NODE + " --fap " + fap.string() + " --out " +
+                                out.string() + " --size 64x48 --no-progress 2>&1";
+        std::string output;
+        FILE* p = popen(cmd.c_str(), "r");
+        ASSERT_NE(p, nullptr);
+        char buf[512];
+        while (fgets(buf, sizeof buf, p) != nullptr) {
+            output += buf;
+        }
+        const int status = pclose(p);
+        EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << output;
+        EXPECT_EQ(output, "player_node: error: cannot write video '" + out.string() +
+                                  "': cannot create a file in '" + ro.string() +
+                                  "' (Permission denied)\n");
+    }
+    EXPECT_TRUE(fs::is_empty(ro));
+}
+
+TEST_F(PlayerNode, a_photo_libpng_warns_about_prints_only_the_error) {
+    const fs::path photo = fs::path(FAP_SHARED_DATA) / "faces" / "astronaut.png";
+    if (!fs::exists(photo)) {
+        GTEST_SKIP() << photo << " missing";
+    }
+    // libpng says "iCCP: known incorrect sRGB profile" about this photo by itself.
+    const fs::path points = write("points.json", "{}");
+    const auto r = run("--fap " + three_frames().string() + " --out " + (dir_ / "o.mp4").string() +
+                       " --texture " + photo.string() + " --texture-points " + points.string());
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output.rfind("player_node: error: " + points.string() + ": ", 0), 0u) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+TEST_F(PlayerNode, a_bad_dds_config_is_one_line_with_cyclones_reason) {
+    const fs::path xml = write("bad.xml", "<CycloneDDS><Domain><Bogus/></Domain></CycloneDDS>\n");
+    const auto r = run("--live --out " + (dir_ / "d").string() + " --dds-config " + xml.string() +
+                       " --duration 1");
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output.rfind("player_node: error: ", 0), 0u) << r.output;
+    EXPECT_NE(r.output.find(xml.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("Bogus: unknown element"), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+TEST_F(PlayerNode, control_bytes_from_a_fap_file_are_printed_escaped) {
+    std::string mask(68 * 2, ' ');
+    for (int i = 0; i < 68; ++i) {
+        mask[static_cast<std::size_t>(2 * i)] = i == 2 ? '1' : '0';
+    }
+    // A value line that would set the terminal's title.
+    const fs::path f = write("title.fap", "2.1 test 25 1\n" + mask + "\n0 \x1b]0;owned\x07\n");
+    const auto r = run("--fap " + f.string() + " --out " + (dir_ / "o.mp4").string());
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find('\x07'), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("'\\x1b]0;owned\\x07'"), std::string::npos) << r.output;
 }
 
 TEST_F(PlayerNode, renders_one_png_per_frame_and_stats) {

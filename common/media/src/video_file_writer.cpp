@@ -1,13 +1,19 @@
 // SPDX-License-Identifier: MIT
 #include "fap/media/video_file_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "fap/error.hpp"
 #include "fap/media/video_check.hpp"
+#include "fap/stderr_capture.hpp"
 
 namespace fap::media {
 namespace {
@@ -33,6 +39,18 @@ std::vector<int> fourccs_for(const std::string& ext) {
     return {};
 }
 
+// Why no file can be created at `path` (e.g. "Permission denied"), or "" when one can: creates
+// it and removes it again.
+std::string cannot_create(const std::filesystem::path& path) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        return std::strerror(errno);
+    }
+    ::close(fd);
+    ::unlink(path.c_str());
+    return {};
+}
+
 }  // namespace
 
 std::string video_extension_error(const std::filesystem::path& path) {
@@ -50,8 +68,18 @@ VideoFileWriter::VideoFileWriter(const std::filesystem::path& path, cv::Size siz
         throw InputError("cannot write video '" + path.string() +
                          "': " + video_extension_error(path));
     }
+    // FFmpeg says only that no encoder opened when the folder takes no new file (read-only,
+    // not ours): find out first, so the message says why.
+    if (const std::string why = cannot_create(file_.temp_path()); !why.empty()) {
+        const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+        throw InputError("cannot write video '" + path.string() + "': cannot create a file in '" +
+                         folder.string() + "' (" + why + ")");
+    }
     pad_ = {size.width % 2, size.height % 2};
     const cv::Size even(size.width + pad_.width, size.height + pad_.height);
+    // OpenCV's FFmpeg backend prints its own lines on the way (a codec tag it falls back from for
+    // .webm, an encoder it cannot open): caught, so the error below is the one line.
+    StderrCapture library_lines;
     for (const int cc : fourccs) {
         try {
             if (writer_.open(file_.temp_path().string(), cv::CAP_FFMPEG, cc, fps, even, true)) {
@@ -61,8 +89,10 @@ VideoFileWriter::VideoFileWriter(const std::filesystem::path& path, cv::Size siz
             // Try the next codec; the error below names the file if none opens.
         }
     }
+    const std::string said = first_line(library_lines.text());
     throw InputError("cannot write video '" + path.string() +
-                     "': no encoder for it could be opened (FFmpeg)");
+                     "': no encoder for it could be opened (FFmpeg" +
+                     (said.empty() ? std::string() : ": " + said) + ")");
 }
 
 void VideoFileWriter::write(const cv::Mat& bgr) {

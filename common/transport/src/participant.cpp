@@ -167,10 +167,20 @@ Participant::Participant(std::uint32_t domain_id, std::optional<std::filesystem:
         entry.config = config;
         entry.secure_dir = secure_name;
         if (source != ConfigSource::Environment) {
-            entry.domain =
-                    detail::Entity(detail::check(dds_create_domain(domain_id, config.c_str()),
-                                                 "dds_create_domain(" + std::to_string(domain_id) +
-                                                         ") with " + detail::source_name(source)));
+            // What Cyclone says about a bad config goes into the error, not before it.
+            detail::CycloneLogCapture cyclone_says;
+            const dds_entity_t domain = dds_create_domain(domain_id, config.c_str());
+            if (domain < 0) {
+                const std::string said = cyclone_says.release_first_line();
+                throw TransportError(
+                        "dds_create_domain(" + std::to_string(domain_id) + ") with " +
+                                detail::source_name(source) +
+                                (config_file ? " '" + config_file->string() + "'" : std::string()) +
+                                ": " + dds_strretcode(domain) +
+                                (said.empty() ? std::string() : "; Cyclone DDS: " + said),
+                        domain);
+            }
+            entry.domain = detail::Entity(domain);
         }
         it = domains.emplace(domain_id, std::move(entry)).first;
     } else if (it->second.source != source || it->second.config != config) {

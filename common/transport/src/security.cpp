@@ -109,13 +109,23 @@ std::string first_guid(std::string_view text) {
     return {};
 }
 
+// The lines of this thread a CycloneLogCapture keeps (nullptr: print them).
+thread_local std::string* captured_lines = nullptr;
+
 void on_cyclone_log(void* /*user*/, const dds_log_data_t* data) {
-    // Cyclone's default sink: the line as is, to stderr.
-    std::fwrite(data->message - data->hdrsize, 1, data->size + data->hdrsize, stderr);
-    if (data->size == 0 || data->message[data->size - 1] != '\n') {
-        std::fputc('\n', stderr);  // some security messages end without one
-    }
     const std::string_view message(data->message, data->size);
+    if (captured_lines != nullptr) {
+        captured_lines->append(message);
+        if (message.empty() || message.back() != '\n') {
+            *captured_lines += '\n';
+        }
+    } else {
+        // Cyclone's default sink: the line as is, to stderr.
+        std::fwrite(data->message - data->hdrsize, 1, data->size + data->hdrsize, stderr);
+        if (data->size == 0 || data->message[data->size - 1] != '\n') {
+            std::fputc('\n', stderr);  // some security messages end without one
+        }
+    }
     if (!is_rejection(message)) {
         return;
     }
@@ -137,6 +147,27 @@ namespace detail {
 void count_security_rejections() {
     static std::once_flag once;
     std::call_once(once, [] { dds_set_log_sink(&on_cyclone_log, nullptr); });
+}
+
+CycloneLogCapture::CycloneLogCapture() : previous_(captured_lines) {
+    count_security_rejections();
+    captured_lines = &lines_;
+}
+
+CycloneLogCapture::~CycloneLogCapture() {
+    if (active_) {
+        captured_lines = previous_;
+        std::fwrite(lines_.data(), 1, lines_.size(), stderr);
+    }
+}
+
+std::string CycloneLogCapture::release_first_line() {
+    if (active_) {
+        captured_lines = previous_;
+        active_ = false;
+    }
+    const std::size_t end = lines_.find('\n');
+    return lines_.substr(0, end);
 }
 
 }  // namespace detail

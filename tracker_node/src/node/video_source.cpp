@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "fap/error.hpp"
+#include "fap/stderr_capture.hpp"
 
 namespace tracker::node {
 namespace fs = std::filesystem;
@@ -104,7 +105,10 @@ public:
             return false;
         }
         const fs::path& f = files_[next_++];
-        bgr = cv::imread(f.string(), cv::IMREAD_COLOR);
+        {
+            const fap::StderrCapture png_warnings;  // libpng's own, on colour profiles
+            bgr = cv::imread(f.string(), cv::IMREAD_COLOR);
+        }
         if (bgr.empty()) {
             throw fap::InputError("cannot read image '" + f.string() + "': not a decodable image");
         }
