@@ -16,6 +16,7 @@
 #include "fap/error.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/media/video_file_writer.hpp"
+#include "fap/program/run_main.hpp"
 #include "fap/program/stop_signals.hpp"
 
 namespace {
@@ -203,9 +204,7 @@ int run(const Options& o) {
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int body(int argc, char** argv) {
     CLI::App app{
             "side_by_side: videos next to each other in one video (e.g. input | tracked overlay | "
             "avatar), in sync frame by frame or, for a live player's video, by the source frame "
@@ -221,33 +220,12 @@ int main(int argc, char** argv) {
                    "--frame-log) gives the source frame each of its frames shows");
     app.add_option("--max-frames", o.max_frames, "stop after this many frames (0 = all)")
             ->check(CLI::NonNegativeNumber);
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) {
-            return app.exit(e);
-        }
-        std::cerr << "side_by_side: usage error: " << e.what() << "\n(run side_by_side --help)\n";
-        return 2;
-    }
+    fap::program::parse_command_line(app, argc, argv);
     // SIGINT/SIGTERM stop the run and remove the partial video: exit 128 + the signal.
     const fap::program::StopOnSignals stop_on_signals;
-    try {
-        return run(o);
-    } catch (const fap::program::Stopped& e) {
-        std::cerr << "side_by_side: " << e.what() << "\n";
-        return e.exit_code();
-    } catch (const fap::UsageError& e) {
-        std::cerr << "side_by_side: usage error: " << e.what() << "\n";
-        return 2;
-    } catch (const std::exception& e) {
-        if (const int signal = fap::program::stop_signal(); signal != 0) {
-            // A failure after the stop request (a read the signal cut short): the stop, with it.
-            std::cerr << "side_by_side: stopped by " << fap::program::signal_name(signal)
-                      << ": nothing written (" << e.what() << ")\n";
-            return fap::program::stopped_exit_code(signal);
-        }
-        std::cerr << "side_by_side: error: " << e.what() << "\n";
-        return 1;
-    }
+    return run(o);
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return fap::program::run_main("side_by_side", argc, argv, body); }

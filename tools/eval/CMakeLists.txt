@@ -7,13 +7,13 @@ set(eval_dir ${CMAKE_CURRENT_SOURCE_DIR})
 # Scoring a run: eval_tracking (points against the GT), compare_fap (two .fap files, per FAP),
 # head_pose_fap (a known head-pose animation for the closed loop).
 add_executable(eval_tracking eval_tracking.cpp)
-target_link_libraries(eval_tracking PRIVATE fap::core CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(eval_tracking PRIVATE fap::core fap::program CLI11::CLI11 nlohmann_json::nlohmann_json
                       fap_warnings fap_sanitize)
 add_executable(compare_fap compare_fap.cpp)
-target_link_libraries(compare_fap PRIVATE fap::core CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(compare_fap PRIVATE fap::core fap::program CLI11::CLI11 nlohmann_json::nlohmann_json
                       fap_warnings fap_sanitize)
 add_executable(head_pose_fap head_pose_fap.cpp)
-target_link_libraries(head_pose_fap PRIVATE fap::core CLI11::CLI11 fap_warnings fap_sanitize)
+target_link_libraries(head_pose_fap PRIVATE fap::core fap::program CLI11::CLI11 fap_warnings fap_sanitize)
 
 # pose_reference: a head-pose reference from the FG-NET annotation (PnP against a mean 3-D
 # face, OpenCV calib3d) and a tracker's FAPs 48-50 against it.
@@ -48,7 +48,7 @@ if(LIBAV_FOUND)
   # (eval_robustness_dlib, only when dlib is installed: scripts/setup.sh --with-dlib).
   function(add_robustness_tool name subject_source)
     add_executable(${name} eval_robustness.cpp degraded_video.cpp ${subject_source})
-    target_link_libraries(${name} PRIVATE tracker::core fap::core PkgConfig::LIBAV
+    target_link_libraries(${name} PRIVATE tracker::core fap::core fap::program PkgConfig::LIBAV
                           opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
                           fap_warnings ${ARGN})
     target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
@@ -61,7 +61,7 @@ if(LIBAV_FOUND)
   # degrade_video: one condition's degraded copy as PNG frames, for tracker_node / player_node.
   add_executable(degrade_video degrade_video.cpp degraded_video.cpp)
   target_link_libraries(degrade_video PRIVATE PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs
-                        opencv_videoio CLI11::CLI11 fap_warnings)
+                        opencv_videoio fap::program CLI11::CLI11 fap_warnings)
 else()
   message(STATUS "libavcodec/libavutil not found: eval_robustness and degrade_video are not built")
 endif()
