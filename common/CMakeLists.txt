@@ -4,6 +4,7 @@
 add_library(fap_core STATIC
   src/error.cpp
   src/atomic_output.cpp
+  src/run_files.cpp
   src/read_file.cpp
   src/fap_table.cpp
   src/feature_points.cpp

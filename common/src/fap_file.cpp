@@ -444,36 +444,48 @@ FapAnimation recover_fap_file(const std::filesystem::path& path) {
 }
 
 FapRecorder::FapRecorder(const std::filesystem::path& target, std::string name, double fps)
-    : partial_(target) {
+    : target_(target) {
     anim_.name = std::move(name);
     anim_.fps = fps;
     check_fap_header(anim_, "cannot record '" + target.string() + "'");
-    partial_.stream() << kPartialMark << header_line(anim_, "0");
+    if (is_stream_file(target)) {  // /dev/null, a pipe: nothing to recover from, no partial
+        check_output(target, OutputKind::Stream);
+        return;
+    }
+    partial_.emplace(target);
+    partial_->stream() << kPartialMark << header_line(anim_, "0");
     flush();
 }
 
-const std::filesystem::path& FapRecorder::partial_path() const { return partial_.temp_path(); }
+const std::filesystem::path& FapRecorder::partial_path() const {
+    return partial_ ? partial_->temp_path() : target_;
+}
 
 void FapRecorder::append(const FapFrame& frame) {
-    std::string text;
-    append_frame(text, frame);
-    partial_.stream() << text;
+    if (partial_) {
+        std::string text;
+        append_frame(text, frame);
+        partial_->stream() << text;
+    }
     anim_.frames.push_back(frame);
     flush();
 }
 
 void FapRecorder::flush() {
+    if (!partial_) {
+        return;
+    }
     // One write(2) per frame: what the kernel has survives a kill -9 of this process.
-    partial_.stream().flush();
-    if (!partial_.stream()) {
-        throw InputError("cannot write '" + partial_.target().string() + "': writing '" +
-                         partial_.temp_path().string() + "' failed (disk full?)");
+    partial_->stream().flush();
+    if (!partial_->stream()) {
+        throw InputError("cannot write '" + target_.string() + "': writing '" +
+                         partial_->temp_path().string() + "' failed (disk full?)");
     }
 }
 
 void FapRecorder::finish() {
     FAP_REQUIRE(!final_, "finish() once");
-    final_.emplace(partial_.target());
+    final_.emplace(target_);
     final_->stream() << format_fap(anim_);
     final_->finish();
 }
@@ -483,7 +495,9 @@ void FapRecorder::commit() {
         finish();
     }
     final_->commit();
-    partial_.abort();
+    if (partial_) {
+        partial_->abort();
+    }
 }
 
 void write_fap_file(const std::filesystem::path& path, const FapAnimation& anim) {

@@ -53,7 +53,7 @@ bool only_frames(const fs::path& dir) {
 
 class PngDirSink final : public FrameSink {
 public:
-    explicit PngDirSink(const fs::path& out) : dir_(with_parents(out)) {
+    explicit PngDirSink(const fs::path& out) : dir_(with_parents(out), fap::OutputKind::Folder) {
         const fs::path& target = dir_.target();
         if (fs::exists(target) && (!fs::is_directory(target) || !only_frames(target))) {
             throw fap::InputError("--out '" + target.string() +
@@ -132,6 +132,7 @@ public:
     VideoSink(const fs::path& out, int width, int height, double fps)
         : file_(out, cv::Size(width, height), fps) {}
     void write(const cv::Mat& bgr) override { file_.write(bgr); }
+    void finish() override { file_.finish(); }
     void commit() override { file_.commit(); }
 
 private:

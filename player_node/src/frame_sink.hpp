@@ -8,14 +8,16 @@
 
 namespace player::detail {
 
-/// Receives BGR frames; commit() moves the complete output to its final name. Destroyed without
-/// commit() it removes what it wrote.
+/// Receives BGR frames; finish() completes and checks the output, commit() moves it to its final
+/// name. Destroyed without commit() it removes what it wrote.
 class FrameSink {
 public:
     virtual ~FrameSink() = default;
     virtual void write(const cv::Mat& bgr) = 0;
     /// The last frame written, once more (a live player's missed tick).
     virtual void repeat_last(const cv::Mat& bgr) { write(bgr); }
+    /// Closes and checks what was written (commit()'s first half; a no-op for a folder).
+    virtual void finish() {}
     virtual void commit() = 0;
 };
 

@@ -1,18 +1,26 @@
 // SPDX-License-Identifier: MIT
-// fap::AtomicOutput / AtomicFile: commit, abort, temporary names, errors naming the file.
+// fap::AtomicOutput / AtomicFile: commit, abort, temporary names, errors naming the file, special
+// files; fap::RunFiles: a run's files told apart by identity and committed together.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
+#include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
+#include "fap/run_files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -179,7 +187,7 @@ TEST_F(AtomicOutputTest, a_failing_rename_is_an_input_error_not_a_filesystem_err
     const fs::path target = dir_ / "taken";
     fs::create_directory(target);
     std::ofstream(target / "keep") << "a non-empty folder cannot be replaced by a file";
-    fap::AtomicOutput out(target);
+    fap::AtomicOutput out(target, fap::OutputKind::Folder);
     std::ofstream(out.temp_path()) << "x";
     const std::string msg = input_error([&] { out.commit(); });
     EXPECT_NE(msg.find("cannot write '" + target.string() + "'"), std::string::npos) << msg;
@@ -220,6 +228,314 @@ TEST_F(AtomicOutputTest, commit_twice_is_a_contract_error) {
     fap::AtomicFile f(dir_ / "once.txt");
     f.commit();
     EXPECT_THROW(f.commit(), std::logic_error);
+}
+
+bool is_char_device(const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+// The UsageError message of `f()`; fails the test when it does not throw one.
+template <typename F>
+std::string usage_error(F&& f) {
+    try {
+        f();
+    } catch (const fap::UsageError& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "no fap::UsageError";
+    return {};
+}
+
+// A character device is written through, never replaced. Reached through a link in the test's
+// folder, so that a writer that renamed over it would replace the link, not /dev/null itself.
+TEST_F(AtomicOutputTest, a_character_device_is_written_through_not_replaced) {
+    if (!is_char_device("/dev/null")) {
+        GTEST_SKIP() << "no /dev/null";
+    }
+    const fs::path null = dir_ / "null";
+    fs::create_symlink("/dev/null", null);
+    fap::AtomicFile f(null);
+    EXPECT_EQ(f.temp_path(), null);  // no temporary
+    f.stream() << "{}\n";
+    f.commit();
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(null)));
+    EXPECT_TRUE(is_char_device("/dev/null"));
+    EXPECT_EQ(entries(), std::vector<std::string>{"null"});
+    fap::write_file_atomically(null, "again");  // and abort() never removes it
+    { fap::AtomicFile dropped(null); }
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(null)));
+    EXPECT_TRUE(is_char_device("/dev/null"));
+    EXPECT_TRUE(fap::is_stream_file(null));
+    EXPECT_FALSE(fap::is_stream_file(dir_));
+}
+
+TEST_F(AtomicOutputTest, a_fifo_is_written_through_not_replaced) {
+    const fs::path fifo = dir_ / "pipe";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // A reader first (non-blocking, so the test does not wait for a writer), then the write.
+    const int fd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+    ASSERT_GE(fd, 0);
+    fap::write_file_atomically(fifo, "through the pipe\n");
+    char buf[64] = {};
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    ::close(fd);
+    EXPECT_EQ(std::string(buf, n > 0 ? static_cast<std::size_t>(n) : 0U), "through the pipe\n");
+    struct stat st {};
+    ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+    EXPECT_EQ(entries(), std::vector<std::string>{"pipe"});
+}
+
+// A symbolic link is written through: the file it points to is replaced, the link stays a link.
+TEST_F(AtomicOutputTest, a_symlink_is_written_through_and_stays_a_link) {
+    fs::create_directory(dir_ / "real");
+    fap::write_file_atomically(dir_ / "real" / "r.json", "old");
+    fs::create_symlink("real/r.json", dir_ / "link.json");
+    fap::write_file_atomically(dir_ / "link.json", "new");
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "link.json")));
+    EXPECT_EQ(read_all(dir_ / "real" / "r.json"), "new");
+    // A link to nothing yet creates the file it names.
+    fs::create_symlink("real/made.json", dir_ / "dangling.json");
+    {
+        fap::AtomicFile f(dir_ / "dangling.json");
+        EXPECT_EQ(f.temp_path().parent_path(), dir_ / "real");  // beside the file replaced
+        f.stream() << "made";
+        f.commit();
+    }
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "dangling.json")));
+    EXPECT_EQ(read_all(dir_ / "real" / "made.json"), "made");
+    EXPECT_EQ(read_all(dir_ / "dangling.json"), "made");
+    // A loop of links is refused, naming the file.
+    fs::create_symlink("loop_b", dir_ / "loop_a");
+    fs::create_symlink("loop_a", dir_ / "loop_b");
+    EXPECT_NE(input_error([&] {
+                  fap::write_file_atomically(dir_ / "loop_a", "x");
+              }).find("symbolic links"),
+              std::string::npos);
+}
+
+// A library that writes a file of its own (a video, an image) cannot write into a device or a
+// FIFO: refused up front, naming the file and what it is.
+TEST_F(AtomicOutputTest, a_file_output_onto_a_device_or_fifo_is_refused_up_front) {
+    ASSERT_EQ(::mkfifo((dir_ / "pipe.mp4").c_str(), 0600), 0);
+    std::string msg = input_error([&] { fap::AtomicOutput out(dir_ / "pipe.mp4"); });
+    EXPECT_EQ(msg, "cannot write '" + (dir_ / "pipe.mp4").string() +
+                           "': it is a FIFO; this output is written by a library that needs a "
+                           "regular file (a new name or an existing file)");
+    if (is_char_device("/dev/null")) {
+        fs::create_symlink("/dev/null", dir_ / "null.mp4");
+        msg = input_error([&] { fap::check_output(dir_ / "null.mp4", fap::OutputKind::File); });
+        EXPECT_NE(msg.find("it is a character device"), std::string::npos) << msg;
+        EXPECT_TRUE(is_char_device("/dev/null"));
+    }
+    // A file output onto a folder fails before anything is written, for every kind of file.
+    fs::create_directory(dir_ / "taken.mp4");
+    msg = input_error([&] { fap::AtomicOutput out(dir_ / "taken.mp4"); });
+    EXPECT_EQ(msg, "cannot write '" + (dir_ / "taken.mp4").string() +
+                           "': it is a directory; expected a file name");
+}
+
+// As root every folder is writable: the check then runs in a child that gave up root.
+TEST_F(AtomicOutputTest, an_output_in_a_folder_it_cannot_write_is_refused_up_front) {
+    fs::create_directory(dir_ / "ro");
+    fs::permissions(dir_, fs::perms::owner_all | fs::perms::group_exec | fs::perms::others_exec);
+    fs::permissions(dir_ / "ro", fs::perms::owner_read | fs::perms::owner_exec |
+                                         fs::perms::group_exec | fs::perms::others_exec);
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        ::close(fds[0]);
+        if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) {
+            ::_exit(3);
+        }
+        std::string msg = "no error";
+        try {
+            fap::check_output(dir_ / "ro" / "s.json", fap::OutputKind::Stream);
+        } catch (const fap::InputError& e) {
+            msg = e.what();
+        }
+        const bool sent =
+                ::write(fds[1], msg.data(), msg.size()) == static_cast<ssize_t>(msg.size());
+        ::_exit(sent ? 0 : 1);
+    }
+    ::close(fds[1]);
+    std::string msg;
+    char buf[512];
+    for (ssize_t n = 0; (n = ::read(fds[0], buf, sizeof buf)) > 0;) {
+        msg.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(fds[0]);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    fs::permissions(dir_ / "ro", fs::perms::owner_all);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "could not drop root";
+    EXPECT_EQ(msg, "cannot write '" + (dir_ / "ro" / "s.json").string() + "': folder '" +
+                           (dir_ / "ro").string() + "' is not writable (Permission denied)");
+}
+
+TEST_F(AtomicOutputTest, same_file_sees_through_dots_links_and_hard_links) {
+    fap::write_file_atomically(dir_ / "j.fap", "x");
+    fs::create_directory(dir_ / "sub");
+    fs::create_hard_link(dir_ / "j.fap", dir_ / "hard.fap");
+    fs::create_symlink("j.fap", dir_ / "soft.fap");
+    fs::create_symlink("sub", dir_ / "subl");
+    for (const fs::path& p :
+         {dir_ / "." / "j.fap", dir_ / "sub" / ".." / "j.fap", dir_ / "hard.fap", dir_ / "soft.fap",
+          dir_ / "subl" / ".." / "j.fap"}) {
+        EXPECT_TRUE(fap::same_file(dir_ / "j.fap", p)) << p;
+    }
+    // New names: the canonical folder and the name, and a dangling link is the name it points to.
+    EXPECT_TRUE(fap::same_file(dir_ / "subl" / "new.json", dir_ / "sub" / "." / "new.json"));
+    fs::create_symlink("sub/new.json", dir_ / "to_new.json");
+    EXPECT_TRUE(fap::same_file(dir_ / "to_new.json", dir_ / "sub" / "new.json"));
+    EXPECT_FALSE(fap::same_file(dir_ / "j.fap", dir_ / "sub" / "j.fap"));
+    EXPECT_FALSE(fap::same_file(dir_ / "a.json", dir_ / "b.json"));
+    // Relative names against the working folder: "x" and "./x".
+    const fs::path cwd = fs::current_path();
+    fs::current_path(dir_);
+    EXPECT_TRUE(fap::same_file("j.fap", "./j.fap"));
+    EXPECT_TRUE(fap::same_file("new.txt", "sub/../new.txt"));
+    fs::current_path(cwd);
+    // A stream is never "the same file": two outputs may both go to /dev/null.
+    if (is_char_device("/dev/null")) {
+        EXPECT_FALSE(fap::same_file("/dev/null", "/dev/null"));
+    }
+}
+
+TEST_F(AtomicOutputTest, run_files_refuse_two_outputs_on_one_file_and_an_output_on_an_input) {
+    fap::write_file_atomically(dir_ / "j.fap", "x");
+    fs::create_hard_link(dir_ / "j.fap", dir_ / "hard.fap");
+    {
+        fap::RunFiles files;
+        files.input("--fap", dir_ / "j.fap");
+        files.output("--stats-json", dir_ / "j.fap");
+        EXPECT_EQ(usage_error([&] { files.check_names(); }),
+                  "--stats-json '" + (dir_ / "j.fap").string() +
+                          "' is the --fap: an output must not overwrite an input");
+    }
+    {
+        fap::RunFiles files;
+        files.input("--fap", dir_ / "j.fap");
+        files.output("--stats-json", dir_ / "hard.fap");
+        EXPECT_EQ(usage_error([&] { files.check(); }),
+                  "--stats-json '" + (dir_ / "hard.fap").string() + "' is the --fap '" +
+                          (dir_ / "j.fap").string() +
+                          "' (the same file): an output must not overwrite an input");
+    }
+    {
+        fap::RunFiles files;
+        files.output("--track-out", dir_ / "p_neutral.png");
+        files.output("--points-out's image", dir_ / "." / "p_neutral.png", fap::OutputKind::File);
+        EXPECT_EQ(usage_error([&] { files.check_names(); }),
+                  "--track-out '" + (dir_ / "p_neutral.png").string() +
+                          "' and --points-out's image '" + (dir_ / "." / "p_neutral.png").string() +
+                          "' are the same file; give each output a name of its own");
+    }
+    {
+        // A file inside a folder output would go when the folder is replaced at the end.
+        fap::RunFiles files;
+        files.output("--out", dir_ / "frames", fap::OutputKind::Folder);
+        files.output("--stats-json", dir_ / "frames" / "s.json");
+        EXPECT_NE(usage_error([&] { files.check_names(); }).find("inside the --out folder"),
+                  std::string::npos);
+    }
+    {
+        // Streams and names not requested are no collision; distinct files are fine.
+        fap::RunFiles files;
+        files.input("--fap", dir_ / "j.fap");
+        files.output("--stats-json", "");
+        files.output("--frame-log", "");
+        files.output("--out", dir_ / "a.mp4", fap::OutputKind::File);
+        files.output("--record-fap", dir_ / "r.fap");
+        if (is_char_device("/dev/null")) {
+            files.output("--track-out", "/dev/null");
+            files.output("--init-out", "/dev/null");
+        }
+        EXPECT_NO_THROW(files.check());
+    }
+    {
+        // An output that names an existing folder fails in check(), before any work.
+        fs::create_directory(dir_ / "x.mp4");
+        fap::RunFiles files;
+        files.output("--out", dir_ / "x.mp4", fap::OutputKind::File);
+        EXPECT_NO_THROW(files.check_names());
+        EXPECT_EQ(input_error([&] { files.check(); }),
+                  "cannot write '" + (dir_ / "x.mp4").string() +
+                          "': it is a directory; expected a file name");
+        fap::RunFiles missing;
+        missing.output("--stats-json", dir_ / "nope" / "s.json");
+        EXPECT_NE(input_error([&] { missing.check(); }).find("does not exist"), std::string::npos);
+    }
+}
+
+// Every writer is finished (flushed and checked) before any is renamed: one failing leaves none.
+TEST_F(AtomicOutputTest, run_files_commit_finishes_every_output_before_renaming_any) {
+    if (!is_char_device("/dev/full")) {
+        GTEST_SKIP() << "no /dev/full";
+    }
+    fap::RunFiles files;
+    fap::AtomicFile first(dir_ / "first.json");
+    fap::AtomicOutput out(dir_ / "full.csv");
+    fs::create_symlink("/dev/full", out.temp_path());  // its writes fail as on a full disk
+    fap::AtomicFile second(std::move(out));
+    std::vector<std::string> order;
+    files.add(first);
+    files.add([&] { order.push_back("finish"); }, [&] { order.push_back("commit"); });
+    files.add(second);
+    first.stream() << "{}\n";
+    second.stream() << "frame\n";
+    const std::string msg = input_error([&] { files.commit(); });
+    EXPECT_NE(msg.find("full.csv"), std::string::npos) << msg;
+    EXPECT_EQ(order, std::vector<std::string>{"finish"});  // no commit once a finish failed
+    EXPECT_FALSE(fs::exists(dir_ / "first.json"));
+    second.abort();
+    first.abort();
+    EXPECT_TRUE(entries().empty());
+    EXPECT_TRUE(is_char_device("/dev/full"));
+
+    fap::RunFiles ok;
+    fap::AtomicFile a(dir_ / "a.txt");
+    std::optional<fap::AtomicFile> b(std::in_place, dir_ / "b.txt");
+    std::optional<fap::AtomicFile> not_requested;
+    std::unique_ptr<fap::AtomicFile> c = std::make_unique<fap::AtomicFile>(dir_ / "c.txt");
+    ok.add(a);
+    ok.add(b);
+    ok.add(not_requested);
+    ok.add(c);
+    ok.commit();
+    EXPECT_EQ(entries().size(), 3U);
+}
+
+// Standard output that cannot be written is an error, not a silent exit 0 (`> /dev/full`).
+TEST_F(AtomicOutputTest, a_failing_standard_output_is_an_input_error) {
+    if (!is_char_device("/dev/full")) {
+        GTEST_SKIP() << "no /dev/full";
+    }
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        const int full = ::open("/dev/full", O_WRONLY);
+        if (full < 0 || ::dup2(full, STDOUT_FILENO) < 0) {
+            ::_exit(3);
+        }
+        std::cout << "a summary nobody will read\n";
+        try {
+            fap::flush_standard_output();
+        } catch (const fap::InputError& e) {
+            ::_exit(std::string(e.what()) ==
+                                    "cannot write to standard output: No space left on device"
+                            ? 0
+                            : 2);
+        }
+        ::_exit(1);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "1: no error; 2: another message; 3: no /dev/full";
 }
 
 }  // namespace

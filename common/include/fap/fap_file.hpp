@@ -66,13 +66,16 @@ void check_fap_header(const FapAnimation& anim, const std::string& source);
 /// target (AtomicOutput's temporary, "t.partial-<pid>-<n>.fap") and handed to the kernel at
 /// once; commit() writes the canonical file under the target's name and removes the partial.
 /// Destroyed without commit() (an error), it removes the partial. After a crash the partial
-/// stays, and recover_fap_file (`fap_tool recover`) turns it into a .fap.
+/// stays, and recover_fap_file (`fap_tool recover`) turns it into a .fap. A target that is a
+/// character device or a FIFO (/dev/null, /dev/stdout) gets no partial: the frames are kept in
+/// memory and the whole file is written into it by finish().
 class FapRecorder {
 public:
     /// Throws InputError naming `target` when its folder does not exist or `fps` is out of range.
     FapRecorder(const std::filesystem::path& target, std::string name, double fps);
     /// Appends one frame; throws InputError naming the target when the write fails (disk full).
     void append(const FapFrame& frame);
+    /// The partial file (the target itself when it is a device or a FIFO).
     [[nodiscard]] const std::filesystem::path& partial_path() const;
     [[nodiscard]] std::size_t frames() const { return anim_.frames.size(); }
     /// Writes the whole animation to a temporary beside the target and checks it (commit()'s
@@ -84,7 +87,8 @@ public:
 private:
     void flush();
 
-    AtomicFile partial_;
+    std::filesystem::path target_;
+    std::optional<AtomicFile> partial_;
     FapAnimation anim_;
     std::optional<AtomicFile> final_;
 };
