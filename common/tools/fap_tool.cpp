@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap_tool_commands.hpp"
 
@@ -22,7 +23,9 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        return run();
+        const int status = run();
+        fap::flush_standard_output();  // `fap_tool info x.fap > /dev/full` must not exit 0
+        return status;
     } catch (const fap::UsageError& e) {
         std::cerr << "fap_tool: usage error: " << e.what() << "\n";
         return 2;

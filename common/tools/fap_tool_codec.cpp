@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
@@ -18,6 +17,7 @@
 #include "fap/fap_codec.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/read_file.hpp"
+#include "fap/run_files.hpp"
 #include "fap_tool_commands.hpp"
 
 namespace fap::tool {
@@ -34,12 +34,13 @@ void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes
             path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
-// The output is renamed onto its name when complete: with in == out that would replace the input.
-void require_distinct(const std::string& in, const std::string& out) {
-    std::error_code ec;
-    if (in == out || std::filesystem::equivalent(in, out, ec)) {
-        throw UsageError("the output '" + out + "' is the input; write to another file");
-    }
+// The output is renamed onto its name when complete: one that is the input would replace it.
+// Checked by identity (links, "./"), and the output's folder before any work.
+void check_files(const std::string& in, const std::string& out) {
+    RunFiles files;
+    files.input("input", in);
+    files.output("the output", out);
+    files.check();
 }
 
 CodecConfig make_config(int quant, int intra_period) {
@@ -139,7 +140,7 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         cmd->callback([&run, o] {
             run = [o] {
                 const CodecConfig config = make_config(o->quant, o->intra_period);
-                require_distinct(o->in, o->out);
+                check_files(o->in, o->out);
                 write_bytes(o->out, encode_animation(read_fap_file(o->in), config));
                 return 0;
             };
@@ -152,7 +153,7 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         cmd->add_option("out", o->out, "the .fap file to write")->required();
         cmd->callback([&run, o] {
             run = [o] {
-                require_distinct(o->in, o->out);
+                check_files(o->in, o->out);
                 write_fap_file(o->out, decode_animation(read_bytes(o->in), o->in));
                 return 0;
             };
@@ -169,7 +170,7 @@ void add_codec_commands(CLI::App& app, Runner& run) {
         cmd->add_option("out", o->out, "the .fap file to write")->required();
         cmd->callback([&run, o] {
             run = [o] {
-                require_distinct(o->in, o->out);
+                check_files(o->in, o->out);
                 const FapAnimation anim = recover_fap_file(o->in);
                 write_fap_file(o->out, anim);
                 nlohmann::ordered_json j;

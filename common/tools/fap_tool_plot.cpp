@@ -16,6 +16,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fap_table.hpp"
+#include "fap/run_files.hpp"
 #include "fap_tool_commands.hpp"
 
 namespace fap::tool {
@@ -196,6 +197,12 @@ void add_plot_command(CLI::App& app, Runner& run) {
             if (ext != ".png" && ext != ".PNG") {
                 throw UsageError("--out '" + o->out + "': expected a .png file");
             }
+            RunFiles files;
+            for (std::size_t k = 0; k < o->files.size(); ++k) {
+                files.input("input " + std::to_string(k + 1), o->files[k]);
+            }
+            files.output("--out", o->out);
+            files.check();
             std::vector<int> faps;
             for (const auto& f : o->faps) {
                 faps.push_back(parse_fap_name(f));

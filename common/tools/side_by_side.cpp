@@ -16,6 +16,7 @@
 #include "fap/error.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/media/video_file_writer.hpp"
+#include "fap/run_files.hpp"
 
 namespace {
 
@@ -152,6 +153,19 @@ int run(const Options& o) {
     if (const std::string why = fap::media::video_extension_error(o.out); !why.empty()) {
         throw fap::UsageError("--out '" + o.out + "': " + why);
     }
+    // The output is renamed onto its name at the end: it must be none of the inputs, and its name
+    // must be writable before any frame is composed.
+    fap::RunFiles files;
+    for (std::size_t k = 0; k < o.videos.size(); ++k) {
+        files.input("input video " + std::to_string(k + 1), o.videos[k]);
+    }
+    for (const auto& spec : o.frames_shown) {
+        if (const auto eq = spec.find('='); eq != std::string::npos) {
+            files.input("--frames-shown " + spec.substr(0, eq), spec.substr(eq + 1));
+        }
+    }
+    files.output("--out", o.out, fap::OutputKind::File);
+    files.check();
     fap::media::quiet_library_logs(false);
     std::vector<Panel> panels;
     for (std::size_t k = 0; k < o.videos.size(); ++k) {
@@ -194,8 +208,10 @@ int run(const Options& o) {
         throw fap::InputError("no frame to write: a video has no frames (first: '" + o.videos[0] +
                               "')");
     }
-    writer->commit();
+    files.add(writer);
+    files.commit();
     std::cout << "side_by_side: " << t << " frames -> " << o.out << "\n";
+    fap::flush_standard_output();
     return 0;
 }
 

@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 // The demo's media tools: fap_tool plot, side_by_side, and fap::media::VideoFileWriter under them.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -191,4 +193,103 @@ TEST_F(DemoTools, side_by_side_refuses_a_bad_frame_log_naming_it) {
                                    (dir_ / "a.avi").string() + " " + (dir_ / "a.avi").string() +
                                    " --frames-shown 3=x.csv --out " + (dir_ / "o.avi").string());
     EXPECT_EQ(usage.status, 2) << usage.output;
+}
+
+namespace {
+
+std::string file_bytes(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool is_char_device(const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+}  // namespace
+
+// side_by_side's --out is renamed onto its name at the end: one that is an input (under any
+// name) is a usage error, and the input stays as it was.
+TEST_F(DemoTools, side_by_side_refuses_an_output_that_is_an_input) {
+    write_levels(dir_ / "a.avi", {0, 10});
+    write_levels(dir_ / "b.avi", {20, 30});
+    const std::string before = file_bytes(dir_ / "a.avi");
+    fs::create_symlink("a.avi", dir_ / "l.avi");
+    for (const fs::path& out : {dir_ / "a.avi", dir_ / "." / "a.avi", dir_ / "l.avi"}) {
+        const auto r =
+                run_command(std::string(SIDE_BY_SIDE_PATH) + " " + (dir_ / "a.avi").string() + " " +
+                            (dir_ / "b.avi").string() + " --out " + out.string());
+        EXPECT_EQ(r.status, 2) << r.output;
+        EXPECT_NE(r.output.find("side_by_side: usage error: --out '" + out.string() +
+                                "' is the input video 1"),
+                  std::string::npos)
+                << r.output;
+        EXPECT_EQ(file_bytes(dir_ / "a.avi"), before);
+    }
+}
+
+// An --out named like an existing folder fails before the first frame is composed, saying so.
+TEST_F(DemoTools, side_by_side_refuses_a_folder_as_output_up_front) {
+    write_levels(dir_ / "a.avi", {0, 10});
+    fs::create_directory(dir_ / "X.mp4");
+    const auto r =
+            run_command(std::string(SIDE_BY_SIDE_PATH) + " " + (dir_ / "a.avi").string() + " " +
+                        (dir_ / "a.avi").string() + " --out " + (dir_ / "X.mp4").string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_EQ(r.output, "side_by_side: error: cannot write '" + (dir_ / "X.mp4").string() +
+                                "': it is a directory; expected a file name\n");
+}
+
+// fap_tool's outputs into a character device (through a link to /dev/null, so that a writer
+// renaming over it would replace the link and not the device) or a FIFO are written through.
+TEST_F(DemoTools, fap_tool_writes_through_a_device_or_a_fifo) {
+    fap::FapAnimation anim;
+    anim.frames.resize(4);
+    anim.frames[2].set(3, 200);
+    fap::write_fap_file(dir_ / "a.fap", anim);
+    const std::string tool = std::string(FAP_TOOL_PATH);
+    if (is_char_device("/dev/null")) {
+        fs::create_symlink("/dev/null", dir_ / "null");
+        const auto r = run_command(tool + " encode " + (dir_ / "a.fap").string() + " " +
+                                   (dir_ / "null").string());
+        EXPECT_EQ(r.status, 0) << r.output;
+        EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "null")));
+        EXPECT_TRUE(is_char_device("/dev/null"));
+    }
+    const fs::path fifo = dir_ / "pipe.fap";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    ASSERT_EQ(run_command(tool + " encode " + (dir_ / "a.fap").string() + " " +
+                          (dir_ / "a.fapc").string())
+                      .status,
+              0);
+    const auto r =
+            run_command("/bin/sh -c 'cat " + fifo.string() + " > " + (dir_ / "got.fap").string() +
+                        " & " + tool + " decode " + (dir_ / "a.fapc").string() + " " +
+                        fifo.string() + "; s=$?; wait; exit $s'");
+    EXPECT_EQ(r.status, 0) << r.output;
+    struct stat st {};
+    ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+    EXPECT_EQ(fap::read_fap_file(dir_ / "got.fap").frames.size(), 4U);
+}
+
+// A result printed to a standard output that cannot take it is an error, not an exit 0.
+TEST_F(DemoTools, fap_tool_fails_when_its_standard_output_cannot_be_written) {
+    if (!is_char_device("/dev/full")) {
+        GTEST_SKIP() << "no /dev/full";
+    }
+    fap::FapAnimation anim;
+    anim.frames.resize(2);
+    fap::write_fap_file(dir_ / "a.fap", anim);
+    for (const char* cmd : {" info ", " bitrate "}) {
+        // The group's stderr goes to run_command's pipe, the tool's stdout to /dev/full.
+        const auto r = run_command("{ " + std::string(FAP_TOOL_PATH) + cmd +
+                                   (dir_ / "a.fap").string() + " > /dev/full; }");
+        EXPECT_EQ(r.status, 1) << cmd << r.output;
+        EXPECT_EQ(r.output,
+                  "fap_tool: error: cannot write to standard output: No space left on "
+                  "device\n");
+    }
+    EXPECT_TRUE(is_char_device("/dev/full"));
 }

@@ -24,6 +24,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fap_table.hpp"
+#include "fap/run_files.hpp"
 #include "tool_json.hpp"
 
 namespace {
@@ -187,6 +188,10 @@ int main(int argc, char** argv) {
     }
     std::vector<Requirement> requirements;
     std::vector<Condition> conditions;
+    fap::RunFiles files;
+    files.input("reference", ref_path);
+    files.input("candidate", cand_path);
+    files.output("--json", json_path);
     try {
         for (const std::string& spec : require_specs) {
             requirements.push_back(parse_requirement(spec));
@@ -194,11 +199,14 @@ int main(int argc, char** argv) {
         for (const std::string& spec : where_specs) {
             conditions.push_back(parse_condition(spec));
         }
+        // The --json file is renamed onto its name at the end: it must be neither input.
+        files.check_names();
     } catch (const fap::UsageError& e) {
         std::cerr << "compare_fap: usage error: " << e.what() << '\n';
         return 2;
     }
     try {
+        files.check();
         const fap::FapAnimation ref = fap::read_fap_file(ref_path);
         const fap::FapAnimation cand = fap::read_fap_file(cand_path);
         if (offset < 0 || static_cast<std::size_t>(offset) >= ref.frames.size()) {
@@ -303,6 +311,7 @@ int main(int argc, char** argv) {
                         q.text.c_str(), q.corr ? "corr" : "mae", v, f.n);
             missed += ok ? 0 : 1;
         }
+        fap::flush_standard_output();
         return missed > 0 ? 3 : 0;
     } catch (const std::exception& e) {
         std::cerr << "compare_fap: error: " << e.what() << '\n';
