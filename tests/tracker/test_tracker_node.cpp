@@ -2,6 +2,7 @@
 // tracker_node: option parsing, output adapters, and runs of the built binary and eval tools.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +21,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "dds_domain.hpp"
@@ -308,6 +311,41 @@ TEST(TrackerNodeOptions, errors_name_the_flag_and_value) {
     }
 }
 
+// No output may be another output or an input, the derived "<stem>_neutral.png" of --points-out
+// included; compared by identity, so "./x" and "x" are one file.
+TEST(TrackerNodeOptions, outputs_on_inputs_or_on_each_other_are_usage_errors) {
+    const std::vector<std::string> base{"--input", "a.webm", "--init", "boxes.json"};
+    struct Case {
+        std::vector<std::string> extra;
+        std::string expect;
+    };
+    const std::vector<Case> cases{
+            {{"--track-out", "boxes.json"}, "--track-out 'boxes.json' is the --init"},
+            {{"--stats-json", "boxes.json"}, "--stats-json 'boxes.json' is the --init"},
+            {{"--points-out", "boxes.json"}, "--points-out 'boxes.json' is the --init"},
+            {{"--init-out", "./boxes.json"},
+             "--init-out './boxes.json' is the --init 'boxes.json'"},
+            {{"--fap-out", "sub/../a.webm"}, "--fap-out 'sub/../a.webm' is the --input 'a.webm'"},
+            {{"--points-out", "p.json", "--track-out", "p_neutral.png"},
+             "--track-out 'p_neutral.png' and --points-out's image 'p_neutral.png' are the same "
+             "file"},
+            {{"--points-out", "p.json", "--overlay", "./p_neutral.png"},
+             "--overlay './p_neutral.png'"},
+            {{"--fap-out", "t.fap", "--stats-json", "./t.fap"},
+             "--fap-out 't.fap' and --stats-json './t.fap' are the same file"},
+    };
+    for (const Case& c : cases) {
+        std::vector<std::string> args = base;
+        args.insert(args.end(), c.extra.begin(), c.extra.end());
+        const std::string msg = usage_error(args);
+        EXPECT_NE(msg.find(c.expect), std::string::npos)
+                << "'" << msg << "' lacks '" << c.expect << "'";
+    }
+    // Streams are not files that could be overwritten: two outputs into /dev/null are fine.
+    EXPECT_NO_THROW((void)parse({"--input", "a.webm", "--auto-init", "--fap-out", "/dev/null",
+                                 "--stats-json", "/dev/null"}));
+}
+
 TEST(TrackerNodeOptions, the_wire_is_coded_unless_told) {
     const auto coded = parse({"--input", "a.webm", "--auto-init", "--publish"});
     EXPECT_EQ(coded.wire, tracker::node::Wire::Coded);
@@ -574,6 +612,105 @@ TEST(TrackerNodeBinary, bad_output_name_fails_before_writing_anything) {
         }
         EXPECT_TRUE(partial_files(dir.path()).empty());
     }
+}
+
+namespace {
+
+bool is_char_device(const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+std::string file_text(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+// The user's boxes are an input: an output on them, under any name, is refused before any work
+// and they stay as they were.
+TEST(TrackerNodeBinary, an_output_on_the_init_boxes_leaves_them_as_they_were) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 3);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    const std::string before = file_text(dir / "boxes.json");
+    fs::create_hard_link(dir / "boxes.json", dir / "hard.json");
+    fs::create_symlink("boxes.json", dir / "soft.json");
+    for (const char* flag : {"--track-out", "--stats-json", "--points-out", "--init-out"}) {
+        for (const char* name : {"hard.json", "soft.json", "boxes.json"}) {
+            const auto r = run(TRACKER_NODE_PATH,
+                               {"--input", video.string(), "--init", (dir / "boxes.json").string(),
+                                flag, (dir / name).string()});
+            EXPECT_EQ(r.code, 2) << flag << " " << name << ": " << r.output;
+            EXPECT_NE(r.output.find(std::string(flag) + " '" + (dir / name).string() +
+                                    "' is the --init"),
+                      std::string::npos)
+                    << r.output;
+            EXPECT_EQ(file_text(dir / "boxes.json"), before) << flag << " " << name;
+        }
+    }
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir / "soft.json")));
+    EXPECT_TRUE(partial_files(dir.path()).empty());
+}
+
+// Outputs named like an existing folder fail before the first frame is tracked, saying so: the
+// overlay video and the neutral image --points-out writes beside its JSON (they used to fail at
+// the rename, after the whole run).
+TEST(TrackerNodeBinary, outputs_named_like_a_folder_fail_before_tracking) {
+    TempDir dir;
+    const fs::path video = write_synthetic_video(dir.path(), 3);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    fs::create_directory(dir / "X.mp4");
+    fs::create_directory(dir / "p_neutral.png");
+    for (const auto& [flag, value, named] :
+         {std::tuple{"--overlay", dir / "X.mp4", dir / "X.mp4"},
+          std::tuple{"--points-out", dir / "p.json", dir / "p_neutral.png"}}) {
+        const auto r = run(TRACKER_NODE_PATH,
+                           {"--input", video.string(), "--init", (dir / "boxes.json").string(),
+                            "--track-out", (dir / "t.csv").string(), flag, value.string()});
+        EXPECT_EQ(r.code, 1) << r.output;
+        EXPECT_EQ(r.output, "tracker_node: error: cannot write '" + named.string() +
+                                    "': it is a directory; expected a file name\n");
+        EXPECT_FALSE(fs::exists(dir / "t.csv"));
+        EXPECT_FALSE(fs::exists(dir / "p.json"));
+        EXPECT_TRUE(partial_files(dir.path()).empty());
+    }
+}
+
+// Outputs into a character device (through a link to /dev/null, so that a writer renaming over
+// it would replace the link, not the device) or a FIFO are written through, never replaced.
+TEST(TrackerNodeBinary, outputs_into_a_device_or_a_fifo_are_written_through) {
+    TempDir dir;
+    const int n = 4;
+    const fs::path video = write_synthetic_video(dir.path(), n);
+    tracker::save_init_boxes(dir / "boxes.json", synthetic_boxes(), {240, 200});
+    ASSERT_EQ(::mkfifo((dir / "faps").c_str(), 0600), 0);
+    std::vector<std::string> args{"--input",   video.string(),
+                                  "--init",    (dir / "boxes.json").string(),
+                                  "--fap-out", (dir / "faps").string()};
+    const bool have_null = is_char_device("/dev/null");
+    if (have_null) {
+        fs::create_symlink("/dev/null", dir / "null");
+        args.insert(args.end(), {"--stats-json", (dir / "null").string(), "--track-out",
+                                 (dir / "null").string()});
+    }
+    std::string cmd = "cat " + quote((dir / "faps").string()) + " > " +
+                      quote((dir / "got.fap").string()) + " & " + quote(TRACKER_NODE_PATH);
+    for (const auto& a : args) {
+        cmd += " " + quote(a);
+    }
+    const auto r = run("/bin/sh", {"-c", cmd + "; s=$?; wait; exit $s"});
+    EXPECT_EQ(r.code, 0) << r.output;
+    struct stat st {};
+    ASSERT_EQ(::lstat((dir / "faps").c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+    EXPECT_EQ(fap::read_fap_file(dir / "got.fap").frames.size(), static_cast<std::size_t>(n));
+    if (have_null) {
+        EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir / "null")));
+        EXPECT_TRUE(is_char_device("/dev/null"));
+    }
+    EXPECT_TRUE(partial_files(dir.path()).empty());
 }
 
 TEST(TrackerNodeBinary, usage_errors_exit_2) {
@@ -977,6 +1114,27 @@ TEST(CompareFap, correlation_and_error_of_known_files) {
     EXPECT_NEAR(j["groups"]["2"]["corr"].get<double>(), 1, 1e-9);
     EXPECT_NEAR(j["groups"]["2"]["mae_fapu"].get<double>(), 100, 1e-9);
     EXPECT_EQ(j["groups"]["4"]["n"], 0);
+}
+
+// The --json output may not be either input (it used to replace it and exit 0).
+TEST(CompareFap, a_json_output_on_an_input_is_a_usage_error) {
+    TempDir dir;
+    fap::FapAnimation a;
+    a.frames.resize(3);
+    a.frames[1].set(3, 100);
+    fap::write_fap_file(dir / "j.fap", a);
+    const std::string before = file_text(dir / "j.fap");
+    fs::create_symlink("j.fap", dir / "l.fap");
+    for (const fs::path& json : {dir / "j.fap", dir / "l.fap", dir / "." / "j.fap"}) {
+        const auto r = run(COMPARE_FAP_PATH, {(dir / "j.fap").string(), (dir / "j.fap").string(),
+                                              "--json", json.string()});
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_NE(r.output.find("compare_fap: usage error: --json '" + json.string() +
+                                "' is the reference"),
+                  std::string::npos)
+                << r.output;
+        EXPECT_EQ(file_text(dir / "j.fap"), before);
+    }
 }
 
 TEST(CompareFap, where_keeps_the_frames_whose_reference_meets_it) {

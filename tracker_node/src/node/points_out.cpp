@@ -49,8 +49,9 @@ PointsOutWriter::PointsOutWriter(const std::filesystem::path& points_json,
         throw fap::InputError("cannot write '" + img.string() + "': PNG encoding failed");
     }
     json_.stream() << format_points_json(neutral, neutral_bgr.size(), img.filename().string());
-    json_.finish();
 }
+
+void PointsOutWriter::finish() { json_.finish(); }
 
 void PointsOutWriter::commit() {
     image_.commit();
@@ -59,7 +60,9 @@ void PointsOutWriter::commit() {
 
 void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
                       const cv::Mat& neutral_bgr) {
-    PointsOutWriter(points_json, neutral, neutral_bgr).commit();
+    PointsOutWriter w(points_json, neutral, neutral_bgr);
+    w.finish();
+    w.commit();
 }
 
 }  // namespace tracker::node

@@ -21,12 +21,13 @@ namespace tracker::node {
 [[nodiscard]] std::filesystem::path neutral_image_path(const std::filesystem::path& points_json);
 
 /// The neutral frame image (PNG, next to the JSON) and the JSON referencing it, written to
-/// temporaries by the constructor and put in place by commit(). Throws fap::InputError naming
-/// the file that could not be written.
+/// temporaries by the constructor, checked by finish() and put in place by commit(). Throws
+/// fap::InputError naming the file that could not be written.
 class PointsOutWriter {
 public:
     PointsOutWriter(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
                     const cv::Mat& neutral_bgr);
+    void finish();
     void commit();
 
 private:
@@ -34,7 +35,7 @@ private:
     fap::AtomicFile json_;
 };
 
-/// PointsOutWriter(...).commit().
+/// PointsOutWriter(...), finished and committed.
 void write_points_out(const std::filesystem::path& points_json, const fap::FeaturePointSet& neutral,
                       const cv::Mat& neutral_bgr);
 

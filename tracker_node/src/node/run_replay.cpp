@@ -11,14 +11,18 @@
 #include "fap/fapu.hpp"
 #include "fap/latency.hpp"
 #include "fap/node/stop_signals.hpp"
+#include "fap/run_files.hpp"
 #include "node/fap_publisher.hpp"
 #include "node/run_tracker.hpp"
+#include "node/tracker_options.hpp"
 
 namespace tracker::node {
 
 RunStats run_replay(const TrackerNodeOptions& o, const fap::node::Log& log) {
     using Clock = std::chrono::steady_clock;
     const Clock::time_point t_start = Clock::now();
+    fap::RunFiles files = run_files(o);
+    files.check();
     if (!o.secure_dir.empty()) {
         FapPublisher::check_secure_dir(o.secure_dir);
     }
@@ -84,8 +88,9 @@ RunStats run_replay(const TrackerNodeOptions& o, const fap::node::Log& log) {
     stats.coded = publisher.coded_counts();
     if (stats_file) {
         stats_file->stream() << format_stats_json(stats, o);
-        stats_file->commit();
     }
+    files.add(stats_file);
+    files.commit();
     FAP_NODE_LOG(log, Info,
                  "done: " << stats.frames_published << " frames published, " << stats.frames_dropped
                           << " dropped");

@@ -18,6 +18,7 @@
 #include "fap/media/video_check.hpp"
 #include "fap/media/video_file_writer.hpp"
 #include "fap/node/stop_signals.hpp"
+#include "fap/run_files.hpp"
 #include "node/fap_publisher.hpp"
 #include "node/overlay.hpp"
 #include "node/points_out.hpp"
@@ -133,6 +134,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
         FapPublisher::check_secure_dir(o.secure_dir);
     }
     const Clock::time_point t_start = Clock::now();
+    // Every output name is checked before any work (an unwritable folder, a folder under a
+    // file's name), and every output is put in place by `files` at the end.
+    fap::RunFiles files = run_files(o);
+    files.check();
     fap::media::quiet_library_logs(log.enabled(fap::node::LogLevel::Debug));
     std::unique_ptr<VideoSource> source = open_video_source(o.input);
     FAP_NODE_LOG(log, Info, "input " << source->describe());
@@ -164,10 +169,12 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     std::optional<fap::FapRecorder> recorder;
     if (!o.fap_out.empty()) {
         recorder.emplace(o.fap_out, o.face_id, stats.fps);
-        FAP_NODE_LOG(log, Info,
-                     "recording to '" << recorder->partial_path().string()
-                                      << "' until the end (after a crash, fap_tool recover "
-                                         "turns it into a .fap)");
+        if (recorder->partial_path() != o.fap_out) {  // not a device or a FIFO
+            FAP_NODE_LOG(log, Info,
+                         "recording to '" << recorder->partial_path().string()
+                                          << "' until the end (after a crash, fap_tool recover "
+                                             "turns it into a .fap)");
+        }
     }
     std::unique_ptr<TrackCsvWriter> csv;
     if (!o.track_out.empty()) {
@@ -187,7 +194,6 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     if (!o.init_out.empty()) {
         init_file.emplace(o.init_out);
         init_file->stream() << format_init_boxes(tracker.boxes(), gray.size());
-        init_file->finish();
     }
     const fap::FeaturePointSet neutral = tracker.neutral_points();
     FapSmoother smoother;
@@ -302,42 +308,30 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::node::Log& log) {
     } while (read_next());
 
     // Every output is complete and checked in its temporary before any is renamed, so a
-    // failure of one (a full disk) leaves none of them, nor a temporary, behind.
-    if (csv) {
-        csv->finish();
-    }
-    if (overlay) {
-        overlay->finish();
-    }
-    if (recorder) {
-        recorder->finish();
-    }
-    stats.wall_seconds = seconds_since(t_start);
+    // failure of one (a full disk) leaves none of them, nor a temporary, behind. The stats are
+    // finished last, so that their wall time includes closing the others.
+    files.add(init_file);
+    files.add(points);
+    files.add(csv);
+    files.add(overlay);
+    files.add(recorder);
     if (publisher) {
         stats.coded = publisher->coded_counts();
     }
-    if (stats_file) {
-        stats_file->stream() << format_stats_json(stats, o);
-        stats_file->finish();
-    }
-    if (init_file) {
-        init_file->commit();
-    }
-    if (points) {
-        points->commit();
-    }
-    if (csv) {
-        csv->commit();
-    }
-    if (overlay) {
-        overlay->commit();
-    }
-    if (recorder) {
-        recorder->commit();
-    }
-    if (stats_file) {
-        stats_file->commit();
-    }
+    files.add(
+            [&] {
+                stats.wall_seconds = seconds_since(t_start);
+                if (stats_file) {
+                    stats_file->stream() << format_stats_json(stats, o);
+                    stats_file->finish();
+                }
+            },
+            [&] {
+                if (stats_file) {
+                    stats_file->commit();
+                }
+            });
+    files.commit();
     FAP_NODE_LOG(log, Info,
                  "done: " << stats.frames << " frames, lost " << stats.frames_lost
                           << ", eye closed " << stats.frames_eye_closed << ", held "

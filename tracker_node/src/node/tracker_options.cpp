@@ -14,6 +14,7 @@
 #include "fap/fap_codec.hpp"
 #include "fap/media/video_file_writer.hpp"
 #include "fap/node/node_options.hpp"
+#include "node/points_out.hpp"
 
 namespace tracker::node {
 namespace {
@@ -37,6 +38,26 @@ bool is_fap_input(const std::string& input) {
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return ext == ".fap";
+}
+
+fap::RunFiles run_files(const TrackerNodeOptions& o) {
+    fap::RunFiles files;
+    if (o.input.rfind("camera:", 0) != 0) {
+        files.input("--input", o.input);
+    }
+    files.input("--init", o.init_path);
+    files.input("--dds-config", o.dds_config);
+    files.output("--init-out", o.init_out);
+    files.output("--fap-out", o.fap_out);
+    files.output("--track-out", o.track_out);
+    files.output("--overlay", o.overlay, fap::OutputKind::File);
+    files.output("--stats-json", o.stats_json);
+    files.output("--points-out", o.points_out);
+    if (!o.points_out.empty()) {
+        files.output("--points-out's image", neutral_image_path(o.points_out),
+                     fap::OutputKind::File);
+    }
+    return files;
 }
 
 TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
@@ -237,28 +258,14 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
             usage("--overlay '" + o.overlay.string() + "': " + why);
         }
     }
-    // Two outputs on one name would overwrite each other at the final rename.
-    const std::vector<std::pair<const char*, std::filesystem::path>> outs{
-            {"--init-out", o.init_out},     {"--fap-out", o.fap_out},
-            {"--track-out", o.track_out},   {"--overlay", o.overlay},
-            {"--stats-json", o.stats_json}, {"--points-out", o.points_out}};
     bool any_output = o.publish;
-    for (std::size_t i = 0; i < outs.size(); ++i) {
-        if (outs[i].second.empty()) {
-            continue;
-        }
-        any_output = true;
-        for (std::size_t j = i + 1; j < outs.size(); ++j) {
-            if (outs[j].second == outs[i].second) {
-                usage(std::string(outs[i].first) + " and " + outs[j].first + " both name '" +
-                      outs[i].second.string() + "'");
-            }
-        }
-        if (outs[i].second == std::filesystem::path(o.input)) {
-            usage(std::string(outs[i].first) + " '" + outs[i].second.string() +
-                  "' would overwrite the --input");
-        }
+    for (const auto* p :
+         {&o.init_out, &o.fap_out, &o.track_out, &o.overlay, &o.stats_json, &o.points_out}) {
+        any_output = any_output || !p->empty();
     }
+    // Two outputs on one file would overwrite each other at the final rename; an output on an
+    // input would replace it.
+    run_files(o).check_names();
     if (!any_output) {
         usage("nothing to do: give at least one of --fap-out, --track-out, --overlay, "
               "--stats-json, --points-out, --init-out or --publish");

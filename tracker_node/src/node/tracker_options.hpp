@@ -8,6 +8,7 @@
 #include <string>
 
 #include "fap/node/log.hpp"
+#include "fap/run_files.hpp"
 
 namespace tracker::node {
 
@@ -52,9 +53,14 @@ struct TrackerNodeOptions {
 /// True when `input` names a .fap file (by extension, any case): tracker_node replays it.
 [[nodiscard]] bool is_fap_input(const std::string& input);
 
+/// Every file a run of `o` reads (--input, --init, --dds-config) and writes (each output flag,
+/// and the image --points-out writes beside its JSON), for fap::RunFiles's checks and commit.
+[[nodiscard]] fap::RunFiles run_files(const TrackerNodeOptions& o);
+
 /// Parses and validates the command line. Returns the options (with `help` set for --help).
 /// Throws fap::UsageError naming the flag and the offending value for anything malformed:
-/// unknown flags, non-numbers, out-of-range values, --init with --auto-init, no output at all.
+/// unknown flags, non-numbers, out-of-range values, --init with --auto-init, no output at all,
+/// two outputs that are one file or an output that is an input (run_files(o).check_names()).
 [[nodiscard]] TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv);
 
 }  // namespace tracker::node
