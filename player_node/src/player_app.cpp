@@ -21,6 +21,7 @@
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/media/video_check.hpp"
+#include "fap/run_files.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
 #include "player/clone.hpp"
@@ -228,13 +229,16 @@ void StatsOutput::commit() {
 
 RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
                        const RendererFactory& factory) {
+    // Every output name is checked before any work; `files` puts the outputs in place at the end.
+    fap::RunFiles files = run_files(o);
+    files.check();
     fap::media::quiet_library_logs(log.enabled(fap::node::LogLevel::Debug));
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
     }
     if (o.live) {
-        return detail::run_live(o, log, factory);
+        return detail::run_live(o, log, factory, files);
     }
     // Read every input before creating any output, so a bad input leaves nothing behind.
     const fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
@@ -270,9 +274,9 @@ RenderStats run_player(const PlayerOptions& o, const fap::node::Log& log,
     RenderStats s = detail::summarise(render_ms, frame_ms, detail::ms_since(t_start) / 1000.0);
     s.camera_focal_px = renderer->focal_length_px();
     // Both outputs are complete before either is renamed, so a failure of one leaves neither.
-    stats_out.finish(s);
-    sink->commit();
-    stats_out.commit();
+    files.add(sink);
+    files.add([&] { stats_out.finish(s); }, [&] { stats_out.commit(); });
+    files.commit();
     return s;
 }
 

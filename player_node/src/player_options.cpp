@@ -70,6 +70,23 @@ void check_output_names(const PlayerOptions& o) {
 
 }  // namespace
 
+fap::RunFiles run_files(const PlayerOptions& o) {
+    fap::RunFiles files;
+    files.input("--fap", o.fap_file);
+    files.input("--model", o.model);
+    files.input("--texture", o.texture);
+    files.input("--texture-points", o.texture_points);
+    files.input("--dds-config", o.dds_config);
+    const std::string e = lower_extension(o.out);
+    files.output("--out", o.out,
+                 e == ".mp4" || e == ".avi" ? fap::OutputKind::File : fap::OutputKind::Folder);
+    files.output("--stats-json", o.stats_json);
+    files.output("--record-fap", o.record_fap);
+    files.output("--frame-log", o.frame_log);
+    files.output("--export-model", o.export_model);
+    return files;
+}
+
 PlayerOptions parse_player_options(int argc, const char* const* argv) {
     PlayerOptions o;
     CLI::App app{
@@ -181,15 +198,8 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     if (app.count("--record-fap") > 0 && o.record_fap.empty()) {
         throw fap::UsageError("--record-fap needs a file name, got ''");
     }
-    if (app.count("--frame-log") > 0 &&
-        (o.frame_log.empty() || o.frame_log == o.out || o.frame_log == o.stats_json ||
-         o.frame_log == o.record_fap)) {
-        throw fap::UsageError("--frame-log needs a file name of its own, got '" +
-                              o.frame_log.string() + "'");
-    }
-    if (!o.record_fap.empty() && (o.record_fap == o.out || o.record_fap == o.stats_json)) {
-        throw fap::UsageError("--record-fap '" + o.record_fap.string() +
-                              "' is also the --out or --stats-json");
+    if (app.count("--frame-log") > 0 && o.frame_log.empty()) {
+        throw fap::UsageError("--frame-log needs a file name, got ''");
     }
     if (o.no_render) {
         for (const char* flag : {"--out", "--size", "--msaa", "--full-mesh", "--model", "--texture",
@@ -229,6 +239,8 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
             throw fap::UsageError("--out DIR|FILE.mp4|FILE.avi is required with --fap");
         }
     }
+    // No output may be another output or one of the inputs (it would be replaced at the end).
+    run_files(o).check_names();
     return o;
 }
 

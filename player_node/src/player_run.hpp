@@ -10,6 +10,7 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/node/log.hpp"
+#include "fap/run_files.hpp"
 #include "player/clone.hpp"
 #include "player/deformer.hpp"
 #include "player/face_mesh.hpp"
@@ -57,8 +58,9 @@ private:
     std::optional<fap::AtomicFile> file_;
 };
 
-/// The live mode of run_player (run_live.cpp).
+/// The live mode of run_player (run_live.cpp); its outputs are put in place through `files`
+/// (run_files(o), checked).
 [[nodiscard]] RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
-                                   const RendererFactory& factory);
+                                   const RendererFactory& factory, fap::RunFiles& files);
 
 }  // namespace player::detail

@@ -54,12 +54,7 @@ public:
     FaceRecording(const PlayerOptions& o, const fap::node::Log& log)
         : target_(o.record_fap), face_(o.face_id), fallback_fps_(o.fps.value_or(25.0)), log_(log) {
         // Checked now, so a bad name fails before the run rather than at its end.
-        fap::require_output_folder(target_);
-        std::error_code ec;
-        if (std::filesystem::is_directory(target_, ec)) {
-            throw fap::InputError("--record-fap '" + target_.string() +
-                                  "': it is a directory; expected a file name");
-        }
+        fap::check_output(target_, fap::OutputKind::Stream);
     }
 
     void add(const ArrivedFrame& f, const LiveReceiver& receiver) {
@@ -295,7 +290,7 @@ long long first_face_frame(const std::map<std::string, LiveFace>& faces) {
 }  // namespace
 
 RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
-                     const RendererFactory& factory) {
+                     const RendererFactory& factory, fap::RunFiles& files) {
     // Inputs and outputs first (a bad name fails before any frame), then DDS.
     LiveFaces faces(o, log);
     std::optional<GridPainter> painter;
@@ -449,23 +444,13 @@ RenderStats run_live(const PlayerOptions& o, const fap::node::Log& log,
     s.latency_ms = fap::percentiles_of(latency_ms);
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
     // Every output is complete before any is renamed, so a failure of one leaves none.
+    files.add(sink);
     if (recording) {
-        recording->finish(receiver);
+        files.add([&] { recording->finish(receiver); }, [&] { recording->commit(); });
     }
-    if (frame_log) {
-        frame_log->finish();
-    }
-    stats_out.finish(s);
-    if (sink) {
-        sink->commit();
-    }
-    if (recording) {
-        recording->commit();
-    }
-    if (frame_log) {
-        frame_log->commit();
-    }
-    stats_out.commit();
+    files.add(frame_log);
+    files.add([&] { stats_out.finish(s); }, [&] { stats_out.commit(); });
+    files.commit();
     return s;
 }
 

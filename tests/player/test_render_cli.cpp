@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // player_node's command line: parse_player_options errors, and the built binary end to end.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -165,6 +167,51 @@ TEST(PlayerOptions, outputs_it_would_not_write_as_asked_are_usage_errors) {
     EXPECT_EQ(usage_error({"--fap", "a", "--out", "frames", "--size", "641x481"}), "no error");
     EXPECT_EQ(usage_error({"--fap", "a", "--out", "x.AVI"}), "no error");
     EXPECT_EQ(usage_error({"--export-model", "h.GLTF"}), "no error");
+}
+
+// An output may be neither another output nor an input: each would be replaced at the end.
+TEST(PlayerOptions, an_output_on_an_input_or_on_another_output_is_a_usage_error) {
+    const auto has_all = [](const std::string& msg, std::vector<std::string> parts) {
+        for (const auto& p : parts) {
+            if (msg.find(p) == std::string::npos) {
+                return ::testing::AssertionFailure() << "'" << msg << "' lacks '" << p << "'";
+            }
+        }
+        return ::testing::AssertionSuccess();
+    };
+    EXPECT_EQ(usage_error({"--fap", "j.fap", "--out", "x.mp4", "--stats-json", "j.fap"}),
+              "--stats-json 'j.fap' is the --fap: an output must not overwrite an input");
+    EXPECT_TRUE(has_all(usage_error({"--fap", "j.fap", "--out", "x.mp4", "--stats-json", "x.mp4"}),
+                        {"--out 'x.mp4'", "--stats-json 'x.mp4'", "same file"}));
+    EXPECT_TRUE(
+            has_all(usage_error({"--fap", "j.fap", "--out", "x.mp4", "--stats-json", "./j.fap"}),
+                    {"--stats-json './j.fap'", "the --fap 'j.fap'"}));
+    const std::vector<const char*> clone{
+            "--fap",      "j.fap", "--out", "d", "--texture", "photo.png", "--texture-points",
+            "points.json"};
+    for (const auto& [value, flag] :
+         {std::pair{"photo.png", "--texture"}, std::pair{"points.json", "--texture-points"}}) {
+        auto args = clone;
+        args.insert(args.end(), {"--stats-json", value});
+        EXPECT_TRUE(has_all(usage_error(args), {"--stats-json", value, flag}));
+    }
+    EXPECT_TRUE(has_all(usage_error({"--fap", "j.fap", "--out", "d", "--model", "h.glb",
+                                     "--stats-json", "h.glb"}),
+                        {"--stats-json 'h.glb' is the --model"}));
+    EXPECT_TRUE(
+            has_all(usage_error({"--live", "--out", "d", "--texture", "photo.png",
+                                 "--texture-points", "points.json", "--record-fap", "photo.png"}),
+                    {"--record-fap 'photo.png' is the --texture"}));
+    EXPECT_TRUE(
+            has_all(usage_error({"--live", "--out", "d", "--texture", "photo.png",
+                                 "--texture-points", "points.json", "--frame-log", "points.json"}),
+                    {"--frame-log 'points.json' is the --texture-points"}));
+    EXPECT_TRUE(has_all(usage_error({"--live", "--out", "d", "--stats-json", "d/s.json"}),
+                        {"--stats-json 'd/s.json'", "inside the --out folder 'd'"}));
+    // Streams are no collision: both to /dev/null is fine.
+    EXPECT_EQ(usage_error({"--live", "--no-render", "--stats-json", "/dev/null", "--frame-log",
+                           "/dev/null"}),
+              "no error");
 }
 
 struct RunResult {
@@ -400,6 +447,111 @@ TEST_F(PlayerNode, an_unwritable_stats_file_leaves_no_video) {
         EXPECT_TRUE(e.path().filename() == "three.fap" || e.path().filename() == "taken")
                 << "left " << e.path();
     }
+}
+
+std::string read_text(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool is_char_device(const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+// The same file under another name (a hard link, a symbolic link, "./") is still the input.
+TEST_F(PlayerNode, an_output_that_is_an_input_under_another_name_is_refused) {
+    const fs::path fap = three_frames();
+    const std::string before = read_text(fap);
+    fs::create_hard_link(fap, dir_ / "hard.fap");
+    fs::create_symlink("three.fap", dir_ / "soft.fap");
+    for (const fs::path& stats :
+         {dir_ / "hard.fap", dir_ / "soft.fap", dir_ / "." / "three.fap", fap}) {
+        const auto r = run("--fap " + fap.string() + " --out " + (dir_ / "a.avi").string() +
+                           " --size 64x48 --msaa 0 --stats-json " + stats.string());
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_NE(r.output.find("player_node: error: --stats-json '" + stats.string() +
+                                "' is the --fap"),
+                  std::string::npos)
+                << r.output;
+        EXPECT_EQ(read_text(fap), before);
+        EXPECT_FALSE(fs::exists(dir_ / "a.avi"));
+    }
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "soft.fap")));
+}
+
+// --stats-json into a character device (here through a link to /dev/null, so that a writer that
+// renamed over it would replace the link, not the device) or a FIFO is written through.
+TEST_F(PlayerNode, stats_into_a_device_or_a_fifo_are_written_through) {
+    const fs::path fap = three_frames();
+    if (is_char_device("/dev/null")) {
+        fs::create_symlink("/dev/null", dir_ / "null");
+        const auto r = run("--fap " + fap.string() + " --out " + (dir_ / "f").string() +
+                           " --size 32x32 --msaa 0 --stats-json " + (dir_ / "null").string());
+        EXPECT_EQ(r.code, 0) << r.output;
+        EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "null")));
+        EXPECT_TRUE(is_char_device("/dev/null"));
+    }
+    const fs::path fifo = dir_ / "stats.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const std::string cmd = "cat " + fifo.string() + " > " + (dir_ / "got.json").string() + " & " +
+                            FAP_PLAYER_NODE + " --fap " + fap.string() + " --out " +
+                            (dir_ / "g").string() + " --size 32x32 --msaa 0 --stats-json " +
+                            fifo.string() + "; s=$?; wait; exit $s";
+    FILE* p = popen(("/bin/sh -c '" + cmd + "' 2>&1").c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string output;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p) != nullptr) {
+        output += buf;
+    }
+    const int status = pclose(p);
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << output;
+    struct stat st {};
+    ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+    std::ifstream in(dir_ / "got.json");
+    EXPECT_EQ(nlohmann::json::parse(in).at("frames").get<int>(), 3);
+}
+
+// A video named like an existing folder, or in a folder it cannot write, fails before the first
+// frame is drawn, saying so (it used to fail at the rename after the whole run, or as "no encoder
+// could be opened"). As root every folder is writable, so that run gives root up (setpriv).
+TEST_F(PlayerNode, a_video_output_it_cannot_write_fails_before_rendering) {
+    const fs::path fap = three_frames();
+    fs::create_directory(dir_ / "X.mp4");
+    for (const char* flag : {"--out", "--stats-json"}) {
+        const std::string args = std::string(flag) == "--out"
+                                         ? " --out " + (dir_ / "X.mp4").string()
+                                         : " --out " + (dir_ / "f").string() + " --stats-json " +
+                                                   (dir_ / "X.mp4").string();
+        const auto r = run("--fap " + fap.string() + " --size 64x48 --msaa 0" + args);
+        EXPECT_EQ(r.code, 1) << r.output;
+        EXPECT_EQ(r.output, "player_node: error: cannot write '" + (dir_ / "X.mp4").string() +
+                                    "': it is a directory; expected a file name\n");
+        EXPECT_FALSE(fs::exists(dir_ / "f"));
+    }
+    fs::create_directory(dir_ / "ro", dir_);
+    fs::permissions(dir_ / "ro", fs::perms::owner_read | fs::perms::owner_exec |
+                                         fs::perms::group_read | fs::perms::group_exec |
+                                         fs::perms::others_read | fs::perms::others_exec);
+    const std::string as =
+            ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+    const std::string cmd = as + FAP_PLAYER_NODE + " --fap " + fap.string() + " --out " +
+                            (dir_ / "ro" / "a.mp4").string() + " --size 64x48 --msaa 0 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string output;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p) != nullptr) {
+        output += buf;
+    }
+    const int status = pclose(p);
+    fs::permissions(dir_ / "ro", fs::perms::owner_all);
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << output;
+    EXPECT_EQ(output, "player_node: error: cannot write '" + (dir_ / "ro" / "a.mp4").string() +
+                              "': folder '" + (dir_ / "ro").string() +
+                              "' is not writable (Permission denied)\n");
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "fap/latency.hpp"
 #include "fap/node/log.hpp"
+#include "fap/run_files.hpp"
 #include "player/renderer.hpp"
 
 namespace player {
@@ -45,6 +46,11 @@ struct PlayerOptions {
     std::filesystem::path frame_log;   ///< --frame-log: CSV, a row per video frame (or decoded one)
     std::string help;                  ///< non-empty when --help was given: print it, exit 0
 };
+
+/// Every file a run of `o` reads (--fap, --model, --texture, --texture-points, --dds-config) and
+/// writes (--out, --stats-json, --record-fap, --frame-log, --export-model), for fap::RunFiles's
+/// checks and commit.
+[[nodiscard]] fap::RunFiles run_files(const PlayerOptions& o);
 
 /// Parses argv. Throws fap::UsageError naming the flag, the value and what was expected
 /// (e.g. "--size must be WxH with 16..4096, got 'abc'"). Never prints, never exits.
