@@ -4,6 +4,7 @@
 # formats and output rules every program shares.
 add_library(fap_core STATIC
   src/error.cpp
+  src/run_files.cpp
   src/printable.cpp
   src/stderr_capture.cpp
   src/atomic_output.cpp

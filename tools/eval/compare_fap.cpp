@@ -25,6 +25,7 @@
 #include "fap/fap_file.hpp"
 #include "fap/fap_table.hpp"
 #include "fap/program/run_main.hpp"
+#include "fap/run_files.hpp"
 #include "tool_json.hpp"
 
 namespace {
@@ -188,6 +189,13 @@ int compare(int argc, char** argv) {
     for (const std::string& spec : where_specs) {
         conditions.push_back(parse_condition(spec));
     }
+    // The --json file is renamed onto its name at the end: it must be neither input.
+    fap::RunFiles files;
+    files.input("reference", ref_path);
+    files.input("candidate", cand_path);
+    files.output("--json", json_path);
+    files.check_names();
+    files.check();
     const fap::FapAnimation ref = fap::read_fap_file(ref_path);
     const fap::FapAnimation cand = fap::read_fap_file(cand_path);
     if (offset < 0 || static_cast<std::size_t>(offset) >= ref.frames.size()) {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/printable.hpp"
 #include "fap/program/stop_signals.hpp"
@@ -41,7 +42,9 @@ int run_main(std::string_view program, int argc, char** argv, const MainBody& bo
 int run_main(std::string_view program, int argc, char** argv, const MainBody& body,
              std::ostream& out, std::ostream& err) {
     try {
-        return body(argc, argv);
+        const int status = body(argc, argv);
+        flush_standard_output();  // `fap_tool info x.fap > /dev/full` must not exit 0
+        return status;
     } catch (const HelpRequested& help) {
         out << help.text() << std::flush;
         return kExitOk;

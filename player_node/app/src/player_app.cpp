@@ -25,6 +25,7 @@
 #include "fap/media/video_check.hpp"
 #include "fap/program/stop_signals.hpp"
 #include "fap/stderr_capture.hpp"
+#include "fap/run_files.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
 #include "player/clone.hpp"
@@ -255,13 +256,16 @@ void StatsOutput::commit() {
 
 RenderStats run_player(const PlayerOptions& o, const fap::program::Log& log,
                        const RendererFactory& factory) {
+    // Every output name is checked before any work; `files` puts the outputs in place at the end.
+    fap::RunFiles files = run_files(o);
+    files.check();
     fap::media::quiet_library_logs(log.enabled(fap::program::LogLevel::Debug));
     if (!o.export_model.empty()) {
         write_gltf(make_default_head(), o.export_model);
         return {};
     }
     if (o.live) {
-        return detail::run_live(o, log, factory);
+        return detail::run_live(o, log, factory, files);
     }
     // A render stopped half way is no video: a stop request ends the loop with fap::program::Stopped,
     // and unwinding removes the partial outputs.
@@ -319,9 +323,9 @@ RenderStats run_player(const PlayerOptions& o, const fap::program::Log& log,
     s.camera_focal_px = renderer->focal_length_px();
     s.samples_clamped = clamped;
     // Both outputs are complete before either is renamed, so a failure of one leaves neither.
-    stats_out.finish(s);
-    sink->commit();
-    stats_out.commit();
+    files.add(sink);
+    files.add([&] { stats_out.finish(s); }, [&] { stats_out.commit(); });
+    files.commit();
     return s;
 }
 

@@ -54,12 +54,7 @@ public:
     FaceRecording(const PlayerOptions& o, const fap::program::Log& log)
         : target_(o.record_fap), face_(o.face_id), fallback_fps_(o.fps.value_or(25.0)), log_(log) {
         // Checked now, so a bad name fails before the run rather than at its end.
-        fap::require_output_folder(target_);
-        std::error_code ec;
-        if (std::filesystem::is_directory(target_, ec)) {
-            throw fap::InputError("--record-fap '" + target_.string() +
-                                  "': it is a directory; expected a file name");
-        }
+        fap::check_output(target_, fap::OutputKind::Stream);
     }
 
     void add(const ArrivedFrame& f, const LiveReceiver& receiver) {
@@ -308,7 +303,7 @@ long long first_face_frame(const std::map<std::string, LiveFace>& faces) {
 }  // namespace
 
 RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
-                     const RendererFactory& factory) {
+                     const RendererFactory& factory, fap::RunFiles& files) {
     // From the start: a signal while the renderer and DDS start up is a stop request too (the run
     // ends where the loop begins), not a kill that leaves the partial outputs behind.
     const fap::program::StopOnSignals stop_on_signals;
@@ -478,23 +473,13 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
                              << "? (exit status " << kExitNothingArrived << ")");
     }
     // Every output is complete before any is renamed, so a failure of one leaves none.
+    files.add(sink);
     if (recording) {
-        recording->finish(receiver);
+        files.add([&] { recording->finish(receiver); }, [&] { recording->commit(); });
     }
-    if (frame_log) {
-        frame_log->finish();
-    }
-    stats_out.finish(s);
-    if (sink) {
-        sink->commit();
-    }
-    if (recording) {
-        recording->commit();
-    }
-    if (frame_log) {
-        frame_log->commit();
-    }
-    stats_out.commit();
+    files.add(frame_log);
+    files.add([&] { stats_out.finish(s); }, [&] { stats_out.commit(); });
+    files.commit();
     return s;
 }
 

@@ -11,14 +11,18 @@
 #include "fap/fapu.hpp"
 #include "fap/latency.hpp"
 #include "fap/program/stop_signals.hpp"
+#include "fap/run_files.hpp"
 #include "fap_publisher.hpp"
 #include "tracker_app/run_tracker.hpp"
+#include "tracker_app/tracker_options.hpp"
 
 namespace tracker::app {
 
 RunStats run_replay(const TrackerNodeOptions& o, const fap::program::Log& log) {
     using Clock = std::chrono::steady_clock;
     const Clock::time_point t_start = Clock::now();
+    fap::RunFiles files = run_files(o);
+    files.check();
     if (!o.secure_dir.empty()) {
         FapPublisher::check_secure_dir(o.secure_dir);
     }
@@ -84,8 +88,9 @@ RunStats run_replay(const TrackerNodeOptions& o, const fap::program::Log& log) {
     stats.coded = publisher.coded_counts();
     if (stats_file) {
         stats_file->stream() << format_stats_json(stats, o);
-        stats_file->commit();
     }
+    files.add(stats_file);
+    files.commit();
     FAP_LOG(log, Info,
                  "done: " << stats.frames_published << " frames published, " << stats.frames_dropped
                           << " dropped");
