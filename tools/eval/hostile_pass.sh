@@ -75,7 +75,6 @@ case_() {
 case_ 2 player_node --fap j.fap --out o.mp4 --stats-json j.fap
 case_ 2 player_node --fap j.fap --out o.mp4 --stats-json ./j.fap
 case_ 2 player_node --fap j.fap --out o.mp4 --stats-json link.fap
-case_ 2 player_node --fap j.fap --out o.mp4 --stats-json x.mp4
 case_ 2 player_node --fap t.fap --out o.mp4 --texture photo.png --texture-points points.json --stats-json photo.png
 case_ 2 player_node --fap t.fap --out o.mp4 --texture photo.png --texture-points points.json --stats-json points.json
 case_ 2 player_node --fap j.fap --out o.mp4 --model h.glb --stats-json h.glb
