@@ -9,13 +9,19 @@ fap_add_gtest(test_tracker_core LABEL unit
 target_include_directories(test_tracker_core PRIVATE ${PROJECT_SOURCE_DIR}/tracker_node/core/src
                                                      ${PROJECT_SOURCE_DIR}/tools/eval)
 
-# tracker_node's options and adapters (white box: it sees app/src), the built binary, and the
-# evaluation tools it is scored with.
+# tracker_app: the options, the CSV and points outputs and the video source (white box: it sees
+# app/src).
+fap_add_gtest(test_tracker_app LABEL unit SOURCES app/test_tracker_app.cpp
+  LIBS tracker::app tracker::core fap::core fap::transport opencv_imgcodecs opencv_imgproc
+       opencv_videoio nlohmann_json::nlohmann_json)
+target_include_directories(test_tracker_app PRIVATE ${PROJECT_SOURCE_DIR}/tracker_node/app/src
+                                                    ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The built tracker_node run as a user runs it.
 fap_add_gtest(test_tracker_node LABEL integration SOURCES test_tracker_node.cpp
   LIBS tracker::app tracker::core fap::core fap::transport opencv_imgcodecs opencv_imgproc
        opencv_videoio nlohmann_json::nlohmann_json
   DEFINES TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>" FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>"
           EVAL_TRACKING_PATH="$<TARGET_FILE:eval_tracking>"
-          COMPARE_FAP_PATH="$<TARGET_FILE:compare_fap>"
-  DEPENDS tracker_node fap_tool eval_tracking compare_fap)
+  DEPENDS tracker_node fap_tool eval_tracking)
 target_include_directories(test_tracker_node PRIVATE ${PROJECT_SOURCE_DIR}/tracker_node/app/src)

@@ -2,6 +2,23 @@
 # The harnesses' own tests (unit, integration) and their runs on the shared data (slow).
 set(render_env "BUILD_DIR=${CMAKE_BINARY_DIR};MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1")
 
+# eval_tracking and compare_fap run as built (they share the tracker_node tests' fixture).
+fap_add_gtest(test_eval_tools LABEL integration SOURCES test_eval_tools.cpp
+  LIBS tracker::app tracker::core fap::core fap::transport opencv_imgcodecs opencv_imgproc
+       opencv_videoio nlohmann_json::nlohmann_json
+  DEFINES TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>"
+          EVAL_TRACKING_PATH="$<TARGET_FILE:eval_tracking>"
+          COMPARE_FAP_PATH="$<TARGET_FILE:compare_fap>"
+  DEPENDS tracker_node eval_tracking compare_fap)
+target_include_directories(test_eval_tools PRIVATE ${PROJECT_SOURCE_DIR}/tests/tracker_node
+                                                   ${PROJECT_SOURCE_DIR}/tracker_node/app/src)
+
+# The hostile pass over the five programs (tools/eval/hostile_pass.sh; ~20 s; needs the shared data).
+add_test(NAME hostile_pass.every_case
+         COMMAND ${eval_dir}/hostile_pass.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile_pass)
+set_tests_properties(hostile_pass.every_case PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                     TIMEOUT 300 ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true;LP_NUM_THREADS=1")
+
 # The closed loop of head pose: a known head-pose animation rendered on the clone, tracked back,
 # FAPs 48/49/50/23/24 and 3 (head level or raised) checked against thresholds (~15 s).
 add_test(NAME closed_loop.head_pose
