@@ -16,9 +16,9 @@ int main(int argc, char** argv) {
                 player::run_player(options, log, player::make_offscreen_renderer);
         if (stats.frames > 0) {
             FAP_LOG(log, Info,
-                         stats.frames << " frames -> " << options.out.string() << " (render "
-                                      << stats.render_ms_median << " ms/frame median, " << stats.fps
-                                      << " frames/s overall)");
+                    stats.frames << " frames -> " << options.out.string() << " (render "
+                                 << stats.render_ms_median << " ms/frame median, " << stats.fps
+                                 << " frames/s overall)");
         }
         return stats.nothing_arrived ? player::kExitNothingArrived : 0;
     });

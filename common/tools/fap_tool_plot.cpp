@@ -220,7 +220,7 @@ void add_plot_command(CLI::App& app, Runner& run) {
             std::vector<unsigned char> png;
             cv::imencode(".png", draw_plot(anims, labels, faps, size), png);
             fap::program::throw_if_stop_requested("before '" + o->out +
-                                               "' was written: nothing written");
+                                                  "' was written: nothing written");
             write_file_atomically(
                     o->out,
                     std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));

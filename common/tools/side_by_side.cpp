@@ -194,7 +194,7 @@ int run(const Options& o) {
     for (; o.max_frames == 0 || t < o.max_frames; ++t) {
         // A video cut short is not the one asked for: unwinding removes the writer's partial.
         fap::program::throw_if_stop_requested("after " + std::to_string(t) +
-                                           " frames: nothing written");
+                                              " frames: nothing written");
         std::vector<cv::Mat> frames;
         for (auto& p : panels) {
             frames.push_back(p.frame_for(t));

@@ -258,9 +258,7 @@ RunResult run(const std::string& args) {
 
 class PlayerNode : public fap::testing::TempFolderTest {
 protected:
-    void SetUp() override {
-        setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
-    }
+    void SetUp() override { setenv("MESA_SHADER_CACHE_DISABLE", "true", 1); }
     fs::path write(const std::string& name, const std::string& text) {
         const fs::path p = dir_ / name;
         std::ofstream(p) << text;

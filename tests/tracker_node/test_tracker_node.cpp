@@ -33,21 +33,18 @@
 #include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
 #include "points_out.hpp"
-#include "track_csv.hpp"
-#include "tracker_app/tracker_options.hpp"
-#include "video_source.hpp"
-#include "tracker/init_boxes.hpp"
 #include "temp_folder.hpp"
-
+#include "track_csv.hpp"
+#include "tracker/init_boxes.hpp"
+#include "tracker_app/tracker_options.hpp"
 #include "tracker_node_fixture.hpp"
+#include "video_source.hpp"
 
 namespace fs = std::filesystem;
 using tracker::app::parse_tracker_options;
 using tracker::app::TrackerNodeOptions;
 
 using namespace tracker_node_test;
-
-
 
 TEST(TrackerNodeBinary, synthetic_video_gives_fap_csv_overlay_and_stats) {
     TempDir dir;
@@ -745,4 +742,3 @@ TEST(TrackerNodeReal, a_truncated_video_is_tracked_to_its_cut_with_a_warning) {
         }
     }
 }
-

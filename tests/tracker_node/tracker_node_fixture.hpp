@@ -35,18 +35,15 @@
 #include "fap/loss_recovery.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
-#include "tracker_app/tracker_options.hpp"
-#include "tracker/init_boxes.hpp"
 #include "temp_folder.hpp"
-
+#include "tracker/init_boxes.hpp"
+#include "tracker_app/tracker_options.hpp"
 
 namespace fs = std::filesystem;
 using tracker::app::parse_tracker_options;
 using tracker::app::TrackerNodeOptions;
 
-
 namespace tracker_node_test {
-
 
 inline TrackerNodeOptions parse(std::vector<std::string> args) {
     args.insert(args.begin(), "tracker_node");
@@ -188,7 +185,6 @@ inline const char* const kCsvHeader =
         "fp4_4_x,fp4_4_y,fp4_5_x,fp4_5_y,fp4_6_x,fp4_6_y,fp8_1_x,fp8_1_y,fp8_2_x,fp8_2_y,"
         "fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y,fp9_15_x,fp9_15_y,"
         "yaw,pitch,roll,pose,pose_hidden,pose_rms_px";
-
 
 inline std::string file_text(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);

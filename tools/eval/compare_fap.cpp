@@ -305,4 +305,6 @@ int compare(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return fap::program::run_main("compare_fap", argc, argv, compare); }
+int main(int argc, char** argv) {
+    return fap::program::run_main("compare_fap", argc, argv, compare);
+}

@@ -670,5 +670,5 @@ int evaluate(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     return fap::program::run_main(std::filesystem::path(argv[0]).filename().string(), argc, argv,
-                               evaluate);
+                                  evaluate);
 }

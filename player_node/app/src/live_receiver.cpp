@@ -87,16 +87,15 @@ struct LiveReceiver::Impl {
             const auto& after = rx.counts();
             if (after.lost > before.lost) {
                 FAP_LOG(log, Debug,
-                             "face '" << sample.face_id << "': " << after.lost - before.lost
-                                      << " packet(s) lost; holding the pose until an intra packet");
+                        "face '" << sample.face_id << "': " << after.lost - before.lost
+                                 << " packet(s) lost; holding the pose until an intra packet");
             }
             if (after.corrupt > before.corrupt) {
                 ++corrupt;
                 if (after.corrupt == 1) {
                     FAP_LOG(log, Warn,
-                                 "face '" << sample.face_id << "': a corrupt packet ("
-                                          << rx.last_error()
-                                          << "); holding the pose until an intra packet");
+                            "face '" << sample.face_id << "': a corrupt packet (" << rx.last_error()
+                                     << "); holding the pose until an intra packet");
                 }
             }
             c.received = after.received;

@@ -24,8 +24,8 @@
 #include "fap/fap_frame.hpp"
 #include "fap/media/video_check.hpp"
 #include "fap/program/stop_signals.hpp"
-#include "fap/stderr_capture.hpp"
 #include "fap/run_files.hpp"
+#include "fap/stderr_capture.hpp"
 #include "fap/texture_points.hpp"
 #include "frame_sink.hpp"
 #include "player/clone.hpp"
@@ -267,8 +267,8 @@ RenderStats run_player(const PlayerOptions& o, const fap::program::Log& log,
     if (o.live) {
         return detail::run_live(o, log, factory, files);
     }
-    // A render stopped half way is no video: a stop request ends the loop with fap::program::Stopped,
-    // and unwinding removes the partial outputs.
+    // A render stopped half way is no video: a stop request ends the loop with
+    // fap::program::Stopped, and unwinding removes the partial outputs.
     const fap::program::StopOnSignals stop_on_signals;
     // Read every input before creating any output, so a bad input leaves nothing behind.
     fap::FapAnimation anim = fap::read_fap_file(o.fap_file);
@@ -281,9 +281,9 @@ RenderStats run_player(const PlayerOptions& o, const fap::program::Log& log,
     for (std::size_t i = 0; i < anim.frames.size(); ++i) {
         if (fap::clamp_to_table(anim.frames[i]) > 0 && clamped++ == 0) {
             FAP_LOG(log, Warn,
-                         "'" << o.fap_file.string() << "': frame " << i
-                             << " (and maybe more) holds values beyond the FAP table's range; "
-                                "clamping them (counted in frames_clamped)");
+                    "'" << o.fap_file.string() << "': frame " << i
+                        << " (and maybe more) holds values beyond the FAP table's range; "
+                           "clamping them (counted in frames_clamped)");
         }
     }
     const detail::Scene scene(o);
@@ -306,9 +306,9 @@ RenderStats run_player(const PlayerOptions& o, const fap::program::Log& log,
         if (fap::program::stop_requested()) {
             progress.finish();
             throw fap::program::Stopped(fap::program::stop_signal(),
-                                     "after " + std::to_string(done) + " of " +
-                                             std::to_string(anim.frames.size()) +
-                                             " frames: nothing written");
+                                        "after " + std::to_string(done) + " of " +
+                                                std::to_string(anim.frames.size()) +
+                                                " frames: nothing written");
         }
         const auto t0 = detail::Clock::now();
         scene.deformer.apply(frame, positions, normals);

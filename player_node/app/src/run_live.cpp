@@ -60,16 +60,15 @@ public:
     void add(const ArrivedFrame& f, const LiveReceiver& receiver) {
         if (face_.empty()) {
             face_ = f.face_id;
-            FAP_LOG(log_, Info,
-                         "recording face '" << face_ << "' to '" << target_.string() << "'");
+            FAP_LOG(log_, Info, "recording face '" << face_ << "' to '" << target_.string() << "'");
         }
         if (f.face_id != face_) {
             if (!warned_other_) {
                 warned_other_ = true;
                 FAP_LOG(log_, Warn,
-                             "--record-fap records one face ('"
-                                     << face_ << "'); face '" << f.face_id
-                                     << "' is not recorded (give --face-id to choose)");
+                        "--record-fap records one face ('"
+                                << face_ << "'); face '" << f.face_id
+                                << "' is not recorded (give --face-id to choose)");
             }
             return;
         }
@@ -90,8 +89,8 @@ public:
     void finish(const LiveReceiver& receiver) {
         if (!recorder_ && waiting_.empty()) {
             FAP_LOG(log_, Warn,
-                         "--record-fap '" << target_.string()
-                                          << "': no frame to record, no file written");
+                    "--record-fap '" << target_.string()
+                                     << "': no frame to record, no file written");
             return;
         }
         open_when_described(receiver, true);
@@ -116,8 +115,8 @@ private:
         }
         if (!fps && !waiting_.empty()) {
             FAP_LOG(log_, Warn,
-                         "no description of face '" << face_ << "' arrived: recording at "
-                                                    << fallback_fps_ << " frames/s");
+                    "no description of face '" << face_ << "' arrived: recording at "
+                                               << fallback_fps_ << " frames/s");
         }
         recorder_.emplace(target_, face_.empty() ? "fapcast" : face_, fps.value_or(fallback_fps_));
         for (const auto& frame : waiting_) {
@@ -150,9 +149,9 @@ public:
         // Values beyond the FAP table would tear the mesh: clamp them, and count it.
         if (fap::clamp_to_table(f.frame) > 0 && clamped_++ == 0) {
             FAP_LOG(log_, Warn,
-                         "face '" << f.face_id
-                                  << "' sent values beyond the FAP table's range; clamping them "
-                                     "(counted in samples_clamped)");
+                    "face '" << f.face_id
+                             << "' sent values beyond the FAP table's range; clamping them "
+                                "(counted in samples_clamped)");
         }
         LiveFace& face = faces_[f.face_id];
         if (face.gone || (face.frame.count() == 0 && f.frame.count() > 0)) {
@@ -175,10 +174,10 @@ public:
                     changed = true;
                 }
                 FAP_LOG(log_, Info,
-                             "face '" << id << "' went away ("
-                                      << (options_.neutral_when_gone ? "neutral"
-                                                                     : "holding its last pose")
-                                      << ")");
+                        "face '" << id << "' went away ("
+                                 << (options_.neutral_when_gone ? "neutral"
+                                                                : "holding its last pose")
+                                 << ")");
             }
         }
         return changed;
@@ -327,8 +326,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         frame_log.emplace(o.frame_log);
     }
     LiveReceiver receiver(o, log);
-    FAP_LOG(
-            log, Info,
+    FAP_LOG(log, Info,
             "live on " << receiver.describe() << ", "
                        << (o.no_render ? std::string("decode only (--no-render)")
                                        : std::to_string(fps) + " frames/s -> " + o.out.string()));
@@ -382,9 +380,9 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         dirty = faces.leave(receiver.faces_gone()) || dirty;
         for (const auto& id : receiver.faces_with_several_writers()) {
             FAP_LOG(log, Warn,
-                         "face '" << id
-                                  << "' has two or more publishers at once: their frames are "
-                                     "merged into one face (each tracker needs its own --face-id)");
+                    "face '" << id
+                             << "' has two or more publishers at once: their frames are "
+                                "merged into one face (each tracker needs its own --face-id)");
             ++several_writers;
         }
         if (o.no_render) {
@@ -441,8 +439,8 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
     if (receiver.secure()) {
         const auto rejected = fap::transport::security_rejections();
         FAP_LOG(log, Info,
-                     "DDS Security refused " << rejected.participants << " remote participant(s) ("
-                                             << rejected.events << " log lines)");
+                "DDS Security refused " << rejected.participants << " remote participant(s) ("
+                                        << rejected.events << " log lines)");
     }
     RenderStats s = summarise(render_ms, frame_ms, ms_since(t_start) / 1000.0);
     s.frames = written;
@@ -461,16 +459,16 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
     s.nothing_arrived = s.frames_decoded == 0;
     if (s.nothing_arrived) {
         FAP_LOG(log, Warn,
-                     "nothing arrived: no frame of "
-                             << (o.face_id.empty() ? std::string("any face")
-                                                   : "face '" + o.face_id + "'")
-                             << " in " << s.wall_s << " s on DDS domain " << o.domain << " ("
-                             << s.samples_received << " samples"
-                             << (s.samples_malformed > 0 ? ", every one malformed" : "")
-                             << "); is a tracker_node --publish running with the same --domain"
-                             << (o.face_id.empty() ? "" : " and --face-id")
-                             << (o.secure_dir.empty() ? "" : " and a permitted --secure identity")
-                             << "? (exit status " << kExitNothingArrived << ")");
+                "nothing arrived: no frame of "
+                        << (o.face_id.empty() ? std::string("any face")
+                                              : "face '" + o.face_id + "'")
+                        << " in " << s.wall_s << " s on DDS domain " << o.domain << " ("
+                        << s.samples_received << " samples"
+                        << (s.samples_malformed > 0 ? ", every one malformed" : "")
+                        << "); is a tracker_node --publish running with the same --domain"
+                        << (o.face_id.empty() ? "" : " and --face-id")
+                        << (o.secure_dir.empty() ? "" : " and a permitted --secure identity")
+                        << "? (exit status " << kExitNothingArrived << ")");
     }
     // Every output is complete before any is renamed, so a failure of one leaves none.
     files.add(sink);

@@ -11,9 +11,9 @@
 #include "deform_lids.hpp"
 #include "deform_morphs.hpp"
 #include "deform_regions.hpp"
-#include "neutral_face.hpp"
 #include "deform_tongue.hpp"
 #include "fap/error.hpp"
+#include "neutral_face.hpp"
 #include "player/expression_tables.hpp"
 
 namespace player {

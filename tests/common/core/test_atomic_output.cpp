@@ -20,8 +20,8 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
-#include "temp_folder.hpp"
 #include "fap/run_files.hpp"
+#include "temp_folder.hpp"
 
 namespace fs = std::filesystem;
 

@@ -139,8 +139,8 @@ MainRun run_main_with(const fap::program::MainBody& body) {
         argv.push_back(a.data());
     }
     MainRun r;
-    r.code = fap::program::run_main("some_tool", static_cast<int>(argv.size()), argv.data(), body, out,
-                                 err);
+    r.code = fap::program::run_main("some_tool", static_cast<int>(argv.size()), argv.data(), body,
+                                    out, err);
     r.out = out.str();
     r.err = err.str();
     return r;

@@ -11,13 +11,13 @@
 #include <numbers>
 #include <string>
 
+#include "face_fixture.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fapu.hpp"
 #include "player/deformer.hpp"
 #include "player/gltf_io.hpp"
 #include "player/head_model.hpp"
-#include "face_fixture.hpp"
 
 namespace {
 using namespace player_test;

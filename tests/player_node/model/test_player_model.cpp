@@ -11,12 +11,12 @@
 #include <numbers>
 #include <string>
 
+#include "face_fixture.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
 #include "fap/fapu.hpp"
 #include "player/deformer.hpp"
 #include "player/head_model.hpp"
-#include "face_fixture.hpp"
 
 namespace {
 using namespace player_test;

@@ -33,20 +33,18 @@
 #include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
 #include "points_out.hpp"
-#include "track_csv.hpp"
-#include "tracker_app/tracker_options.hpp"
-#include "video_source.hpp"
-#include "tracker/init_boxes.hpp"
 #include "temp_folder.hpp"
-
+#include "track_csv.hpp"
+#include "tracker/init_boxes.hpp"
+#include "tracker_app/tracker_options.hpp"
 #include "tracker_node_fixture.hpp"
+#include "video_source.hpp"
 
 namespace fs = std::filesystem;
 using tracker::app::parse_tracker_options;
 using tracker::app::TrackerNodeOptions;
 
 using namespace tracker_node_test;
-
 
 // ---------------------------------------------------------------------------------------------
 // Options
@@ -348,4 +346,3 @@ TEST(VideoSource, video_file_reads_every_frame) {
 // ---------------------------------------------------------------------------------------------
 // The built tracker_node binary
 // ---------------------------------------------------------------------------------------------
-

@@ -32,12 +32,11 @@
 #include "fap/loss_recovery.hpp"
 #include "fap/texture_points.hpp"
 #include "fap/transport/transport.hpp"
-#include "tracker_app/tracker_options.hpp"
+#include "temp_folder.hpp"
+#include "track_csv.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/init_boxes.hpp"
-#include "temp_folder.hpp"
-
-#include "track_csv.hpp"
+#include "tracker_app/tracker_options.hpp"
 #include "tracker_node_fixture.hpp"
 
 namespace fs = std::filesystem;
@@ -45,8 +44,6 @@ using tracker::app::parse_tracker_options;
 using tracker::app::TrackerNodeOptions;
 
 using namespace tracker_node_test;
-
-
 
 TEST(EvalTracking, known_errors_are_reported) {
     TempDir dir;
@@ -211,4 +208,3 @@ TEST(CompareFap, usage_errors_exit_2_with_one_line) {
     EXPECT_EQ(h.code, 0) << h.output;
     EXPECT_NE(h.output.find("--baseline-first"), std::string::npos) << h.output;
 }
-

@@ -113,8 +113,7 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
     }
     impl_ = std::make_unique<Impl>(domain, config, secure, face_id, coded);
     const auto source = impl_->participant.config_source();
-    FAP_LOG(
-            log, Info,
+    FAP_LOG(log, Info,
             "DDS domain " << domain << ", config "
                           << (source == fap::transport::ConfigSource::BuiltinLoopback
                                       ? "built-in loopback-only"
@@ -137,14 +136,13 @@ FapPublisher::FapPublisher(std::uint32_t domain, const std::filesystem::path& dd
     impl_->description.publish(d);
     if (wait_readers > 0) {
         FAP_LOG(log, Info,
-                     "waiting up to 10 s for " << wait_readers
-                                               << " reader(s) of the stream and its description");
+                "waiting up to 10 s for " << wait_readers
+                                          << " reader(s) of the stream and its description");
         if (!impl_->wait_for_readers(wait_readers, std::chrono::seconds(10))) {
             FAP_LOG(log, Warn,
-                         "only " << impl_->matched() << " of " << wait_readers
-                                 << " stream readers (and "
-                                 << impl_->description.matched_readers() - 1
-                                 << " description readers) matched after 10 s; going on");
+                    "only " << impl_->matched() << " of " << wait_readers << " stream readers (and "
+                            << impl_->description.matched_readers() - 1
+                            << " description readers) matched after 10 s; going on");
         }
     }
 }
@@ -185,10 +183,10 @@ bool FapPublisher::warn_if_face_id_shared(const fap::program::Log& log) {
         return false;
     }
     FAP_LOG(log, Warn,
-                 "another publisher is sending face '"
-                         << impl_->own_face_id
-                         << "' too: players merge the two streams into one face "
-                            "(give each tracker its own --face-id)");
+            "another publisher is sending face '"
+                    << impl_->own_face_id
+                    << "' too: players merge the two streams into one face "
+                       "(give each tracker its own --face-id)");
     return true;
 }
 

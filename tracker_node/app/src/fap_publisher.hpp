@@ -12,8 +12,8 @@
 #include "fap/fap_frame.hpp"
 #include "fap/fapu.hpp"
 #include "fap/feature_points.hpp"
-#include "fap/program/log.hpp"
 #include "fap/loss_recovery.hpp"
+#include "fap/program/log.hpp"
 
 namespace tracker::app {
 

@@ -44,8 +44,8 @@ RunStats run_replay(const TrackerNodeOptions& o, const fap::program::Log& log) {
                            o.face_id, fap::Fapu::from_neutral(neutral), neutral, stats.fps,
                            wire_codec(o), o.wait_readers, log);
     FAP_LOG(log, Info,
-                 "replaying '" << o.input << "': " << count << " frames at " << stats.fps
-                               << " frames/s" << (o.loop ? ", looped" : ""));
+            "replaying '" << o.input << "': " << count << " frames at " << stats.fps << " frames/s"
+                          << (o.loop ? ", looped" : ""));
 
     // Frames are numbered on from the file's first number, across loops too, so a receiver sees
     // one stream without gaps; each one's source time is when it is due.
@@ -92,8 +92,8 @@ RunStats run_replay(const TrackerNodeOptions& o, const fap::program::Log& log) {
     files.add(stats_file);
     files.commit();
     FAP_LOG(log, Info,
-                 "done: " << stats.frames_published << " frames published, " << stats.frames_dropped
-                          << " dropped");
+            "done: " << stats.frames_published << " frames published, " << stats.frames_dropped
+                     << " dropped");
     return stats;
 }
 

@@ -26,10 +26,10 @@
 #include "overlay.hpp"
 #include "points_out.hpp"
 #include "track_csv.hpp"
-#include "video_source.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/fap_smoother.hpp"
 #include "tracker/init_boxes.hpp"
+#include "video_source.hpp"
 
 namespace tracker::app {
 namespace {
@@ -230,9 +230,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
         recorder.emplace(o.fap_out, o.face_id, stats.fps);
         if (recorder->partial_path() != o.fap_out) {  // not a device or a FIFO
             FAP_LOG(log, Info,
-                         "recording to '" << recorder->partial_path().string()
-                                          << "' until the end (after a crash, fap_tool recover "
-                                             "turns it into a .fap)");
+                    "recording to '" << recorder->partial_path().string()
+                                     << "' until the end (after a crash, fap_tool recover "
+                                        "turns it into a .fap)");
         }
     }
     std::unique_ptr<TrackCsvWriter> csv;
@@ -258,10 +258,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
     FapSmoother smoother;
     const fap::Fapu& fapu = tracker.fapu();
     FAP_LOG(log, Info,
-                 "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
-                                              << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
-                                              << fapu.mw0 << "; init vs tracked neutral up to "
-                                              << tracker.neutral_rebase_px() << " px");
+            "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
+                                         << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
+                                         << fapu.mw0 << "; init vs tracked neutral up to "
+                                         << tracker.neutral_rebase_px() << " px");
     std::optional<PointsOutWriter> points;
     if (!o.points_out.empty()) {
         points.emplace(o.points_out, neutral, bgr);
@@ -361,10 +361,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
         if (seconds_since(t_report) >= 5.0) {
             t_report = Clock::now();
             FAP_LOG(log, Info,
-                         "frame " << stats.frames << ": tracking " << stats.fps_tracking()
-                                  << " fps, end to end "
-                                  << static_cast<double>(stats.frames) / seconds_since(t_loop)
-                                  << " fps, lost " << stats.frames_lost);
+                    "frame " << stats.frames << ": tracking " << stats.fps_tracking()
+                             << " fps, end to end "
+                             << static_cast<double>(stats.frames) / seconds_since(t_loop)
+                             << " fps, lost " << stats.frames_lost);
         }
     } while (read_next());
     // A file cut short (a copy that stopped, a damaged end) reads like a short one: compared
@@ -374,9 +374,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
         if (read < announced - std::max<long>(2, announced / 100)) {
             stats.input_frames_announced = announced;
             FAP_LOG(log, Warn,
-                         "'" << o.input << "' ended after " << read << " of the " << announced
-                             << " frames its header announces: tracked up to the cut (a "
-                                "truncated or damaged file?)");
+                    "'" << o.input << "' ended after " << read << " of the " << announced
+                        << " frames its header announces: tracked up to the cut (a "
+                           "truncated or damaged file?)");
         }
     }
 
@@ -406,10 +406,10 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
             });
     files.commit();
     FAP_LOG(log, Info,
-                 "done: " << stats.frames << " frames, lost " << stats.frames_lost
-                          << ", eye closed " << stats.frames_eye_closed << ", held "
-                          << stats.frames_held << "; tracking " << stats.fps_tracking()
-                          << " fps, end to end " << stats.fps_end_to_end() << " fps");
+            "done: " << stats.frames << " frames, lost " << stats.frames_lost << ", eye closed "
+                     << stats.frames_eye_closed << ", held " << stats.frames_held << "; tracking "
+                     << stats.fps_tracking() << " fps, end to end " << stats.fps_end_to_end()
+                     << " fps");
     return stats;
 }
 

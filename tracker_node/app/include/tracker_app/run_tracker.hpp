@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "fap/program/log.hpp"
 #include "fap/loss_recovery.hpp"
+#include "fap/program/log.hpp"
 #include "tracker_app/tracker_options.hpp"
 
 namespace tracker::app {

@@ -121,7 +121,6 @@ cv::Point2d pose_weight(TrackedPoint p) {
     }
 }
 
-
 HeadModel::HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& neutral,
                      double es0_px, double focal_px, cv::Point2d centre)
     : f_(focal_px), es0_(es0_px), c_(centre) {

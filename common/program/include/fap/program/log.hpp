@@ -39,11 +39,11 @@ private:
 }  // namespace fap::program
 
 /// FAP_LOG(log, Info, "frames " << n): the stream is only built when the level is on.
-#define FAP_LOG(log, lvl, expr)                                         \
-    do {                                                                     \
+#define FAP_LOG(log, lvl, expr)                                                 \
+    do {                                                                        \
         if ((log).enabled(::fap::program::LogLevel::lvl)) {                     \
-            std::ostringstream fap_node_log_os_;                             \
-            fap_node_log_os_ << expr;                                        \
+            std::ostringstream fap_node_log_os_;                                \
+            fap_node_log_os_ << expr;                                           \
             (log).write(::fap::program::LogLevel::lvl, fap_node_log_os_.str()); \
-        }                                                                    \
+        }                                                                       \
     } while (false)
