@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Head pose (tracker_node/src/head_pose.*): the fit recovers known poses of a synthetic head, the
-// neutral is exactly 0, one bad point cannot pull the head, a frame with too little is held, and
-// to_faps takes the pose out of the other points (a yawed mouth is not a wider mouth).
+// Head pose (tracker_node/core/src/head/head_pose.*): the fit recovers known poses of a synthetic
+// head, the neutral is exactly 0, one bad point cannot pull the head, a frame with too little is
+// held, and to_faps takes the pose out of the other points (a yawed mouth is not a wider mouth).
 #include <gtest/gtest.h>
 
 #include <cmath>
