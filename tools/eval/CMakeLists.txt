@@ -72,6 +72,13 @@ if(have_dlib)
   target_link_libraries(eval_likeness PRIVATE dlib::dlib opencv_imgproc opencv_imgcodecs
                         Eigen3::Eigen CLI11::CLI11 nlohmann_json::nlohmann_json fap_warnings)
   target_compile_definitions(eval_likeness PRIVATE DLIB_68_MODEL="${dlib_model}")
+  # eval_transfer: the person's video and the avatar's render by the same dlib landmarks, per
+  # feature the person-avatar r beside a ceiling (the person against a noisy copy).
+  add_executable(eval_transfer eval_transfer.cpp)
+  target_link_libraries(eval_transfer PRIVATE dlib::dlib fap::core fap::program opencv_imgproc
+                        opencv_imgcodecs opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
+                        fap_warnings)
+  target_compile_definitions(eval_transfer PRIVATE DLIB_68_MODEL="${dlib_model}")
 endif()
 
 if(NOT FAP_BUILD_TESTS)
