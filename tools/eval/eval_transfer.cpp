@@ -5,8 +5,9 @@
 // relative to its first measured frame and normalised by its own inter-ocular distance, the
 // Pearson r between the person's curve and the avatar's. The ceiling is the same measurer on
 // the person's video against a noisy copy of itself (Gaussian, seeded).
-// Usage: eval_transfer PERSON AVATAR [--every 5] [--start 0] [--max-frames 0] [--json OUT.json]
-// (each a video or a folder of images; avatar frame k is person frame start + k).
+// Usage: eval_transfer PERSON AVATAR [--every 5] [--start 0] [--avatar-start 0] [--max-frames 0]
+//        [--json OUT.json]   (each a video or a folder of images; avatar frame avatar-start + k
+//        is person frame start + k).
 #include <dlib/image_processing.h>
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/opencv/cv_image.h>
@@ -226,6 +227,7 @@ int transfer(int argc, char** argv) {
     std::string person_path, avatar_path, json_path;
     int every = 5;
     int start = 0;
+    int avatar_start = 0;
     int max_frames = 0;
     double sigma = 4.0;
     unsigned seed = 1;
@@ -239,6 +241,11 @@ int transfer(int argc, char** argv) {
             ->capture_default_str();
     app.add_option("--start", start,
                    "The person's frame that is the avatar's frame 0 (the tracker's --start-frame)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+    app.add_option("--avatar-start", avatar_start,
+                   "Skip this many avatar frames first (a render of the whole clip's .fap: "
+                   "the same as --start)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
     app.add_option("--max-frames", max_frames, "Stop after this many avatar frames (0: all)")
@@ -257,6 +264,12 @@ int transfer(int argc, char** argv) {
         if (!person.skip()) {
             throw fap::InputError("'" + person_path + "' has fewer than --start " +
                                   std::to_string(start) + " frames");
+        }
+    }
+    for (int i = 0; i < avatar_start; ++i) {
+        if (!avatar.skip()) {
+            throw fap::InputError("'" + avatar_path + "' has fewer than --avatar-start " +
+                                  std::to_string(avatar_start) + " frames");
         }
     }
     cv::RNG rng(seed);
@@ -307,6 +320,7 @@ int transfer(int argc, char** argv) {
     out["avatar"] = avatar_path;
     out["every"] = every;
     out["start"] = start;
+    out["avatar_start"] = avatar_start;
     out["frames_sampled"] = sampled;
     out["frames_used"] = transfer_pair.frames.size();
     out["ceiling_frames_used"] = ceiling_pair.frames.size();
