@@ -68,17 +68,21 @@ endif()
 
 # eval_likeness: a render against the person's photo by dlib's 68 landmarks (comparison only).
 if(have_dlib)
+  # dlib_landmarks: the 68 points both comparison harnesses measure with (one measurer).
+  add_library(dlib_landmarks STATIC dlib_landmarks.cpp)
+  target_include_directories(dlib_landmarks PUBLIC ${eval_dir})
+  target_link_libraries(dlib_landmarks PUBLIC opencv_core PRIVATE dlib::dlib opencv_imgproc
+                        fap_warnings)
+  target_compile_definitions(dlib_landmarks PRIVATE DLIB_68_MODEL="${dlib_model}")
   add_executable(eval_likeness eval_likeness.cpp)
-  target_link_libraries(eval_likeness PRIVATE dlib::dlib opencv_imgproc opencv_imgcodecs
+  target_link_libraries(eval_likeness PRIVATE dlib_landmarks opencv_imgproc opencv_imgcodecs
                         Eigen3::Eigen CLI11::CLI11 nlohmann_json::nlohmann_json fap_warnings)
-  target_compile_definitions(eval_likeness PRIVATE DLIB_68_MODEL="${dlib_model}")
   # eval_transfer: the person's video and the avatar's render by the same dlib landmarks, per
   # feature the person-avatar r beside a ceiling (the person against a noisy copy).
   add_executable(eval_transfer eval_transfer.cpp)
-  target_link_libraries(eval_transfer PRIVATE dlib::dlib fap::core fap::program opencv_imgproc
+  target_link_libraries(eval_transfer PRIVATE dlib_landmarks fap::core fap::program opencv_imgproc
                         opencv_imgcodecs opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
                         fap_warnings)
-  target_compile_definitions(eval_transfer PRIVATE DLIB_68_MODEL="${dlib_model}")
 endif()
 
 if(NOT FAP_BUILD_TESTS)

@@ -7,9 +7,6 @@
 //           brows) after warping the image onto the photo with that fit.
 // Usage: eval_likeness PHOTO IMAGE [--max-shape X] [--min-ncc Y] [--overlay OUT.png]
 // Prints one JSON object; exit 3 when a --max/--min bound is missed, 1 when no face is found.
-#include <dlib/image_processing.h>
-#include <dlib/image_processing/frontal_face_detector.h>
-#include <dlib/opencv/cv_image.h>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Dense>
@@ -24,47 +21,12 @@
 #include <string>
 #include <vector>
 
+#include "dlib_landmarks.hpp"
+
 namespace {
 
-using Landmarks = std::array<cv::Point2d, 68>;
-
-/// dlib's detector finds faces from about 80 px wide; small photos are searched upscaled.
-std::optional<Landmarks> landmarks(const cv::Mat& bgr) {
-    static dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
-    static const dlib::shape_predictor predictor = [] {
-        dlib::shape_predictor sp;
-        dlib::deserialize(DLIB_68_MODEL) >> sp;
-        return sp;
-    }();
-    cv::Mat gray;
-    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-    const double up = gray.cols < 480 ? 2.0 : 1.0;
-    cv::Mat big;
-    cv::resize(gray, big, cv::Size(), up, up, cv::INTER_CUBIC);
-    const dlib::cv_image<uchar> img(big);
-    const auto faces = detector(img);
-    if (faces.empty()) {
-        return std::nullopt;
-    }
-    const auto largest =
-            *std::max_element(faces.begin(), faces.end(),
-                              [](const auto& a, const auto& b) { return a.area() < b.area(); });
-    const dlib::full_object_detection shape = predictor(img, largest);
-    Landmarks out;
-    for (unsigned long k = 0; k < 68; ++k) {
-        out[k] = cv::Point2d(static_cast<double>(shape.part(k).x()) / up,
-                             static_cast<double>(shape.part(k).y()) / up);
-    }
-    return out;
-}
-
-cv::Point2d mean_of(const Landmarks& l, std::size_t from, std::size_t to) {
-    cv::Point2d s(0, 0);
-    for (std::size_t k = from; k <= to; ++k) {
-        s += l[k];
-    }
-    return s / static_cast<double>(to - from + 1);
-}
+using fap::eval::Landmarks;
+using fap::eval::mean_of;
 
 /// Least-squares similarity (rotation, scale, shift) taking `from` onto `to`, as a 2x3 matrix.
 cv::Mat similarity(const Landmarks& from, const Landmarks& to) {
@@ -110,8 +72,13 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    const auto lp = landmarks(photo);
-    const auto li = landmarks(image);
+    const auto gray_landmarks = [](const cv::Mat& bgr) {
+        cv::Mat gray;
+        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        return fap::eval::find_landmarks(gray);
+    };
+    const auto lp = gray_landmarks(photo);
+    const auto li = gray_landmarks(image);
     if (!lp || !li) {
         std::cerr << "eval_likeness: error: no face found in '" << (lp ? image_path : photo_path)
                   << "'\n";

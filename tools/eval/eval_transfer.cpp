@@ -8,9 +8,6 @@
 // Usage: eval_transfer PERSON AVATAR [--every 5] [--start 0] [--avatar-start 0] [--max-frames 0]
 //        [--json OUT.json]   (each a video or a folder of images; avatar frame avatar-start + k
 //        is person frame start + k).
-#include <dlib/image_processing.h>
-#include <dlib/image_processing/frontal_face_detector.h>
-#include <dlib/opencv/cv_image.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -28,13 +25,15 @@
 #include <string>
 #include <vector>
 
+#include "dlib_landmarks.hpp"
 #include "fap/error.hpp"
 #include "fap/program/run_main.hpp"
 #include "fap/stderr_capture.hpp"
 
 namespace {
 
-using Landmarks = std::array<cv::Point2d, 68>;
+using fap::eval::Landmarks;
+using fap::eval::mean_of;
 
 /// A video file or a folder of images (sorted by name), read in order.
 class FrameSource {
@@ -98,46 +97,6 @@ private:
     std::vector<std::string> files_;
     std::size_t next_ = 0;
 };
-
-/// dlib's detector finds faces from about 80 px wide; small frames are searched upscaled.
-std::optional<Landmarks> landmarks(const cv::Mat& gray) {
-    static dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
-    static const dlib::shape_predictor predictor = [] {
-        dlib::shape_predictor sp;
-        dlib::deserialize(DLIB_68_MODEL) >> sp;
-        return sp;
-    }();
-    const double up = gray.cols < 480 ? 2.0 : 1.0;
-    cv::Mat big;
-    if (up != 1.0) {
-        cv::resize(gray, big, cv::Size(), up, up, cv::INTER_CUBIC);
-    } else {
-        big = gray;
-    }
-    const dlib::cv_image<uchar> img(big);
-    const auto faces = detector(img);
-    if (faces.empty()) {
-        return std::nullopt;
-    }
-    const auto largest =
-            *std::max_element(faces.begin(), faces.end(),
-                              [](const auto& a, const auto& b) { return a.area() < b.area(); });
-    const dlib::full_object_detection shape = predictor(img, largest);
-    Landmarks out;
-    for (unsigned long k = 0; k < 68; ++k) {
-        out[k] = cv::Point2d(static_cast<double>(shape.part(k).x()) / up,
-                             static_cast<double>(shape.part(k).y()) / up);
-    }
-    return out;
-}
-
-cv::Point2d mean_of(const Landmarks& l, std::size_t from, std::size_t to) {
-    cv::Point2d s(0, 0);
-    for (std::size_t k = from; k <= to; ++k) {
-        s += l[k];
-    }
-    return s / static_cast<double>(to - from + 1);
-}
 
 constexpr std::size_t kFeatures = 7;
 const std::array<const char*, kFeatures> kFeatureNames = {
@@ -295,11 +254,11 @@ int transfer(int argc, char** argv) {
         gray.convertTo(noisy, CV_32F);
         noisy += noise;
         noisy.convertTo(noisy, CV_8U);  // saturating
-        const auto lp = landmarks(gray);
-        const auto ln = landmarks(noisy);
+        const auto lp = fap::eval::find_landmarks(gray);
+        const auto ln = fap::eval::find_landmarks(noisy);
         cv::Mat agray;
         cv::cvtColor(af, agray, cv::COLOR_BGR2GRAY);
-        const auto la = landmarks(agray);
+        const auto la = fap::eval::find_landmarks(agray);
         no_face_person += lp ? 0 : 1;
         no_face_avatar += la ? 0 : 1;
         no_face_noisy += ln ? 0 : 1;
