@@ -51,9 +51,10 @@ if(TARGET eval_transfer)
   add_test(NAME eval_transfer.rejects_bad_input
            COMMAND sh -c [[out=$("$0" /nonexistent/person.mp4 /nonexistent/avatar.mp4 2>&1); rc=$?; echo "$out"
                            [ $rc -eq 1 ] && echo "$out" | grep -q "cannot open '/nonexistent/person.mp4': no such file" || exit 1
-                           out=$("$0" "$0" /nonexistent/avatar.mp4 2>&1); rc=$?; echo "$out"
-                           [ $rc -eq 1 ] && echo "$out" | grep -q "cannot open '$0' as a video" || exit 1
                            d=$(mktemp -d); trap 'rm -rf "$d"' EXIT
+                           printf 'not a video\n' > "$d/text.mp4"
+                           out=$("$0" "$d/text.mp4" /nonexistent/avatar.mp4 2>&1); rc=$?; echo "$out"
+                           [ $rc -eq 1 ] && echo "$out" | grep -q "cannot open '$d/text.mp4' as a video" || exit 1
                            out=$("$0" "$d" "$d" 2>&1); rc=$?; echo "$out"
                            [ $rc -eq 1 ] && echo "$out" | grep -q "no images (.png, .jpg, .bmp) in the folder" || exit 1
                            out=$("$0" "$d" "$d" --every 0 2>&1); rc=$?; echo "$out"
