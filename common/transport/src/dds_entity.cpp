@@ -80,8 +80,7 @@ Qos description_qos() {
     dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, to_dds(kMaxBlockingTime));
     dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
-    // On the writer: a crashed tracker's face disappears within a lease. On the reader it is the
-    // requested lease, which our writers' equal offer satisfies.
+    // On the writer: a crashed tracker's face disappears within a lease (the reader overrides it).
     dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds(kLivelinessLease));
     return qos;
 }
@@ -89,6 +88,10 @@ Qos description_qos() {
 Qos description_reader_qos() {
     Qos qos = description_qos();
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+    // Request the default (infinite) lease, as the stream readers do, so that any writer matches:
+    // another vendor's default writer offers an infinite lease, which a requested 500 ms refuses.
+    // A writer's own offered lease still decides when its face is gone.
+    dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, DDS_INFINITY);
     return qos;
 }
 
