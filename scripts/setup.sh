@@ -35,6 +35,7 @@ packages=(
   openssl  # scripts/make_security.sh: the test PKI for --secure (DDS Security)
   libssl-dev  # libcrypto: --secure checks the identity's key and certificate before DDS starts
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts
+  libfastrtps-dev fastddsgen fastdds-tools  # tests/interop: another vendor's DDS (eProsima Fast DDS) reads and writes our topics
 )
 # npm fetches the demo's sample clip; Debian's npm conflicts with a nodejs that already bundles one.
 command -v npm >/dev/null || packages+=(npm)
