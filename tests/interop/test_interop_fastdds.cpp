@@ -93,7 +93,8 @@ TEST_F(InteropFastDds, fastdds_reader_gets_every_frame_of_both_wires) {
         const fs::path tracker_log = dir_ / (wire + "_tracker.log");
         const pid_t tracker =
                 spawn({FAP_TRACKER_NODE, "--input", joy_.string(), "--publish", "--wire", wire,
-                       "--face-id", id, "--domain", domain(), "--wait-readers", "2"},
+                       "--face-id", id, "--domain", domain(), "--wait-readers", "2", "--stats-json",
+                       (dir_ / (wire + "_tracker.json")).string()},
                       tracker_log);
         EXPECT_EQ(wait_exit(tracker), 0) << slurp(tracker_log);
         EXPECT_EQ(wait_exit(fastdds), 0) << slurp(peer_log);
@@ -138,9 +139,14 @@ TEST_F(InteropFastDds, fastdds_reader_gets_every_frame_of_both_wires) {
         const double fastdds_ms = report.at("latency_ms_median").get<double>();
         const double cyclone_ms = stats.at("latency_ms").at("median").get<double>();
         EXPECT_GE(fastdds_ms, 0.0);
+        // Both include the tracker's own time from a frame's source time to its publish.
+        const auto sent_stats = nlohmann::json::parse(slurp(dir_ / (wire + "_tracker.json")));
+        EXPECT_EQ(sent_stats.at("frames_published"), n);
+        const double publish_ms = sent_stats.at("publish_latency_ms").at("median").get<double>();
         std::cout << wire << ": Fast DDS reader " << report.at("frames") << "/" << n
                   << " frames, latency median " << fastdds_ms << " ms; Cyclone player "
-                  << stats.at("frames_decoded") << "/" << n << ", median " << cyclone_ms << " ms\n";
+                  << stats.at("frames_decoded") << "/" << n << ", median " << cyclone_ms
+                  << " ms; tracker's publish median " << publish_ms << " ms" << std::endl;
         RecordProperty(wire + "_fastdds_latency_ms_median", std::to_string(fastdds_ms));
         RecordProperty(wire + "_cyclone_latency_ms_median", std::to_string(cyclone_ms));
     }
