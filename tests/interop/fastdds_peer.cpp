@@ -5,12 +5,14 @@
 // player records, and watches a face as a late joiner until its writer's liveliness ends.
 //
 //   fastdds_peer read  --domain D --face F --wire raw|coded --frames N --out OUT.fap [--timeout S]
-//   fastdds_peer write --domain D --face F --input IN.fap [--fps DESCRIBED] [--timeout S]
+//   fastdds_peer write --domain D --face F --input IN.fap [--wire raw|coded] [--drop A-B]
+//                      [--fps DESCRIBED] [--timeout S]
 //   fastdds_peer watch --domain D --face F [--timeout S]
 // Every mode takes --profile XML (the Fast DDS participant profile; loopback only). It prints
 // "subscribed" / "matched" lines while it runs and one JSON object as its last line.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
@@ -61,6 +63,7 @@ struct Options {
     std::string out;
     std::string input;
     std::optional<double> fps;
+    std::optional<std::pair<std::uint32_t, std::uint32_t>> drop;  // packet numbers not sent
     double timeout_s = 20;
 };
 
@@ -90,6 +93,10 @@ Options parse(int argc, char** argv) {
             o.out = value;
         } else if (flag == "--input") {
             o.input = value;
+        } else if (flag == "--drop") {
+            const auto dash = value.find('-');
+            o.drop = {static_cast<std::uint32_t>(std::stoul(value.substr(0, dash))),
+                      static_cast<std::uint32_t>(std::stoul(value.substr(dash + 1)))};
         } else if (flag == "--fps") {
             o.fps = std::stod(value);
         } else if (flag == "--timeout") {
@@ -352,14 +359,17 @@ int run_write(const Options& o) {
     Peer peer(o);
     dds::Topic* description_topic =
             peer.topic(kFaceDescriptionTopic, new fapcast::FaceDescriptionPubSubType());
-    dds::Topic* stream_topic = peer.topic(kFapStreamTopic, new fapcast::FapStreamPubSubType());
+    const bool coded = o.wire == "coded";
+    dds::Topic* stream_topic =
+            coded ? peer.topic(kCodedStreamTopic, new fapcast::CodedStreamPubSubType())
+                  : peer.topic(kFapStreamTopic, new fapcast::FapStreamPubSubType());
     dds::DataWriter* description = peer.writer(description_topic, false);
     dds::DataWriter* stream = peer.writer(stream_topic, true);
 
     fapcast::FaceDescription d;
     d.face_id(o.face);
     d.display_name("Fast DDS " + o.face);
-    // The FAPU of MPEG-4's reference proportions (model units), any positive values do.
+    // Any positive FAPU distances (model units) do here.
     d.irisd0(1.0);
     d.es0(3.0);
     d.ens0(2.0);
@@ -393,13 +403,30 @@ int run_write(const Options& o) {
             std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     say("matched");
     std::size_t written = 0;
+    // Coded: fapcast's encoder (fap_quant 1, an intra packet every 25), and a sequence number
+    // per packet, as fapcast's writer numbers them; packets --drop-first..--drop-last are never
+    // sent but use their numbers (a gap the reader must notice).
+    fap::CodecConfig config;
+    config.frame_interval_ns = std::llround(1e9 / anim.fps);
+    fap::CodedStreamSender sender(config);
+    std::uint32_t sequence = 0;
     for (const auto& frame : anim.frames) {
         fap::FapFrame f = frame;
         f.timestamp_ns = fap::source_time_now_ns();
-        fapcast::FapStream s = to_sample(o.face, f);
-        if (stream->write(&s)) {
-            ++written;
+        bool sent = false;
+        if (coded) {
+            fapcast::CodedStream s;
+            s.face_id(o.face);
+            s.sequence_number(sequence);
+            s.payload(sender.encode(f));
+            const bool dropped = o.drop && sequence >= o.drop->first && sequence <= o.drop->second;
+            sent = !dropped && stream->write(&s);
+            ++sequence;
+        } else {
+            fapcast::FapStream s = to_sample(o.face, f);
+            sent = stream->write(&s);
         }
+        written += sent ? 1 : 0;
         std::this_thread::sleep_for(2ms);
     }
     // Until the reader has acknowledged every frame, or has gone (a player that recorded its
@@ -424,7 +451,9 @@ int run_write(const Options& o) {
          << ",\"stream_ack_ms\":"
          << std::chrono::duration<double, std::milli>(Clock::now() - t1).count() << "}";
     say(json.str());
-    return written == anim.frames.size() && acked ? 0 : 1;
+    const std::size_t expected =
+            anim.frames.size() - (o.drop ? o.drop->second - o.drop->first + 1 : 0);
+    return written == expected && acked ? 0 : 1;
 }
 
 int run_watch(const Options& o) {

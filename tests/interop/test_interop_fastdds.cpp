@@ -187,6 +187,48 @@ TEST_F(InteropFastDds, player_records_exactly_what_fastdds_publishes) {
     EXPECT_EQ(stats.at("samples_malformed"), 0);
 }
 
+// Fast DDS publishes joy.fap coded (fapcast's encoder, an intra packet every 25) and leaves out
+// packets 30..33, using their numbers: the player sees the gap, drops the predicted packets
+// 34..49 and starts again at the intra packet 50, as docs/wire.md says a reader must.
+TEST_F(InteropFastDds, player_waits_for_an_intra_packet_after_a_gap_in_fastdds_packets) {
+    const std::string id = face("gap");
+    constexpr std::size_t kDecodable = 30 + 58;  // 0..29 and 50..107
+    const fs::path player_log = dir_ / "player.log";
+    const fs::path recorded = dir_ / "recorded.fap";
+    const pid_t player = spawn(
+            {FAP_PLAYER_NODE, "--live", "--no-render", "--reliable", "--face-id", id, "--domain",
+             domain(), "--record-fap", recorded.string(), "--frames", std::to_string(kDecodable),
+             "--duration", "30", "--stats-json", (dir_ / "player.json").string()},
+            player_log);
+    ASSERT_TRUE(wait_for_text(player_log, "live on", 10s)) << slurp(player_log);
+    const fs::path peer_log = dir_ / "fastdds.log";
+    auto args = peer("write");
+    args.insert(args.end(), {"--face", id, "--input", joy_.string(), "--wire", "coded", "--drop",
+                             "30-33", "--timeout", "20"});
+    const pid_t fastdds = spawn(args, peer_log);
+    EXPECT_EQ(wait_exit(fastdds), 0) << slurp(peer_log);
+    EXPECT_EQ(wait_exit(player), 0) << slurp(player_log);
+
+    const auto stats = nlohmann::json::parse(slurp(dir_ / "player.json"));
+    const auto& f = stats.at("faces").at(id);
+    EXPECT_EQ(f.at("wire"), "coded") << stats.dump();
+    EXPECT_EQ(f.at("lost"), 4) << stats.dump();
+    EXPECT_EQ(f.at("skipped"), 16) << stats.dump();
+    EXPECT_EQ(f.at("resyncs"), 1) << stats.dump();
+    const fap::FapAnimation got = fap::read_fap_file(recorded);
+    ASSERT_EQ(got.frames.size(), kDecodable);
+    for (std::size_t i = 0; i < kDecodable; ++i) {
+        const fap::FapFrame& a = sent_.frames[i < 30 ? i : i + 20];
+        const fap::FapFrame& b = got.frames[i];
+        ASSERT_EQ(a.mask, b.mask) << "frame " << i;
+        EXPECT_EQ(a.frame_number, b.frame_number) << "frame " << i;
+        for (int fap = 3; fap <= fap::kNumFaps; ++fap) {
+            EXPECT_LE(std::abs(a.value(fap) - b.value(fap)), fap::fap_step(fap, 1) / 2)
+                    << "frame " << i << " FAP " << fap;
+        }
+    }
+}
+
 // A Fast DDS reader that starts after the tracker gets the latched description at once, and
 // sees the stream writer's liveliness end within its 500 ms lease when the tracker is killed.
 TEST_F(InteropFastDds, late_joiner_gets_the_description_and_sees_a_killed_tracker_go) {
