@@ -166,6 +166,31 @@ TEST(TransportValidation, description_fields) {
     EXPECT_THROW(detail::validate(d), fap::InputError);
 }
 
+// Another vendor's writer offers whatever lease it likes (Fast DDS: infinite by default), and a
+// reader's requested lease shorter than the offer refuses the match; so every reader requests an
+// infinite lease, and every writer offers AUTOMATIC 500 ms (docs/wire.md).
+TEST(TransportQos, readers_accept_any_liveliness_and_writers_offer_500_ms) {
+    const auto lease_of = [](const detail::Qos& qos) {
+        dds_liveliness_kind_t kind{};
+        dds_duration_t lease = 0;
+        EXPECT_TRUE(dds_qget_liveliness(qos.get(), &kind, &lease));
+        EXPECT_EQ(kind, DDS_LIVELINESS_AUTOMATIC);
+        return lease;
+    };
+    for (const auto delivery : {ft::Delivery::Reliable, ft::Delivery::BestEffort}) {
+        dds_liveliness_kind_t kind{};
+        dds_duration_t lease = 0;
+        // Unset is the DDS default: AUTOMATIC, infinite.
+        if (dds_qget_liveliness(detail::stream_reader_qos(delivery).get(), &kind, &lease)) {
+            EXPECT_EQ(kind, DDS_LIVELINESS_AUTOMATIC);
+            EXPECT_EQ(lease, DDS_INFINITY);
+        }
+        EXPECT_EQ(lease_of(detail::stream_writer_qos({delivery})), DDS_MSECS(500));
+    }
+    EXPECT_EQ(lease_of(detail::description_reader_qos()), DDS_INFINITY);
+    EXPECT_EQ(lease_of(detail::description_qos()), DDS_MSECS(500));
+}
+
 TEST(TransportParticipant, default_config_is_loopback_unicast) {
     const std::string& xml = ft::default_loopback_config();
     EXPECT_NE(xml.find("<NetworkInterface name=\"lo\"/>"), std::string::npos);
