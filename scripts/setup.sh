@@ -35,6 +35,7 @@ packages=(
   openssl  # scripts/make_security.sh: the test PKI for --secure (DDS Security)
   libssl-dev  # libcrypto: --secure checks the identity's key and certificate before DDS starts
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts
+  libcpp-httplib-dev ffmpeg chromium-headless-shell  # player_node --serve (HTTP), its tests' real clients (ffprobe/ffmpeg, headless Chromium)
 )
 # npm fetches the demo's sample clip; Debian's npm conflicts with a nodejs that already bundles one.
 command -v npm >/dev/null || packages+=(npm)

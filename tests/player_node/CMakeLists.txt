@@ -38,3 +38,6 @@ player_gtest(test_player_live LABEL integration SOURCES test_player_live.cpp
   DEFINES FAP_PLAYER_NODE="$<TARGET_FILE:player_node>"
           FAP_TRANSPORT_PEER="$<TARGET_FILE:fap_transport_peer>"
   DEPENDS player_node fap_transport_peer)
+# player_serve in this process: the MJPEG parts, the viewer bound, a stalled viewer, a port in use.
+player_gtest(test_player_serve LABEL unit SOURCES serve/test_player_serve.cpp
+  LIBS player::serve nlohmann_json::nlohmann_json opencv_imgcodecs)
