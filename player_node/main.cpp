@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // player_node: renders MPEG-4 FAP animation headless (see player/player_app.hpp, docs/player.md).
+#include <string>
+
 #include "fap/program/log.hpp"
 #include "fap/program/run_main.hpp"
 #include "player/offscreen_renderer.hpp"
@@ -16,9 +18,12 @@ int main(int argc, char** argv) {
                 player::run_player(options, log, player::make_offscreen_renderer);
         if (stats.frames > 0) {
             FAP_LOG(log, Info,
-                    stats.frames << " frames -> " << options.out.string() << " (render "
-                                 << stats.render_ms_median << " ms/frame median, " << stats.fps
-                                 << " frames/s overall)");
+                    stats.frames << " frames -> "
+                                 << (options.out == "-"    ? std::string("standard output")
+                                     : options.out.empty() ? std::string("HTTP")
+                                                           : options.out.string())
+                                 << " (render " << stats.render_ms_median << " ms/frame median, "
+                                 << stats.fps << " frames/s overall)");
         }
         return stats.nothing_arrived ? player::kExitNothingArrived : 0;
     });

@@ -2,11 +2,18 @@
 // PNG-directory and video-file sinks that only appear under their final name when complete.
 #include "frame_sink.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -139,6 +146,71 @@ private:
     fap::media::VideoFileWriter file_;
 };
 
+// --out -: YUV4MPEG2 on standard output, as ffmpeg's yuv4mpegpipe writes it (4:2:0, BT.601
+// limited range: OpenCV's I420), a FRAME per tick, so `| ffmpeg -i -` or `| ffprobe -i -` read
+// it with no size or rate on their command line. A reader that goes away ends the run (closed()),
+// not the process (SIGPIPE is ignored while the sink lives).
+class Y4mStdoutSink final : public FrameSink {
+public:
+    Y4mStdoutSink(int width, int height, double fps) : old_sigpipe_(std::signal(SIGPIPE, SIG_IGN)) {
+        const bool whole = std::abs(fps - std::round(fps)) < 1e-9;
+        const long num = whole ? std::lround(fps) : std::lround(fps * 1000);
+        const long den = whole ? 1 : 1000;
+        const std::string header = "YUV4MPEG2 W" + std::to_string(width) + " H" +
+                                   std::to_string(height) + " F" + std::to_string(num) + ":" +
+                                   std::to_string(den) +
+                                   " Ip A1:1 C420jpeg XYSCSS=420JPEG XCOLORRANGE=LIMITED\n";
+        put(header.data(), header.size());
+    }
+    ~Y4mStdoutSink() override { std::signal(SIGPIPE, old_sigpipe_); }
+    Y4mStdoutSink(const Y4mStdoutSink&) = delete;
+    Y4mStdoutSink& operator=(const Y4mStdoutSink&) = delete;
+
+    void write(const cv::Mat& bgr) override {
+        cv::cvtColor(bgr, yuv_, cv::COLOR_BGR2YUV_I420);
+        put_frame();
+    }
+    void repeat_last(const cv::Mat& bgr) override {
+        if (yuv_.empty()) {
+            write(bgr);
+            return;
+        }
+        put_frame();
+    }
+    void commit() override {}
+    [[nodiscard]] bool closed() const override { return closed_; }
+
+private:
+    void put_frame() {
+        static constexpr char kFrame[] = "FRAME\n";
+        put(kFrame, sizeof kFrame - 1);
+        put(yuv_.data, yuv_.total() * yuv_.elemSize());
+    }
+    void put(const void* data, std::size_t size) {
+        const char* p = static_cast<const char*>(data);
+        while (size > 0 && !closed_) {
+            const ssize_t n = ::write(STDOUT_FILENO, p, size);
+            if (n < 0 && errno == EINTR) {
+                continue;
+            }
+            if (n < 0 && errno == EPIPE) {
+                closed_ = true;
+                return;
+            }
+            if (n <= 0) {
+                throw fap::InputError(std::string("--out -: cannot write to standard output: ") +
+                                      std::strerror(errno));
+            }
+            p += n;
+            size -= static_cast<std::size_t>(n);
+        }
+    }
+
+    void (*old_sigpipe_)(int);
+    cv::Mat yuv_;  // the last frame, I420
+    bool closed_ = false;
+};
+
 }  // namespace
 
 bool is_video_path(const fs::path& out) {
@@ -147,6 +219,9 @@ bool is_video_path(const fs::path& out) {
 }
 
 std::unique_ptr<FrameSink> make_frame_sink(const fs::path& out, int width, int height, double fps) {
+    if (out == "-") {
+        return std::make_unique<Y4mStdoutSink>(width, height, fps);
+    }
     if (is_video_path(out)) {
         return std::make_unique<VideoSink>(out, width, height, fps);
     }

@@ -19,9 +19,12 @@ public:
     /// Closes and checks what was written (commit()'s first half; a no-op for a folder).
     virtual void finish() {}
     virtual void commit() = 0;
+    /// True once the output's reader went away (--out - into a closed pipe): the run ends.
+    [[nodiscard]] virtual bool closed() const { return false; }
 };
 
-/// .mp4 / .avi -> video (avc1 or mp4v / MJPG), anything else -> directory of frame_%05d.png.
+/// .mp4 / .avi -> video (avc1 or mp4v / MJPG), "-" -> YUV4MPEG2 on standard output, anything
+/// else -> directory of frame_%05d.png.
 /// Throws fap::InputError when the output cannot be created.
 [[nodiscard]] std::unique_ptr<FrameSink> make_frame_sink(const std::filesystem::path& out,
                                                          int width, int height, double fps);

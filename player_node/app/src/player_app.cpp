@@ -170,6 +170,28 @@ std::string format_stats(const PlayerOptions& o, const RenderStats& s) {
                          {"skipped", f.skipped}};
         }
         j["faces"] = faces;
+        if (s.serve) {
+            const ServeCounts& v = *s.serve;
+            const auto pct = [](const fap::Percentiles& p) {
+                const auto at = [&](double x) {
+                    return p.count > 0 ? nlohmann::ordered_json(x) : nlohmann::ordered_json();
+                };
+                return nlohmann::ordered_json{{"median", at(p.median)},
+                                              {"p99", at(p.p99)},
+                                              {"max", at(p.max)},
+                                              {"count", p.count}};
+            };
+            j["serve"] = {{"url", v.url},
+                          {"viewers_total", v.viewers_total},
+                          {"viewers_refused", v.viewers_refused},
+                          {"viewers_peak", v.viewers_peak},
+                          {"parts_published", v.parts_published},
+                          {"pictures_encoded", v.pictures_encoded},
+                          {"parts_served", v.parts_served},
+                          {"parts_skipped", v.parts_skipped},
+                          {"served_latency_ms", pct(v.served_latency_ms)},
+                          {"encode_ms", pct(v.encode_ms)}};
+        }
     }
     if (!o.live) {
         j["frames_clamped"] = s.samples_clamped;

@@ -12,6 +12,7 @@
 
 #include "fap/error.hpp"
 #include "fap/program/shared_flags.hpp"
+#include "player/live_server.hpp"
 #include "player/player_app.hpp"
 
 namespace player {
@@ -44,7 +45,13 @@ std::string lower_extension(const std::filesystem::path& path) {
 // A name the player would not write as asked is refused before any work: an unknown extension
 // must not quietly become a folder of PNGs, nor .obj become glTF, nor 641x481 become 640x480.
 void check_output_names(const PlayerOptions& o) {
-    if (!o.out.empty()) {
+    if (o.out == "-") {
+        if (o.width % 2 != 0 || o.height % 2 != 0) {
+            throw fap::UsageError("--size " + std::to_string(o.width) + "x" +
+                                  std::to_string(o.height) +
+                                  ": --out - (YUV4MPEG2, 4:2:0) needs an even width and height");
+        }
+    } else if (!o.out.empty()) {
         const std::string e = lower_extension(o.out);
         const bool video = e == ".mp4" || e == ".avi";
         std::error_code ec;
@@ -78,8 +85,10 @@ fap::RunFiles run_files(const PlayerOptions& o) {
     files.input("--texture-points", o.texture_points);
     files.input("--dds-config", o.dds_config);
     const std::string e = lower_extension(o.out);
-    files.output("--out", o.out,
-                 e == ".mp4" || e == ".avi" ? fap::OutputKind::File : fap::OutputKind::Folder);
+    if (o.out != "-") {  // standard output is no file of ours
+        files.output("--out", o.out,
+                     e == ".mp4" || e == ".avi" ? fap::OutputKind::File : fap::OutputKind::Folder);
+    }
     files.output("--stats-json", o.stats_json);
     files.output("--record-fap", o.record_fap);
     files.output("--frame-log", o.frame_log);
@@ -93,7 +102,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
             "player_node: renders MPEG-4 FAP animation on a 3-D face, headless (OSMesa).\n"
             "Offline: player_node --fap anim.fap --out DIR|out.mp4|out.avi [--size 640x480]\n"
             "Clone:   add --texture photo.png --texture-points points.json\n"
-            "Live:    player_node --live --out DIR|out.mp4 [--face-id ID] [--record-fap got.fap]\n"
+            "Live:    player_node --live --out DIR|out.mp4|- [--face-id ID] [--record-fap "
+            "got.fap]\n"
+            "         player_node --live --serve 127.0.0.1:8090 (watch at http://127.0.0.1:8090/)\n"
             "         (raw FapStream and coded CodedStream alike; --no-render: decode only)",
             "player_node"};
     app.footer("Exit status: 0 done; 1 bad input or a failure; 2 usage error; " +
@@ -105,7 +116,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     double fps = 0;
     app.add_option("--fap", fap, "Render this .fap file offline");
     app.add_option("--out", out,
-                   "Output: a directory (frame_00000.png, ...), or a .mp4 / .avi video");
+                   "Output: a directory (frame_00000.png, ...), a .mp4 / .avi video, or - for "
+                   "YUV4MPEG2 (y4m) on standard output (player_node ... --out - | ffmpeg -i - ...; "
+                   "the log stays on stderr)");
     app.add_option("--size", size, "Image size WxH, each 16..4096")->capture_default_str();
     app.add_option("--model", model, "Face model glTF (.glb/.gltf) instead of the built-in head");
     app.add_option("--export-model", export_model,
@@ -150,6 +163,16 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
                    "frame, t_s (since the start), source_frame (the frame number the first face "
                    "shows; -1 before any), latency_ms (source time -> written; empty for a "
                    "repeated frame)");
+    std::string serve;
+    app.add_option("--serve", serve,
+                   "Live: serve the pictures over HTTP at [HOST:]PORT (HOST 127.0.0.1 unless "
+                   "another IPv4 address is given; PORT 0 picks a free one): / is a page with "
+                   "every face and each face alone and the live latency, /stream.mjpg the MJPEG "
+                   "stream (a part a tick, header X-Source-Time: the source time in ns), "
+                   "/stats.json the live statistics; with or without --out");
+    app.add_option("--max-viewers", o.max_viewers,
+                   "Live --serve: streams open at once, 1..256 (one more gets a 503)")
+            ->capture_default_str();
     bool no_progress = false;
     app.add_flag("--no-progress", no_progress, "No progress bar (it only shows on a terminal)");
     std::string log_level = "info";
@@ -197,11 +220,27 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     const bool live_only = !o.face_id.empty() || !o.dds_config.empty() || !o.secure_dir.empty() ||
                            o.duration_s > 0 || o.max_frames > 0 || o.reliable || o.no_render ||
                            app.count("--domain") > 0 || app.count("--on-gone") > 0 ||
-                           app.count("--record-fap") > 0 || app.count("--frame-log") > 0;
+                           app.count("--record-fap") > 0 || app.count("--frame-log") > 0 ||
+                           app.count("--serve") > 0 || app.count("--max-viewers") > 0;
     if (live_only && !o.live) {
         throw fap::UsageError(
                 "--face-id, --dds-config, --secure, --domain, --duration, --frames, --on-gone, "
-                "--reliable, --no-render, --record-fap and --frame-log need --live");
+                "--reliable, --no-render, --record-fap, --frame-log, --serve and --max-viewers "
+                "need --live");
+    }
+    if (app.count("--serve") > 0) {
+        const ServeAddress at = parse_serve_address(serve);
+        o.serve_host = at.host;
+        o.serve_port = at.port;
+    }
+    if (app.count("--max-viewers") > 0) {
+        if (o.max_viewers < 1 || o.max_viewers > 256) {
+            throw fap::UsageError("--max-viewers must be in 1..256, got " +
+                                  std::to_string(o.max_viewers));
+        }
+        if (o.serve_port < 0) {
+            throw fap::UsageError("--max-viewers needs --serve");
+        }
     }
     if (app.count("--record-fap") > 0 && o.record_fap.empty()) {
         throw fap::UsageError("--record-fap needs a file name, got ''");
@@ -211,7 +250,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     }
     if (o.no_render) {
         for (const char* flag : {"--out", "--size", "--msaa", "--full-mesh", "--model", "--texture",
-                                 "--texture-points"}) {
+                                 "--texture-points", "--serve"}) {
             if (app.count(flag) > 0) {
                 throw fap::UsageError(std::string(flag) +
                                       " is about images: --no-render draws none (drop one)");
@@ -246,9 +285,10 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
         if (!o.fap_file.empty() || !o.export_model.empty()) {
             throw fap::UsageError("--live renders DDS frames: drop --fap / --export-model");
         }
-        if (o.out.empty() && !o.no_render) {
+        if (o.out.empty() && !o.no_render && o.serve_port < 0) {
             throw fap::UsageError(
-                    "--out DIR|FILE.mp4|FILE.avi is required with --live (or --no-render)");
+                    "--out DIR|FILE.mp4|FILE.avi|- or --serve [HOST:]PORT is required with --live "
+                    "(or --no-render)");
         }
     } else if (o.export_model.empty()) {
         if (o.fap_file.empty()) {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // run_live: frames from DDS -> deform -> render -> images on the wall clock (or, with --no-render,
-// decode only), --record-fap, and the latency from each frame's source time to its pixels.
+// decode only), --record-fap, --serve, and the latency from each frame's source time to its pixels.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +21,7 @@
 #include "fap/transport/security.hpp"
 #include "frame_sink.hpp"
 #include "live_receiver.hpp"
+#include "player/live_server.hpp"
 #include "player/look.hpp"
 #include "scene.hpp"
 
@@ -195,6 +196,19 @@ public:
         }
     }
 
+    /// The newest source time among the face frames not yet shown (what a picture drawn now
+    /// shows first); nullopt when none, or when they carry a media time.
+    [[nodiscard]] std::optional<std::int64_t> newest_unseen_source() const {
+        std::optional<std::int64_t> newest;
+        for (const auto& [id, face] : faces_) {
+            if (face.unseen && fap::ms_since_source(face.frame.timestamp_ns) &&
+                (!newest || face.frame.timestamp_ns > *newest)) {
+                newest = face.frame.timestamp_ns;
+            }
+        }
+        return newest;
+    }
+
     [[nodiscard]] const std::map<std::string, LiveFace>& all() const { return faces_; }
     [[nodiscard]] std::uint64_t clamped() const { return clamped_; }
 
@@ -239,6 +253,31 @@ public:
         return canvas_;
     }
     [[nodiscard]] const cv::Mat& canvas() const { return canvas_; }
+
+    /// Where paint() put each face (--serve's page shows each one alone).
+    [[nodiscard]] std::vector<FaceTile> tiles(
+            const std::map<std::string, LiveFace>& faces,
+            const std::map<std::string, FaceStreamCounts>& counts) const {
+        std::vector<FaceTile> out;
+        if (!renderer_) {
+            return out;
+        }
+        int k = 0;
+        for (const auto& [id, face] : faces) {
+            const cv::Rect at = cv::Rect((k % grid_.first) * renderer_->width(),
+                                         (k / grid_.first) * renderer_->height(),
+                                         renderer_->width(), renderer_->height()) &
+                                cv::Rect(0, 0, options_.width, options_.height);
+            FaceTile t{id, at.x, at.y, at.width, at.height, 0, 0, face.gone};
+            if (const auto c = counts.find(id); c != counts.end()) {
+                t.received = c->second.received;
+                t.lost = c->second.lost;
+            }
+            out.push_back(std::move(t));
+            ++k;
+        }
+        return out;
+    }
 
     /// Makes the renderer of a one-face grid and draws the neutral head with it once: llvmpipe
     /// compiles each shader variant at its first draw (0.2-0.6 s for a clone when Mesa's shader
@@ -311,10 +350,23 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
     std::optional<GridPainter> painter;
     std::unique_ptr<FrameSink> sink;
     const double fps = o.fps.value_or(25.0);
+    // The port first: one in use is an error before the renderer or DDS start.
+    std::optional<LiveServer> server;
+    if (o.serve_port >= 0) {
+        LiveServerOptions so;
+        so.address = ServeAddress{o.serve_host, o.serve_port};
+        so.max_viewers = o.max_viewers;
+        so.width = o.width;
+        so.height = o.height;
+        so.fps = fps;
+        server.emplace(so);
+    }
     if (!o.no_render) {
         painter.emplace(o, factory);
         painter->warm_up();  // the renderer's start-up (0.2-0.8 s) before any frame
-        sink = make_frame_sink(o.out, o.width, o.height, fps);
+        if (!o.out.empty()) {
+            sink = make_frame_sink(o.out, o.width, o.height, fps);
+        }
     }
     StatsOutput stats_out(o);
     std::optional<FaceRecording> recording;
@@ -326,10 +378,46 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         frame_log.emplace(o.frame_log);
     }
     LiveReceiver receiver(o, log);
+    const std::string to = o.out == "-"    ? std::string("standard output (y4m)")
+                           : o.out.empty() ? std::string("HTTP only")
+                                           : o.out.string();
     FAP_LOG(log, Info,
             "live on " << receiver.describe() << ", "
                        << (o.no_render ? std::string("decode only (--no-render)")
-                                       : std::to_string(fps) + " frames/s -> " + o.out.string()));
+                                       : std::to_string(fps) + " frames/s -> " + to));
+    if (server) {
+        FAP_LOG(log, Info,
+                "serving on " << server->url() << " (the page; " << server->url() << "stream.mjpg, "
+                              << server->url() << "stats.json; at most " << o.max_viewers
+                              << " viewers)");
+    }
+    // The server's /stats.json: the faces' tiles and counts, refreshed every tick.
+    const auto tell_server = [&](int frames) {
+        if (!server) {
+            return;
+        }
+        PlayerStatus st;
+        st.faces = painter->tiles(faces.all(), receiver.faces());
+        st.frames = static_cast<std::uint64_t>(frames);
+        st.frames_decoded = receiver.frames_decoded();
+        for (const auto& [id, f] : receiver.faces()) {
+            st.frames_lost += f.lost;
+        }
+        server->set_status(std::move(st));
+    };
+    const auto write_frame = [&](const cv::Mat& canvas) {
+        if (sink) {
+            sink->write(canvas);
+        }
+    };
+    const auto repeat_frame = [&] {
+        if (sink) {
+            sink->repeat_last(painter->canvas());
+        }
+        if (server) {
+            server->repeat();
+        }
+    };
 
     std::vector<double> render_ms, frame_ms, latency_ms;
     // The video holds one frame per slot of 1/fps since the start, so it stays on the wall clock.
@@ -359,7 +447,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         return (o.max_frames > 0 && done >= o.max_frames) ||
                (o.duration_s > 0 && elapsed >= o.duration_s);
     };
-    while (!fap::program::stop_requested() && !finished()) {
+    while (!fap::program::stop_requested() && !finished() && !(sink && sink->closed())) {
         for (auto& f : receiver.take()) {
             if (recording) {
                 recording->add(f, receiver);
@@ -403,7 +491,10 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         if (dirty) {
             const cv::Mat& canvas = painter->paint(faces.all());
             render_ms.push_back(ms_since(t0));
-            sink->write(canvas);
+            write_frame(canvas);
+            if (server) {
+                server->publish(canvas, faces.newest_unseen_source());
+            }
             frame_ms.push_back(ms_since(t0));
             const std::size_t measured = latency_ms.size();
             faces.shown(latency_ms);
@@ -411,7 +502,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
                                                    : std::nullopt);
             dirty = false;
         } else {
-            sink->repeat_last(painter->canvas());  // a slot with no new pose
+            repeat_frame();  // a slot with no new pose
             log_frame(std::nullopt);
         }
         ++written;
@@ -428,13 +519,19 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
             }
             for (std::int64_t i = 0; i < fill && (o.max_frames == 0 || written < o.max_frames);
                  ++i) {
-                sink->repeat_last(painter->canvas());
+                repeat_frame();
                 log_frame(std::nullopt);
                 ++written;
                 ++repeated;
             }
             slots_dropped += std::max<std::int64_t>(0, slots_started(Clock::now()) - written);
         }
+        tell_server(written);
+    }
+    if (sink && sink->closed()) {
+        FAP_LOG(log, Warn,
+                "standard output was closed by its reader after " << written
+                                                                  << " frames: the run ends");
     }
     if (receiver.secure()) {
         const auto rejected = fap::transport::security_rejections();
@@ -457,6 +554,18 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
     s.latency_ms = fap::percentiles_of(latency_ms);
     s.fps = s.wall_s > 0 ? s.frames / s.wall_s : 0;
     s.nothing_arrived = s.frames_decoded == 0;
+    if (server) {
+        const ServeFigures f = server->figures();
+        s.serve = ServeCounts{server->url(),     f.parts_published, f.pictures_encoded,
+                              f.parts_served,    f.parts_skipped,   f.viewers_total,
+                              f.viewers_refused, f.viewers_peak,    f.served_latency_ms,
+                              f.encode_ms};
+        FAP_LOG(log, Info,
+                "served " << f.parts_served << " parts to " << f.viewers_total << " viewer(s) ("
+                          << f.viewers_refused << " refused); source -> served median "
+                          << f.served_latency_ms.median << " ms, p99 " << f.served_latency_ms.p99
+                          << " ms over " << f.served_latency_ms.count << " pictures");
+    }
     if (s.nothing_arrived) {
         FAP_LOG(log, Warn,
                 "nothing arrived: no frame of "

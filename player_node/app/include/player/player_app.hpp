@@ -18,8 +18,9 @@ namespace player {
 /// Everything player_node can be told on its command line (defaults as in --help).
 struct PlayerOptions {
     std::filesystem::path fap_file;  ///< --fap: animation to render offline
-    std::filesystem::path out;       ///< --out: DIR (frame_00000.png ...), x.mp4 or x.avi
-    int width = 640;                 ///< --size WxH, 16..4096 each
+    /// --out: DIR (frame_00000.png ...), x.mp4, x.avi, or - (YUV4MPEG2 on standard output)
+    std::filesystem::path out;
+    int width = 640;  ///< --size WxH, 16..4096 each
     int height = 480;
     std::filesystem::path model;           ///< --model head.glb; empty = the built-in head
     std::filesystem::path export_model;    ///< --export-model head.glb: write the head and exit
@@ -44,7 +45,11 @@ struct PlayerOptions {
     bool no_render = false;  ///< --no-render: receive and decode (and record) only, no GL at all
     std::filesystem::path record_fap;  ///< --record-fap: the frames of one face as they arrived
     std::filesystem::path frame_log;   ///< --frame-log: CSV, a row per video frame (or decoded one)
-    std::string help;                  ///< non-empty when --help was given: print it, exit 0
+    /// --serve [HOST:]PORT: the page, /stream.mjpg and /stats.json over HTTP; port -1 = off
+    std::string serve_host = "127.0.0.1";
+    int serve_port = -1;
+    int max_viewers = 32;  ///< --max-viewers: streams open at once (one more gets a 503)
+    std::string help;      ///< non-empty when --help was given: print it, exit 0
 };
 
 /// Every file a run of `o` reads (--fap, --model, --texture, --texture-points, --dds-config) and
@@ -63,6 +68,21 @@ struct FaceStreamCounts {
     std::uint64_t lost = 0;      ///< frame (raw) or packet (coded) numbers that never came
     std::uint64_t resyncs = 0;   ///< coded: picked up again at an intra packet after a loss
     std::uint64_t skipped = 0;   ///< coded: packets dropped while waiting for an intra packet
+};
+
+/// Live --serve: what the HTTP stream did over the whole run.
+struct ServeCounts {
+    std::string url;                     ///< http://HOST:PORT/
+    std::uint64_t parts_published = 0;   ///< stream parts, one a tick once a picture is encoded
+    std::uint64_t pictures_encoded = 0;  ///< JPEG encodings (once a new picture, when watched)
+    std::uint64_t parts_served = 0;      ///< parts written to viewers, all viewers together
+    std::uint64_t parts_skipped = 0;     ///< parts slow viewers missed (they got a newer one)
+    std::uint64_t viewers_total = 0;
+    std::uint64_t viewers_refused = 0;  ///< 503: --max-viewers streams were open
+    int viewers_peak = 0;
+    /// A picture's source time -> written to a viewer's socket, once per picture and viewer.
+    fap::Percentiles served_latency_ms;
+    fap::Percentiles encode_ms;
 };
 
 /// What a run measured. Times are per frame in milliseconds.
@@ -84,11 +104,12 @@ struct RenderStats {
     std::map<std::string, FaceStreamCounts> faces;  ///< live, per face id
     double render_ms_median = 0;                    ///< deform + draw + readback
     double render_ms_p99 = 0;
-    double frame_ms_median = 0;  ///< render plus encoding/writing the frame
-    double wall_s = 0;           ///< whole loop
-    double fps = 0;              ///< frames / wall_s
-    double render_fps = 0;       ///< 1000 / mean render time
-    double camera_focal_px = 0;  ///< offline: the render's focal length (0: no camera)
+    double frame_ms_median = 0;        ///< render plus encoding/writing the frame
+    double wall_s = 0;                 ///< whole loop
+    double fps = 0;                    ///< frames / wall_s
+    double render_fps = 0;             ///< 1000 / mean render time
+    double camera_focal_px = 0;        ///< offline: the render's focal length (0: no camera)
+    std::optional<ServeCounts> serve;  ///< live with --serve
     /// live: no face frame came out of the stream for the whole run (no tracker, a --face-id
     /// nobody publishes, a domain or identity that matches none): player_node then exits with
     /// kExitNothingArrived, its stats' latency_ms values are null (count 0) and --record-fap
