@@ -233,6 +233,21 @@ TEST_F(LiveView, y4m_on_stdout_holds_exactly_the_frames_the_player_reports) {
     EXPECT_NE(offline.output.find("width=160|height=120|nb_read_frames=50"), std::string::npos)
             << offline.output << slurp(dir_ / "offline.log");
     EXPECT_NE(offline.output.find("player=0"), std::string::npos) << slurp(dir_ / "offline.log");
+
+    // A reader that leaves ends a live run (not 10 s later, not by SIGPIPE): the stats are written.
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto gone = run_command(
+            "bash -c '" + std::string(FAP_PLAYER_NODE) + " --live --face-id nobody --domain " +
+            domain() + " --duration 10 --size 160x120 --msaa 0 --out - --stats-json " +
+            (dir_ / "gone.json").string() + " 2>" + (dir_ / "gone.log").string() +
+            " | head -c 100000 >/dev/null; echo \"player=${PIPESTATUS[0]}\"'");
+    EXPECT_LT(seconds_since(t0), 8.0);
+    EXPECT_NE(gone.output.find("player=3"), std::string::npos)  // nothing arrived: exit 3
+            << gone.output << slurp(dir_ / "gone.log");
+    EXPECT_NE(slurp(dir_ / "gone.log").find("standard output was closed by its reader"),
+              std::string::npos)
+            << slurp(dir_ / "gone.log");
+    EXPECT_GT(nlohmann::json::parse(slurp(dir_ / "gone.json")).at("frames").get<int>(), 0);
 }
 
 TEST_F(LiveView, sixteen_viewers_get_95_percent_of_the_frames_and_a_stalled_one_stalls_nobody) {
@@ -323,6 +338,15 @@ TEST_F(LiveView, a_port_in_use_is_one_error_line_before_anything_runs) {
                                      " --out " + (dir_ / "x.mp4").string() + " --serve 8090");
     EXPECT_EQ(offline.status, 2) << offline.output;
     EXPECT_NE(offline.output.find("need --live"), std::string::npos) << offline.output;
+    const auto none =
+            run_command(std::string(FAP_PLAYER_NODE) + " --live --serve 0 --max-viewers 0");
+    EXPECT_EQ(none.status, 2) << none.output;
+    EXPECT_EQ(none.output, "player_node: error: --max-viewers must be in 1..256, got 0\n");
+    const auto odd = run_command(std::string(FAP_PLAYER_NODE) + " --live --out - --size 161x120");
+    EXPECT_EQ(odd.status, 2) << odd.output;
+    EXPECT_EQ(odd.output,
+              "player_node: error: --size 161x120: --out - (YUV4MPEG2, 4:2:0) needs an even "
+              "width and height\n");
 }
 
 }  // namespace

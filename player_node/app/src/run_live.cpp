@@ -491,10 +491,10 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         if (dirty) {
             const cv::Mat& canvas = painter->paint(faces.all());
             render_ms.push_back(ms_since(t0));
-            write_frame(canvas);
-            if (server) {
+            if (server) {  // first: the server encodes on its own thread while the sink writes
                 server->publish(canvas, faces.newest_unseen_source());
             }
+            write_frame(canvas);
             frame_ms.push_back(ms_since(t0));
             const std::size_t measured = latency_ms.size();
             faces.shown(latency_ms);
