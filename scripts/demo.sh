@@ -4,11 +4,14 @@
 # loopback DDS (the coded stream), render them live with two player_nodes (the sender's clone and the
 # built-in head), and leave everything under out/: the videos, a side-by-side video (input | tracked
 # overlay | live avatar, in sync), FAP curves sent vs received (PNG) and out/report.md with the
-# measured figures.
-# Usage: scripts/demo.sh [--frames N] [--out DIR] [--no-setup]
+# measured figures. While it runs, the live clone can be watched in a browser (or VLC, ffplay) at the
+# URL it prints (player_node --serve).
+# Usage: scripts/demo.sh [--frames N] [--out DIR] [--serve ADDR] [--no-setup]
 #   --frames N   track only the first N frames (a quick run); default: the whole clip (4998
 #                frames, 200 s: the clip is played at its own rate)
 #   --out DIR    output folder (default out)
+#   --serve ADDR where the clone's player serves its page: [HOST:]PORT (default 127.0.0.1:0, a free
+#                port on loopback; e.g. --serve 127.0.0.1:8090)
 #   --no-setup   skip scripts/setup.sh (packages installed, build/ already built)
 # env: BUILD_DIR (default build), as for scripts/setup.sh
 set -euo pipefail
@@ -16,6 +19,7 @@ cd "$(dirname "$0")/.."
 
 frames=0
 out=out
+serve=127.0.0.1:0
 setup=1
 while (($#)); do
   case "$1" in
@@ -24,7 +28,9 @@ while (($#)); do
     --out) [ -n "${2:-}" ] || { echo "demo: error: --out needs a folder" >&2; exit 2; }
            out=$2; shift 2 ;;
     --no-setup) setup=0; shift ;;
-    -h|--help) sed -n '3,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --serve) [ -n "${2:-}" ] || { echo "demo: error: --serve needs [HOST:]PORT" >&2; exit 2; }
+             serve=$2; shift 2 ;;
+    -h|--help) sed -n '3,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "demo: error: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -61,14 +67,27 @@ tracker_pid=$!
 # Each player is one llvmpipe thread, so the two share the machine's cores with the tracker.
 echo "demo: player_node --live x2 (clone -> $out/avatar.mp4, built-in head -> $out/avatar_head.mp4)"
 export LP_NUM_THREADS=${LP_NUM_THREADS:-1}
+# The clone's player also serves what it renders (--serve): its log goes to the terminal and to
+# $out/player_clone.log, where the demo finds the URL to print.
+: > "$out/player_clone.log"
 "$bin/player_node" --live --face-id demo --out "$out/avatar.mp4" \
   --texture "$out/points_neutral.png" --texture-points "$out/points.json" \
   --frame-log "$out/avatar_frames.csv" --record-fap "$out/received.fap" \
-  --stats-json "$out/player_stats.json" --no-progress &
+  --stats-json "$out/player_stats.json" --no-progress --serve "$serve" \
+  2> >(tee -a "$out/player_clone.log" >&2) &
 player_pids=($!)
 "$bin/player_node" --live --face-id demo --out "$out/avatar_head.mp4" \
   --stats-json "$out/player_head_stats.json" --no-progress &
 player_pids+=($!)
+for _ in $(seq 100); do
+  grep -q "serving on" "$out/player_clone.log" && break
+  sleep 0.1
+done
+url=$(sed -n 's|.*serving on \(http://[^ ]*/\) .*|\1|p' "$out/player_clone.log" | head -1)
+if [ -n "$url" ]; then
+  echo "demo: watch the live clone at $url (every face and each alone, the latency; the MJPEG stream is"
+  echo "demo:   ${url}stream.mjpg for VLC, ffplay or OBS; ${url}stats.json the player's statistics)"
+fi
 tracker_rc=0
 wait "$tracker_pid" || tracker_rc=$?
 # Let the last frames arrive, then stop the players; they complete their videos on SIGINT.
@@ -112,7 +131,8 @@ t=$out/tracker_stats.json p=$out/player_stats.json
   for f in player_stats.json player_head_stats.json; do
     jq -r --arg f "$f" 'def r: . * 10 | round / 10;
            "| \($f | sub("_stats.json"; "") | sub("player_head"; "built-in head") | sub("player"; "clone")) player: source -> pixel (median / p99 / max) | \(.latency_ms.median | r) / \(.latency_ms.p99 | r) / \(.latency_ms.max | r) ms over \(.latency_ms.count) frames |",
-           "| \($f | sub("_stats.json"; "") | sub("player_head"; "built-in head") | sub("player"; "clone")) player: samples received / frames lost / video frames (repeated) | \(.samples_received) / \(.frames_lost) / \(.frames) (\(.frames_repeated)) |"' "$out/$f"
+           "| \($f | sub("_stats.json"; "") | sub("player_head"; "built-in head") | sub("player"; "clone")) player: samples received / frames lost / video frames (repeated) | \(.samples_received) / \(.frames_lost) / \(.frames) (\(.frames_repeated)) |",
+           (select(.serve) | "| \($f | sub("_stats.json"; "") | sub("player"; "clone")) player over HTTP: source -> served (median / p99), viewers | \(.serve.served_latency_ms.median // "-" | if type == "number" then r else . end) / \(.serve.served_latency_ms.p99 // "-" | if type == "number" then r else . end) ms over \(.serve.served_latency_ms.count) pictures, \(.serve.viewers_total) viewer(s) |")' "$out/$f"
   done
   echo
   echo "Bytes on the wire with RTPS, UDP and IP headers are measured in a network namespace by"
