@@ -491,7 +491,7 @@ RenderStats run_live(const PlayerOptions& o, const fap::program::Log& log,
         if (dirty) {
             const cv::Mat& canvas = painter->paint(faces.all());
             render_ms.push_back(ms_since(t0));
-            if (server) {  // first: the server encodes on its own thread while the sink writes
+            if (server) {  // first: a viewer should not wait for the video encoder
                 server->publish(canvas, faces.newest_unseen_source());
             }
             write_frame(canvas);

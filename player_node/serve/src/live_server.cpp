@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// LiveServer: cpp-httplib serving the page, the MJPEG stream (each picture encoded once, each
-// viewer taking the newest part) and /stats.json.
+// LiveServer: cpp-httplib serving the page, the MJPEG stream (each picture encoded once, on the
+// player's thread while someone watches; each viewer taking the newest part) and /stats.json.
 #include "player/live_server.hpp"
 
 #include <arpa/inet.h>
@@ -148,10 +148,38 @@ struct LiveServer::State {
     std::vector<double> encode_ms;
     std::deque<std::pair<Clock::time_point, double>> window;  // served_ms of the last 10 s
     std::optional<double> last_served_ms;
+    std::vector<unsigned char> publish_jpeg;  // publish()'s buffer (the player's thread only)
 
+    /// The JPEG of `picture` as a stream part's body, its encoding time in `ms`.
+    std::shared_ptr<Picture> encode(const cv::Mat& picture, std::optional<std::int64_t> source,
+                                    std::vector<unsigned char>& jpeg, double& ms) const {
+        const auto t0 = Clock::now();
+        if (!cv::imencode(".jpg", picture, jpeg, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality})) {
+            return nullptr;  // cannot happen for an 8-bit BGR picture; the viewers keep the last
+        }
+        auto p = std::make_shared<Picture>();
+        p->source_ns = source;
+        p->jpeg_size = jpeg.size();
+        p->body.reserve(jpeg.size() + 2);
+        p->body.append(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
+        p->body.append("\r\n");
+        ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        return p;
+    }
+
+    /// Makes `p` the newest part (with m held) and wakes the viewers.
+    void put(std::shared_ptr<Picture> p, double ms) {
+        p->id = ++pictures;
+        latest = Part{std::move(p), ++seq};
+        ++figures.parts_published;
+        ++figures.pictures_encoded;
+        encode_ms.push_back(ms);
+        parts_cv.notify_all();
+    }
+
+    /// A picture that came while nobody watched is encoded here when a viewer arrives.
     void encode_loop() {
         std::vector<unsigned char> jpeg;
-        const std::vector<int> params{cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality};
         for (;;) {
             std::unique_lock lock(m);
             encode_cv.wait(lock, [&] { return stopping || (has_pending && viewers > 0); });
@@ -162,26 +190,12 @@ struct LiveServer::State {
             const auto source = pending_source;
             has_pending = false;
             lock.unlock();
-
-            const auto t0 = Clock::now();
-            if (!cv::imencode(".jpg", picture, jpeg, params)) {
-                continue;  // cannot happen for an 8-bit BGR picture; the viewers keep the last
-            }
-            auto p = std::make_shared<Picture>();
-            p->source_ns = source;
-            p->jpeg_size = jpeg.size();
-            p->body.reserve(jpeg.size() + 2);
-            p->body.append(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
-            p->body.append("\r\n");
-            const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-
+            double ms = 0;
+            auto p = encode(picture, source, jpeg, ms);
             lock.lock();
-            p->id = ++pictures;
-            latest = Part{std::move(p), ++seq};
-            ++figures.parts_published;
-            ++figures.pictures_encoded;
-            encode_ms.push_back(ms);
-            parts_cv.notify_all();
+            if (p && !has_pending) {  // not when publish() has put a newer one meanwhile
+                put(std::move(p), ms);
+            }
         }
     }
 
@@ -399,9 +413,24 @@ std::string LiveServer::url() const {
 }
 
 void LiveServer::publish(const cv::Mat& bgr, std::optional<std::int64_t> source_ns) {
-    cv::Mat copy = bgr.clone();
     State& s = *state_;
-    const std::lock_guard lock(s.m);
+    std::unique_lock lock(s.m);
+    if (s.viewers > 0) {
+        // Watched: encoded here, at once. Handing it to an encoder thread cost more than the
+        // encoding (1 ms at 640x480): served p50 +3-4 ms on a loaded 2-core machine.
+        s.has_pending = false;
+        lock.unlock();
+        double ms = 0;
+        auto p = s.encode(bgr, source_ns, s.publish_jpeg, ms);
+        lock.lock();
+        if (p) {
+            s.put(std::move(p), ms);
+        }
+        return;
+    }
+    lock.unlock();
+    cv::Mat copy = bgr.clone();
+    lock.lock();
     s.pending = std::move(copy);
     s.pending_source = source_ns;
     s.has_pending = true;

@@ -68,10 +68,11 @@ struct ServeFigures {
 
 /// An HTTP server (cpp-httplib) on its own threads: `/` (the page: the picture of every face and
 /// each face alone, the live latency), `/stream.mjpg` (multipart/x-mixed-replace, a JPEG part a
-/// tick with Content-Length and X-Source-Time) and `/stats.json`. A picture is JPEG-encoded once,
-/// on the server's own encoder thread and only while someone watches; each viewer takes the
-/// newest part when its socket is ready (a slow viewer skips parts), so neither the player nor
-/// the other viewers ever wait for one.
+/// tick with Content-Length and X-Source-Time) and `/stats.json`. A picture is JPEG-encoded once
+/// for every viewer, and only while someone watches (a picture that came while nobody did is
+/// encoded on the server's thread when a viewer arrives); each viewer takes the newest part when
+/// its socket is ready (a slow viewer skips parts), so neither the player nor the other viewers
+/// ever wait for one.
 class LiveServer {
 public:
     /// Binds the address now: fap::InputError naming it when it cannot (in use, not this
@@ -85,7 +86,8 @@ public:
     [[nodiscard]] std::string url() const;  ///< http://HOST:PORT/
 
     /// A new picture (BGR, the options' size) for this tick, showing face frames whose newest
-    /// source time is `source_ns` (nullopt: none, or a media time). Copies it and returns.
+    /// source time is `source_ns` (nullopt: none, or a media time). Encodes it when someone
+    /// watches (about 1 ms at 640x480), else keeps a copy; never waits for a viewer.
     void publish(const cv::Mat& bgr, std::optional<std::int64_t> source_ns);
     /// This tick shows the last picture again.
     void repeat();
