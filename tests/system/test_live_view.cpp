@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <latch>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -264,14 +265,19 @@ TEST_F(LiveView, sixteen_viewers_get_95_percent_of_the_frames_and_a_stalled_one_
         std::atomic<bool> ok{false};
     };
     std::vector<Count> counts(kViewers);
+    // They count together, once all are in (cpp-httplib's listen backlog is 5: a viewer whose
+    // connection came in a crowd may wait for the kernel's SYN retry, 1 s).
+    std::latch all_in(kViewers);
     std::vector<std::thread> viewers;
     for (int v = 0; v < kViewers; ++v) {
         viewers.emplace_back([&, v] {
             HttpStream http(port, "/stream.mjpg");
-            if (http.response(5s).first != 200) {
+            const bool in = http.response(5s).first == 200 && http.next_part(5s);
+            all_in.arrive_and_wait();
+            if (!in) {
                 return;
             }
-            (void)http.next_part(5s);  // the first part: the picture of the moment
+            (void)http.next_part(5s);  // what came while the others connected: the newest part
             const auto t0 = std::chrono::steady_clock::now();
             while (seconds_since(t0) < kSeconds) {
                 const auto p = http.next_part(2s);
@@ -300,7 +306,7 @@ TEST_F(LiveView, sixteen_viewers_get_95_percent_of_the_frames_and_a_stalled_one_
     }
     const auto stats = stop();
     const auto& serve = stats.at("serve");
-    EXPECT_GE(serve.at("viewers_peak").get<int>(), kViewers + 1);
+    EXPECT_GE(serve.at("viewers_peak").get<int>(), kViewers);  // (the stalled one may be gone)
     RecordProperty("served_p50_ms",
                    std::to_string(serve.at("served_latency_ms").at("median").get<double>()));
     RecordProperty("served_p99_ms",
