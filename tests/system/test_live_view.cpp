@@ -348,6 +348,10 @@ TEST_F(LiveView, a_port_in_use_is_one_error_line_before_anything_runs) {
             run_command(std::string(FAP_PLAYER_NODE) + " --live --serve 0 --max-viewers 0");
     EXPECT_EQ(none.status, 2) << none.output;
     EXPECT_EQ(none.output, "player_node: error: --max-viewers must be in 1..256, got 0\n");
+    const auto blind = run_command(std::string(FAP_PLAYER_NODE) + " --live --no-render --serve 0");
+    EXPECT_EQ(blind.status, 2) << blind.output;
+    EXPECT_EQ(blind.output,
+              "player_node: error: --serve is about images: --no-render draws none (drop one)\n");
     const auto odd = run_command(std::string(FAP_PLAYER_NODE) + " --live --out - --size 161x120");
     EXPECT_EQ(odd.status, 2) << odd.output;
     EXPECT_EQ(odd.output,

@@ -100,7 +100,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     PlayerOptions o;
     CLI::App app{
             "player_node: renders MPEG-4 FAP animation on a 3-D face, headless (OSMesa).\n"
-            "Offline: player_node --fap anim.fap --out DIR|out.mp4|out.avi [--size 640x480]\n"
+            "Offline: player_node --fap anim.fap --out DIR|out.mp4|out.avi|- [--size 640x480]\n"
             "Clone:   add --texture photo.png --texture-points points.json\n"
             "Live:    player_node --live --out DIR|out.mp4|- [--face-id ID] [--record-fap "
             "got.fap]\n"
@@ -127,7 +127,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
                    "Write frames, render ms per frame (median, p99) and fps as JSON; offline also "
                    "the camera's focal length in pixels (camera_focal_px, for tracker_node "
                    "--focal), live the samples, losses and resyncs per face and the latency to "
-                   "the pixel");
+                   "the pixel, with --serve the viewers and the latency source -> served");
     app.add_option("--fps", fps, "Video frame rate (default: the .fap file's)");
     app.add_option("--texture", texture, "Clone mode: frontal photo of the face to wear");
     app.add_option("--texture-points", points,
