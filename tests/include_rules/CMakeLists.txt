@@ -24,6 +24,11 @@ include_probe(probe_tracker_app_sees_core_private tracker::app fail "head/head_p
 include_probe(probe_core_sees_transport fap::core fail "fap/transport/participant.hpp")
 include_probe(probe_transport_private fap::transport fail "dds_entity.hpp")
 include_probe(probe_tracker_core_sees_dds tracker::core fail "fap/transport/transport.hpp")
+# The HTTP server is an adapter only player_app sees (privately: not main, not the core).
+include_probe(probe_serve_api player::serve pass "player/live_server.hpp")
+include_probe(probe_app_consumer_sees_serve player::app fail "player/live_server.hpp")
+include_probe(probe_deform_sees_serve player::deform fail "player/live_server.hpp")
+include_probe(probe_app_sees_serve_private player::app fail "page.hpp")
 
 add_test(NAME include_rules.forbidden_headers_do_not_compile
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check.sh ${CMAKE_BINARY_DIR} ${probes})
