@@ -27,9 +27,10 @@ struct MjpegPart {
 
 class HttpStream {
 public:
-    /// Connects to 127.0.0.1:port and sends GET path. `receive_buffer` > 0 sets SO_RCVBUF first
-    /// (a small one makes a viewer that stops reading fill up fast).
-    HttpStream(int port, const std::string& path, int receive_buffer = 0) {
+    /// Connects to 127.0.0.1:port and sends GET path with Host: host:port. `receive_buffer` > 0
+    /// sets SO_RCVBUF first (a small one makes a viewer that stops reading fill up fast).
+    HttpStream(int port, const std::string& path, int receive_buffer = 0,
+               const std::string& host = "127.0.0.1") {
         fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
         if (receive_buffer > 0) {
             ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
@@ -43,8 +44,8 @@ public:
             fd_ = -1;
             return;
         }
-        const std::string req =
-                "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+        const std::string req = "GET " + path + " HTTP/1.1\r\nHost: " + host + ":" +
+                                std::to_string(port) + "\r\nConnection: close\r\n\r\n";
         (void)::send(fd_, req.data(), req.size(), MSG_NOSIGNAL);
     }
     ~HttpStream() {

@@ -88,6 +88,15 @@ nlohmann::ordered_json faces_json(const std::vector<FaceTile>& faces) {
     return list;
 }
 
+/// A Host header (NAME[:PORT]) that names this loopback server: its address or localhost.
+bool loopback_name(const std::string& host, const LiveServerOptions& o) {
+    const std::string name = host.substr(
+            0, host.rfind(':') == std::string::npos || host.find(']') != std::string::npos
+                       ? host.size()
+                       : host.rfind(':'));
+    return name == o.address.host || name == "localhost" || name == "127.0.0.1";
+}
+
 }  // namespace
 
 ServeAddress parse_serve_address(const std::string& text) {
@@ -353,6 +362,22 @@ LiveServer::LiveServer(const LiveServerOptions& options)
     s.http.new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
     s.http.set_write_timeout(options.write_timeout_s, 0);
     s.http.set_keep_alive_timeout(2);
+    // Bound to loopback, only a request for a loopback name is served: a web page whose name was
+    // made to resolve to 127.0.0.1 (DNS rebinding) must not read the faces from the user's
+    // browser. A server bound elsewhere was asked for by name and checks nothing.
+    if (options.address.host.rfind("127.", 0) == 0) {
+        s.http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
+            if (!req.has_header("Host") || loopback_name(req.get_header_value("Host"), s.o)) {
+                return httplib::Server::HandlerResponse::Unhandled;
+            }
+            res.status = 403;
+            res.set_content("fapcast player: Host '" + req.get_header_value("Host") +
+                                    "' is not a name of this loopback server (use " +
+                                    s.o.address.host + " or localhost)\n",
+                            "text/plain");
+            return httplib::Server::HandlerResponse::Handled;
+        });
+    }
     s.http.Get("/", [&s](const httplib::Request&, httplib::Response& res) {
         res.set_header("Cache-Control", "no-cache");
         res.set_content(s.page(), "text/html; charset=utf-8");

@@ -270,4 +270,19 @@ TEST(LiveServer, the_page_and_the_stats_describe_the_faces) {
     EXPECT_TRUE(j.at("latency_ms").at("source_to_served").at("median").is_null());
 }
 
+TEST(LiveServer, on_loopback_it_serves_only_loopback_names_not_a_rebound_one) {
+    LiveServer server(small());
+    for (const char* name : {"127.0.0.1", "localhost"}) {
+        HttpStream ok(server.port(), "/stats.json", 0, name);
+        EXPECT_EQ(ok.response(3s).first, 200) << name;
+    }
+    // A page at evil.example whose name now resolves to 127.0.0.1 (DNS rebinding).
+    for (const char* path : {"/", "/stream.mjpg", "/stats.json"}) {
+        HttpStream rebound(server.port(), path, 0, "evil.example");
+        EXPECT_EQ(rebound.response(3s).first, 403) << path;
+        EXPECT_NE(rebound.rest(1s).find("Host 'evil.example:"), std::string::npos) << path;
+    }
+    EXPECT_EQ(server.figures().viewers_total, 0U);
+}
+
 }  // namespace
