@@ -126,7 +126,9 @@ TEST_F(LiveView, ffprobe_reads_mjpeg_at_the_players_size_and_ffmpeg_50_frames_in
     if (!have("ffprobe") || !have("ffmpeg")) {
         GTEST_SKIP() << "no ffprobe/ffmpeg (scripts/setup.sh installs ffmpeg)";
     }
-    const int port = start({"--size", "320x240", "--msaa", "0"});
+    // With a video beside it: --serve works with or without --out.
+    const fs::path video = dir_ / "beside.mp4";
+    const int port = start({"--size", "320x240", "--msaa", "0", "--out", video.string()});
     ASSERT_GT(port, 0);
     const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/stream.mjpg";
     const auto probe = run_command(
@@ -145,6 +147,11 @@ TEST_F(LiveView, ffprobe_reads_mjpeg_at_the_players_size_and_ffmpeg_50_frames_in
     RecordProperty("ffmpeg_50_frames_s", std::to_string(took));
     const auto stats = stop();
     EXPECT_GE(stats.at("serve").at("viewers_total").get<int>(), 2);
+    const auto frames = run_command(
+            "ffprobe -v error -count_frames -show_entries "
+            "stream=nb_read_frames -of csv=p=0 " +
+            video.string());
+    EXPECT_EQ(std::atoi(frames.output.c_str()), stats.at("frames").get<int>()) << frames.output;
 }
 
 TEST_F(LiveView, headless_chromium_shows_the_avatar_and_two_screenshots_1_s_apart_differ) {
