@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
 # What the programs share, one folder per library: core (the pure MPEG-4 FAP model, std only),
-# transport (Cyclone DDS), program (logging, signals, shared flags, main), media (OpenCV videoio),
-# and the tools built on them.
+# avatar (FAPs <-> ARKit / VRM names and Unity poses, std only), transport (Cyclone DDS), program
+# (logging, signals, shared flags, main), media (OpenCV videoio), and the tools built on them.
 add_subdirectory(core)
+add_subdirectory(avatar)
 add_subdirectory(transport)
 add_subdirectory(program)
 add_subdirectory(media)

@@ -35,6 +35,7 @@ packages=(
   openssl  # scripts/make_security.sh: the test PKI for --secure (DDS Security)
   libssl-dev  # libcrypto: --secure checks the identity's key and certificate before DDS starts
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts
+  liblo-dev liblo-tools  # fap_bridge's OSC (VMC) and its tests' foreign client (oscdump, oscsendfile)
 )
 # npm fetches the demo's sample clip; Debian's npm conflicts with a nodejs that already bundles one.
 command -v npm >/dev/null || packages+=(npm)

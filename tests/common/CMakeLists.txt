@@ -17,4 +17,8 @@ fap_add_gtest(test_fap_tools LABEL unit SOURCES tools/test_fap_tools.cpp
   DEFINES FAP_TOOL_PATH="$<TARGET_FILE:fap_tool>" SIDE_BY_SIDE_PATH="$<TARGET_FILE:side_by_side>"
   DEPENDS fap_tool side_by_side)
 
+# FAPs <-> ARKit / VRM blendshape names and Unity poses (fap_avatar): one test per row family.
+fap_add_gtest(test_fap_avatar LABEL unit SOURCES avatar/test_fap_avatar.cpp
+  LIBS fap::avatar fap::core)
+
 add_subdirectory(transport)
