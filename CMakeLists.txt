@@ -39,6 +39,8 @@ find_package(Threads REQUIRED)
 find_package(meshoptimizer 0.18 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMesa REQUIRED IMPORTED_TARGET osmesa)
+# liblo: fap_bridge's OSC (the VMC protocol).
+pkg_check_modules(liblo REQUIRED IMPORTED_TARGET liblo)
 
 # Warnings for our own targets only (linked PRIVATE); generated IDL code never gets them.
 add_library(fap_warnings INTERFACE)
@@ -59,6 +61,7 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(player_node)
 add_subdirectory(tracker_node)
+add_subdirectory(fap_bridge)
 
 if(FAP_BUILD_TESTS)
   enable_testing()

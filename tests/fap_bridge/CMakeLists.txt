@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: MIT
+# fap_bridge run as a user runs it, against clients nobody here wrote: oscdump records what it
+# sends, oscsendfile replays a recording into it (liblo-tools; the tests skip without them),
+# tracker_node and player_node on loopback DDS at either end.
+fap_add_gtest(test_fap_bridge LABEL integration SOURCES test_fap_bridge.cpp
+  LIBS fap::core fap::avatar
+  DEFINES FAP_BRIDGE_PATH="$<TARGET_FILE:fap_bridge>" TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>"
+          PLAYER_NODE_PATH="$<TARGET_FILE:player_node>"
+  DEPENDS fap_bridge tracker_node player_node TIMEOUT 120)
