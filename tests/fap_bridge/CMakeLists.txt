@@ -7,3 +7,8 @@ fap_add_gtest(test_fap_bridge LABEL integration SOURCES test_fap_bridge.cpp
   DEFINES FAP_BRIDGE_PATH="$<TARGET_FILE:fap_bridge>" TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>"
           PLAYER_NODE_PATH="$<TARGET_FILE:player_node>"
   DEPENDS fap_bridge tracker_node player_node TIMEOUT 120)
+
+# bridge_app (white box: it sees app/src): the bundles of one frame.
+fap_add_gtest(test_bridge_app LABEL unit SOURCES app/test_bridge_app.cpp
+  LIBS bridge::app fap::avatar fap::core PkgConfig::liblo)
+target_include_directories(test_bridge_app PRIVATE ${PROJECT_SOURCE_DIR}/fap_bridge/app/src)

@@ -24,6 +24,12 @@ include_probe(probe_tracker_app_sees_core_private tracker::app fail "head/head_p
 include_probe(probe_core_sees_transport fap::core fail "fap/transport/participant.hpp")
 include_probe(probe_transport_private fap::transport fail "dds_entity.hpp")
 include_probe(probe_tracker_core_sees_dds tracker::core fail "fap/transport/transport.hpp")
+# fap_avatar is a core library: no DDS, no OSC; the bridge's adapters stay private to it.
+include_probe(probe_avatar_api fap::avatar pass "fap/avatar/vmc_mapping.hpp")
+include_probe(probe_avatar_sees_dds fap::avatar fail "fap/transport/transport.hpp")
+include_probe(probe_avatar_sees_osc fap::avatar fail "vmc_sender.hpp")
+include_probe(probe_bridge_app_private_hidden bridge::app fail "vmc_listener.hpp")
+include_probe(probe_bridge_app_api bridge::app pass "bridge/bridge_app.hpp")
 
 add_test(NAME include_rules.forbidden_headers_do_not_compile
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check.sh ${CMAKE_BINARY_DIR} ${probes})
