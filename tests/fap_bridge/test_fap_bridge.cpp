@@ -1,187 +1,13 @@
 // SPDX-License-Identifier: MIT
 // fap_bridge: its VMC as oscdump receives it (Apply last, names, values, the head), the mapping on
 // real and known animations, the round trip through oscdump + oscsendfile, and both DDS ends.
-#include <arpa/inet.h>
-#include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <future>
-#include <map>
-#include <set>
-#include <sstream>
-#include <string>
-#include <thread>
-#include <vector>
-
-#include "dds_domain.hpp"
-#include "fap/avatar/vmc_mapping.hpp"
-#include "fap/fap_file.hpp"
-#include "run_command.hpp"
-#include "temp_folder.hpp"
+#include "bridge_test_util.hpp"
 
 namespace fs = std::filesystem;
 using fap::avatar::NameSet;
+using namespace fap::testing::bridge;
 
 namespace {
-
-const fs::path kJoy = fs::path(FAP_SHARED_DATA) / "fap" / "xface-new" / "joy.fap";
-const std::string kDds = std::string(" --dds-config ") + FAP_TEST_DATA +
-                         "/cyclonedds_loopback.xml --domain " + fap::testing::test_domain_arg();
-
-bool have(const char* tool) {
-    return fap::testing::run_command(std::string("command -v ") + tool + " >/dev/null").status == 0;
-}
-
-// A UDP port on loopback nobody holds now.
-int free_udp_port() {
-    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in sa{};
-    sa.sin_family = AF_INET;
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t n = sizeof sa;
-    (void)::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
-    (void)::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &n);
-    ::close(fd);
-    return ntohs(sa.sin_port);
-}
-
-// One line of `oscdump -L`: "%08x.%08x <path> <types> <args...>".
-struct OscLine {
-    std::string tag, path, types;
-    std::vector<std::string> args;
-};
-
-// oscdump -L PORT writing into a file, until stop().
-class OscDump {
-public:
-    explicit OscDump(const fs::path& out) : out_(out), port_(free_udp_port()) {
-        pid_ = ::fork();
-        if (pid_ == 0) {
-            const std::string o = out.string();
-            (void)!std::freopen(o.c_str(), "w", stdout);
-            const std::string p = std::to_string(port_);
-            ::execlp("oscdump", "oscdump", "-L", p.c_str(), static_cast<char*>(nullptr));
-            std::_Exit(127);
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));  // bound by then
-    }
-    ~OscDump() { stop(); }
-    [[nodiscard]] int port() const { return port_; }
-    std::vector<OscLine> stop() {
-        if (pid_ > 0) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last datagrams
-            ::kill(pid_, SIGTERM);
-            ::waitpid(pid_, nullptr, 0);
-            pid_ = -1;
-        }
-        std::vector<OscLine> lines;
-        std::ifstream in(out_);
-        for (std::string line; std::getline(in, line);) {
-            std::istringstream is(line);
-            OscLine l;
-            is >> l.tag >> l.path >> l.types;
-            if (l.path == "/VMC/Ext/Blend/Apply") {
-                l.types.clear();  // no type tags: the next field is not one
-            }
-            for (std::string a; is >> a;) {
-                l.args.push_back(a);
-            }
-            lines.push_back(l);
-        }
-        return lines;
-    }
-
-private:
-    fs::path out_;
-    int port_;
-    pid_t pid_ = -1;
-};
-
-// The frames of a recording: the lines of one time tag, in order (all a frame's bundles share
-// its tag).
-std::vector<std::vector<OscLine>> frames_of(const std::vector<OscLine>& lines) {
-    std::vector<std::vector<OscLine>> frames;
-    for (const auto& l : lines) {
-        if (frames.empty() || frames.back().front().tag != l.tag) {
-            frames.emplace_back();
-        }
-        frames.back().push_back(l);
-    }
-    return frames;
-}
-
-std::map<std::string, double> blend_of(const std::vector<OscLine>& frame) {
-    std::map<std::string, double> v;
-    for (const auto& l : frame) {
-        if (l.path == "/VMC/Ext/Blend/Val" && l.args.size() == 2) {
-            v[l.args[0].substr(1, l.args[0].size() - 2)] = std::stod(l.args[1]);
-        }
-    }
-    return v;
-}
-
-std::vector<double> head_of(const std::vector<OscLine>& frame, const std::string& bone = "Head") {
-    for (const auto& l : frame) {
-        if (l.path == "/VMC/Ext/Bone/Pos" && l.args.size() == 8 &&
-            l.args[0] == "\"" + bone + "\"") {
-            std::vector<double> q;
-            for (int i = 4; i < 8; ++i) {
-                q.push_back(std::stod(l.args[static_cast<std::size_t>(i)]));
-            }
-            return q;
-        }
-    }
-    return {};
-}
-
-double pearson(const std::vector<double>& x, const std::vector<double>& y) {
-    const auto n = static_cast<double>(x.size());
-    double mx = 0, my = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-        mx += x[i] / n;
-        my += y[i] / n;
-    }
-    double sxy = 0, sxx = 0, syy = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-        sxy += (x[i] - mx) * (y[i] - my);
-        sxx += (x[i] - mx) * (x[i] - mx);
-        syy += (y[i] - my) * (y[i] - my);
-    }
-    return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0;
-}
-
-std::string bridge() { return FAP_BRIDGE_PATH; }
-
-// Sends `fap` to a fresh oscdump with `names`; the recorded lines.
-std::vector<OscLine> send_file(const fs::path& dir, const fs::path& fap, const std::string& names,
-                               const std::string& extra = "--speed 4") {
-    OscDump dump(dir / ("dump_" + names + ".txt"));
-    const auto r = fap::testing::run_command(bridge() + " --fap " + fap.string() + " --vmc-port " +
-                                             std::to_string(dump.port()) + " --names " + names +
-                                             " " + extra);
-    EXPECT_EQ(r.status, 0) << r.output;
-    return dump.stop();
-}
-
-fs::path write_fap(const fs::path& path, const std::vector<fap::FapFrame>& frames) {
-    fap::FapAnimation a;
-    a.fps = 25;
-    a.frames = frames;
-    for (std::size_t i = 0; i < a.frames.size(); ++i) {
-        a.frames[i].frame_number = static_cast<std::uint32_t>(i);
-    }
-    fap::write_fap_file(path, a);
-    return path;
-}
 
 class Bridge : public ::testing::Test {
 protected:
@@ -291,55 +117,15 @@ TEST_F(Bridge, round_trip_through_oscdump_and_oscsendfile_brings_the_faps_back) 
     if (!fs::exists(kJoy)) {
         GTEST_SKIP() << "no " << kJoy;
     }
-    const auto anim = fap::read_fap_file(kJoy);
     for (const auto set : {NameSet::Arkit, NameSet::Vrm0, NameSet::Vrm1}) {
-        const std::string name(fap::avatar::to_string(set));
-        (void)send_file(tmp_.path(), kJoy, name);
-        // oscsendfile 0.31 cannot send a message without arguments (it reuses the previous
-        // line's type tags and stops): give Apply one, which VMC receivers ignore.
-        const fs::path dump = tmp_.path() / ("dump_" + name + ".txt");
-        const fs::path replay = tmp_.path() / ("replay_" + name + ".txt");
-        ASSERT_EQ(fap::testing::run_command("sed 's|/VMC/Ext/Blend/Apply *$|/VMC/Ext/Blend/Apply "
-                                            "i 0|' " +
-                                            dump.string() + " > " + replay.string())
-                          .status,
-                  0);
-        const int port = free_udp_port();
-        const fs::path back = tmp_.path() / ("back_" + name + ".fap");
-        auto in = std::async(std::launch::async, [&] {
-            return fap::testing::run_command(bridge() + " --from-vmc " + std::to_string(port) +
-                                             " --fap-out " + back.string() + " --max-frames " +
-                                             std::to_string(anim.frames.size()) + " --duration 20");
-        });
-        std::this_thread::sleep_for(std::chrono::milliseconds(500));
-        const auto sent = fap::testing::run_command(
-                "oscsendfile 127.0.0.1 " + std::to_string(port) + " " + replay.string() + " 4");
-        ASSERT_EQ(sent.status, 0) << sent.output;
-        const auto r = in.get();
-        ASSERT_EQ(r.status, 0) << r.output;
-        const auto got = fap::read_fap_file(back);
-        ASSERT_EQ(got.frames.size(), anim.frames.size()) << name << ": " << r.output;
-        auto carried = fap::avatar::carried_faps(set);
-        carried.insert(carried.end(), {48, 49, 50});  // the Head bone
-        int checked = 0;
-        for (const int fap : carried) {
-            std::vector<double> x, y;
-            for (std::size_t i = 0; i < got.frames.size(); ++i) {
-                x.push_back(anim.frames[i].value(fap));
-                y.push_back(got.frames[i].value(fap));
-            }
-            if (*std::min_element(x.begin(), x.end()) == *std::max_element(x.begin(), x.end())) {
-                continue;  // not moved in joy.fap
-            }
-            ++checked;
-            EXPECT_GE(pearson(x, y), 0.9) << name << " FAP " << fap;
+        const auto rs = round_trip(tmp_.path(), kJoy, set, "4");
+        EXPECT_GE(rs.size(), 10u) << fap::avatar::to_string(set) << ": FAPs that move in joy.fap";
+        for (const auto& [fap, r] : rs) {
+            EXPECT_GE(r, 0.9) << fap::avatar::to_string(set) << " FAP " << fap;
         }
-        EXPECT_GE(checked, 10) << name;
     }
 }
 
-// tracker_node replays joy.fap onto DDS (coded); the bridge follows it and, when the tracker's
-// writer goes, sends the neutral face with tracking status 0 and ends (--on-gone exit).
 TEST_F(Bridge, follows_a_tracker_on_dds_and_sends_every_frame) {
     if (!fs::exists(kJoy)) {
         GTEST_SKIP() << "no " << kJoy;
@@ -427,6 +213,41 @@ TEST_F(Bridge, vmc_in_is_published_like_a_tracker_and_a_player_renders_it) {
         }
     }
     EXPECT_GE(pearson(x, y), 0.9) << p.output;
+}
+
+// VMC's rules: a datagram that is not OSC, a message with too few arguments or a name no set
+// knows is ignored; what follows still makes frames. Spellings from other senders are accepted.
+TEST_F(Bridge, vmc_in_ignores_what_it_cannot_read_and_takes_any_spelling) {
+    if (!have("oscsend")) {
+        GTEST_SKIP() << "no oscsend (Debian liblo-tools)";
+    }
+    const int port = free_udp_port();
+    const fs::path back = tmp_.path() / "in.fap";
+    auto in = std::async(std::launch::async, [&] {
+        return fap::testing::run_command(bridge() + " --from-vmc " + std::to_string(port) +
+                                         " --fap-out " + back.string() +
+                                         " --max-frames 2 --duration 20");
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const std::string to = "oscsend 127.0.0.1 " + std::to_string(port) + " ";
+    const std::string garbage =
+            "printf 'not osc at all' > /dev/udp/127.0.0.1/" + std::to_string(port);
+    for (const std::string& c :
+         {garbage, to + "/VMC/Ext/Blend/Val s jawOpen", to + "/VMC/Ext/Blend/Val sf Nonsense 1",
+          to + "/VMC/Ext/Blend/Val sf jawOpen 0.5", to + "/VMC/Ext/Blend/Val sf eyeBlink_L 1",
+          to + "/VMC/Ext/Blend/Apply", to + "/VMC/Ext/Blend/Val sf JawOpen 0.25",
+          to + "/VMC/Ext/Blend/Apply"}) {
+        ASSERT_EQ(fap::testing::run_command("bash -c \"" + c + "\"").status, 0) << c;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    const auto r = in.get();
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto got = fap::read_fap_file(back);
+    ASSERT_EQ(got.frames.size(), 2u) << r.output;
+    EXPECT_EQ(got.frames[0].value(3), 540);    // jawOpen 0.5 of FAP 3's 1080
+    EXPECT_EQ(got.frames[0].value(19), 1024);  // eyeBlink_L: the left upper lid closed
+    EXPECT_EQ(got.frames[0].value(20), 0);
+    EXPECT_EQ(got.frames[1].value(3), 270) << "JawOpen and jawOpen are one name";
 }
 
 TEST(BridgeCli, bad_command_lines_get_one_line_and_exit_2) {

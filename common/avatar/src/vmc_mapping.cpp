@@ -75,8 +75,9 @@ Arkit arkit_values(const FapFrame& f) {
         const int close_t = left ? 19 : 20, close_b = left ? 21 : 22;
         const int yaw = left ? 23 : 24, pitch = left ? 25 : 26;
         const std::size_t o = left ? 0 : 7;  // the right eye's rows follow the left's
-        a[o + 0] = (v(close_t) + v(close_b)) / kEyelidClosed;  // EyeBlink
-        a[o + 1] = pos(v(pitch)) / kEyeLookFull;               // EyeLookDown: +pitch is down
+        // EyeBlink: the lids' closure; a lower lid below neutral opens no eye in ARKit's sense.
+        a[o + 0] = (v(close_t) + pos(v(close_b))) / kEyelidClosed;
+        a[o + 1] = pos(v(pitch)) / kEyeLookFull;  // EyeLookDown: +pitch is down
         // +yaw turns both eyes to the face's left: out for the left eye, in for the right.
         a[o + 2] = pos(left ? -v(yaw) : v(yaw)) / kEyeLookFull;  // EyeLookIn
         a[o + 3] = pos(left ? v(yaw) : -v(yaw)) / kEyeLookFull;  // EyeLookOut
@@ -390,14 +391,36 @@ FapFrame from_blend(const std::map<std::string, float, std::less<>>& values) {
     return f;
 }
 
-std::vector<int> carried_faps(NameSet set) {
+std::vector<CarriedFap> carried_faps(NameSet set) {
+    constexpr bool up = true, down = true, no = false;
     if (set == NameSet::Arkit) {
-        return {3,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16, 17, 19, 20,
-                21, 22, 23, 24, 25, 26, 35, 36, 41, 42, 45, 59, 60, 63};
+        return {{3, up, no},    {6, up, down},  {7, up, down},  {8, no, down},  {9, no, down},
+                {10, no, down}, {11, no, down}, {12, up, down}, {13, up, down}, {14, up, no},
+                {15, up, down}, {16, up, down}, {17, up, down}, {19, up, down}, {20, up, down},
+                {21, up, no},   {22, up, no},   {23, up, down}, {24, up, down}, {25, up, down},
+                {26, up, down}, {35, up, no},   {36, up, no},   {41, up, no},   {42, up, no},
+                {45, up, no},   {59, up, down}, {60, up, down}, {63, up, no}};
     }
-    // VRM: both eyes' lids, gaze and corners move as one in the presets, so only the pair's
-    // shared part comes back; each FAP listed is exact when its pair moves together.
-    return {3, 6, 7, 12, 13, 19, 20, 23, 24, 25, 26, 59, 60};
+    // VRM: the mouth presets are symmetric, so a pair of corners comes back as the pair's mean;
+    // Blink / Blink_L / Blink_R keep each eye's closure; the eyes come as bones, each its own.
+    return {{3, up, no},      {6, up, down, 7},    {7, up, down, 6},    {12, up, no, 13},
+            {13, up, no, 12}, {19, up, no, 0, 21}, {20, up, no, 0, 22}, {23, up, down},
+            {24, up, down},   {25, up, down},      {26, up, down},      {59, up, no, 60},
+            {60, up, no, 59}};
+}
+
+double carried_part(const CarriedFap& c, const FapFrame& frame) {
+    double v = frame.value(c.fap);
+    if (c.adds) {
+        v += pos(frame.value(c.adds));
+    }
+    if (c.twin) {
+        v = (v + frame.value(c.twin)) / 2;
+    }
+    if ((v > 0 && !c.positive) || (v < 0 && !c.negative)) {
+        return 0;
+    }
+    return v;
 }
 
 }  // namespace fap::avatar

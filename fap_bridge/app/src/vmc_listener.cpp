@@ -60,7 +60,8 @@ VmcListener::~VmcListener() {
 
 int VmcListener::on_val(const char*, const char*, lo_arg** argv, int, lo_message, void* self) {
     auto* l = static_cast<VmcListener*>(self);
-    l->blend_[&argv[0]->s] = argv[1]->f;
+    // One name in any spelling: the latest value wins ("JawOpen" after "jawOpen").
+    l->blend_[fap::avatar::normalise_name(&argv[0]->s)] = argv[1]->f;
     ++l->values_;
     return 0;
 }

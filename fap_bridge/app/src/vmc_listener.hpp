@@ -35,7 +35,7 @@ public:
 
     [[nodiscard]] std::uint64_t datagrams() const { return datagrams_; }
     [[nodiscard]] std::uint64_t values() const { return values_; }
-    /// Every Blend/Val value received so far, by name as sent.
+    /// Every Blend/Val value received so far, by normalised name (fap::avatar::normalise_name).
     [[nodiscard]] const std::map<std::string, float, std::less<>>& blend() const { return blend_; }
 
 private:

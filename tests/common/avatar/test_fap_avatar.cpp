@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -81,6 +82,8 @@ TEST(EyeRows, a_left_only_blink_closes_the_left_eye_only) {
     // Lids meet halfway: the upper lid down half the iris, the lower up half.
     const FapFrame half = with({{20, 512}, {22, 512}});
     EXPECT_FLOAT_EQ(value_of(half, NameSet::Arkit, "EyeBlinkRight"), 1);
+    // A lower lid pulled down opens no eye: the upper lid alone closes it.
+    EXPECT_FLOAT_EQ(value_of(with({{19, 512}, {21, -300}}), NameSet::Arkit, "EyeBlinkLeft"), 0.5f);
     // Both eyes closed: VRM's Blink, not the one-eyed presets.
     const FapFrame both = with({{19, 1024}, {20, 1024}});
     EXPECT_FLOAT_EQ(value_of(both, NameSet::Vrm0, "Blink"), 1);
@@ -220,44 +223,51 @@ TEST(AllRows, stay_in_the_unit_interval_for_any_frame) {
 }
 
 // Each carried FAP, alone (with its twin for VRM, whose presets move a pair as one), comes back
-// through the names: exactly on a side a name carries, as 0 or less on a side none carries alone.
+// through the names: exactly on a side a name carries; carried_part says 0 on the other.
 TEST(Inverse, brings_back_each_carried_fap) {
-    const std::set<int> arkit_both{6, 7, 12, 13, 15, 16, 17, 19, 20, 23, 24, 25, 26, 59, 60};
-    const std::set<int> arkit_down_only{8, 9, 10, 11};  // the lips apart: UpperUp, LowerDown
-    const std::set<int> vrm_both{6, 7, 23, 24, 25, 26};
-    const std::map<int, int> twin{{6, 7},   {7, 6},   {12, 13}, {13, 12}, {19, 20}, {20, 19},
-                                  {23, 24}, {24, 23}, {25, 26}, {26, 25}, {59, 60}, {60, 59}};
     for (const auto set : {NameSet::Arkit, NameSet::Vrm0, NameSet::Vrm1}) {
-        const auto& both = set == NameSet::Arkit ? arkit_both : vrm_both;
-        for (const int n : fap::avatar::carried_faps(set)) {
+        for (const auto& c : fap::avatar::carried_faps(set)) {
             for (const int sign : {1, -1}) {
-                const int v = sign * (n >= 23 && n <= 26 ? 20000 : 200);
+                const int v = sign * (c.fap >= 23 && c.fap <= 26 ? 20000 : 200);
                 FapFrame f;
-                f.set(n, v);
-                if (set != NameSet::Arkit && twin.contains(n)) {
-                    f.set(twin.at(n), v);
+                f.set(c.fap, v);
+                if (c.twin) {
+                    f.set(c.twin, v);
                 }
                 std::map<std::string, float, std::less<>> sent;
                 for (const auto& b : fap::avatar::to_blend(f, set)) {
                     sent[std::string(b.name)] = b.value;
                 }
-                const int back = fap::avatar::from_blend(sent).value(n);
-                const bool carried_side =
-                        both.contains(n) ||
-                        (set == NameSet::Arkit && arkit_down_only.contains(n) ? sign == -1
-                                                                              : sign == 1);
-                if (carried_side) {
-                    EXPECT_NEAR(back, v, 2) << fap::avatar::to_string(set) << " FAP " << n;
+                int back = fap::avatar::from_blend(sent).value(c.fap);
+                if (c.fap >= 23 && c.fap <= 26) {  // the eyes come back as bones
+                    const bool left = c.fap % 2 == 1;
+                    const auto a = fap::avatar::eye_angles(fap::avatar::eye_rotation(f, left));
+                    back = c.fap <= 24 ? a.yaw : a.pitch;
+                }
+                const std::string what = std::string(fap::avatar::to_string(set)) + " FAP " +
+                                         std::to_string(c.fap) + " = " + std::to_string(v);
+                if (sign == 1 ? c.positive : c.negative) {
+                    EXPECT_NEAR(back, v, 2) << what;
+                    EXPECT_EQ(fap::avatar::carried_part(c, f), v) << what;
                 } else {
+                    EXPECT_EQ(fap::avatar::carried_part(c, f), 0) << what;
                     // Not this FAP's own name (e.g. BrowDown, the mean of the whole brow): never
                     // the other way, never more.
-                    EXPECT_TRUE(back * v >= 0 && std::abs(back) <= std::abs(v) + 2)
-                            << fap::avatar::to_string(set) << " FAP " << n << " = " << v
-                            << " came back " << back;
+                    EXPECT_TRUE(back * v >= 0 && std::abs(back) <= std::abs(v) + 2) << what;
                 }
             }
         }
     }
+    // A pair that moves apart comes back as its mean in VRM.
+    FapFrame apart;
+    apart.set(6, 300);
+    apart.set(7, 100);
+    std::map<std::string, float, std::less<>> sent;
+    for (const auto& b : fap::avatar::to_blend(apart, NameSet::Vrm0)) {
+        sent[std::string(b.name)] = b.value;
+    }
+    EXPECT_NEAR(fap::avatar::from_blend(sent).value(6), 200, 2);
+    EXPECT_NEAR(fap::avatar::carried_part({6, true, true, 7}, apart), 200, 1e-9);
 }
 
 TEST(UnityPose, twenty_degrees_of_head_yaw_turns_the_head_to_its_own_left_in_unity) {

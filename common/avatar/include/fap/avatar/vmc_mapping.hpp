@@ -49,10 +49,25 @@ struct BlendValue {
 /// vowels and emotions. Unknown names are ignored, values are clamped to [0, 1] first.
 [[nodiscard]] FapFrame from_blend(const std::map<std::string, float, std::less<>>& values);
 
-/// The low-level FAPs whose value from_blend(to_blend(f, set)) brings back (on the side the
-/// names carry: a name is never negative, so a FAP whose other side no name takes comes back 0
-/// there).
-[[nodiscard]] std::vector<int> carried_faps(NameSet set);
+/// A low-level FAP that a VMC frame of `set` brings back (the names through
+/// from_blend(to_blend(f, set)), the eyes 23-26 through the eye bones, unity_pose.hpp; the head
+/// 48-50 always comes as the Head bone), and on which side: a name is
+/// never negative, so a FAP whose other side no name takes comes back 0 there. `twin`: the VRM
+/// presets move a pair as one, so the pair's mean comes back (0: the FAP alone). `adds`: a FAP
+/// whose positive part comes back inside this one (VRM's blinks carry the lids' closure, upper
+/// plus lower lid, as the upper lid's FAP).
+struct CarriedFap {
+    int fap;
+    bool positive;
+    bool negative;
+    int twin = 0;
+    int adds = 0;
+};
+[[nodiscard]] std::vector<CarriedFap> carried_faps(NameSet set);
+/// What the names carry of `c` in `frame`: the FAP's value (or its pair's mean), 0 on a side no
+/// name takes. from_blend(to_blend(frame)) gives it back to rounding when the frame moves no
+/// other FAP that shares its names.
+[[nodiscard]] double carried_part(const CarriedFap& c, const FapFrame& frame);
 
 /// The values at which a name reaches 1 (docs/avatar-interop.md says why each).
 inline constexpr double kEyelidClosed = 1024;   ///< IRISD: close_t + close_b meet
