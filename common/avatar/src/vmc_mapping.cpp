@@ -7,6 +7,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <stdexcept>
 
 #include "fap/fap_table.hpp"
 
@@ -55,9 +56,40 @@ constexpr std::size_t ix(std::string_view name) {
 
 double pos(double v) { return v > 0 ? v : 0; }
 double unit(double v) { return std::clamp(v, 0.0, 1.0); }
-// The Greta AU editor's slider end for a FAP, the decoder's default I-range (mpeg4-fba.md §5):
-// the extreme an animator gives that FAP, where its shape is full.
-double full(int fap) { return fap_info(fap).i_range; }
+// Where a FAP's shape is full: the Greta AU editor's slider end, the decoder's default I-range
+// (mpeg4-fba.md §5), the extreme an animator gives that FAP; except where that is beyond what a
+// face does (the built-in head tears or a part leaves the face: docs/avatar-interop.md), a
+// distance a face reaches, in the FAP's own unit.
+double full(int fap) {
+    switch (fap) {
+        case 6:
+        case 7:
+        case 53:
+        case 54:  // lip corners outward: 0.3 MW0 each, a wide grin
+            return 300;
+        case 10:
+        case 11:
+        case 57:
+        case 58:  // lower lip down: 0.6 MNS0 (I-range 1860)
+            return 600;
+        case 15:  // jaw sideways: 0.2 MW0, about a centimetre (I-range 1080)
+            return 200;
+        case 31:
+        case 32:
+        case 33:
+        case 34:
+        case 35:
+        case 36:  // brows: 0.4 ENS0 (I-range 900)
+            return 400;
+        case 39:
+        case 40:  // cheeks outward: 0.2 ES0 each (I-range 900)
+            return 200;
+        default:
+            return fap_info(fap).i_range;
+    }
+}
+// Lip corners inward (pucker, funnel): 0.2 MW0 each, the mouth 40 % narrower.
+constexpr double kCornersIn = 200;
 
 // The lip corner's vertical FAP: the inner corner (12 / 13) when sent, else the outer (59 / 60).
 double corner_up(const FapFrame& f, bool left) {
@@ -93,7 +125,7 @@ Arkit arkit_values(const FapFrame& f) {
     a[ix("MouthClose")] = std::min(a[ix("JawOpen")], pos(v(3) + v(4) + v(5)) / full(3));
     // Inner corners: +6 / +7 move each outward. Their mean is the width change, half their
     // difference the shift to the face's left.
-    const double narrow = pos(-(v(6) + v(7)) / 2) / full(6);
+    const double narrow = pos(-(v(6) + v(7)) / 2) / kCornersIn;
     const double shift = (v(6) - v(7)) / 2;
     const double apart = unit(pos(-(v(4) + v(5))) / 512);  // half a MNS0 apart is open
     a[ix("MouthFunnel")] = narrow * apart;
@@ -324,8 +356,9 @@ FapFrame from_blend(const std::map<std::string, float, std::less<>>& values) {
             const double stretch = get("MouthStretch" + s);
             const double narrow = get("MouthFunnel") + get("MouthPucker");
             const double shift = get("MouthLeft") - get("MouthRight");
-            put(left ? 6 : 7,
-                (stretch > 0 ? stretch : -narrow + (left ? shift : -shift)) * full(6));
+            put(left ? 6 : 7, stretch > 0
+                                      ? stretch * full(6)
+                                      : -narrow * kCornersIn + (left ? shift : -shift) * full(6));
             const double corner = (get("MouthSmile" + s) - get("MouthFrown" + s)) * full(12);
             put(left ? 12 : 13, corner);
             put(left ? 59 : 60, corner);
@@ -358,7 +391,7 @@ FapFrame from_blend(const std::map<std::string, float, std::less<>>& values) {
         for (const int fap : {25, 26}) {
             put(fap, pitch);
         }
-        const double width = (vrm("i") - vrm("u") - vrm("o")) * full(6);
+        const double width = vrm("i") * full(6) - (vrm("u") + vrm("o")) * kCornersIn;
         put(6, width);
         put(7, width);
         for (const int fap : {12, 13, 59, 60}) {
@@ -421,6 +454,104 @@ double carried_part(const CarriedFap& c, const FapFrame& frame) {
         return 0;
     }
     return v;
+}
+
+FapFrame arkit_target(std::string_view name) {
+    if (ix(name) == kArkit.size()) {
+        throw std::out_of_range("not an ARKit blendshape name: '" + std::string(name) + "'");
+    }
+    const bool left = name.ends_with("Left");
+    const bool right = name.ends_with("Right");
+    const auto side = [&](int l, int r) { return left ? l : r; };
+    const auto base = [&](std::string_view stem) {
+        return name == std::string(stem) + (left ? "Left" : right ? "Right" : "");
+    };
+    FapFrame f;
+    const auto put = [&](int fap, double v) {
+        f.set(fap, static_cast<std::int32_t>(std::lround(v)));
+    };
+    if (base("EyeBlink")) {
+        put(side(19, 20), kEyelidClosed);
+    } else if (base("EyeSquint")) {
+        put(side(21, 22), full(21));
+    } else if (base("EyeWide")) {
+        put(side(19, 20), -kEyelidWide);
+    } else if (base("EyeLookDown") || base("EyeLookUp")) {
+        put(side(25, 26), base("EyeLookDown") ? kEyeLookFull : -kEyeLookFull);
+    } else if (base("EyeLookOut") || base("EyeLookIn")) {
+        // +yaw is toward the face's left: out for the left eye, in for the right.
+        const bool toward_left = base("EyeLookOut") == left;
+        put(side(23, 24), toward_left ? kEyeLookFull : -kEyeLookFull);
+    } else if (name == "JawForward") {
+        put(14, full(14));
+    } else if (name == "JawLeft" || name == "JawRight") {
+        put(15, name == "JawRight" ? full(15) : -full(15));
+    } else if (name == "JawOpen") {
+        put(3, full(3));
+        put(5, -full(3));  // the lower lip goes down with the jaw: MouthClose stays 0
+    } else if (name == "MouthClose") {
+        return mouth_close_base();  // the caller takes JawOpen's frame off
+    } else if (name == "MouthFunnel" || name == "MouthPucker") {
+        for (const int fap : {6, 7, 53, 54}) {
+            put(fap, -kCornersIn);
+        }
+        if (name == "MouthFunnel") {  // apart by half a MNS0 each way: open
+            put(4, -256);
+            put(5, -256);
+        }
+    } else if (name == "MouthLeft" || name == "MouthRight") {
+        const double s = name == "MouthLeft" ? full(6) : -full(6);
+        put(6, s);
+        put(7, -s);
+        put(53, s);
+        put(54, -s);
+    } else if (base("MouthSmile") || base("MouthFrown")) {
+        const double v = base("MouthSmile") ? full(12) : -full(12);
+        put(side(12, 13), v);
+        put(side(59, 60), v);
+    } else if (base("MouthStretch")) {
+        put(side(6, 7), full(6));
+        put(side(53, 54), full(53));
+    } else if (name == "MouthRollLower" || name == "MouthShrugLower") {
+        put(16, name == "MouthShrugLower" ? full(16) : -full(16));
+    } else if (name == "MouthRollUpper" || name == "MouthShrugUpper") {
+        put(17, name == "MouthShrugUpper" ? full(17) : -full(17));
+    } else if (base("MouthPress")) {
+        put(side(8, 9), full(8));
+        put(side(10, 11), full(8));
+    } else if (base("MouthLowerDown")) {
+        put(side(10, 11), -full(10));
+        put(side(57, 58), -full(57));
+    } else if (base("MouthUpperUp")) {
+        put(side(8, 9), -full(8));
+        put(side(55, 56), -full(55));
+    } else if (base("BrowDown")) {
+        for (const int fap : {side(31, 32), side(33, 34), side(35, 36)}) {
+            put(fap, -full(fap));
+        }
+    } else if (name == "BrowInnerUp") {
+        put(31, full(31));
+        put(32, full(32));
+    } else if (base("BrowOuterUp")) {
+        put(side(35, 36), full(35));
+    } else if (name == "CheekPuff") {
+        put(39, full(39));
+        put(40, full(40));
+    } else if (base("CheekSquint")) {
+        put(side(41, 42), full(41));
+    } else if (base("NoseSneer")) {
+        put(side(61, 62), full(61));
+    } else if (name == "TongueOut") {
+        put(45, full(45));
+    }
+    // MouthDimple*: no FAP moves a corner back.
+    return f;
+}
+
+FapFrame mouth_close_base() {
+    FapFrame f;
+    f.set(3, static_cast<std::int32_t>(full(3)));
+    return f;
 }
 
 }  // namespace fap::avatar

@@ -116,9 +116,9 @@ TEST(JawRows, open_thrust_and_shift) {
     EXPECT_FLOAT_EQ(value_of(with({{3, 540}, {5, -540}}), NameSet::Arkit, "MouthClose"), 0);
     EXPECT_FLOAT_EQ(value_of(with({{3, 2000}}), NameSet::Arkit, "JawOpen"), 1) << "clamped";
     EXPECT_FLOAT_EQ(value_of(with({{14, 300}}), NameSet::Arkit, "JawForward"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{15, 540}}), NameSet::Arkit, "JawRight"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{15, 540}}), NameSet::Arkit, "JawLeft"), 0);
-    EXPECT_FLOAT_EQ(value_of(with({{15, -540}}), NameSet::Arkit, "JawLeft"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{15, 100}}), NameSet::Arkit, "JawRight"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{15, 100}}), NameSet::Arkit, "JawLeft"), 0);
+    EXPECT_FLOAT_EQ(value_of(with({{15, -100}}), NameSet::Arkit, "JawLeft"), 0.5f);
 }
 
 TEST(MouthRows, corners_lips_and_shapes) {
@@ -128,36 +128,36 @@ TEST(MouthRows, corners_lips_and_shapes) {
     // Only the outer corner sent (a tracker's outer lip contour): it stands in.
     EXPECT_FLOAT_EQ(value_of(with({{59, 600}}), NameSet::Arkit, "MouthSmileLeft"), 1);
     EXPECT_FLOAT_EQ(value_of(with({{12, 300}, {13, 300}}), NameSet::Vrm0, "Fun"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{6, 300}}), NameSet::Arkit, "MouthStretchLeft"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{6, 300}, {7, 300}}), NameSet::Vrm0, "I"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{6, 150}}), NameSet::Arkit, "MouthStretchLeft"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{6, 150}, {7, 150}}), NameSet::Vrm0, "I"), 0.5f);
     // Both corners move to the face's left: the mouth does.
-    const FapFrame shift = with({{6, 300}, {7, -300}});
+    const FapFrame shift = with({{6, 150}, {7, -150}});
     EXPECT_FLOAT_EQ(value_of(shift, NameSet::Arkit, "MouthLeft"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(shift, NameSet::Arkit, "MouthRight"), 0);
     // Corners inward with the lips together: pucker (U); with the lips apart: funnel (O).
-    const FapFrame pucker = with({{6, -300}, {7, -300}});
+    const FapFrame pucker = with({{6, -100}, {7, -100}});
     EXPECT_FLOAT_EQ(value_of(pucker, NameSet::Arkit, "MouthPucker"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(pucker, NameSet::Arkit, "MouthFunnel"), 0);
     EXPECT_FLOAT_EQ(value_of(pucker, NameSet::Vrm0, "U"), 0.5f);
-    const FapFrame funnel = with({{6, -300}, {7, -300}, {4, -256}, {5, -256}});
+    const FapFrame funnel = with({{6, -100}, {7, -100}, {4, -256}, {5, -256}});
     EXPECT_FLOAT_EQ(value_of(funnel, NameSet::Arkit, "MouthFunnel"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(funnel, NameSet::Vrm1, "oh"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{16, -540}}), NameSet::Arkit, "MouthRollLower"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{17, 540}}), NameSet::Arkit, "MouthShrugUpper"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{8, -300}}), NameSet::Arkit, "MouthUpperUpLeft"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{11, -930}}), NameSet::Arkit, "MouthLowerDownRight"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{11, -300}}), NameSet::Arkit, "MouthLowerDownRight"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{8, 300}, {10, 600}}), NameSet::Arkit, "MouthPressLeft"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{8, 300}, {10, 600}}), NameSet::Arkit, "MouthPressRight"), 0);
 }
 
 TEST(UpperFaceRows, brows_cheeks_nose_tongue) {
-    EXPECT_FLOAT_EQ(value_of(with({{31, 450}, {32, 450}}), NameSet::Arkit, "BrowInnerUp"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{35, 450}}), NameSet::Arkit, "BrowOuterUpLeft"), 0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{35, 450}}), NameSet::Arkit, "BrowOuterUpRight"), 0);
+    EXPECT_FLOAT_EQ(value_of(with({{31, 200}, {32, 200}}), NameSet::Arkit, "BrowInnerUp"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{35, 200}}), NameSet::Arkit, "BrowOuterUpLeft"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{35, 200}}), NameSet::Arkit, "BrowOuterUpRight"), 0);
     EXPECT_FLOAT_EQ(
-            value_of(with({{32, -450}, {34, -450}, {36, -450}}), NameSet::Arkit, "BrowDownRight"),
+            value_of(with({{32, -200}, {34, -200}, {36, -200}}), NameSet::Arkit, "BrowDownRight"),
             0.5f);
-    EXPECT_FLOAT_EQ(value_of(with({{39, 450}, {40, 450}}), NameSet::Arkit, "CheekPuff"), 0.5f);
+    EXPECT_FLOAT_EQ(value_of(with({{39, 100}, {40, 100}}), NameSet::Arkit, "CheekPuff"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{41, 300}}), NameSet::Arkit, "CheekSquintLeft"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{61, 270}}), NameSet::Arkit, "NoseSneerLeft"), 0.5f);
     EXPECT_FLOAT_EQ(value_of(with({{61, 270}}), NameSet::Arkit, "NoseSneerRight"), 0);
@@ -268,6 +268,32 @@ TEST(Inverse, brings_back_each_carried_fap) {
     }
     EXPECT_NEAR(fap::avatar::from_blend(sent).value(6), 200, 2);
     EXPECT_NEAR(fap::avatar::carried_part({6, true, true, 7}, apart), 200, 1e-9);
+}
+
+// Each ARKit morph target's FAPs make its own name full through the table, on its own side.
+TEST(ArkitTargets, each_targets_faps_make_its_name_full) {
+    for (const auto name : fap::avatar::names(NameSet::Arkit)) {
+        const FapFrame f = fap::avatar::arkit_target(name);
+        if (name.starts_with("MouthDimple")) {
+            EXPECT_EQ(f.count(), 0) << name << ": no FAP moves it";
+            continue;
+        }
+        if (name == "MouthClose") {
+            EXPECT_FLOAT_EQ(value_of(f, NameSet::Arkit, "MouthClose"), 1);
+            EXPECT_FLOAT_EQ(
+                    value_of(fap::avatar::arkit_target("JawOpen"), NameSet::Arkit, "MouthClose"), 0)
+                    << "JawOpen's target opens the lips with the jaw";
+            continue;
+        }
+        EXPECT_FLOAT_EQ(value_of(f, NameSet::Arkit, name), 1) << name;
+        if (name.ends_with("Left") || name.ends_with("Right")) {
+            const bool left = name.ends_with("Left");
+            const std::string other = std::string(name.substr(0, name.size() - (left ? 4 : 5))) +
+                                      (left ? "Right" : "Left");
+            EXPECT_FLOAT_EQ(value_of(f, NameSet::Arkit, other), 0) << name << " moved " << other;
+        }
+    }
+    EXPECT_THROW((void)fap::avatar::arkit_target("jawOpen"), std::out_of_range);
 }
 
 TEST(UnityPose, twenty_degrees_of_head_yaw_turns_the_head_to_its_own_left_in_unity) {

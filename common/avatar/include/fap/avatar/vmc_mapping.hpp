@@ -69,6 +69,16 @@ struct CarriedFap {
 /// other FAP that shares its names.
 [[nodiscard]] double carried_part(const CarriedFap& c, const FapFrame& frame);
 
+/// The FAPs that make ARKit shape `name` (exact Apple spelling, UpperCamelCase) full: its row of
+/// the table taken to 1 on its own side (the lip corners inner and outer together). A morph
+/// target of that name is the face deformed by them. MouthDimple* move no FAP (an empty frame);
+/// MouthClose is the difference between `mouth_close_base()` and the JawOpen frame (ARKit's
+/// MouthClose is a corrective on JawOpen: the jaw open, the lips kept shut). Throws
+/// std::out_of_range for a name not among the 52.
+[[nodiscard]] FapFrame arkit_target(std::string_view name);
+/// The jaw open with the lips left where they are: MouthClose's target is this minus JawOpen's.
+[[nodiscard]] FapFrame mouth_close_base();
+
 /// The values at which a name reaches 1 (docs/avatar-interop.md says why each).
 inline constexpr double kEyelidClosed = 1024;   ///< IRISD: close_t + close_b meet
 inline constexpr double kEyelidWide = 256;      ///< IRISD: upper lid a quarter iris above neutral
