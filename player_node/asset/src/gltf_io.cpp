@@ -240,11 +240,14 @@ std::string format_gltf(const FaceMesh& mesh, bool binary) {
                 add_accessor(model, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
     }
     {
-        std::vector<std::uint8_t> parts(nv);
+        // glTF wants every vertex attribute element 4-byte aligned: one byte, then 3 of padding
+        // (byteStride 4).
+        std::vector<std::uint8_t> parts(nv * 4, 0);
         for (std::size_t i = 0; i < nv; ++i) {
-            parts[i] = static_cast<std::uint8_t>(mesh.parts[i]);
+            parts[i * 4] = static_cast<std::uint8_t>(mesh.parts[i]);
         }
         const int v = add_view(model, parts.data(), parts.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
+        model.bufferViews[static_cast<std::size_t>(v)].byteStride = 4;
         prim.attributes[kPartAttr] = add_accessor(model, v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
                                                   TINYGLTF_TYPE_SCALAR, nv);
     }
