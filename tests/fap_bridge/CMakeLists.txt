@@ -18,3 +18,12 @@ fap_add_gtest(test_fap_bridge_franck LABEL slow SOURCES test_fap_bridge_franck.c
   LIBS fap::core fap::avatar
   DEFINES FAP_BRIDGE_PATH="$<TARGET_FILE:fap_bridge>" TRACKER_NODE_PATH="$<TARGET_FILE:tracker_node>"
   DEPENDS fap_bridge tracker_node TIMEOUT 300)
+
+# fap_arkit_head's glTF through the Khronos validator (npm gltf-validator in .cache/npm:
+# scripts/fetch_gltf_validator.sh; skipped without it).
+fap_add_gtest(test_arkit_head LABEL integration SOURCES test_arkit_head.cpp
+  LIBS fap::core fap::avatar player::asset nlohmann_json::nlohmann_json
+  DEFINES FAP_ARKIT_HEAD_PATH="$<TARGET_FILE:fap_arkit_head>"
+          FAP_NPM_CACHE="${PROJECT_SOURCE_DIR}/.cache/npm"
+          FAP_VALIDATE_JS="${CMAKE_CURRENT_SOURCE_DIR}/validate_gltf.js"
+  DEPENDS fap_arkit_head TIMEOUT 120)

@@ -549,8 +549,12 @@ FapFrame arkit_target(std::string_view name) {
 }
 
 FapFrame mouth_close_base() {
+    // The jaw open and the lower lip raised back toward the upper one. A deformer that carries
+    // the lower lip with the jaw (fapcast's player does, unless a negative FAP 5 says where the
+    // lip is) needs the raise; two thirds of the chin's drop, the lip being nearer the hinge.
     FapFrame f;
     f.set(3, static_cast<std::int32_t>(full(3)));
+    f.set(5, static_cast<std::int32_t>(std::lround(full(3) * 2 / 3)));
     return f;
 }
 

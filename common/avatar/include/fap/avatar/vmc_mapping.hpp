@@ -76,7 +76,8 @@ struct CarriedFap {
 /// MouthClose is a corrective on JawOpen: the jaw open, the lips kept shut). Throws
 /// std::out_of_range for a name not among the 52.
 [[nodiscard]] FapFrame arkit_target(std::string_view name);
-/// The jaw open with the lips left where they are: MouthClose's target is this minus JawOpen's.
+/// The jaw open with the lips kept together (FAP 5 raising the lower lip back): MouthClose's
+/// target is this minus JawOpen's.
 [[nodiscard]] FapFrame mouth_close_base();
 
 /// The values at which a name reaches 1 (docs/avatar-interop.md says why each).
