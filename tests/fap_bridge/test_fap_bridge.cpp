@@ -167,6 +167,56 @@ TEST_F(Bridge, follows_a_tracker_on_dds_and_sends_every_frame) {
     EXPECT_GE(pearson(fap3, a), 0.95);
 }
 
+// Two trackers, no --face-id: the bridge follows the first face that arrives and says once that
+// it ignores the other (VMC carries one face).
+TEST_F(Bridge, follows_one_face_of_two_and_names_the_other_once) {
+    if (!fs::exists(kJoy)) {
+        GTEST_SKIP() << "no " << kJoy;
+    }
+    OscDump dump(tmp_.path() / "two.txt");
+    auto out = std::async(std::launch::async, [&] {
+        return fap::testing::run_command(bridge() + kDds + " --vmc-port " +
+                                         std::to_string(dump.port()) + " --max-frames 60" +
+                                         " --duration 30");
+    });
+    // The second face winks the whole time: Blink_L 1 in every frame of it, never in joy.fap.
+    std::vector<fap::FapFrame> wink(108);
+    for (auto& f : wink) {
+        f.set(19, 1024);
+    }
+    const fs::path winking = write_fap(tmp_.path() / "wink.fap", wink);
+    const auto tracker = [&](const std::string& id, const fs::path& file) {
+        return std::async(std::launch::async, [&, id, file] {
+            return fap::testing::run_command(std::string(TRACKER_NODE_PATH) + " --input " +
+                                             file.string() + " --publish --face-id " + id +
+                                             " --wait-readers 1" + kDds);
+        });
+    };
+    auto a = tracker("first", kJoy);
+    auto b = tracker("second", winking);
+    EXPECT_EQ(a.get().status, 0);
+    EXPECT_EQ(b.get().status, 0);
+    const auto r = out.get();
+    ASSERT_EQ(r.status, 0) << r.output;
+    const bool first = r.output.find("following face 'first'") != std::string::npos;
+    const std::string other = first ? "second" : "first";
+    EXPECT_NE(r.output.find(first ? "following face 'first'" : "following face 'second'"),
+              std::string::npos)
+            << r.output;
+    const std::string ignored = "face '" + other + "' ignored while following";
+    const auto at = r.output.find(ignored);
+    EXPECT_NE(at, std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find(ignored, at + 1), std::string::npos) << "said once: " << r.output;
+    // Only one face's frames went out, never the two interleaved.
+    const auto frames = frames_of(dump.stop());
+    EXPECT_EQ(frames.size(), 60u);
+    int winks = 0;
+    for (const auto& f : frames) {
+        winks += blend_of(f)["Blink_L"] == 1.0;
+    }
+    EXPECT_EQ(winks, first ? 0 : static_cast<int>(frames.size())) << r.output;
+}
+
 TEST_F(Bridge, vmc_in_is_published_like_a_tracker_and_a_player_renders_it) {
     if (!have("oscsendfile")) {
         GTEST_SKIP() << "no oscsendfile (Debian liblo-tools)";
