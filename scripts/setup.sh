@@ -37,6 +37,7 @@ packages=(
   iproute2 nftables jq  # scripts/two_hosts.sh (namespaces, a veth pair, random loss), JSON in scripts
   libfastrtps-dev fastddsgen fastdds-tools  # tests/interop: another vendor's DDS (eProsima Fast DDS) reads and writes our topics
   libcpp-httplib-dev ffmpeg chromium-headless-shell  # player_node --serve (HTTP), its tests' real clients (ffprobe/ffmpeg, headless Chromium)
+  liblo-dev liblo-tools  # fap_bridge's OSC (VMC) and its tests' foreign client (oscdump, oscsendfile)
 )
 # npm fetches the demo's sample clip; Debian's npm conflicts with a nodejs that already bundles one.
 command -v npm >/dev/null || packages+=(npm)

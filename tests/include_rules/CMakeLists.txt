@@ -29,6 +29,12 @@ include_probe(probe_serve_api player::serve pass "player/live_server.hpp")
 include_probe(probe_app_consumer_sees_serve player::app fail "player/live_server.hpp")
 include_probe(probe_deform_sees_serve player::deform fail "player/live_server.hpp")
 include_probe(probe_app_sees_serve_private player::app fail "page.hpp")
+# fap_avatar is a core library: no DDS, no OSC; the bridge's adapters stay private to it.
+include_probe(probe_avatar_api fap::avatar pass "fap/avatar/vmc_mapping.hpp")
+include_probe(probe_avatar_sees_dds fap::avatar fail "fap/transport/transport.hpp")
+include_probe(probe_avatar_sees_osc fap::avatar fail "vmc_sender.hpp")
+include_probe(probe_bridge_app_private_hidden bridge::app fail "vmc_listener.hpp")
+include_probe(probe_bridge_app_api bridge::app pass "bridge/bridge_app.hpp")
 
 add_test(NAME include_rules.forbidden_headers_do_not_compile
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check.sh ${CMAKE_BINARY_DIR} ${probes})
