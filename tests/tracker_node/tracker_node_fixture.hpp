@@ -184,7 +184,9 @@ inline const char* const kCsvHeader =
         "fp3_3_x,fp3_3_y,fp3_4_x,fp3_4_y,fp4_1_x,fp4_1_y,fp4_2_x,fp4_2_y,fp4_3_x,fp4_3_y,"
         "fp4_4_x,fp4_4_y,fp4_5_x,fp4_5_y,fp4_6_x,fp4_6_y,fp8_1_x,fp8_1_y,fp8_2_x,fp8_2_y,"
         "fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y,fp9_15_x,fp9_15_y,"
-        "yaw,pitch,roll,pose,pose_hidden,pose_rms_px";
+        "yaw,pitch,roll,pose,pose_hidden,pose_rms_px,fp3_7_x,fp3_7_y,fp3_11_x,fp3_11_y,fp3_8_x,"
+        "fp3_8_y,fp3_12_x,fp3_12_y,fp9_3_x,fp9_3_y,gaze_left_yaw,gaze_left_pitch,gaze_right_yaw,"
+        "gaze_right_pitch";
 
 inline std::string file_text(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);

@@ -6,6 +6,7 @@ add_library(tracker_core STATIC
   src/init/auto_init.cpp
   src/head/nose_motion.cpp
   src/head/head_pose.cpp
+  src/head/eye_corners.cpp
   src/eyes/pupil_stage.cpp
   src/eyes/lid_stage.cpp
   src/eyes/track_eyes.cpp

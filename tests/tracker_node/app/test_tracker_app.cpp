@@ -245,8 +245,9 @@ TEST(TrackCsv, undefined_points_give_empty_cells) {
     r.point(tracker::TrackedPoint::NoseBase) = cv::Point2f(1, 2);
     const std::string row = tracker::app::track_csv_row(7, r);
     EXPECT_EQ(row.rfind("7,eye_closed,0.500,10.25,20.50,,,", 0), 0u) << row;
-    EXPECT_EQ(row.substr(row.size() - 20), ",1.00,2.00,,,,none,,") << row;
-    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 46);
+    EXPECT_NE(row.find(",1.00,2.00,,,,none,,"), std::string::npos) << row;
+    EXPECT_EQ(row.substr(row.size() - 14), std::string(14, ',')) << row;  // corners, tip, gaze
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 60);
 }
 
 TEST(TrackCsv, head_pose_columns_are_degrees_state_and_hidden_sides) {
@@ -258,9 +259,13 @@ TEST(TrackCsv, head_pose_columns_are_degrees_state_and_hidden_sides) {
     r.head_pose.smooth_roll_rad = static_cast<float>(-4 * CV_PI / 180);
     r.head_pose.right_hidden = true;
     r.head_pose.residual_px = 0.75f;
+    r.eye_corners[1] = cv::Point2f(5.5f, 6.25f);
+    r.gaze_rad[1] = cv::Point2f(static_cast<float>(-10 * CV_PI / 180), 0);
     const std::string row = tracker::app::track_csv_row(3, r);
-    EXPECT_EQ(row.substr(row.size() - 35), ",-32.50,10.00,-4.00,held,right,0.75") << row;
-    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 46);
+    EXPECT_NE(row.find(",-32.50,10.00,-4.00,held,right,0.75,,,5.50,6.25,,,,,,,,,-10.00,0.00"),
+              std::string::npos)
+            << row;
+    EXPECT_EQ(std::count(row.begin(), row.end(), ','), 60);
 }
 
 TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {

@@ -1,17 +1,21 @@
 // SPDX-License-Identifier: MIT
 // Head pose (tracker_node/core/src/head/head_pose.*): the fit recovers known poses of a synthetic
-// head, the neutral is exactly 0, one bad point cannot pull the head, a frame with too little is
-// held, and to_faps takes the pose out of the other points (a yawed mouth is not a wider mouth).
+// head from its eye corners and nose, the neutral is exactly 0, one bad corner cannot pull the
+// head, neither a glance nor a blink moves or holds it, a frame with too little is held, the gaze
+// is the eye's rotation in the head, and to_faps takes the pose out of the other points (a yawed
+// mouth is not a wider mouth).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "head/head_pose.hpp"
 #include "tracker/face_tracker.hpp"
 
 namespace {
 
+using tracker::EyeCorner;
 using tracker::HeadPose;
 using tracker::HeadPoseState;
 using tracker::TrackedPoint;
@@ -53,10 +57,19 @@ TrackResult neutral_face() {
     set(P::LowerLipInner, 0, -1.08);
     set(P::NoseBase, 0, -0.73);
     set(P::Chin, 0, -1.73);
+    const auto at = [](double x, double y) {
+        return cv::Point2f(static_cast<float>(170 + x * kEs), static_cast<float>(120 - y * kEs));
+    };
+    r.eye_corners = {at(0.71, 0), at(0.29, 0), at(-0.29, 0), at(-0.71, 0)};
+    r.nose_tip = at(0, -0.58);
     return r;
 }
 
-HeadModel model_of(const TrackResult& n) { return HeadModel(n.points, kEs, kFocal, kCentre); }
+HeadModel model_of(const TrackResult& n) {
+    return HeadModel(n.points, n.eye_corners, n.nose_tip, kEs, kFocal, kCentre);
+}
+
+cv::Point2f to_2f(cv::Point2d p) { return {static_cast<float>(p.x), static_cast<float>(p.y)}; }
 
 HeadPose pose(double yaw_deg, double pitch_deg, double roll_deg, cv::Point3f t = {0, 0, 0}) {
     HeadPose p;
@@ -77,11 +90,28 @@ TrackResult seen(const HeadModel& m, const HeadPose& p) {
     r.state = TrackState::Tracking;
     for (const P q : tracker::tracked_points()) {
         if (const auto& mp = m.point(q)) {
-            const cv::Point2d img = m.project(p, *mp);
-            r.point(q) = cv::Point2f(static_cast<float>(img.x), static_cast<float>(img.y));
+            r.point(q) = to_2f(m.project(p, *mp));
         }
     }
+    for (std::size_t c = 0; c < r.eye_corners.size(); ++c) {
+        if (const auto& mp = m.point(static_cast<EyeCorner>(c))) {
+            r.eye_corners[c] = to_2f(m.project(p, *mp));
+        }
+    }
+    if (m.nose_tip()) {
+        r.nose_tip = to_2f(m.project(p, *m.nose_tip()));
+    }
     return r;
+}
+
+// The left pupil turned in its eyeball (radius 0.19 ES0) by yaw / pitch, seen under the pose.
+void glance(const HeadModel& m, const HeadPose& p, double yaw_deg, double pitch_deg,
+            TrackResult& r) {
+    const double radius = 0.19 * kEs;
+    const cv::Point3d moved =
+            *m.point(P::LeftPupil) +
+            cv::Point3d(radius * std::tan(yaw_deg * kDeg), -radius * std::tan(pitch_deg * kDeg), 0);
+    r.point(P::LeftPupil) = to_2f(m.project(p, moved));
 }
 
 TEST(HeadPose, NeutralReprojectsExactlyAndFitsToZero) {
@@ -125,32 +155,99 @@ TEST(HeadPose, RecoversKnownPoses) {
     }
 }
 
-TEST(HeadPose, OneBadBrowCannotPullTheHead) {
+TEST(HeadPose, OneBadCornerCannotPullTheHead) {
     const HeadModel m = model_of(neutral_face());
     const HeadPoseEstimator e(m);
-    TrackResult r = seen(m, pose(15, 5, 0));
-    *r.point(P::LeftBrowInner) += cv::Point2f(0, -12);  // a frown, or a brow lost in the hair
-    const auto fit = e.fit(r, HeadPose{});
+    const HeadPose truth = pose(15, 5, 0);
+    TrackResult r = seen(m, truth);
+    *r.eye_corners[0] += cv::Point2f(3, -9);  // a hand, or a squint's fold taken for the corner
+    auto fit = e.fit(r, truth);
     ASSERT_TRUE(fit);
-    // Within what the pull towards the last pose costs from rest (see RecoversKnownPoses).
-    EXPECT_NEAR(fit->yaw_rad / kDeg, 15, 2.5);
-    EXPECT_NEAR(fit->pitch_rad / kDeg, 5, 3.0);
+    EXPECT_NEAR(fit->yaw_rad / kDeg, 15, 0.5);
+    EXPECT_NEAR(fit->pitch_rad / kDeg, 5, 0.5);
+    EXPECT_NEAR(fit->roll_rad / kDeg, 0, 0.5);
 }
 
-TEST(HeadPose, HoldsWithoutBothPupilsAndForgetsWhenLost) {
+TEST(HeadPose, AGlanceOrABlinkNeitherMovesNorHoldsTheHead) {
+    HeadPoseEstimator e(model_of(neutral_face()));
+    const HeadModel& m = e.model();
+    const HeadPose truth = pose(12, -6, 3);
+    for (int i = 0; i < 15; ++i) {
+        ASSERT_EQ(e.update(seen(m, truth)).state, HeadPoseState::Measured);
+    }
+    TrackResult r = seen(m, truth);
+    glance(m, truth, 20, 12, r);     // the eye turns, the head does not
+    r.point(P::RightPupil).reset();  // and the other eye blinks
+    const HeadPose p = e.update(r);
+    EXPECT_EQ(p.state, HeadPoseState::Measured);
+    EXPECT_NEAR(p.yaw_rad / kDeg, 12, 0.1);
+    EXPECT_NEAR(p.pitch_rad / kDeg, -6, 0.1);
+    EXPECT_NEAR(p.roll_rad / kDeg, 3, 0.1);
+}
+
+TEST(HeadPose, HoldsWithoutTheNoseOrTwoCornersAndForgetsWhenLost) {
     HeadPoseEstimator e(model_of(neutral_face()));
     const HeadModel& m = e.model();
     const HeadPose first = e.update(seen(m, pose(12, 0, 0)));
     EXPECT_EQ(first.state, HeadPoseState::Measured);
-    TrackResult blink = seen(m, pose(12, 0, 0));
-    blink.point(P::LeftPupil).reset();
-    const HeadPose held = e.update(blink);
+    TrackResult no_nose = seen(m, pose(12, 0, 0));
+    no_nose.point(P::NoseBase).reset();
+    const HeadPose held = e.update(no_nose);
     EXPECT_EQ(held.state, HeadPoseState::Held);
     EXPECT_FLOAT_EQ(held.yaw_rad, first.yaw_rad);
+    TrackResult two_corners = seen(m, pose(12, 0, 0));
+    two_corners.eye_corners[0].reset();
+    two_corners.eye_corners[1].reset();
+    two_corners.nose_tip.reset();
+    EXPECT_EQ(e.update(two_corners).state, HeadPoseState::Held);
     TrackResult lost;
     lost.state = TrackState::Lost;
     EXPECT_EQ(e.update(lost).state, HeadPoseState::None);
-    EXPECT_EQ(e.update(blink).state, HeadPoseState::None);  // nothing to hold after Lost
+    EXPECT_EQ(e.update(no_nose).state, HeadPoseState::None);  // nothing to hold after Lost
+}
+
+TEST(HeadPose, GazeIsTheEyesRotationInTheHead) {
+    HeadPoseEstimator e(model_of(neutral_face()));
+    const HeadModel& m = e.model();
+    for (const auto& [head, yaw, pitch] :
+         {std::tuple{pose(0, 0, 0), 15.0, 0.0}, std::tuple{pose(-12, 8, 4), 15.0, -10.0},
+          std::tuple{pose(10, -5, 0), -12.0, 8.0}}) {
+        TrackResult r = seen(m, head);
+        glance(m, head, yaw, pitch, r);
+        const auto g = e.gaze(r, head);
+        ASSERT_TRUE(g[0]);
+        EXPECT_NEAR(g[0]->x / kDeg, yaw, 0.2);
+        EXPECT_NEAR(g[0]->y / kDeg, pitch, 0.2);
+        ASSERT_TRUE(g[1]);  // the other eye looks ahead
+        EXPECT_NEAR(g[1]->x / kDeg, 0, 0.2);
+        EXPECT_NEAR(g[1]->y / kDeg, 0, 0.2);
+        // A pose 3 degrees off moves the corners with the pupil: the gaze barely changes (what is
+        // left is the iris lying behind the corners' mean depth).
+        HeadPose off = head;
+        off.yaw_rad += static_cast<float>(3 * kDeg);
+        const auto g_off = e.gaze(r, off);
+        ASSERT_TRUE(g_off[0]);
+        EXPECT_NEAR(g_off[0]->x / kDeg, yaw, 1.5);
+    }
+    // Turned away beyond 15 degrees, the far eye looks where the near one does.
+    {
+        const HeadPose away = pose(20, 0, 0);  // to the subject's left: the left eye is the far one
+        TrackResult r = seen(m, away);
+        glance(m, away, 30, 0, r);  // the far pupil seems to slide (foreshortened)
+        const auto g = e.gaze(r, away);
+        ASSERT_TRUE(g[0] && g[1]);
+        EXPECT_NEAR(g[0]->x, g[1]->x, 1e-6);
+        EXPECT_NEAR(g[0]->x / kDeg, 0, 0.2);
+    }
+    // A closed eye or a held pupil gives no gaze, the open one still does.
+    TrackResult r = seen(m, HeadPose{});
+    r.point(P::RightPupil).reset();
+    r.held_left_eye = true;
+    const auto g = e.gaze(r, pose(0, 0, 0));
+    EXPECT_FALSE(g[0]);
+    EXPECT_FALSE(g[1]);
+    r.held_left_eye = false;
+    EXPECT_TRUE(e.gaze(r, pose(0, 0, 0))[0]);
 }
 
 TEST(HeadPose, FarSideIsHiddenBeyondThirtyDegrees) {
@@ -185,11 +282,12 @@ TEST(HeadPose, ToFapsGivesPoseFapsAndAStillMouthUnderYaw) {
         neutral.set(tracker::feature_point_of(q), fap::Vec3{n.point(q)->x, n.point(q)->y, 0});
     }
     const fap::Fapu fapu = fap::Fapu::from_neutral(neutral);
-    const HeadModel m(n.points, fapu.es0, kFocal, kCentre);
+    const HeadModel m(n.points, n.eye_corners, n.nose_tip, fapu.es0, kFocal, kCentre);
     TrackResult r = seen(m, pose(20, -10, 5));
     r.head_pose = pose(20, -10, 5);
     r.head_pose.focal_px = static_cast<float>(kFocal);
     r.head_pose.centre = cv::Point2f(kCentre);
+    r.gaze_rad = {cv::Point2f(0, 0), cv::Point2f(0, 0)};
     const fap::FapFrame f = tracker::to_faps(r, neutral, fapu);
     EXPECT_NEAR(f.value(49), 20 * kDeg * 1e5, 2);
     EXPECT_NEAR(f.value(48), -10 * kDeg * 1e5, 2);
@@ -204,10 +302,11 @@ TEST(HeadPose, ToFapsGivesPoseFapsAndAStillMouthUnderYaw) {
     r.head_pose.right_hidden = true;
     r.head_pose.focal_px = static_cast<float>(kFocal);
     r.head_pose.centre = cv::Point2f(kCentre);
+    r.gaze_rad = HeadPoseEstimator(m).gaze(r, r.head_pose);
     const fap::FapFrame g = tracker::to_faps(r, neutral, fapu);
-    EXPECT_FALSE(g.has(24));  // right eyeball
-    EXPECT_FALSE(g.has(54));  // right outer lip corner
-    EXPECT_FALSE(g.has(32));  // right inner brow
+    EXPECT_EQ(g.value(24), g.value(23));  // the far eyeball looks where the near one does
+    EXPECT_FALSE(g.has(54));              // right outer lip corner
+    EXPECT_FALSE(g.has(32));              // right inner brow
     EXPECT_TRUE(g.has(23));
     EXPECT_TRUE(g.has(53));
     EXPECT_TRUE(g.has(49));

@@ -468,12 +468,18 @@ struct Fixture {
 TEST(ToFaps, neutral_gives_zeros) {
     Fixture fx;
     const fap::FapFrame f = to_faps(fx.r, fx.neutral, fx.fapu);
-    for (int n : {3, 4, 5, 19, 23, 31, 50, 51, 53, 60}) {
+    for (int n : {3, 4, 5, 19, 31, 50, 51, 53, 60}) {
         ASSERT_TRUE(f.has(n)) << n;
         EXPECT_EQ(f.value(n), 0) << n;
     }
     EXPECT_FALSE(f.has(48));  // pitch and yaw of the head are not estimated
     EXPECT_FALSE(f.has(49));
+    EXPECT_FALSE(f.has(23));  // nor the gaze (TrackResult::gaze_rad)
+    fx.r.gaze_rad = {cv::Point2f(0.1f, -0.05f), std::nullopt};
+    const fap::FapFrame g = to_faps(fx.r, fx.neutral, fx.fapu);
+    EXPECT_EQ(g.value(23), 10000);  // 0.1 rad, in 1e-5 rad
+    EXPECT_EQ(g.value(25), -5000);
+    EXPECT_FALSE(g.has(24));  // the right eye: no gaze, the avatar keeps its last
 }
 
 TEST(ToFaps, displacement_in_fapu_with_mpeg4_signs) {

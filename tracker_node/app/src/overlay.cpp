@@ -164,6 +164,15 @@ void draw_overlay(cv::Mat& bgr, const TrackResult& r, const InitBoxes& boxes, st
           P::LowerLipInner},
          lip_c);
     dots(bgr, r, {P::NoseBase, P::Chin}, kNose);
+    // The rigid points the head pose is fitted to: the eye corners and the nose tip.
+    for (const auto& c : r.eye_corners) {
+        if (c) {
+            cv::drawMarker(bgr, px(*c), kNose, cv::MARKER_TILTED_CROSS, 5, 1);
+        }
+    }
+    if (r.nose_tip) {
+        cv::drawMarker(bgr, px(*r.nose_tip), kNose, cv::MARKER_TILTED_CROSS, 5, 1);
+    }
     head_axes(bgr, r);
 
     char pose_text[64] = "";

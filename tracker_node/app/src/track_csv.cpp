@@ -27,8 +27,45 @@ std::string track_csv_header() {
     // The head pose (FAPs 48-50, degrees, smoothed), its state, what is not followed, and the
     // fit's rms error (px).
     h += ",yaw,pitch,roll,pose,pose_hidden,pose_rms_px";
+    // The eye corners the pose is fitted to, and each eye's rotation in the head (degrees, the
+    // signs of FAPs 23-26).
+    for (int c = 0; c < kNumEyeCorners; ++c) {
+        const fap::FeaturePointId id = feature_point_of(static_cast<EyeCorner>(c));
+        const std::string name = "fp" + std::to_string(id.group) + "_" + std::to_string(id.index);
+        h += "," + name + "_x," + name + "_y";
+    }
+    h += ",fp9_3_x,fp9_3_y,gaze_left_yaw,gaze_left_pitch,gaze_right_yaw,gaze_right_pitch";
     return h;
 }
+
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+void append_pose(std::string& row, const HeadPose& hp) {
+    if (hp.state == HeadPoseState::None) {
+        row += ",,,,none,,";
+        return;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ",%.2f,%.2f,%.2f,", hp.smooth_yaw_rad * kDeg,
+                  hp.smooth_pitch_rad * kDeg, hp.smooth_roll_rad * kDeg);
+    row += buf;
+    row += to_string(hp.state);
+    std::string hidden;
+    for (const auto& [on, what] :
+         {std::pair{hp.left_hidden, "left"}, std::pair{hp.right_hidden, "right"},
+          std::pair{hp.eyes_covered, "eyes"}}) {
+        if (on) {
+            hidden += hidden.empty() ? what : std::string("+") + what;
+        }
+    }
+    row += "," + hidden;
+    std::snprintf(buf, sizeof buf, ",%.2f", static_cast<double>(hp.residual_px));
+    row += buf;
+}
+
+}  // namespace
 
 std::string track_csv_row(std::uint32_t frame, const TrackResult& r) {
     std::string row = std::to_string(frame) + "," + std::string(to_string(r.state)) + ",";
@@ -45,27 +82,31 @@ std::string track_csv_row(std::uint32_t frame, const TrackResult& r) {
             row += ",,";
         }
     }
-    const HeadPose& hp = r.head_pose;
-    if (hp.state == HeadPoseState::None) {
-        row += ",,,,none,,";
-        return row;
-    }
-    constexpr double kDeg = 180.0 / 3.14159265358979323846;
-    std::snprintf(buf, sizeof buf, ",%.2f,%.2f,%.2f,", hp.smooth_yaw_rad * kDeg,
-                  hp.smooth_pitch_rad * kDeg, hp.smooth_roll_rad * kDeg);
-    row += buf;
-    row += to_string(hp.state);
-    std::string hidden;
-    for (const auto& [on, what] :
-         {std::pair{hp.left_hidden, "left"}, std::pair{hp.right_hidden, "right"},
-          std::pair{hp.eyes_covered, "eyes"}}) {
-        if (on) {
-            hidden += hidden.empty() ? what : std::string("+") + what;
+    append_pose(row, r.head_pose);
+    for (const auto& c : r.eye_corners) {
+        if (c) {
+            std::snprintf(buf, sizeof buf, ",%.2f,%.2f", static_cast<double>(c->x),
+                          static_cast<double>(c->y));
+            row += buf;
+        } else {
+            row += ",,";
         }
     }
-    row += "," + hidden;
-    std::snprintf(buf, sizeof buf, ",%.2f", static_cast<double>(hp.residual_px));
-    row += buf;
+    if (r.nose_tip) {
+        std::snprintf(buf, sizeof buf, ",%.2f,%.2f", static_cast<double>(r.nose_tip->x),
+                      static_cast<double>(r.nose_tip->y));
+        row += buf;
+    } else {
+        row += ",,";
+    }
+    for (const auto& g : r.gaze_rad) {
+        if (g) {
+            std::snprintf(buf, sizeof buf, ",%.2f,%.2f", g->x * kDeg, g->y * kDeg);
+            row += buf;
+        } else {
+            row += ",,";
+        }
+    }
     return row;
 }
 

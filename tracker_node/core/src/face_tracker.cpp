@@ -57,6 +57,12 @@ fap::FeaturePointId feature_point_of(TrackedPoint p) {
     return kIds[static_cast<std::size_t>(p)];
 }
 
+fap::FeaturePointId feature_point_of(EyeCorner c) {
+    static constexpr std::array<fap::FeaturePointId, kNumEyeCorners> kIds = {
+            {{3, 7}, {3, 11}, {3, 8}, {3, 12}}};
+    return kIds[static_cast<std::size_t>(c)];
+}
+
 const std::array<TrackedPoint, kNumTrackedPoints>& tracked_points() {
     static const auto kAll = [] {
         std::array<TrackedPoint, kNumTrackedPoints> a{};
@@ -261,6 +267,7 @@ void FaceTracker::Impl::learn(const cv::Mat& gray) {
     learn_eye(detail::kLeft, pl, pts);
     learn_eye(detail::kRight, pr, pts);
     learn_nose_base(nose, pts);
+    rigid = detail::RigidPatches(g, pl, pr, *pts[idx(P::NoseBase)]);
     learn_mouth(pts);
 
     for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
@@ -332,6 +339,9 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
         }
     }
     neutral_result.mouth_shape = r.mouth_shape;
+    neutral_result.eye_corners = r.eye_corners;
+    neutral_result.nose_tip = r.nose_tip;
+    rigid.reset({0, 0});
     // FAPU in image pixels, from the same neutral points.
     const auto o = [&](P p) { return *neutral_result.point(p); };
     const double es0 = std::abs(o(P::LeftPupil).x - o(P::RightPupil).x);
@@ -346,7 +356,8 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
     const double focal = opt.focal_px > 0 ? opt.focal_px : static_cast<double>(frame_size.width);
     const cv::Point2d centre(0.5 * (frame_size.width - 1), 0.5 * (frame_size.height - 1));
     head_pose = detail::HeadPoseEstimator(
-            detail::HeadModel(neutral_result.points, fapu.es0, focal, centre));
+            detail::HeadModel(neutral_result.points, neutral_result.eye_corners,
+                              neutral_result.nose_tip, fapu.es0, focal, centre));
 }
 
 TrackResult FaceTracker::Impl::to_output(const PointArray& pts, TrackResult r) const {
@@ -399,6 +410,7 @@ bool FaceTracker::Impl::reacquire() {
     fail_count = 0;
     nose_tl = best_tl;
     nose_vel = {0, 0};
+    rigid.reset(best_tl - nose_tl0);
     // The head's roll and scale as the face region now shows them: the best of a small grid
     // around the init's, so that the searches start where this person's features are.
     float best_grid = -1;
@@ -432,10 +444,15 @@ TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
     const int rn = std::max(5, static_cast<int>(std::lround(0.3f * iod0 * opt.search_scale)));
     const TemplateMatch nm = match_template_near(g, nose_templ, nose_tl + nose_vel, rn, score_buf);
     const bool nose_found = nm.score >= opt.min_nose_score;
+    cv::Point2f nose_shift(0, 0);
     if (nose_found) {
-        nose_vel = 0.5f * (nm.top_left - nose_tl);
+        nose_shift = nm.top_left - nose_tl;
+        nose_vel = 0.5f * nose_shift;
         nose_tl = nm.top_left;
     }
+    const int corner_radius = std::max(3, static_cast<int>(std::lround(0.15f * iod0)));
+    const detail::RigidPoints rigid_now =
+            rigid.track(g, nose_shift, nose_tl - nose_tl0, corner_radius);
     // The nose alone is a small patch that also matches a cheek or a hand; the whole face
     // region must still look like the person's face.
     const bool face_there = signature.similarity(g, face_placement()) >= kPresentSimilarity;
@@ -455,6 +472,14 @@ TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
     r.frame_index = frame;
     r.confidence = std::clamp(nm.score, 0.0f, 1.0f);
     measure(r);
+    for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
+        if (rigid_now.corners[i]) {
+            r.eye_corners[i] = out(*rigid_now.corners[i]);
+        }
+    }
+    if (rigid_now.nose_tip) {
+        r.nose_tip = out(*rigid_now.nose_tip);
+    }
     if (nose_found) {
         // The face region's scale, for the next frame: the pupil line alone drifts when a pupil
         // slides onto an eye corner (compressed video), and nothing else measures the face's size.
@@ -522,6 +547,7 @@ TrackResult FaceTracker::track(const cv::Mat& gray) {
     if (impl_->opt.head_pose) {
         const detail::HeadModel& m = impl_->head_pose.model();
         r.head_pose = impl_->head_pose.update(r);
+        r.gaze_rad = impl_->head_pose.gaze(r, r.head_pose);
         r.head_pose.focal_px = static_cast<float>(m.focal());
         r.head_pose.centre = cv::Point2f(m.centre());
     }

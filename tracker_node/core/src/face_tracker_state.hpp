@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "face_signature.hpp"
+#include "head/eye_corners.hpp"
 #include "head/head_pose.hpp"
 #include "intensity_normalizer.hpp"
 #include "tracker/face_tracker.hpp"
@@ -118,6 +119,7 @@ struct FaceTracker::Impl {
     float mouth_y0_off = 0;     // profile start relative to the nose base, head frame
     int mouth_len = 0;
     std::array<detail::CornerModel, 2> corners;
+    detail::RigidPatches rigid;  // eye corners, nose tip: the head pose's and the gaze's anchors
     std::array<cv::Point2f, kNumTrackedPoints> rel0{};  // neutral offsets from the anchor
     TrackResult neutral_result;
     float rebase_shift = 0;  // largest init-vs-track disagreement on the first frame (px)

@@ -31,8 +31,8 @@ enum class EyeState : std::uint8_t { Open, Closed, Unknown };
 enum class HeadPoseState : std::uint8_t {
     None,      ///< no pose (Lost, or nothing measured yet): FAPs 48/49 unmasked
     Measured,  ///< fitted to this frame's rigid points
-    Held,      ///< the last pose, kept: a pupil undefined (a blink) or a fit that explains
-               ///< nothing (a point far off); the angles and the pose removal use the last pose
+    Held,      ///< the last pose, kept: too few rigid points matched, or a fit that explains
+               ///< nothing; the angles and the pose removal use the last pose
 };
 
 [[nodiscard]] std::string_view to_string(TrackState s);     ///< "tracking", "eye_closed", ...
@@ -63,6 +63,19 @@ enum class TrackedPoint : std::uint8_t {
     Chin,             ///< 2.1  chin (moves with the jaw; estimated from the lower lip and jaw edge)
 };
 inline constexpr int kNumTrackedPoints = 20;
+/// The eye corners (canthi), rigid on the skull: what the head pose is fitted to and the gaze is
+/// measured against. They drive no FAP. In this order (index = EyeCorner value).
+enum class EyeCorner : std::uint8_t {
+    LeftOuter,   ///< 3.7  the subject's left eye, outer corner (image right)
+    LeftInner,   ///< 3.11
+    RightInner,  ///< 3.8
+    RightOuter,  ///< 3.12
+};
+inline constexpr int kNumEyeCorners = 4;
+using EyeCornerArray = std::array<std::optional<cv::Point2f>, kNumEyeCorners>;
+/// MPEG-4 id of an eye corner (EyeCorner::LeftOuter -> 3.7).
+[[nodiscard]] fap::FeaturePointId feature_point_of(EyeCorner c);
+
 /// MPEG-4 id of a tracked point (TrackedPoint::LeftPupil -> 3.5).
 [[nodiscard]] fap::FeaturePointId feature_point_of(TrackedPoint p);
 /// All tracked points in enum order, for loops (CSV columns, overlays).
@@ -72,10 +85,10 @@ inline constexpr int kNumTrackedPoints = 20;
 /// (R = Ry Rx Rz, the order player_node applies FAPs 49, 48, 50).
 [[nodiscard]] cv::Matx33d pose_rotation(double yaw, double pitch, double roll);
 
-/// 3-D head pose against the neutral (init) frame, from the points rigid to the head (pupils,
-/// nose base, brow ends) fitted to a 3-D model of the neutral face (the init frame's points at a
-/// generic head's depths), with a perspective camera of an assumed focal length. The angles have
-/// the signs of FAPs 48-50 (face axes: x the subject's left, y up, z towards the camera; the
+/// 3-D head pose against the neutral (init) frame, from the points rigid on the skull (the eye
+/// corners and the nose base) fitted to a 3-D model of the neutral face (the init frame's points
+/// at a generic head's depths), with a perspective camera of an assumed focal length. The angles
+/// have the signs of FAPs 48-50 (face axes: x the subject's left, y up, z towards the camera; the
 /// rotation is yaw * pitch * roll), all 0 on the init frame.
 struct HeadPose {
     HeadPoseState state = HeadPoseState::None;
@@ -93,8 +106,9 @@ struct HeadPose {
     float residual_px = 0;  ///< rms reprojection error of the rigid points (weighted)
     float focal_px = 0;     ///< the camera the pose is for: focal length and principal point
     cv::Point2f centre{0, 0};
-    /// Turned beyond +-30 degrees of yaw, the far side (its eye, brow, lip corner) is not
-    /// followed; pitched beyond +-25 degrees, the lids cover the pupils. Those FAPs are unmasked.
+    /// Turned beyond +-30 degrees of yaw, the far side (its lids, brow, lip corner) is not
+    /// followed (those FAPs unmasked; its eyeball looks where the near one does from 15 degrees
+    /// on); pitched beyond +-25 degrees, the lids cover the pupils (no gaze).
     bool left_hidden = false;
     bool right_hidden = false;
     bool eyes_covered = false;
@@ -123,8 +137,17 @@ struct TrackResult {
     bool held_left_eye = false;
     bool held_right_eye = false;
     bool held_brows = false;
+    /// The eye corners and the nose tip (9.3) the head pose is fitted to (nullopt: not matched
+    /// this frame, or Lost).
+    EyeCornerArray eye_corners{};
+    std::optional<cv::Point2f> nose_tip;
     /// 3-D head pose (FAPs 48-50); every FAP but those is measured in the head's frame with it.
     HeadPose head_pose;
+    /// Each eye's rotation in the head against the neutral, radians with the signs of FAPs 23-26
+    /// (x = yaw, + to the subject's left; y = pitch, + down): the pupil against its own eye's
+    /// corners, the pose taken out. nullopt for a closed eye, an unmatched corner or no pose.
+    /// [0] the subject's left eye.
+    std::array<std::optional<cv::Point2f>, 2> gaze_rad{};
 
     [[nodiscard]] const std::optional<cv::Point2f>& point(TrackedPoint p) const {
         return points[static_cast<std::size_t>(p)];

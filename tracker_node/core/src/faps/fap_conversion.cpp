@@ -133,7 +133,7 @@ fap::FapFrame to_faps(const TrackResult& r, const fap::FeaturePointSet& neutral,
                 n[static_cast<std::size_t>(p)] = cv::Point2f(*v);
             }
         }
-        model = detail::HeadModel(n, fapu.es0, pose.focal_px, cv::Point2d(pose.centre));
+        model = detail::HeadModel(n, {}, {}, fapu.es0, pose.focal_px, cv::Point2d(pose.centre));
     }
     // Without a pose, undo the head's image-plane motion: p_neutral_frame = A0 + R(-roll_img)
     // (p - A) / scale, with A the nose base now and A0 the neutral one. roll_img is
@@ -221,25 +221,13 @@ fap::FapFrame to_faps(const TrackResult& r, const fap::FeaturePointSet& neutral,
         }
         f.set(src.fap, clamp_value(src.fap, to_fap_value(project(src.fap, d), info.unit, fapu)));
     }
-    // Eyeballs: the pupil's displacement in the head's frame (with the pose out: the eye's own
-    // rotation, not the head's) over an eyeball radius of 0.19 ES0
-    // (12 mm against a 63 mm eye separation) gives the rotation; yaw + is to the subject's left,
-    // pitch + is down.
-    const double eyeball_r = 0.19 * fapu.es0;
-    const std::array<std::pair<P, std::pair<int, int>>, 2> eyes = {
-            {{P::LeftPupil, {23, 25}}, {P::RightPupil, {24, 26}}}};
-    for (const auto& [p, faps] : eyes) {
-        // The eye's rotation in the head needs this frame's pose: a held (stale) pose would
-        // turn the head's motion into a glance.
-        if (pose.eyes_covered || pose.state == HeadPoseState::Held) {
-            break;
-        }
-        if (const auto d = disp(p)) {
-            const double yaw = std::atan2(d->x, eyeball_r);
-            const double pitch = std::atan2(-d->y, eyeball_r);
-            f.set(faps.first, clamp_value(faps.first, to_fap_value(yaw, fap::FapuKind::AU, fapu)));
-            f.set(faps.second,
-                  clamp_value(faps.second, to_fap_value(pitch, fap::FapuKind::AU, fapu)));
+    // Eyeballs: the tracker's rotation of each eye in the head (against its corners).
+    const std::array<std::pair<int, int>, 2> eye_faps = {{{23, 25}, {24, 26}}};
+    for (std::size_t e = 0; e < eye_faps.size(); ++e) {
+        if (const auto& g = r.gaze_rad[e]) {
+            const auto [yaw_fap, pitch_fap] = eye_faps[e];
+            f.set(yaw_fap, clamp_value(yaw_fap, to_fap_value(g->x, fap::FapuKind::AU, fapu)));
+            f.set(pitch_fap, clamp_value(pitch_fap, to_fap_value(g->y, fap::FapuKind::AU, fapu)));
         }
     }
     if (have_pose) {

@@ -30,12 +30,27 @@ using P = TrackedPoint;
 constexpr std::size_t ix(P p) { return static_cast<std::size_t>(p); }
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+// Depth of the nose tip's patch centre (ES0 in front of the pupils). The patch follows the tip's
+// shading and the nostrils' tops, between the head's 9.3 (0.64) and 9.15 (0.27); tuned on
+// franck 0-2499 against the pose reference (0.55: yaw r 0.91, 0.45: 0.94) and the head-pose
+// closed loop (0.55 overshoots the clone's yaw by a third; 0.45 is within 3 degrees).
+constexpr double kNoseTipDepthEs = 0.45;
+// The iris's plane (see model_depth_es).
+constexpr double kIrisDepthEs = -0.06;
 // Huber threshold of a point's reprojection error, in ES0: a point off by more counts less.
 constexpr double kHuberEs = 0.03;
 // The angles' pull towards the last frame's pose: 1 rad costs an error of this (ES0) at a point.
 constexpr double kPriorEs = 0.1;
-// A fit whose weighted rms error exceeds this (ES0) does not explain the points: held.
+// A fit whose rms error exceeds this (ES0) does not explain the points: held.
 constexpr double kMaxRmsEs = 0.08;
+// All rigid points fitted with an rms error above this (ES0): one of them is tried left out; a
+// fit without it is taken when its error is under this share of the fit with all, and the point
+// left out is this many times its error away.
+constexpr double kOutlierRmsEs = 0.02;
+constexpr double kOutlierGain = 0.6;
+constexpr double kOutlierRatio = 4.0;
+// Yaw (degrees) beyond which the far eye's gaze is the near eye's.
+constexpr double kFarEyeYawDeg = 15.0;
 // Angles beyond this are not a head this tracker follows: held.
 constexpr double kMaxAngleDeg = 50.0;
 // One-euro smoothing of the FAP angles in frame units: cutoff (cycles per frame) at rest, and
@@ -66,6 +81,10 @@ double model_depth_es(TrackedPoint p) {
     switch (p) {
         case P::LeftPupil:
         case P::RightPupil:
+            // What the tracker finds is the iris's dark disc, in the iris's plane about 4 mm
+            // behind the cornea's apex (the head's 3.5 / 3.6). Fitted on the head-pose closed
+            // loop: -0.06 takes the head's turn out of the eyeballs (0 left 40 % of it there).
+            return kIrisDepthEs;
         case P::LeftUpperLid:
         case P::RightUpperLid:
         case P::LeftLowerLid:
@@ -104,25 +123,28 @@ double model_depth_es(TrackedPoint p) {
     return 0.0;
 }
 
-cv::Point2d pose_weight(TrackedPoint p) {
-    switch (p) {
-        case P::LeftPupil:
-        case P::RightPupil:
-        case P::NoseBase:
-            return {1.0, 1.0};
-        case P::LeftBrowInner:
-        case P::RightBrowInner:
-            return {0.2, 0.05};
-        case P::LeftBrowOuter:
-        case P::RightBrowOuter:
-            return {0.1, 0.02};
-        default:
-            return {0.0, 0.0};
+double nose_tip_depth_es() {
+    // The patch's centre, between the tip (9.3, 0.64) and the nostrils' tops.
+    return kNoseTipDepthEs;
+}
+
+double model_depth_es(EyeCorner c) {
+    // player_node's built-in head: 3.11 / 3.8 and 3.7 / 3.12 against the pupils' z, over ES0.
+    switch (c) {
+        case EyeCorner::LeftInner:
+        case EyeCorner::RightInner:
+            return 0.118;
+        case EyeCorner::LeftOuter:
+        case EyeCorner::RightOuter:
+            return -0.073;
     }
+    return 0.0;
 }
 
 HeadModel::HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& neutral,
-                     double es0_px, double focal_px, cv::Point2d centre)
+                     const EyeCornerArray& neutral_corners,
+                     const std::optional<cv::Point2f>& neutral_nose_tip, double es0_px,
+                     double focal_px, cv::Point2d centre)
     : f_(focal_px), es0_(es0_px), c_(centre) {
     const auto& lp = neutral[ix(P::LeftPupil)];
     const auto& rp = neutral[ix(P::RightPupil)];
@@ -132,15 +154,26 @@ HeadModel::HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoi
     const cv::Point2d c0 = 0.5 * (cv::Point2d(*lp) + cv::Point2d(*rp));
     // The neutral face is at depth f: one model pixel is one image pixel there.
     pivot_cam_ = cv::Point3d(c0.x - c_.x, c0.y - c_.y, f_);
-    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
-        if (!neutral[i]) {
-            continue;
-        }
-        const double z = model_depth_es(static_cast<P>(i)) * es0_;
+    // Back-projected to its generic depth, a point's model position reprojects onto itself.
+    const auto model_point = [&](cv::Point2f img, double depth_es) {
+        const double z = depth_es * es0_;
         const double zc = f_ - z;
-        const cv::Point3d pc((neutral[i]->x - c_.x) * zc / f_, (neutral[i]->y - c_.y) * zc / f_,
-                             zc);
-        m_[i] = cv::Point3d(pc.x - pivot_cam_.x, -(pc.y - pivot_cam_.y), z);
+        const cv::Point3d pc((img.x - c_.x) * zc / f_, (img.y - c_.y) * zc / f_, zc);
+        return cv::Point3d(pc.x - pivot_cam_.x, -(pc.y - pivot_cam_.y), z);
+    };
+    for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
+        if (neutral[i]) {
+            m_[i] = model_point(*neutral[i], model_depth_es(static_cast<P>(i)));
+        }
+    }
+    for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
+        if (neutral_corners[i]) {
+            corners_[i] =
+                    model_point(*neutral_corners[i], model_depth_es(static_cast<EyeCorner>(i)));
+        }
+    }
+    if (neutral_nose_tip) {
+        nose_tip_ = model_point(*neutral_nose_tip, nose_tip_depth_es());
     }
     valid_ = true;
 }
@@ -165,6 +198,15 @@ std::optional<cv::Point2d> HeadModel::face_displacement(const HeadPose& pose, Tr
     if (!valid_ || !m) {
         return std::nullopt;
     }
+    return face_displacement(pose, *m, img);
+}
+
+std::optional<cv::Point2d> HeadModel::face_displacement(const HeadPose& pose, const cv::Point3d& m0,
+                                                        cv::Point2f img) const {
+    if (!valid_) {
+        return std::nullopt;
+    }
+    const cv::Point3d* m = &m0;  // the Newton steps below move from the model point
     // Newton on the 2x2 map d -> project(m + (d, 0)); the map is nearly linear, two steps suffice.
     cv::Point2d d(0, 0);
     constexpr double h = 0.5;  // px
@@ -188,38 +230,22 @@ std::optional<cv::Point2d> HeadModel::face_displacement(const HeadPose& pose, Tr
     return d;
 }
 
-std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadPose& start) const {
-    if (!model_.valid() || r.state == TrackState::Lost) {
-        return std::nullopt;
-    }
-    // A held feature is where it was predicted, not measured: fitting it would keep the pose.
-    if (!r.point(P::LeftPupil) || !r.point(P::RightPupil) || !r.point(P::NoseBase) ||
-        r.held_left_eye || r.held_right_eye) {
-        return std::nullopt;
-    }
-    struct Obs {
-        cv::Point3d m;
-        cv::Point2d img;
-        cv::Point2d w;
-    };
-    std::array<Obs, kNumTrackedPoints> obs{};
-    std::size_t n = 0;
-    for (const P p : tracked_points()) {
-        const cv::Point2d w = pose_weight(p);
-        const auto& img = r.point(p);
-        const auto& m = model_.point(p);
-        const bool brow = p == P::LeftBrowInner || p == P::RightBrowInner ||
-                          p == P::LeftBrowOuter || p == P::RightBrowOuter;
-        if ((w.x <= 0 && w.y <= 0) || !img || !m || (brow && r.held_brows)) {
-            continue;
-        }
-        obs[n++] = {*m, cv::Point2d(*img), w};
-    }
-    const double huber = kHuberEs * model_.es0();
-    // The pupils and the nose alone (6 numbers for 6 unknowns) fit almost any pose exactly, so the
-    // angles also pay for leaving the last frame's: 1 rad costs what an error of 0.1 ES0 at one
-    // point does. It steers the directions the points leave open (the brows held), little else.
-    const double prior = kPriorEs * kPriorEs * model_.es0() * model_.es0();
+namespace {
+
+// One rigid point of a frame: its model position and where the frame shows it.
+struct RigidObservation {
+    cv::Point3d m;
+    cv::Point2d img;
+};
+
+// Gauss-Newton (Huber-weighted, Levenberg-damped) on the reprojection error of n points.
+std::optional<HeadPose> fit_points(const HeadModel& model, const RigidObservation* obs,
+                                   std::size_t n, const HeadPose& start) {
+    const double huber = kHuberEs * model.es0();
+    // Four points fit the pose with little to spare, so the angles also pay for leaving the last
+    // frame's: 1 rad costs what an error of 0.1 ES0 at one point does. It steers the directions
+    // the points leave open (a corner not matched), little else.
+    const double prior = kPriorEs * kPriorEs * model.es0() * model.es0();
     const std::array<double, 6> x0 = to_params(start);
     std::array<double, 6> x = to_params(start);
     HeadPose pose = start;
@@ -227,7 +253,7 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
         const cv::Matx33d rot = pose_rotation(v[0], v[1], v[2]);
         const cv::Point3d t(v[3], v[4], v[5]);
         for (std::size_t i = 0; i < n; ++i) {
-            res[i] = model_.project(rot, t, obs[i].m) - obs[i].img;
+            res[i] = model.project(rot, t, obs[i].m) - obs[i].img;
         }
     };
     std::array<cv::Point2d, 20> res{};
@@ -242,8 +268,8 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
         for (std::size_t i = 0; i < n; ++i) {
             const double e = std::hypot(res[i].x, res[i].y);
             hw[i] = e <= huber ? 1.0 : huber / e;
-            sw += obs[i].w.x + obs[i].w.y;
-            se += obs[i].w.x * res[i].x * res[i].x + obs[i].w.y * res[i].y * res[i].y;
+            sw += 2;
+            se += res[i].x * res[i].x + res[i].y * res[i].y;
         }
         rms = std::sqrt(se / std::max(sw, 1e-9));
         for (std::size_t k = 0; k < 6; ++k) {
@@ -259,13 +285,12 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
                 jx[k] = (dres[k][i].x - res[i].x) / kStep[k];
                 jy[k] = (dres[k][i].y - res[i].y) / kStep[k];
             }
-            const double wx = obs[i].w.x * hw[i];
-            const double wy = obs[i].w.y * hw[i];
+            const double w = hw[i];
             for (std::size_t k = 0; k < 6; ++k) {
-                b(static_cast<int>(k)) -= wx * jx[k] * res[i].x + wy * jy[k] * res[i].y;
+                b(static_cast<int>(k)) -= w * (jx[k] * res[i].x + jy[k] * res[i].y);
                 for (std::size_t l = 0; l < 6; ++l) {
                     a(static_cast<int>(k), static_cast<int>(l)) +=
-                            wx * jx[k] * jx[l] + wy * jy[k] * jy[l];
+                            w * (jx[k] * jx[l] + jy[k] * jy[l]);
                 }
             }
         }
@@ -293,6 +318,121 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
     pose.residual_px = static_cast<float>(rms);
     pose.state = HeadPoseState::Measured;
     return pose;
+}
+
+}  // namespace
+
+std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadPose& start) const {
+    if (!model_.valid() || r.state == TrackState::Lost) {
+        return std::nullopt;
+    }
+    // The rigid points: the nose base and at least three eye corners (eight numbers or more for
+    // six unknowns; the nose in front of the corners is what shows pitch and yaw).
+    std::array<RigidObservation, kNumEyeCorners + 2> all{};
+    std::size_t n_all = 0;
+    const auto& nose_img = r.point(P::NoseBase);
+    const auto& nose_m = model_.point(P::NoseBase);
+    if (!nose_img || !nose_m) {
+        return std::nullopt;
+    }
+    all[n_all++] = {*nose_m, cv::Point2d(*nose_img)};
+    if (r.nose_tip && model_.nose_tip()) {
+        all[n_all++] = {*model_.nose_tip(), cv::Point2d(*r.nose_tip)};
+    }
+    for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
+        const auto& img = r.eye_corners[i];
+        const auto& m = model_.point(static_cast<EyeCorner>(i));
+        if (img && m) {
+            all[n_all++] = {*m, cv::Point2d(*img)};
+        }
+    }
+    if (n_all < 4) {
+        return std::nullopt;
+    }
+    std::optional<HeadPose> best = fit_points(model_, all.data(), n_all, start);
+    // All of them not explained: one point may be off (a hand, a squint's fold taken for a
+    // corner). A fit without it is taken only when it explains the rest far better and the point
+    // left out lies far from where that fit puts it: fewer points always fit with less error, and
+    // a lower error alone would pick the other pose of a near-flat set of points.
+    if (best && n_all >= 5 && best->residual_px > kOutlierRmsEs * model_.es0()) {
+        double best_ratio = kOutlierRatio;
+        std::optional<HeadPose> without;
+        for (std::size_t skip = 1; skip < n_all; ++skip) {
+            std::array<RigidObservation, kNumEyeCorners + 1> rest{};
+            std::size_t n = 0;
+            for (std::size_t i = 0; i < n_all; ++i) {
+                if (i != skip) {
+                    rest[n++] = all[i];
+                }
+            }
+            const auto f = fit_points(model_, rest.data(), n, start);
+            if (!f || f->residual_px > kOutlierGain * best->residual_px) {
+                continue;
+            }
+            const cv::Point2d e = model_.project(*f, all[skip].m) - all[skip].img;
+            const double ratio =
+                    std::hypot(e.x, e.y) / std::max<double>(f->residual_px, 0.005 * model_.es0());
+            if (ratio > best_ratio) {
+                best_ratio = ratio;
+                without = f;
+            }
+        }
+        if (without) {
+            best = without;
+        }
+    }
+    return best;
+}
+
+std::array<std::optional<cv::Point2f>, 2> HeadPoseEstimator::gaze(const TrackResult& r,
+                                                                  const HeadPose& pose) const {
+    std::array<std::optional<cv::Point2f>, 2> out{};
+    if (!model_.valid() || pose.state == HeadPoseState::None || pose.eyes_covered) {
+        return out;
+    }
+    // The pupil's displacement in the face plane less its eye corners' (what the pose left of the
+    // corners' motion), over an eyeball radius of 0.19 ES0 (12 mm against a 63 mm eye
+    // separation), gives the eye's rotation.
+    const double eyeball_r = 0.19 * model_.es0();
+    struct Eye {
+        P pupil;
+        EyeCorner a, b;
+        bool held;
+    };
+    const std::array<Eye, 2> eyes = {
+            {{P::LeftPupil, EyeCorner::LeftOuter, EyeCorner::LeftInner, r.held_left_eye},
+             {P::RightPupil, EyeCorner::RightInner, EyeCorner::RightOuter, r.held_right_eye}}};
+    for (std::size_t e = 0; e < eyes.size(); ++e) {
+        const Eye& eye = eyes[e];
+        const auto& pupil = r.point(eye.pupil);
+        const auto& ia = r.eye_corners[static_cast<std::size_t>(eye.a)];
+        const auto& ib = r.eye_corners[static_cast<std::size_t>(eye.b)];
+        const auto& ma = model_.point(eye.a);
+        const auto& mb = model_.point(eye.b);
+        const bool hidden = e == 0 ? pose.left_hidden : pose.right_hidden;
+        if (eye.held || hidden || !pupil || !ia || !ib || !ma || !mb) {
+            continue;
+        }
+        const auto dp = model_.face_displacement(pose, eye.pupil, *pupil);
+        const auto da = model_.face_displacement(pose, *ma, *ia);
+        const auto db = model_.face_displacement(pose, *mb, *ib);
+        if (!dp || !da || !db) {
+            continue;
+        }
+        const cv::Point2d d = *dp - 0.5 * (*da + *db);
+        out[e] = cv::Point2f(static_cast<float>(std::atan2(d.x, eyeball_r)),
+                             static_cast<float>(std::atan2(-d.y, eyeball_r)));
+    }
+    // Turned away beyond 15 degrees, the far eye is foreshortened against the nose and its pupil
+    // slides towards the corner the tracker sees best: it looks where the near eye looks (the
+    // eyes turn together).
+    const double yaw_deg = pose.yaw_rad / kDeg;
+    if (yaw_deg > kFarEyeYawDeg && out[1]) {
+        out[0] = out[1];
+    } else if (yaw_deg < -kFarEyeYawDeg && out[0]) {
+        out[1] = out[0];
+    }
+    return out;
 }
 
 HeadPose HeadPoseEstimator::update(const TrackResult& r) {

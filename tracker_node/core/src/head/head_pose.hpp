@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Head pose: a 3-D model of the neutral face (the init frame's points, given the depths of a
-// generic head) and a robust perspective fit of its rigid points to each frame's points, giving
-// yaw, pitch, roll and translation; and the inverse, a point's displacement in the face's own
-// plane with the pose taken out (what the FAPs measure).
+// generic head) and a robust perspective fit of its points rigid on the skull (the four eye
+// corners, the nose base) to each frame's, giving yaw, pitch, roll and translation; and the
+// inverse, a point's displacement in the face's own plane with the pose taken out (what the FAPs
+// measure).
 #pragma once
 
 #include <array>
@@ -18,10 +19,9 @@ namespace tracker::detail {
 /// same head), a generic adult face.
 [[nodiscard]] double model_depth_es(TrackedPoint p);
 
-/// Weights of a point in the pose fit, per image axis (x, y): 0 for the points that move with
-/// the expression (lids, lips, jaw); the pupils and the nose base are rigid; the brows are rigid
-/// sideways and only weakly vertically (they rise and frown).
-[[nodiscard]] cv::Point2d pose_weight(TrackedPoint p);
+/// The same for an eye corner, and for the nose tip's patch.
+[[nodiscard]] double model_depth_es(EyeCorner c);
+[[nodiscard]] double nose_tip_depth_es();
 
 /// Degrees beyond which the far side of the face is foreshortened into the nose's shadow: its
 /// eye, brow and lip corner are not followed (their FAPs unmasked).
@@ -39,7 +39,9 @@ public:
     /// `neutral` holds image pixels (as FaceTracker::neutral()); needs both pupils. es0_px is the
     /// pupil separation, focal_px > 0 the assumed focal length, centre the principal point.
     HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& neutral,
-              double es0_px, double focal_px, cv::Point2d centre);
+              const EyeCornerArray& neutral_corners,
+              const std::optional<cv::Point2f>& neutral_nose_tip, double es0_px, double focal_px,
+              cv::Point2d centre);
 
     [[nodiscard]] bool valid() const { return valid_; }
     [[nodiscard]] double focal() const { return f_; }
@@ -48,6 +50,10 @@ public:
     [[nodiscard]] const std::optional<cv::Point3d>& point(TrackedPoint p) const {
         return m_[static_cast<std::size_t>(p)];
     }
+    [[nodiscard]] const std::optional<cv::Point3d>& point(EyeCorner c) const {
+        return corners_[static_cast<std::size_t>(c)];
+    }
+    [[nodiscard]] const std::optional<cv::Point3d>& nose_tip() const { return nose_tip_; }
     /// Image position of a face-axes model point under the pose (rotation about the pivot, then
     /// the pivot's translation).
     [[nodiscard]] cv::Point2d project(const HeadPose& pose, const cv::Point3d& m) const;
@@ -58,6 +64,10 @@ public:
     /// p's model position to image position `img` under the pose; nullopt without a model point.
     [[nodiscard]] std::optional<cv::Point2d> face_displacement(const HeadPose& pose, TrackedPoint p,
                                                                cv::Point2f img) const;
+    /// The same for a model point.
+    [[nodiscard]] std::optional<cv::Point2d> face_displacement(const HeadPose& pose,
+                                                               const cv::Point3d& m,
+                                                               cv::Point2f img) const;
 
 private:
     bool valid_ = false;
@@ -66,13 +76,16 @@ private:
     cv::Point2d c_;
     cv::Point3d pivot_cam_;  // the pivot in camera axes (x right, y down, z forward), neutral
     std::array<std::optional<cv::Point3d>, kNumTrackedPoints> m_{};
+    std::array<std::optional<cv::Point3d>, kNumEyeCorners> corners_{};
+    std::optional<cv::Point3d> nose_tip_;
 };
 
-/// Fits the head model's rigid points to one frame's points (weighted Gauss-Newton on the
-/// reprojection error, Huber-weighted so one bad point cannot pull the head), and smooths the
-/// FAP angles over time (a one-euro filter in frame units; the pose itself stays the frame's).
-/// Holds the last pose when the frame gives too little to fit (a pupil undefined: a blink) or the
-/// fit does not explain the points.
+/// Fits the head model's rigid points (eye corners, nose base) to one frame's (Gauss-Newton on
+/// the reprojection error, Huber-weighted, and the worst point left out when the fit does not
+/// explain them all, so one bad point cannot pull the head), and smooths the FAP angles over time
+/// (a one-euro filter in frame units; the pose itself stays the frame's). Holds the last pose
+/// when the frame gives too little to fit (fewer than three corners, no nose) or the fit explains
+/// nothing.
 class HeadPoseEstimator {
 public:
     HeadPoseEstimator() = default;
@@ -89,6 +102,9 @@ public:
     /// The raw fit of one frame from `start`, without smoothing or holding; nullopt when too few
     /// rigid points are defined. For tests and update().
     [[nodiscard]] std::optional<HeadPose> fit(const TrackResult& r, const HeadPose& start) const;
+    /// Each eye's rotation in the head (TrackResult::gaze_rad) under `pose`.
+    [[nodiscard]] std::array<std::optional<cv::Point2f>, 2> gaze(const TrackResult& r,
+                                                                 const HeadPose& pose) const;
 
 private:
     HeadModel model_;
