@@ -61,7 +61,6 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(player_node)
 add_subdirectory(tracker_node)
-add_subdirectory(fap_bridge)
 
 if(FAP_BUILD_TESTS)
   enable_testing()

@@ -10,6 +10,8 @@ cd "$(dirname "$0")/.."
 export BUILD_DIR=${BUILD_DIR:-build}
 base_cmake_args="${CMAKE_ARGS:-} -DFAP_WERROR=ON -DFAP_BUILD_TESTS=ON"
 CMAKE_ARGS="$base_cmake_args -DFAP_BUILD_BENCH=ON -DFAP_SANITIZE=" scripts/setup.sh
+# The Khronos glTF validator (npm) for the exported heads' test; without the registry it skips.
+scripts/fetch_gltf_validator.sh || echo "test.sh: no glTF validator (npm failed): ArkitHead.* skip" >&2
 # Hermetic rendering tests: no shader cache in $HOME.
 export MESA_SHADER_CACHE_DISABLE=true
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --timeout 300 "$@"

@@ -22,3 +22,4 @@ fap_add_gtest(test_fap_avatar LABEL unit SOURCES avatar/test_fap_avatar.cpp
   LIBS fap::avatar fap::core)
 
 add_subdirectory(transport)
+add_subdirectory(bridge)

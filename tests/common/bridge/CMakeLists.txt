@@ -11,7 +11,7 @@ fap_add_gtest(test_fap_bridge LABEL integration SOURCES test_fap_bridge.cpp
 # bridge_app (white box: it sees app/src): the bundles of one frame.
 fap_add_gtest(test_bridge_app LABEL unit SOURCES app/test_bridge_app.cpp
   LIBS bridge::app fap::avatar fap::core PkgConfig::liblo)
-target_include_directories(test_bridge_app PRIVATE ${PROJECT_SOURCE_DIR}/fap_bridge/app/src)
+target_include_directories(test_bridge_app PRIVATE ${PROJECT_SOURCE_DIR}/common/bridge/app/src)
 
 # The round trip on a face tracked from franck.webm (tracking 500 frames first: slow).
 fap_add_gtest(test_fap_bridge_franck LABEL slow SOURCES test_fap_bridge_franck.cpp
