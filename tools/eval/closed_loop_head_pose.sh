@@ -7,10 +7,12 @@
 # error <= 3 degrees, roll 50 r >= 0.95, eyeball yaw 23/24 mean error <= 3 degrees, and open_jaw 3
 # r >= 0.8 while the head moves level or raised (pitched down by 5 degrees at most). open_jaw over
 # the frames pitched further down is printed, not required: the tracker's known weakness
-# (docs/tracker.md, head pose). Exit 3 when one misses.
+# (docs/tracker.md, head pose). With GLANCES=1 the eyes glance in the head while it moves (eyeball
+# yaw +-15 degrees, pitch +-10, on periods of their own), and the eyeball FAPs 23-26 must meet r >= 0.8
+# and mean error <= 4 degrees instead. Exit 3 when one misses.
 # Usage: tools/eval/closed_loop_head_pose.sh [OUT_DIR]
 # env: BUILD_DIR=build, CLIP=video (default: scripts/fetch_media.sh's; a CLIP that does not exist
-# exits 77, skipped), SIZE=640x480, FRAMES=200
+# exits 77, skipped), SIZE=640x480, FRAMES=200, GLANCES=0
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${1:-out/closed_loop_head_pose}
@@ -21,13 +23,20 @@ if [ -n "${CLIP:-}" ] && [ ! -f "$CLIP" ]; then
   exit 77
 fi
 mkdir -p "$out"
-"$bin/head_pose_fap" "$out/head_pose.fap" --frames "${FRAMES:-200}"
 deg=1745.33  # AU per degree (1e-5 rad)
 max_err=$(awk -v d=$deg 'BEGIN { printf "%.0f", 3 * d }')
+if [ "${GLANCES:-0}" = 1 ]; then
+  "$bin/head_pose_fap" "$out/head_pose.fap" --frames "${FRAMES:-200}" --eye-yaw 15 --eye-pitch 10
+  eye_err=$(awk -v d=$deg 'BEGIN { printf "%.0f", 4 * d }')
+  eyes=""
+  for f in 23 24 25 26; do eyes="$eyes --require $f:corr>=0.8 --require $f:mae<=$eye_err"; done
+else
+  "$bin/head_pose_fap" "$out/head_pose.fap" --frames "${FRAMES:-200}"
+  eyes="--require 23:mae<=$max_err --require 24:mae<=$max_err"
+fi
 rc=0
 COMPARE_ARGS="--require 48:corr>=0.9 --require 49:corr>=0.9 --require 48:mae<=$max_err \
---require 49:mae<=$max_err --require 50:corr>=0.95 \
---require 23:mae<=$max_err --require 24:mae<=$max_err" \
+--require 49:mae<=$max_err --require 50:corr>=0.95 $eyes" \
   SIZE=${SIZE:-640x480} tools/eval/closed_loop.sh "$out/head_pose.fap" "$out" || rc=$?
 [ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || exit "$rc"
 level=$(awk -v d=$deg 'BEGIN { printf "%.0f", 5 * d }')

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // head_pose_fap: writes a synthetic .fap of known head pose for the closed-loop test: head yaw,
 // pitch and roll sweeps (FAP 49, 48, 50) at unrelated periods, jaw openings (FAP 3) on their own
-// timing, and the eyeballs fixed in the head (FAP 23-26 masked, 0). Frame 0 is neutral, and the
-// sweeps fade in over the first half second, so a tracker that takes frame 0 as its neutral sees
-// the head start from rest.
+// timing, and the eyeballs fixed in the head (FAP 23-26 masked, 0) or, with --eye-yaw /
+// --eye-pitch, glancing in the head on periods of their own (both eyes together). Frame 0 is
+// neutral, and the sweeps fade in over the first half second, so a tracker that takes frame 0 as
+// its neutral sees the head start from rest.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,7 @@ std::int32_t au(double rad) { return static_cast<std::int32_t>(std::lround(rad *
 int write_head_pose(int argc, char** argv) {
     CLI::App app{
             "head_pose_fap: a .fap with known head yaw/pitch/roll sweeps, jaw openings and "
-            "the eyes fixed in the head (closed-loop test input)"};
+            "the eyes fixed in the head or glancing in it (closed-loop test input)"};
     std::string out;
     int frames = 200;
     double fps = 25;
@@ -32,6 +33,8 @@ int write_head_pose(int argc, char** argv) {
     double pitch_deg = 12;
     double roll_deg = 8;
     int jaw = 300;
+    double eye_yaw_deg = 0;
+    double eye_pitch_deg = 0;
     app.add_option("output", out, "The .fap file to write")->required();
     app.add_option("--frames", frames, "Frames (default 200)")->check(CLI::Range(2, 100000));
     app.add_option("--fps", fps, "Frame rate (default 25)")->check(CLI::Range(1.0, 1000.0));
@@ -43,6 +46,12 @@ int write_head_pose(int argc, char** argv) {
             ->check(CLI::Range(0.0, 60.0));
     app.add_option("--jaw", jaw, "Peak open_jaw, MNS units (default 300)")
             ->check(CLI::Range(0, 1080));
+    app.add_option("--eye-yaw", eye_yaw_deg,
+                   "Peak eyeball yaw in the head, degrees (default 0: the eyes fixed)")
+            ->check(CLI::Range(0.0, 40.0));
+    app.add_option("--eye-pitch", eye_pitch_deg,
+                   "Peak eyeball pitch in the head, degrees (default 0)")
+            ->check(CLI::Range(0.0, 30.0));
     fap::program::parse_command_line(app, argc, argv);
     fap::FapAnimation anim;
     anim.name = "head_pose";
@@ -60,8 +69,14 @@ int write_head_pose(int argc, char** argv) {
         const double ph = std::fmod(std::max(0.0, t - 0.4), 1.7);
         const double open = ph < 0.8 ? std::sin(std::numbers::pi * ph / 0.8) : 0.0;
         f.set(3, static_cast<std::int32_t>(std::lround(jaw * open * (t > 0.4 ? 1.0 : 0.0))));
-        for (const int eye : {23, 24, 25, 26}) {
-            f.set(eye, 0);
+        // Glances: periods unrelated to the head's (3.3 s sideways, 2.3 s up and down).
+        const double eye_yaw = fade * eye_yaw_deg * kDeg * std::sin(tau * t / 3.3);
+        const double eye_pitch = fade * eye_pitch_deg * kDeg * std::sin(tau * t / 2.3);
+        for (const int eye : {23, 24}) {
+            f.set(eye, au(eye_yaw));
+        }
+        for (const int eye : {25, 26}) {
+            f.set(eye, au(eye_pitch));
         }
         anim.frames.push_back(f);
     }

@@ -80,7 +80,8 @@ TEST(EvalTracking, known_errors_are_reported) {
                 csv << ",,";
             }
         }
-        csv << ",,,,none,,\n";  // no head pose
+        csv << ",,,,none,,"              // no head pose
+            << std::string(14, ',') << '\n';  // nor eye corners, nose tip, gaze
     }
     csv.close();
     const auto r = run(EVAL_TRACKING_PATH,
