@@ -22,6 +22,8 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     const int msaa = static_cast<int>(state.range(2));
     // The render LOD, as player_node draws the head by default (a clone's with its photo's fields).
     const bool lod = state.range(3) != 0;
+    // The edge smoothing of the aliased picture (msaa 0), as player_node draws by default live.
+    const bool smooth = state.range(4) != 0;
     const std::optional<player::Clone> person = clone ? bench::astronaut_clone() : std::nullopt;
     if (clone && !person) {
         state.SkipWithError("no " FAP_SHARED_DATA "/faces/astronaut.png");
@@ -29,7 +31,7 @@ void run_frames(benchmark::State& state, bool readback_bgr, bool deform, bool cl
     }
     const player::FaceMesh head = person ? person->head : player::make_default_head();
     const player::Deformer deformer(head);
-    player::OffscreenRenderer renderer(w, h, msaa);
+    player::OffscreenRenderer renderer(w, h, msaa, smooth);
     bench::draw_as_player(renderer, head, deformer, lod, person);
     std::vector<float> pos(head.positions), nrm(head.normals);
     cv::Mat bgr;
@@ -83,25 +85,31 @@ void BM_Render_clone_deform_draw_readback(benchmark::State& state) {
 /// Draw + glFinish only (static pose, RGBA buffer as is): the GL share of the frame.
 void BM_Render_draw_only(benchmark::State& state) { run_frames(state, false, false); }
 
-// lod:0 draws every triangle (--full-mesh), lod:1 the render LOD (player_node's default).
+// lod:0 draws every triangle (--full-mesh), lod:1 the render LOD (player_node's default); smooth:1
+// the edge smoothing (player_node's --msaa 0), smooth:0 the aliased picture.
 BENCHMARK(BM_Render_deform_draw_readback)
-        ->ArgNames({"w", "h", "msaa", "lod"})
-        ->Args({320, 240, 0, 1})
-        ->Args({640, 480, 0, 0})
-        ->Args({640, 480, 0, 1})
-        ->Args({1280, 720, 0, 1})
-        ->Args({640, 480, 4, 1})
+        ->ArgNames({"w", "h", "msaa", "lod", "smooth"})
+        ->Args({320, 240, 0, 1, 0})
+        ->Args({640, 480, 0, 0, 0})
+        ->Args({640, 480, 0, 1, 0})
+        ->Args({1280, 720, 0, 1, 0})
+        ->Args({640, 480, 0, 1, 1})
+        ->Args({640, 480, 2, 1, 0})
+        ->Args({640, 480, 4, 1, 0})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 BENCHMARK(BM_Render_clone_deform_draw_readback)
-        ->ArgNames({"w", "h", "msaa", "lod"})
-        ->Args({640, 480, 0, 0})
-        ->Args({640, 480, 0, 1})
+        ->ArgNames({"w", "h", "msaa", "lod", "smooth"})
+        ->Args({640, 480, 0, 0, 0})
+        ->Args({640, 480, 0, 1, 0})
+        ->Args({640, 480, 0, 1, 1})
+        ->Args({640, 480, 2, 1, 0})
+        ->Args({640, 480, 4, 1, 0})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 BENCHMARK(BM_Render_draw_only)
-        ->ArgNames({"w", "h", "msaa", "lod"})
-        ->Args({640, 480, 0, 1})
+        ->ArgNames({"w", "h", "msaa", "lod", "smooth"})
+        ->Args({640, 480, 0, 1, 0})
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 

@@ -44,6 +44,9 @@ TEST(PlayerOptions, defaults_and_values) {
     EXPECT_EQ(o.height, 480);
     EXPECT_EQ(o.fap_file, "a.fap");
     EXPECT_FALSE(o.fps.has_value());
+    EXPECT_EQ(o.msaa, 4);                                    // offline: 4x MSAA
+    EXPECT_EQ(parse({"--live", "--out", "x.mp4"}).msaa, 0);  // live: edge smoothing, cheap
+    EXPECT_EQ(parse({"--live", "--out", "x.mp4", "--msaa", "4"}).msaa, 4);
     const auto p = parse({"--fap", "a.fap", "--out", "d", "--size", "320x240", "--fps", "30",
                           "--msaa", "0", "--stats-json", "s.json"});
     EXPECT_EQ(p.width, 320);

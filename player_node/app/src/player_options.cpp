@@ -119,8 +119,10 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--texture", texture, "Clone mode: frontal photo of the face to wear");
     app.add_option("--texture-points", points,
                    "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
-    app.add_option("--msaa", o.msaa, "Anti-aliasing samples: 0, 2 or 4 (llvmpipe's most)")
-            ->capture_default_str();
+    app.add_option("--msaa", o.msaa,
+                   "Anti-aliasing: 0 = no multisampling, the aliased edges smoothed (about 1 ms "
+                   "at 640x480; the live default), 2 or 4 = MSAA samples (llvmpipe's most; about "
+                   "3x the drawing; the offline default 4)");
     app.add_flag("--full-mesh", o.full_mesh,
                  "Draw every triangle of the head (by default the parts no FAP bends are drawn "
                  "simplified, within 0.4 mm, a clone's photo within half a texel)");
@@ -223,6 +225,9 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
             throw fap::UsageError("--fps must be in [1, 240], got " + std::to_string(fps));
         }
         o.fps = fps;
+    }
+    if (o.live && app.count("--msaa") == 0) {
+        o.msaa = 0;  // a live frame's latency is the viewer's: MSAA would triple the drawing
     }
     if (o.msaa != 0 && o.msaa != 2 && o.msaa != 4) {
         throw fap::UsageError("--msaa must be 0, 2 or 4, got " + std::to_string(o.msaa));

@@ -101,10 +101,12 @@ constexpr const char* kPlainFragment = R"(
 in vec3 v_skin;
 in vec3 v_paint;
 in float v_cover;
+uniform vec2 u_depth_code;  // alpha = (window depth - x) * y: 1.2 mm a step, for the edge pass
 out vec4 frag;
 void main() {
     // A distance-like field interpolated per pixel: smooth borders whatever the triangles.
-    frag = vec4(mix(v_skin, v_paint, smoothstep(0.32, 0.68, v_cover)), 1.0);
+    frag = vec4(mix(v_skin, v_paint, smoothstep(0.32, 0.68, v_cover)),
+                (gl_FragCoord.z - u_depth_code.x) * u_depth_code.y);
 }
 )";
 
@@ -162,6 +164,7 @@ uniform sampler2D u_tex;
 #if !defined(PHOTO) && !defined(BARE)
 in float v_tex_w;
 #endif
+uniform vec2 u_depth_code;
 out vec4 frag;
 void main() {
 #ifndef PHOTO
@@ -181,9 +184,17 @@ void main() {
 #else
     vec3 c = mix(lit, photo, v_tex_w);
 #endif
-    frag = vec4(sqrt(clamp(c, 0.0, 1.0)), 1.0);
+    frag = vec4(sqrt(clamp(c, 0.0, 1.0)), (gl_FragCoord.z - u_depth_code.x) * u_depth_code.y);
 }
 )";
+
+/// The luma range of a 3x3 neighbourhood (of 255) above which its centre is smoothed, when its
+/// depth also jumps by kDepthJump codes: a silhouette, the chin over the neck, the lips over the
+/// teeth; not the photo's own detail (eyes, brows, lashes), which is not aliased.
+constexpr int kEdgeContrast = 24;
+/// Depth codes (the alpha of a drawn pixel; 255 over kDepthCodeRange, the background's 255).
+constexpr float kDepthCodeRange = 0.3f;  // metres
+constexpr int kDepthJump = 5;            // 6 mm
 
 /// How the photo covers a triangle: at all three vertices (weight 1), at some, or at none.
 enum PhotoCover : std::size_t { kPhotoFull, kPhotoPartial, kPhotoNone };
@@ -381,7 +392,7 @@ struct OffscreenRenderer::Gl {
     /// One linked program and its uniform locations (-1 where the program lacks one).
     struct Program {
         GLuint id = 0;
-        GLint u_view = -1, u_proj = -1, u_tex = -1, u_hair = -1, u_brow = -1;
+        GLint u_view = -1, u_proj = -1, u_tex = -1, u_hair = -1, u_brow = -1, u_depth_code = -1;
     };
     Program plain;
     std::array<Program, 3> textured_programs;  // by PhotoCover
@@ -412,6 +423,10 @@ struct OffscreenRenderer::Gl {
     /// is copied from the backdrop and read back; no `last_box`: everything (a new backdrop).
     std::vector<std::uint32_t> moving_vertices;  // each vertex the moving triangles use, once
     std::optional<PixelBox> last_box;
+    /// Drawn from a cleared picture (no backdrop, no msaa), a frame changes only the box of every
+    /// triangle's vertices, this frame's and the last one's; no `last_drawn_box`: everything.
+    std::vector<std::uint32_t> drawn_vertices;  // each vertex of the moving and still ones, once
+    std::optional<PixelBox> last_drawn_box;
     int msaa = 0;
     bool has_detail = false;       // mesh carries detail fields: Hair/Brow vertices get skin colour
     std::vector<Part> parts;       // per vertex, to rebuild the material buffers on set_look()
@@ -430,6 +445,9 @@ struct OffscreenRenderer::Gl {
     Eigen::AlignedBox3f box;
     Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
     Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
+    /// The alpha a fragment writes: (window depth - [0]) * [1], 0 at the framed box's front and
+    /// 1 (the background's) kDepthCodeRange behind it: the edge pass finds depth jumps by it.
+    std::array<float, 2> depth_code{0.f, 1.f};
 
     [[nodiscard]] bool textured() const { return !photo_weights.empty(); }
 
@@ -437,6 +455,7 @@ struct OffscreenRenderer::Gl {
         glUseProgram(prog.id);
         glUniformMatrix4fv(prog.u_view, 1, GL_FALSE, view.data());
         glUniformMatrix4fv(prog.u_proj, 1, GL_FALSE, proj.data());
+        glUniform2f(prog.u_depth_code, depth_code[0], depth_code[1]);
     }
 
     /// Uploads the layer's triangles, sorted by PhotoCover when a texture is bound.
@@ -484,7 +503,7 @@ struct OffscreenRenderer::Gl {
     }
 };
 
-OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
+OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples, bool smooth_edges)
     : width_(width), height_(height), gl_(std::make_unique<Gl>()) {
     // llvmpipe/OSMesa allocate and free frame-sized staging memory on every frame. glibc would
     // mmap/munmap it each time, and the page faults cost more than the drawing (20 vs 6.5 ms at
@@ -495,6 +514,9 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
         mallopt(M_TRIM_THRESHOLD, 256 << 20);
     });
     require_size(width, height, msaa_samples);
+    FAP_REQUIRE(!smooth_edges || msaa_samples == 0,
+                "edge smoothing is for the aliased picture: msaa must be 0 with it, got "
+                        << msaa_samples);
     const int attribs[] = {OSMESA_FORMAT,
                            OSMESA_RGBA,
                            OSMESA_DEPTH_BITS,
@@ -515,6 +537,9 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
         gl_fail("OSMesaCreateContextAttribs returned null (no GL 3.3 core profile in OSMesa)");
     }
     rgba_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
+    if (smooth_edges) {
+        smoothed_ = rgba_;
+    }
     if (OSMesaMakeCurrent(gl_->ctx, rgba_.data(), GL_UNSIGNED_BYTE, width, height) == 0) {
         OSMesaDestroyContext(gl_->ctx);
         gl_fail("OSMesaMakeCurrent failed for " + std::to_string(width) + "x" +
@@ -544,6 +569,7 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, int msaa_samples)
             prog->u_tex = glGetUniformLocation(prog->id, "u_tex");
             prog->u_hair = glGetUniformLocation(prog->id, "u_hair");
             prog->u_brow = glGetUniformLocation(prog->id, "u_brow");
+            prog->u_depth_code = glGetUniformLocation(prog->id, "u_depth_code");
         }
     } catch (...) {
         OSMesaDestroyContext(gl_->ctx);
@@ -679,6 +705,13 @@ void OffscreenRenderer::set_camera(const CameraSettings& camera) {
     const float near = std::max(dist - 2.f * radius, dist * 0.05f);
     const float far = dist + 2.f * radius;
     g.proj = perspective(fov, aspect, near, far);
+    const auto window_depth = [&](float distance) {  // of a point this far in front of the eye
+        const Eigen::Vector4f clip = g.proj * Eigen::Vector4f(0.f, 0.f, -distance, 1.f);
+        return 0.5f * clip.z() / clip.w() + 0.5f;
+    };
+    const float front = std::max(near, dist - (g.box.max().z() - centre.z()));
+    const float d0 = window_depth(front), d1 = window_depth(front + kDepthCodeRange);
+    g.depth_code = {d0, d1 > d0 ? 1.f / (d1 - d0) : 1.f};
     if (g.textured()) {
         choose_photo_level();
     }
@@ -867,6 +900,14 @@ void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
             g.moving_vertices.push_back(v);
         }
     }
+    g.drawn_vertices = g.moving_vertices;
+    for (const std::uint32_t v : g.still.indices) {
+        if (!used[v]) {
+            used[v] = true;
+            g.drawn_vertices.push_back(v);
+        }
+    }
+    g.last_drawn_box.reset();
     g.upload(g.moving);
     g.upload(g.still);
     g.backdrop = g.still.count() > 0 ? Gl::Backdrop::Stale : Gl::Backdrop::None;
@@ -876,6 +917,7 @@ void OffscreenRenderer::set_draw_indices(std::span<const std::uint32_t> moving,
 }
 
 void OffscreenRenderer::stale_backdrop() {
+    gl_->last_drawn_box.reset();
     if (gl_->still.count() > 0) {
         gl_->backdrop = Gl::Backdrop::Stale;
     }
@@ -940,8 +982,49 @@ void OffscreenRenderer::clear_texture() {
 }
 
 void OffscreenRenderer::draw(std::span<const float> positions, std::span<const float> normals) {
+    require_draw(gl_->vertex_count, positions, normals);
+    const auto [x0, y0, x1, y1] = draw_frame(positions, normals);
+    if (!smoothed_.empty() && x1 > x0 && y1 > y0) {
+        // A pixel's smoothing reads its 8 neighbours: those next to a changed pixel change too.
+        smooth_edges(x0 - 1, y0 - 1, x1 + 1, y1 + 1);
+    }
+}
+
+// The pixels on a high-contrast edge of the geometry (their 3x3 neighbourhood's luma spans more
+// than kEdgeContrast and its depth more than kDepthJump) are replaced by the neighbourhood's 3x3
+// Gaussian, the others copied: the stair steps of a silhouette blend into what is behind it; the
+// photo's detail, flat and softly shaded areas stay sharp.
+// On the CPU (OpenCV, SIMD) because a full-screen pass costs llvmpipe about 30 ns a pixel, which
+// FXAA's shader spent: 12 ms at 640x480 on one core, against well under 1 ms here.
+void OffscreenRenderer::smooth_edges(int x0, int y0, int x1, int y1) {
+    // GL's rows (origin bottom left) to the buffer's (top row first).
+    const cv::Rect box =
+            cv::Rect(x0, height_ - y1, x1 - x0, y1 - y0) & cv::Rect(0, 0, width_, height_);
+    if (box.empty()) {
+        return;
+    }
+    const cv::Mat raw(height_, width_, CV_8UC4, rgba_.data());
+    cv::Mat out(height_, width_, CV_8UC4, smoothed_.data());
+    // The luma range of the box's pixels needs the ring around it (replicated at the picture's
+    // border); the blur reads it from the picture itself (a ROI's filter looks outside it).
+    const cv::Rect ring = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                          cv::Rect(0, 0, width_, height_);
+    const cv::Rect inner(box.x - ring.x, box.y - ring.y, box.width, box.height);
+    cv::Mat gray, range, depth, jump, blurred;
+    cv::cvtColor(raw(ring), gray, cv::COLOR_RGBA2GRAY);
+    cv::morphologyEx(gray, range, cv::MORPH_GRADIENT, cv::Mat());
+    cv::extractChannel(raw(ring), depth, 3);
+    cv::morphologyEx(depth, jump, cv::MORPH_GRADIENT, cv::Mat());
+    const cv::Mat src = raw(box);
+    cv::Mat dst = out(box);
+    cv::GaussianBlur(src, blurred, cv::Size(3, 3), 0.0);
+    src.copyTo(dst);
+    blurred.copyTo(dst, (range(inner) > kEdgeContrast) & (jump(inner) > kDepthJump));
+}
+
+std::array<int, 4> OffscreenRenderer::draw_frame(std::span<const float> positions,
+                                                 std::span<const float> normals) {
     Gl& g = *gl_;
-    require_draw(g.vertex_count, positions, normals);
     make_current(g.ctx, rgba_, width_, height_);
     glBindVertexArray(g.vao);
     glBindBuffer(GL_ARRAY_BUFFER, g.vbo_pos);
@@ -981,7 +1064,7 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
         // frame outside `changed`; waits for the draw.
         if (changed.empty()) {  // nothing on screen, now or before
             glFinish();
-            return;
+            return {};
         }
         glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
@@ -991,7 +1074,7 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
                      GL_RGBA, GL_UNSIGNED_BYTE,
                      rgba_.data() + 4 * (top_row * static_cast<std::size_t>(width_) +
                                          static_cast<std::size_t>(changed.x0)));
-        return;
+        return {changed.x0, changed.y0, changed.x1, changed.y1};
     }
     if (target != 0) {  // multisampled: resolved into OSMesa's buffer
         glBindFramebuffer(GL_READ_FRAMEBUFFER, target);
@@ -1000,6 +1083,14 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
                           GL_NEAREST);
     }
     glFinish();
+    if (target == 0) {
+        const PixelBox box =
+                screen_box(g.drawn_vertices, positions, g.proj * g.view, width_, height_);
+        const PixelBox drawn = g.last_drawn_box ? box.united(*g.last_drawn_box) : whole;
+        g.last_drawn_box = box;
+        return {drawn.x0, drawn.y0, drawn.x1, drawn.y1};
+    }
+    return {0, 0, width_, height_};
 }
 
 // Copying the backdrop in and the frame out costs about what drawing 1/16 of the picture does, so
@@ -1038,7 +1129,9 @@ std::array<float, 2> OffscreenRenderer::project(const std::array<float, 3>& p) c
             (1.f - y) / 2.f * static_cast<float>(height_)};
 }
 
-std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const { return rgba_; }
+std::span<const std::uint8_t> OffscreenRenderer::read_rgba() const {
+    return smoothed_.empty() ? rgba_ : smoothed_;
+}
 
 double OffscreenRenderer::focal_length_px() const {
     const double half_fov = gl_->camera.fov_y_deg * std::numbers::pi / 360.0;
@@ -1055,12 +1148,12 @@ int OffscreenRenderer::photo_level() const { return gl_->textured() ? gl_->photo
 
 void OffscreenRenderer::read_bgr(cv::Mat& out) const {
     // The const_cast only lets a header wrap the buffer; cvtColor reads it.
-    const cv::Mat rgba(height_, width_, CV_8UC4, const_cast<std::uint8_t*>(rgba_.data()));
+    const cv::Mat rgba(height_, width_, CV_8UC4, const_cast<std::uint8_t*>(read_rgba().data()));
     cv::cvtColor(rgba, out, cv::COLOR_RGBA2BGR);
 }
 
 std::unique_ptr<Renderer> make_offscreen_renderer(int width, int height, int msaa_samples) {
-    return std::make_unique<OffscreenRenderer>(width, height, msaa_samples);
+    return std::make_unique<OffscreenRenderer>(width, height, msaa_samples, msaa_samples == 0);
 }
 
 }  // namespace player

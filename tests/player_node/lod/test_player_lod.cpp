@@ -139,13 +139,13 @@ TEST(RenderLod, still_triangles_are_those_nothing_moves) {
 }
 
 /// Renders the expressive frames with the still triangles as a backdrop and without (all drawn
-/// every frame), `msaa` samples.
+/// every frame), `msaa` samples or `smooth` edges (each frame smooths only the box it changed).
 void expect_backdrop_changes_nothing(const player::FaceMesh& head,
                                      const player::TextureBinding* texture, bool expect_backdrop,
-                                     int msaa = 0) {
+                                     int msaa = 0, bool smooth = false) {
     const player::Deformer deformer(head);
     const player::DrawLists lists = player::split_still(head, deformer, head.indices);
-    player::OffscreenRenderer every_frame(640, 480, msaa), backdrop(640, 480, msaa);
+    player::OffscreenRenderer every_frame(640, 480, msaa, smooth), backdrop(640, 480, msaa, smooth);
     every_frame.set_mesh(head);
     backdrop.set_mesh(head);
     backdrop.set_draw_indices(lists.moving, lists.still);
@@ -187,6 +187,7 @@ std::optional<player::Clone> astronaut_clone() {
 
 TEST(RenderLod, default_head_draws_its_few_shoulder_pixels_every_frame) {
     expect_backdrop_changes_nothing(player::make_default_head(), nullptr, false);
+    expect_backdrop_changes_nothing(player::make_default_head(), nullptr, false, 0, true);
 }
 
 TEST(RenderLod, clone_draws_its_shoulders_once) {
@@ -197,7 +198,8 @@ TEST(RenderLod, clone_draws_its_shoulders_once) {
     const player::Clone& clone = *person;
     const player::TextureBinding binding = clone.texture.binding();
     expect_backdrop_changes_nothing(clone.head, &binding, true);
-    expect_backdrop_changes_nothing(clone.head, &binding, true, 2);  // multisampled backdrop
+    expect_backdrop_changes_nothing(clone.head, &binding, true, 2);        // multisampled backdrop
+    expect_backdrop_changes_nothing(clone.head, &binding, true, 0, true);  // smoothed edges
 }
 
 // A clone's LOD also keeps its photo: the UVs within half a texel and the weights, where the photo

@@ -373,6 +373,67 @@ TEST(OffscreenRenderer, msaa_renders_the_same_picture) {
     EXPECT_GT(n_changed_on_edges, 0.9 * n_changed) << "MSAA changed pixels away from edges";
 }
 
+// The edge smoothing of an aliased picture (player_node's --msaa 0): the silhouette's stair
+// steps are blended where 4x MSAA blends them, and a photo's own high-contrast detail on the
+// surface (no depth jump) is left as it is.
+TEST(OffscreenRenderer, edge_smoothing_softens_silhouettes_and_keeps_the_photo_sharp) {
+    const ToyFace f = make_toy_face();
+    const std::size_t n = f.mesh.vertex_count();
+    std::vector<float> uvs(2 * n), weights(n, 0.f);
+    for (std::size_t v = 0; v < n; ++v) {  // a checker of 4-pixel squares on the forehead
+        uvs[2 * v] = 0.5f + 4.f * f.mesh.positions[3 * v];
+        uvs[2 * v + 1] = 0.5f - 4.f * f.mesh.positions[3 * v + 1];
+        weights[v] = f.mesh.parts[v] == Part::Skin && f.mesh.positions[3 * v + 1] > 0.04f &&
+                                     f.mesh.positions[3 * v + 2] > 0.05f
+                             ? 1.f
+                             : 0.f;
+    }
+    cv::Mat checker(64, 64, CV_8UC3);
+    for (int y = 0; y < 64; ++y) {
+        for (int x = 0; x < 64; ++x) {
+            const auto grey = static_cast<std::uint8_t>((x / 4 + y / 4) % 2 == 0 ? 30 : 230);
+            checker.at<cv::Vec3b>(y, x) = cv::Vec3b(grey, grey, grey);
+        }
+    }
+    const auto draw = [&](int msaa, bool smooth) {
+        player::OffscreenRenderer r(96, 96, msaa, smooth);
+        r.set_mesh(f.mesh);
+        r.set_texture({checker.data, 64, 64, uvs, weights, std::nullopt});
+        return render(r, f.mesh, f.mesh.positions);
+    };
+    const cv::Mat plain = draw(0, false), smooth = draw(0, true), msaa = draw(4, false);
+    cv::Mat changed, by_msaa;
+    cv::absdiff(plain, smooth, changed);
+    cv::cvtColor(changed, changed, cv::COLOR_BGR2GRAY);
+    cv::absdiff(plain, msaa, by_msaa);
+    cv::cvtColor(by_msaa, by_msaa, cv::COLOR_BGR2GRAY);
+    // The head's outline against the background: the sphere's silhouette ring.
+    cv::Mat silhouette(96, 96, CV_8U, cv::Scalar(0));
+    cv::Mat gray;
+    cv::cvtColor(plain, gray, cv::COLOR_BGR2GRAY);
+    const cv::Vec3b bg = plain.at<cv::Vec3b>(0, 0);
+    cv::Mat head_mask;
+    cv::inRange(plain, bg, bg, head_mask);
+    cv::morphologyEx(head_mask, silhouette, cv::MORPH_GRADIENT, cv::Mat());
+    // Where 4x MSAA changes the outline, the smoothing changes it too (in a wider band: a 3x3
+    // Gaussian, not the pixels' coverage).
+    const int msaa_on_outline = cv::countNonZero((by_msaa > 8) & silhouette);
+    const int both_on_outline = cv::countNonZero((by_msaa > 8) & (changed > 8) & silhouette);
+    EXPECT_GT(msaa_on_outline, 40);
+    EXPECT_GT(both_on_outline, 0.8 * msaa_on_outline) << "the silhouette was left aliased";
+    // The checker's squares: contrast 200, but one surface.
+    const cv::Rect forehead(44, 22, 8, 8);  // between the lid quads (their edges are a jump)
+    EXPECT_LT(cv::countNonZero(changed(forehead) > 2), 3)
+            << "the photo's detail was blurred:\n"
+            << cv::format(changed(forehead), cv::Formatter::FMT_NUMPY);
+    cv::Mat forehead_gray;
+    cv::cvtColor(plain(forehead), forehead_gray, cv::COLOR_BGR2GRAY);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(forehead_gray, &lo, &hi);
+    EXPECT_GT(hi - lo, 100) << "the checker is not where the test looks";
+    EXPECT_THROW(player::OffscreenRenderer(32, 32, 4, true), std::logic_error);
+}
+
 TEST(OffscreenRenderer, rejects_bad_sizes_and_mismatched_buffers) {
     EXPECT_THROW(player::OffscreenRenderer(8, 64), std::logic_error);
     EXPECT_THROW(player::OffscreenRenderer(64, 64, 3), std::logic_error);

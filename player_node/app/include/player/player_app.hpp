@@ -27,7 +27,7 @@ struct PlayerOptions {
     std::optional<double> fps;             ///< --fps: video frame rate override (default: file's)
     std::filesystem::path texture;         ///< --texture photo.png (clone mode)
     std::filesystem::path texture_points;  ///< --texture-points points.json (clone mode)
-    int msaa = 4;                          ///< --msaa 0|2|4
+    int msaa = 4;                          ///< --msaa 0|2|4; 0 (smoothed) is --live's default
     bool full_mesh = false;                ///< --full-mesh: draw every triangle (no render LOD)
     bool progress = true;  ///< --no-progress turns the bar off (it is tty-only anyway)
     fap::program::LogLevel log_level = fap::program::LogLevel::Info;  ///< --log-level

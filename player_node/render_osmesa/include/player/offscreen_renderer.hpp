@@ -32,11 +32,14 @@ struct CameraSettings {
 class OffscreenRenderer final : public Renderer {
 public:
     /// Creates a GL 3.3 core OSMesa context of `width` x `height` (16..4096) pixels, with
-    /// `msaa_samples` (0, 2 or 4) anti-aliasing. Throws std::runtime_error when OSMesa cannot
-    /// create the context or a shader fails to compile (the message carries the GL log).
+    /// `msaa_samples` (0, 2 or 4) anti-aliasing, or with `smooth_edges` (msaa 0 only) a cheap
+    /// pass over the aliased picture's changed part: a pixel on an edge of the geometry (high
+    /// contrast and a depth jump) becomes the 3x3 Gaussian of its neighbourhood (OpenCV, CPU). Throws std::runtime_error when
+    /// OSMesa cannot create the context or a shader fails to compile (the message carries the GL
+    /// log).
     /// The first renderer of a process fixes glibc's mmap/trim thresholds (64/256 MiB) so that
     /// llvmpipe's per-frame buffers are reused instead of page-faulted in again every frame.
-    OffscreenRenderer(int width, int height, int msaa_samples = 0);
+    OffscreenRenderer(int width, int height, int msaa_samples = 0, bool smooth_edges = false);
     ~OffscreenRenderer() override;
 
     /// Uploads the static topology (indices, parts, uvs) once and frames the camera on the
@@ -60,7 +63,8 @@ public:
     /// Draws positions/normals (3 floats per vertex each, the set_mesh vertex count) and waits
     /// for the image. Normals need not be unit length.
     void draw(std::span<const float> positions, std::span<const float> normals) override;
-    /// The last image: width*height*4 bytes RGBA, top row first. Valid until the next draw().
+    /// The last image: width*height*4 bytes RGBA, top row first (alpha is a depth code, 255
+    /// on the background, for the edge smoothing). Valid until the next draw().
     [[nodiscard]] std::span<const std::uint8_t> read_rgba() const;
     /// The last image as top-down BGR (CV_8UC3), reusing `out`'s memory when it fits.
     void read_bgr(cv::Mat& out) const override;
@@ -87,13 +91,18 @@ private:
     void stale_backdrop();
     void build_backdrop();
     void choose_photo_level();
+    /// Draws the frame into rgba_; the box (GL's x0, y0, x1, y1) whose pixels it changed.
+    std::array<int, 4> draw_frame(std::span<const float> positions, std::span<const float> normals);
+    void smooth_edges(int x0, int y0, int x1, int y1);
     int width_;
     int height_;
-    std::vector<std::uint8_t> rgba_;
+    std::vector<std::uint8_t> rgba_;      // what GL draws into (OSMesa's buffer, read-backs)
+    std::vector<std::uint8_t> smoothed_;  // with smooth_edges: rgba_ smoothed; else empty
     std::unique_ptr<Gl> gl_;
 };
 
-/// RendererFactory of OffscreenRenderers: what player_node runs with.
+/// RendererFactory of OffscreenRenderers: what player_node runs with; `msaa_samples` 0 gets the
+/// edge smoothing (a live player's default), 2 or 4 multisampling without it.
 [[nodiscard]] std::unique_ptr<Renderer> make_offscreen_renderer(int width, int height,
                                                                 int msaa_samples);
 
