@@ -298,6 +298,8 @@ void fit_shoulders(FaceMesh& head, const PhotoSilhouette& person, const PhotoFra
     }
     mesh_top /= sides;
     photo_top /= sides;
+    // A silhouette's top that close under the chin is the jaw or the ears, not the shoulders.
+    photo_top = std::min(photo_top, chin_y - 0.45 * iod);
     const double shift = photo_top - mesh_top;
     double widen = 1;
     const double row = photo_top - iod;
@@ -314,6 +316,15 @@ void fit_shoulders(FaceMesh& head, const PhotoSilhouette& person, const PhotoFra
         }
     }
     const double neck = top - 0.25 * (top - mesh_top);  // still inside the neck
+    double axis_z = 0;  // the tube's axis, in depth: the middle of its top ring
+    int ring = 0;
+    for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+        if (head.parts[v] == Part::Clothes && pos[3 * v + 1] > top - 0.002) {
+            axis_z += pos[3 * v + 2];
+            ++ring;
+        }
+    }
+    axis_z /= std::max(1, ring);
     for (std::size_t v = 0; v < head.vertex_count(); ++v) {
         if (head.parts[v] != Part::Clothes) {
             continue;
@@ -321,8 +332,14 @@ void fit_shoulders(FaceMesh& head, const PhotoSilhouette& person, const PhotoFra
         const double y = pos[3 * v + 1];
         const double t = std::clamp((neck - y) / std::max(1e-9, neck - mesh_top), 0.0, 1.0);
         const double s = t * t * (3 - 2 * t);
-        pos[3 * v] = static_cast<float>(cx + (pos[3 * v] - cx) * (1 + (widen - 1) * s));
-        pos[3 * v + 1] = static_cast<float>(y + shift * s);
+        // Raised, the whole tube goes up (raising only the rows under the neck folds them over
+        // the top ones into a flat shelf, a hard horizontal seam under the neck), and the rows
+        // that were inside the neck narrow by a fifth so that they stay inside it and the jaw
+        // when these move.
+        const double shrink = shift > 0 ? 1.0 - 0.2 * (1.0 - s) : 1.0;
+        pos[3 * v] = static_cast<float>(cx + (pos[3 * v] - cx) * (1 + (widen - 1) * s) * shrink);
+        pos[3 * v + 2] = static_cast<float>(axis_z + (pos[3 * v + 2] - axis_z) * shrink);
+        pos[3 * v + 1] = static_cast<float>(y + shift * (shift > 0 ? 1.0 : s));
     }
 }
 

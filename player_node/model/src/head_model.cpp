@@ -660,83 +660,112 @@ MouthBag build_mouth_bag(Builder& b, const SkinGrid& g) {
     return {up[1], lo[1]};
 }
 
-/// Upper or lower tooth row: a closed tube along a dental arch with tooth-sized scallops.
+/// Upper or lower tooth row: a closed tube along a dental arch, tooth by tooth. Each tooth's
+/// labial face bulges between two boundaries where the tube folds back into a narrow gap and its
+/// biting edge notches, so that the rows read as separate teeth (the renderer darkens the gaps,
+/// which lie behind their neighbours) instead of one white band.
 void build_teeth(Builder& b, bool upper, double z_front, double y_edge, double height) {
-    constexpr int kStations = 44;
     constexpr double kArchX = 0.0235, kArchZ = 0.030, kMaxT = 1.45;
     const Part part = upper ? Part::UpperTeeth : Part::LowerTeeth;
     const double sgn = upper ? 1.0 : -1.0;    // root direction
     const double scale = upper ? 1.0 : 0.93;  // lower arch sits inside the upper one
-    std::vector<std::array<std::uint32_t, 4>> sec;
+    // The arch, densely: its points, outward normals and arc length from the midline (x = 0).
+    constexpr int kDense = 600;
+    std::vector<P3> arch, out;
+    std::vector<double> arc;
+    for (int i = 0; i <= kDense; ++i) {
+        const double t = kMaxT * i / kDense;
+        arch.push_back({scale * kArchX * std::sin(t) * (1 + 0.5 * t / kMaxT), 0.0,
+                        z_front - scale * kArchZ * (1 - std::cos(t))});
+        out.push_back(normalized({std::sin(t) * kArchZ, 0.0, std::cos(t) * kArchX}));
+        arc.push_back(i == 0 ? 0.0 : arc.back() + norm(arch[i] - arch[i - 1]));
+    }
+    const auto at_arc = [&](double s, P3& p, P3& n) {
+        const auto it = std::lower_bound(arc.begin(), arc.end(), s);
+        const std::size_t j = std::clamp<std::size_t>(static_cast<std::size_t>(it - arc.begin()), 1,
+                                                      arc.size() - 1);
+        const double f = clamp01((s - arc[j - 1]) / std::max(1e-12, arc[j] - arc[j - 1]));
+        p = arch[j - 1] * (1 - f) + arch[j] * f;
+        n = normalized(out[j - 1] * (1 - f) + out[j] * f);
+    };
     // Tooth widths from the midline (incisors, lateral, canine, premolars, molars), metres.
     constexpr std::array<double, 7> kWidths{0.0085, 0.0066, 0.0076, 0.007, 0.007, 0.010, 0.010};
-    double arc = 0.0;
-    P3 prev{};
-    std::vector<double> arcs;
-    std::vector<P3> pts, nrm;
-    for (int i = 0; i <= kStations; ++i) {
-        const double t = -kMaxT + 2 * kMaxT * i / kStations;
-        const P3 p{scale * kArchX * std::sin(t) * (1 + 0.5 * std::abs(t) / kMaxT), 0.0,
-                   z_front - scale * kArchZ * (1 - std::cos(t))};
-        pts.push_back(p);
-        nrm.push_back(normalized({std::sin(t) * kArchZ, 0.0, std::cos(t) * kArchX}));
-    }
-    std::vector<double> s_of(pts.size());
-    const std::size_t mid = pts.size() / 2;
-    for (std::size_t i = mid + 1; i < pts.size(); ++i) {
-        s_of[i] = s_of[i - 1] + norm(pts[i] - pts[i - 1]);
-    }
-    for (std::size_t i = mid; i-- > 0;) {
-        s_of[i] = s_of[i + 1] + norm(pts[i] - pts[i + 1]);
-    }
-    (void)arc;
-    (void)prev;
-    (void)arcs;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-        // Distance to the nearest tooth boundary -> a groove and a notch in the biting edge.
-        double s = s_of[i], acc = 0.0, gap = 1.0;
-        for (const double w : kWidths) {
-            gap = std::min(gap, std::abs(s - acc) / 0.0012);
-            acc += w * (upper ? 1.0 : 0.8);
+    const double narrow = upper ? 1.0 : 0.8;
+    // Stations of one side, from the midline out: (arc length, kind) with kind 0 a gap between
+    // two teeth (the midline one included), 1 a tooth's shoulder, 2 the middle of its face.
+    struct Station {
+        double s;
+        int kind;
+    };
+    std::vector<Station> side;
+    double acc = 0.0;
+    for (const double w0 : kWidths) {
+        const double w = w0 * narrow;
+        if (acc + w > arc.back()) {
+            break;
         }
-        gap = std::min(gap, std::abs(s - acc) / 0.0012);
-        const double groove = 1.0 - clamp01(gap);
-        const double front_mass = 1.0 - smoothstep(0.012, 0.03, s);  // incisors are thin blades
+        side.push_back({acc, 0});
+        side.push_back({acc + 0.16 * w, 1});
+        side.push_back({acc + 0.5 * w, 2});
+        side.push_back({acc + 0.84 * w, 1});
+        acc += w;
+    }
+    side.push_back({acc, 0});
+    // Both sides: the right one (-x) mirrored, from its far end to the midline, then the left.
+    std::vector<std::pair<Station, double>> stations;  // station, x sign
+    for (std::size_t i = side.size(); i-- > 1;) {
+        stations.emplace_back(side[i], -1.0);
+    }
+    for (const Station& st : side) {
+        stations.emplace_back(st, 1.0);
+    }
+    std::vector<std::array<std::uint32_t, 4>> sec;
+    std::vector<P3> centres;
+    std::size_t incisor = 0;  // the section of the left central incisor's middle
+    for (const auto& [st, sx] : stations) {
+        P3 p{}, n{};
+        at_arc(st.s, p, n);
+        p.x *= sx;
+        n.x *= sx;
+        const double front_mass = 1.0 - smoothstep(0.012, 0.03, st.s);  // incisors are thin
         const double thick = 0.0055 + 0.004 * (1 - front_mass);
-        const P3 f = pts[i] + nrm[i] * (-0.0004 * groove);
-        const P3 back = pts[i] - nrm[i] * thick;
-        const P3 edge_back = pts[i] - nrm[i] * (thick * (0.35 + 0.5 * (1 - front_mass)));
-        const double edge = y_edge + sgn * (0.0007 * groove + 0.0012 * (1 - front_mass));
+        // Gaps fold 1.1 mm back and notch the edge 0.9 mm; a face bulges 0.35 mm forward.
+        const double recess = st.kind == 0 ? -0.0011 : st.kind == 2 ? 0.00035 : 0.0;
+        const double notch = st.kind == 0 ? 0.0009 : st.kind == 1 ? 0.0002 : 0.0;
+        const P3 f = p + n * recess;
+        const P3 back = p - n * thick;
+        const P3 edge_back = p - n * (thick * (0.35 + 0.5 * (1 - front_mass)));
+        const double edge = y_edge + sgn * (notch + 0.0012 * (1 - front_mass));
         const double root = y_edge + sgn * height;
+        if (sx > 0 && st.kind == 2 && incisor == 0) {
+            incisor = sec.size();
+        }
         sec.push_back({b.add({f.x, root, f.z}, part), b.add({f.x, edge, f.z}, part),
                        b.add({edge_back.x, edge, edge_back.z}, part),
                        b.add({back.x, root, back.z}, part)});
+        centres.push_back((p - n * 0.003) + P3{0, y_edge + sgn * height * 0.5, 0});
     }
     for (std::size_t i = 0; i + 1 < sec.size(); ++i) {
-        const P3 centre = (pts[i] - nrm[i] * 0.003) + P3{0, y_edge + sgn * height * 0.5, 0};
         for (std::size_t k = 0; k < 4; ++k) {
             const std::size_t k1 = (k + 1) % 4;
-            const P3 out = b.pos(sec[i][k]) - centre;
-            b.tri_facing(sec[i][k], sec[i + 1][k], sec[i][k1], out);
-            b.tri_facing(sec[i + 1][k], sec[i + 1][k1], sec[i][k1], out);
+            const P3 o = b.pos(sec[i][k]) - (centres[i] + centres[i + 1]) * 0.5;
+            b.tri_facing(sec[i][k], sec[i + 1][k], sec[i][k1], o);
+            b.tri_facing(sec[i + 1][k], sec[i + 1][k1], sec[i][k1], o);
         }
     }
     for (const std::size_t i : {std::size_t{0}, sec.size() - 1}) {
-        const P3 out = i == 0 ? pts[0] - pts[1] : pts[i] - pts[i - 1];
-        b.tri_facing(sec[i][0], sec[i][1], sec[i][2], out);
-        b.tri_facing(sec[i][0], sec[i][2], sec[i][3], out);
+        const std::size_t j = i == 0 ? 1 : i - 1;
+        const P3 o = centres[i] - centres[j];
+        b.tri_facing(sec[i][0], sec[i][1], sec[i][2], o);
+        b.tri_facing(sec[i][0], sec[i][2], sec[i][3], o);
     }
-    // Feature points at the middle of the left central incisor (the midline is a gap).
-    std::size_t m = mid;
-    while (m + 1 < s_of.size() && s_of[m] < 0.5 * kWidths[0] * (upper ? 1.0 : 0.8)) {
-        ++m;
-    }
+    // Feature points at the middle of the left central incisor.
     if (upper) {
-        b.set_fp("9.8", sec[m][0]);
-        b.set_fp("9.10", sec[m][1]);
+        b.set_fp("9.8", sec[incisor][0]);
+        b.set_fp("9.10", sec[incisor][1]);
     } else {
-        b.set_fp("9.9", sec[m][0]);
-        b.set_fp("9.11", sec[m][1]);
+        b.set_fp("9.9", sec[incisor][0]);
+        b.set_fp("9.11", sec[incisor][1]);
     }
 }
 
@@ -859,6 +888,7 @@ void build_ear(Builder& b, bool left) {
 void build_shoulders(Builder& b) {
     constexpr int kRows = 18, kCols = 48;
     constexpr double kTop = -0.135, kBottom = -0.42, kShoulder = -0.235;
+    constexpr double kNeckline = 0.022, kNecklineHalfWidth = 0.055;  // metres
     std::vector<std::uint32_t> ids;
     for (int r = 0; r <= kRows; ++r) {
         const double t = static_cast<double>(r) / kRows;
@@ -874,7 +904,12 @@ void build_shoulders(Builder& b) {
             // Exponent 2/2.6: squarer than an ellipse, as shoulders are.
             const double x = half_w * std::copysign(std::pow(std::abs(sa), 0.77), sa);
             const double z = zc + half_d * std::copysign(std::pow(std::abs(ca), 0.77), ca);
-            ids.push_back(b.add({x, y, z}, Part::Clothes));
+            // A round neckline: the chest's front crest dips in the middle, so the neck shows
+            // down into a U-shaped collar instead of being cut by one horizontal line.
+            const double dip = kNeckline * std::exp(-std::pow(x / kNecklineHalfWidth, 2)) *
+                               smoothstep(0.0, 0.3, ca) *
+                               smoothstep(kShoulder - 0.08, kShoulder, y);
+            ids.push_back(b.add({x, y - dip, z}, Part::Clothes));
         }
     }
     auto id = [&](int r, int c) { return ids[static_cast<std::size_t>(r * kCols + (c % kCols))]; };

@@ -15,8 +15,8 @@ Look default_look() {
     }
     set(Part::Lips, {0.72f, 0.36f, 0.36f}, 0.18f, 30.f);
     set(Part::MouthInside, {0.20f, 0.06f, 0.07f}, 0.0f, 8.f);
-    set(Part::UpperTeeth, {0.93f, 0.91f, 0.84f}, 0.25f, 40.f);
-    set(Part::LowerTeeth, {0.90f, 0.88f, 0.81f}, 0.25f, 40.f);
+    set(Part::UpperTeeth, {0.84f, 0.81f, 0.73f}, 0.18f, 40.f);  // lit, short of white
+    set(Part::LowerTeeth, {0.80f, 0.77f, 0.69f}, 0.18f, 40.f);
     set(Part::Tongue, {0.60f, 0.26f, 0.28f}, 0.20f, 30.f);
     for (Part p : {Part::LeftEyeWhite, Part::RightEyeWhite}) {
         set(p, {0.95f, 0.94f, 0.92f}, 0.45f, 60.f);

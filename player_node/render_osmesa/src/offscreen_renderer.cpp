@@ -793,14 +793,17 @@ void OffscreenRenderer::upload_materials() {
 namespace {
 
 /// Little light reaches into the mouth: the cavity (teeth, tongue, mouth inside) darkens with
-/// its depth behind the inner lip (2.2), so an open mouth reads dark with teeth in front.
-std::vector<float> mouth_occlusion(const FaceMesh& mesh) {
+/// its depth behind the inner lip (2.2), so an open mouth reads dark with teeth in front. A tooth
+/// vertex with a neighbour of its row (within 2.5 mm) standing in front of it along its normal
+/// lies in a gap between two teeth and gets little light too: the rows read as separate teeth.
+std::vector<float> mouth_occlusion(const FaceMesh& mesh, std::span<const float> normals) {
     std::vector<float> occlusion(mesh.vertex_count(), 1.f);
     const std::int32_t lip = mesh.vertex_of(fap::FeaturePointId{2, 2});
     if (lip < 0) {
         return occlusion;
     }
     const float z_lip = mesh.positions[3 * static_cast<std::size_t>(lip) + 2];
+    std::vector<std::size_t> teeth;
     for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
         const Part p = mesh.parts[v];
         if (p == Part::MouthInside || p == Part::Tongue || p == Part::UpperTeeth ||
@@ -809,6 +812,31 @@ std::vector<float> mouth_occlusion(const FaceMesh& mesh) {
                     std::clamp((z_lip - mesh.positions[3 * v + 2] - 0.006f) / 0.024f, 0.f, 1.f);
             occlusion[v] = 1.f - 0.7f * t * t * (3.f - 2.f * t);
         }
+        if (p == Part::UpperTeeth || p == Part::LowerTeeth) {
+            teeth.push_back(v);
+        }
+    }
+    const auto at = [&mesh](std::size_t v) {
+        return Eigen::Vector3f(mesh.positions[3 * v], mesh.positions[3 * v + 1],
+                               mesh.positions[3 * v + 2]);
+    };
+    constexpr float kNear = 0.0025f;
+    for (const std::size_t v : teeth) {
+        const Eigen::Vector3f p = at(v);
+        Eigen::Vector3f n(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]);
+        if (n.squaredNorm() == 0.f) {
+            continue;
+        }
+        n.normalize();
+        float recess = 0.f;
+        for (const std::size_t u : teeth) {
+            const Eigen::Vector3f d = at(u) - p;
+            if (mesh.parts[u] == mesh.parts[v] && d.squaredNorm() < kNear * kNear) {
+                recess = std::max(recess, n.dot(d));
+            }
+        }
+        const float t = std::clamp((recess - 0.0002f) / 0.0008f, 0.f, 1.f);
+        occlusion[v] *= 1.f - 0.5f * t * t * (3.f - 2.f * t);
     }
     return occlusion;
 }
@@ -849,7 +877,7 @@ void OffscreenRenderer::set_mesh(const FaceMesh& mesh) {
     glEnableVertexAttribArray(7);
 
     g.parts = mesh.parts;
-    g.occlusion = mouth_occlusion(mesh);
+    g.occlusion = mouth_occlusion(mesh, neutral_normals);
     g.has_detail = mesh.detail.size() == 2 * n;
     upload_materials();
     // Without detail fields the parts' own colours stand (fields below 0 paint nothing).

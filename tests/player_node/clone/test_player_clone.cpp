@@ -177,6 +177,36 @@ TEST(Clone, the_neutral_clone_from_the_front_is_the_photo) {
     EXPECT_NEAR(cv::mean(b(box), mask(box))[0], cv::mean(a(box), mask(box))[0], 6.0);
 }
 
+// The shoulders raised to a photo's (the astronaut's by 5 cm) go up as a whole: raising only the
+// rows under the neck folded them over the top ones into a flat shelf whose edge was a hard
+// horizontal seam under the neck. Each column of the tube (build_shoulders: rows of 48 vertices
+// from the top down) keeps descending, and the rows that were inside the neck stay inside it.
+TEST(Clone, raised_shoulders_keep_their_rows_in_order) {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    }
+    const player::FaceMesh generic = player::make_default_head();
+    const auto clone = player::make_clone(
+            generic, photo, fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    std::vector<float> y, generic_y;
+    for (std::size_t v = 0; v < clone.head.vertex_count(); ++v) {
+        if (clone.head.parts[v] == Part::Clothes) {
+            y.push_back(clone.head.positions[3 * v + 1]);
+            generic_y.push_back(generic.positions[3 * v + 1]);
+        }
+    }
+    constexpr std::size_t kCols = 48;
+    ASSERT_EQ(y.size() % kCols, 0u);
+    ASSERT_GT(y.size(), 4 * kCols);
+    EXPECT_GT(y[0], generic_y[0] + 0.02f) << "the tube's top ring did not go up with the shoulders";
+    int folds = 0;
+    for (std::size_t i = kCols; i < y.size(); ++i) {
+        folds += y[i] >= y[i - kCols] ? 1 : 0;
+    }
+    EXPECT_EQ(folds, 0) << "rows of the shoulders fold over the ones above them";
+}
+
 TEST(Clone, rejects_too_few_points_and_a_wrong_photo_size) {
     const player::FaceMesh m = flat_face();
     auto tp = fap::parse_texture_points(kPoints, "k");

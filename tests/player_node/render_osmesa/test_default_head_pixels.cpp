@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "fap/fap_frame.hpp"
@@ -127,6 +128,46 @@ TEST_F(RenderHead, opening_the_jaw_darkens_the_mouth) {
     open.set(5, -300);  // raise_b_midlip < 0: the lower inner lip goes down
     const double opened = render_test::mean_luma(render(r, open)(mouth));
     EXPECT_LT(opened, closed - 20) << "closed " << closed << " open " << opened;
+}
+
+// Open teeth read as teeth, not a flat white slab: along a row through the upper incisors
+// (between their biting edge and the upper lip), the gaps between teeth are darker than the teeth
+// either side of them (the old tube's shallow grooves left one 210-232 band with at most one dip).
+TEST_F(RenderHead, open_teeth_show_gaps_between_teeth) {
+    player::OffscreenRenderer r(640, 480, 4);
+    r.set_mesh(*head_);
+    fap::FapFrame open;
+    open.set(3, 500);   // open_jaw
+    open.set(4, -300);  // the upper inner lip up, baring the upper teeth
+    open.set(5, -300);
+    const cv::Mat img = render(r, open);
+    const auto at = [&](const char* id) {
+        const auto p = head_->feature_points().at(fap::fp(id));
+        return r.project(
+                {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
+    };
+    // 9.10: the upper incisors' biting edge, at the middle of the left central incisor (half its
+    // width from the midline). The row 2 px above it, across both central incisors and the
+    // near halves of the laterals: the midline and the two boundaries of the central incisors.
+    const auto edge = at("9.10");
+    const int row = static_cast<int>(std::lround(edge[1])) - 2;
+    const int half = static_cast<int>(std::lround(2.4 * std::abs(edge[0] - 320.f)));
+    cv::Mat gray;
+    cv::cvtColor(img(cv::Rect(320 - half, row, 2 * half + 1, 1)), gray, cv::COLOR_BGR2GRAY);
+    std::vector<int> luma(gray.begin<std::uint8_t>(), gray.end<std::uint8_t>());
+    // A gap: a local minimum 30+ grey levels darker than the brightest within 4 px on each side.
+    int gaps = 0;
+    for (std::size_t i = 1; i + 1 < luma.size(); ++i) {
+        const auto lo = static_cast<long>(i >= 4 ? i - 4 : 0);
+        const auto hi = static_cast<long>(std::min(luma.size(), i + 5));
+        const int left = *std::max_element(luma.begin() + lo, luma.begin() + static_cast<long>(i));
+        const int right =
+                *std::max_element(luma.begin() + static_cast<long>(i) + 1, luma.begin() + hi);
+        const bool minimum = luma[i] <= luma[i - 1] && luma[i] <= luma[i + 1];
+        gaps += minimum && luma[i] + 30 < left && luma[i] + 30 < right ? 1 : 0;
+    }
+    EXPECT_GE(gaps, 3) << "the upper teeth are one band along row " << row << ": "
+                       << cv::format(gray, cv::Formatter::FMT_NUMPY);
 }
 
 // Mouth width in the picture: the lips' horizontal extent (lip-coloured pixels in a band around
