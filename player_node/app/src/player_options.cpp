@@ -120,7 +120,7 @@ PlayerOptions parse_player_options(int argc, const char* const* argv) {
     app.add_option("--texture-points", points,
                    "Clone mode: the photo's MPEG-4 feature points (JSON, see docs/player.md)");
     app.add_option("--msaa", o.msaa,
-                   "Anti-aliasing: 0 = no multisampling, the aliased edges smoothed (about 1 ms "
+                   "Anti-aliasing: 0 = no multisampling, the aliased edges smoothed (0.7-1.8 ms "
                    "at 640x480; the live default), 2 or 4 = MSAA samples (llvmpipe's most; about "
                    "3x the drawing; the offline default 4)");
     app.add_flag("--full-mesh", o.full_mesh,

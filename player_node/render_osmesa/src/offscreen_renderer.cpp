@@ -1023,7 +1023,7 @@ void OffscreenRenderer::draw(std::span<const float> positions, std::span<const f
 // Gaussian, the others copied: the stair steps of a silhouette blend into what is behind it; the
 // photo's detail, flat and softly shaded areas stay sharp.
 // On the CPU (OpenCV, SIMD) because a full-screen pass costs llvmpipe about 30 ns a pixel, which
-// FXAA's shader spent: 12 ms at 640x480 on one core, against well under 1 ms here.
+// FXAA's shader spent: 9-12 ms for a whole 640x480 frame on one core, against 0.7-1.8 ms here.
 void OffscreenRenderer::smooth_edges(int x0, int y0, int x1, int y1) {
     // GL's rows (origin bottom left) to the buffer's (top row first).
     const cv::Rect box =

@@ -34,11 +34,11 @@ public:
     /// Creates a GL 3.3 core OSMesa context of `width` x `height` (16..4096) pixels, with
     /// `msaa_samples` (0, 2 or 4) anti-aliasing, or with `smooth_edges` (msaa 0 only) a cheap
     /// pass over the aliased picture's changed part: a pixel on an edge of the geometry (high
-    /// contrast and a depth jump) becomes the 3x3 Gaussian of its neighbourhood (OpenCV, CPU). Throws std::runtime_error when
-    /// OSMesa cannot create the context or a shader fails to compile (the message carries the GL
-    /// log).
-    /// The first renderer of a process fixes glibc's mmap/trim thresholds (64/256 MiB) so that
-    /// llvmpipe's per-frame buffers are reused instead of page-faulted in again every frame.
+    /// contrast and a depth jump) becomes the 3x3 Gaussian of its neighbourhood (OpenCV, CPU).
+    /// Throws std::runtime_error when OSMesa cannot create the context or a shader fails to compile
+    /// (the message carries the GL log). The first renderer of a process fixes glibc's mmap/trim
+    /// thresholds (64/256 MiB) so that llvmpipe's per-frame buffers are reused instead of
+    /// page-faulted in again every frame.
     OffscreenRenderer(int width, int height, int msaa_samples = 0, bool smooth_edges = false);
     ~OffscreenRenderer() override;
 
