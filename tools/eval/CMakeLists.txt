@@ -47,9 +47,10 @@ if(LIBAV_FOUND)
   # One harness, two trackers under test: fapcast's, and dlib's 68-point model for comparison
   # (eval_robustness_dlib, only when dlib is installed: scripts/setup.sh --with-dlib).
   function(add_robustness_tool name subject_source)
-    add_executable(${name} eval_robustness.cpp degraded_video.cpp ${subject_source})
+    add_executable(${name} eval_robustness.cpp degraded_video.cpp condition_families.cpp
+                   ${subject_source})
     target_link_libraries(${name} PRIVATE tracker::core fap::core fap::program PkgConfig::LIBAV
-                          opencv_imgproc opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
+                          opencv_imgproc opencv_imgcodecs opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
                           fap_warnings ${ARGN})
     target_compile_definitions(${name} PRIVATE FAP_SHARED_DATA="${FAP_SHARED_DATA}")
   endfunction()
@@ -59,7 +60,7 @@ if(LIBAV_FOUND)
     target_compile_definitions(eval_robustness_dlib PRIVATE DLIB_68_MODEL="${dlib_model}")
   endif()
   # degrade_video: one condition's degraded copy as PNG frames, for tracker_node / player_node.
-  add_executable(degrade_video degrade_video.cpp degraded_video.cpp)
+  add_executable(degrade_video degrade_video.cpp degraded_video.cpp condition_families.cpp)
   target_link_libraries(degrade_video PRIVATE PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs
                         opencv_videoio fap::program CLI11::CLI11 fap_warnings)
 else()

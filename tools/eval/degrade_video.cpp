@@ -8,8 +8,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <stdexcept>
 #include <string>
 
+#include "condition_families.hpp"
 #include "degraded_video.hpp"
 #include "fap/error.hpp"
 #include "fap/program/run_main.hpp"
@@ -27,7 +29,8 @@ int degrade(int argc, char** argv) {
     CLI::App app{
             "degrade_video: a degraded copy of a video as gray PNG frames <OUT_DIR>/000000.png, "
             "... (for tracker_node --input OUT_DIR). The roll turns about the frame centre; "
-            "absence inserts 50 black frames before --absence-at."};
+            "absence inserts 50 black frames before --absence-at. --family FAMILY --seed S --draw "
+            "N writes the condition eval_robustness --families draws as FAMILY.N."};
     std::string input;
     std::filesystem::path out_dir;
     std::string condition;
@@ -40,7 +43,24 @@ int degrade(int argc, char** argv) {
     app.add_option("input", input, "Video file")->required()->check(CLI::ExistingFile);
     app.add_option("out_dir", out_dir, "Folder for the frames (created; must not hold frames)")
             ->required();
-    app.add_option("--condition", condition, "One of: " + names)->required();
+    std::string family;
+    std::uint64_t seed = 1;
+    int draw = 0;
+    std::string family_names;
+    for (const auto& f : tracker::test::condition_families()) {
+        family_names += (family_names.empty() ? "" : ", ") + f.name;
+    }
+    auto* cond_opt = app.add_option("--condition", condition, "One of: " + names);
+    auto* family_opt = app.add_option("--family", family,
+                                      "Or a condition drawn from a family (eval_robustness "
+                                      "--families): one of " +
+                                              family_names);
+    cond_opt->excludes(family_opt);
+    app.add_option("--seed", seed, "--family: the seed of the draw")->capture_default_str();
+    app.add_option("--draw", draw,
+                   "--family: which draw (0-based), as eval_robustness numbers them")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
     app.add_option("--max-frames", max_frames, "Stop after this many source frames (0: all)")
             ->check(CLI::NonNegativeNumber);
     app.add_option("--absence-at", absence_at, "absence: source frame the black frames precede")
@@ -49,6 +69,17 @@ int degrade(int argc, char** argv) {
     fap::program::parse_command_line(app, argc, argv);
 
     const tracker::test::Degradation* deg = nullptr;
+    tracker::test::Degradation drawn;
+    if (!family.empty()) {
+        try {
+            drawn = tracker::test::draw_condition(family, seed, draw);
+        } catch (const std::invalid_argument&) {
+            throw fap::UsageError("--family '" + family + "' is not one of: " + family_names);
+        }
+        deg = &drawn;
+    } else if (condition.empty()) {
+        throw fap::UsageError("--condition or --family is required");
+    }
     for (const auto& d : tracker::test::degradations()) {
         deg = d.name == condition ? &d : deg;
     }
@@ -70,7 +101,6 @@ int degrade(int argc, char** argv) {
     tracker::test::FrameDegrader degrader(
             *deg, size,
             {0.5f * static_cast<float>(size.width), 0.5f * static_cast<float>(size.height)});
-    cv::Mat gray;
     cv::Mat out;
     int written = 0;
     const auto write = [&](const cv::Mat& img) {
@@ -86,9 +116,10 @@ int degrade(int argc, char** argv) {
                 write(cv::Mat::zeros(degrader.size(), CV_8UC1));
             }
         }
-        cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-        degrader.apply(gray, out);
-        write(out);
+        if (degrader.feeds(n)) {  // a halved frame rate writes every second frame
+            degrader.apply_bgr(frame, out);
+            write(out);
+        }
         if (!cap.read(frame)) {
             frame.release();
         }

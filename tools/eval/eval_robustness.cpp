@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "condition_families.hpp"
 #include "degraded_video.hpp"
 #include "fap/error.hpp"
 #include "fap/program/run_main.hpp"
@@ -156,8 +157,8 @@ public:
 
     /// Starts the tracker on (degraded) frame 0 with boxes from its GT `gt0`, or from auto_init
     /// when `gt0` is null; records the error instead of throwing.
-    void init(const cv::Mat& gray0, const std::vector<cv::Point2f>* gt0) {
-        degrader_.apply(gray0, degraded_);
+    void init(const cv::Mat& bgr0, const std::vector<cv::Point2f>* gt0) {
+        degrader_.apply_bgr(bgr0, degraded_);
         const auto boxes = [&] {
             if (gt0 != nullptr) {
                 return tracker::test::boxes_from_gt(degrader_.map(*gt0));
@@ -183,9 +184,9 @@ public:
 
     /// Tracks source frame `frame` (after the inserted black frames, for `absence`); counts it
     /// when `scored`, and scores it against `gt` when there is one.
-    void step(const cv::Mat& gray, int frame, const std::vector<cv::Point2f>* gt, bool scored) {
-        if (!tracker_) {
-            return;
+    void step(const cv::Mat& bgr, int frame, const std::vector<cv::Point2f>* gt, bool scored) {
+        if (!tracker_ || !degrader_.feeds(frame)) {
+            return;  // a halved frame rate: this frame never reaches the tracker
         }
         if (condition_.kind == DegradationKind::Absence &&
             std::find(gap_starts_.begin(), gap_starts_.end(), frame) != gap_starts_.end()) {
@@ -201,7 +202,7 @@ public:
                 }
             }
         }
-        degrader_.apply(gray, degraded_);
+        degrader_.apply_bgr(bgr, degraded_);
         const TrackResult r = tracker_->track(degraded_);
         if (!scored || frame == kExcludedFrame) {
             return;
@@ -232,6 +233,9 @@ public:
         using fap::tools::number_or_null;
         nlohmann::ordered_json j;
         j["what"] = condition_.what;
+        if (!condition_.family.empty()) {
+            j["family"] = condition_.family;
+        }
         j["frame_size"] = {degrader_.size().width, degrader_.size().height};
         if (!error_.empty()) {
             j["error"] = error_;
@@ -335,6 +339,11 @@ std::string cell(const nlohmann::ordered_json& v, const char* fmt = "%.3f") {
     return buf;
 }
 
+/// A drawn condition's name with its settings.
+std::string label(const std::string& name, const nlohmann::ordered_json& c) {
+    return c.contains("family") ? name + " (" + c["what"].get<std::string>() + ")" : name;
+}
+
 void print_markdown(const nlohmann::ordered_json& out) {
     std::printf(
             "\n| condition (%s, %s, frames %s, %s init) | pupils | lip corners | brows | "
@@ -344,7 +353,7 @@ void print_markdown(const nlohmann::ordered_json& out) {
             out["frames"].get<std::string>().c_str(), out["init"].get<std::string>().c_str());
     for (const auto& [name, c] : out["conditions"].items()) {
         if (c.contains("error")) {
-            std::printf("| %s | %s | | | | | |\n", name.c_str(),
+            std::printf("| %s | %s | | | | | |\n", label(name, c).c_str(),
                         c["error"].get<std::string>().c_str());
             continue;
         }
@@ -356,9 +365,9 @@ void print_markdown(const nlohmann::ordered_json& out) {
                 other += " + " + state + " " + n.dump();
             }
         }
-        std::printf("| %s | %s | %s | %s | %s | %s %% | %d / %d / %d / %d%s |\n", name.c_str(),
-                    cell(c["pupils_median_iod"]).c_str(), cell(c["lip_corners_median_iod"]).c_str(),
-                    cell(c["brows_median_iod"]).c_str(),
+        std::printf("| %s | %s | %s | %s | %s | %s %% | %d / %d / %d / %d%s |\n",
+                    label(name, c).c_str(), cell(c["pupils_median_iod"]).c_str(),
+                    cell(c["lip_corners_median_iod"]).c_str(), cell(c["brows_median_iod"]).c_str(),
                     cell(c["inner_lip_gap_median_iod"]).c_str(),
                     cell(100.0 * c["pupils_defined"].get<double>(), "%.1f").c_str(),
                     s["tracking"].get<int>(), s["eye_closed"].get<int>(), s["held"].get<int>(),
@@ -387,6 +396,99 @@ void print_markdown(const nlohmann::ordered_json& out) {
                 name.c_str(), a["gap_frames"].get<int>(), a["gap_before_frame"].get<int>(),
                 a["gap_lost_frames"].get<int>(), after("found_frames").c_str(), pupils.c_str(),
                 a["after_return_held_frames"].get<int>(), kAfterReturnFrames);
+    }
+}
+
+/// Per family, over its draws: the worst and the 90th percentile of each error (the largest; a
+/// draw that could not start counts as infinitely bad), and of "pupils defined" the worst and
+/// the 10th percentile (what 90 % of the draws reach), with the worst draw's name.
+nlohmann::ordered_json summarise_families(const nlohmann::ordered_json& conditions,
+                                          const std::vector<ConditionRun>& runs) {
+    nlohmann::ordered_json fam;
+    std::map<std::string, std::vector<std::string>> members;
+    std::vector<std::string> order;
+    for (const ConditionRun& r : runs) {
+        const std::string& f = r.condition().family;
+        if (f.empty()) {
+            continue;
+        }
+        if (!members.contains(f)) {
+            order.push_back(f);
+        }
+        members[f].push_back(r.condition().name);
+    }
+    const std::vector<std::string> errors{"pupils_median_iod", "lip_corners_median_iod",
+                                          "inner_lip_gap_median_iod", "brows_median_iod"};
+    for (const std::string& f : order) {
+        nlohmann::ordered_json j;
+        j["draws"] = members[f].size();
+        int failed = 0;
+        const auto value = [&](const std::string& draw, const std::string& figure, double bad) {
+            const auto& c = conditions[draw];
+            return c.contains(figure) && c[figure].is_number() ? c[figure].get<double>() : bad;
+        };
+        for (const std::string& draw : members[f]) {
+            failed += conditions[draw].contains("error") ? 1 : 0;
+        }
+        j["failed_draws"] = failed;
+        const double inf = std::numeric_limits<double>::infinity();
+        for (const std::string& figure : errors) {
+            std::vector<double> v;
+            std::string worst_draw;
+            double worst = -inf;
+            for (const std::string& draw : members[f]) {
+                v.push_back(value(draw, figure, inf));
+                if (v.back() > worst) {
+                    worst = v.back();
+                    worst_draw = draw;
+                }
+            }
+            const double p90 = fap::tools::quantile(v, 0.9);
+            j["worst"][figure] = std::isfinite(worst) ? nlohmann::ordered_json(worst) : nullptr;
+            j["p90"][figure] = std::isfinite(p90) ? nlohmann::ordered_json(p90) : nullptr;
+            j["worst_draw"][figure] = worst_draw;
+        }
+        std::vector<double> defined;
+        std::string worst_draw;
+        for (const std::string& draw : members[f]) {
+            defined.push_back(value(draw, "pupils_defined", 0));
+            if (defined.size() == 1 || defined.back() < value(worst_draw, "pupils_defined", 0)) {
+                worst_draw = draw;
+            }
+        }
+        j["worst"]["pupils_defined"] = *std::min_element(defined.begin(), defined.end());
+        j["p90"]["pupils_defined"] = fap::tools::quantile(defined, 0.1);
+        j["worst_draw"]["pupils_defined"] = worst_draw;
+        fam[f] = j;
+    }
+    return fam;
+}
+
+void print_families(const nlohmann::ordered_json& out) {
+    std::printf(
+            "\n| family (%s, %s, frames %s, %s init, seed %s) | draws | pupils worst / p90 | "
+            "lip corners worst / p90 | inner-lip gap worst / p90 | pupils defined worst / p90 "
+            "| worst draw (pupils; corners) |\n|---|---|---|---|---|---|---|\n",
+            out["tracker"].get<std::string>().c_str(), out["half"].get<std::string>().c_str(),
+            out["frames"].get<std::string>().c_str(), out["init"].get<std::string>().c_str(),
+            out["seed"].dump().c_str());
+    for (const auto& [name, f] : out["families"].items()) {
+        const auto pair = [&](const char* figure) {
+            return cell(f["worst"][figure]) + " / " + cell(f["p90"][figure]);
+        };
+        const auto pct = [&](const char* figure) {
+            return cell(100.0 * f["worst"][figure].get<double>(), "%.1f") + " / " +
+                   cell(100.0 * f["p90"][figure].get<double>(), "%.1f") + " %";
+        };
+        const std::string failed = f["failed_draws"].get<int>() > 0
+                                           ? " (" + f["failed_draws"].dump() + " failed)"
+                                           : "";
+        std::printf("| %s | %s%s | %s | %s | %s | %s | %s; %s |\n", name.c_str(),
+                    f["draws"].dump().c_str(), failed.c_str(), pair("pupils_median_iod").c_str(),
+                    pair("lip_corners_median_iod").c_str(),
+                    pair("inner_lip_gap_median_iod").c_str(), pct("pupils_defined").c_str(),
+                    f["worst_draw"]["pupils_median_iod"].get<std::string>().c_str(),
+                    f["worst_draw"]["lip_corners_median_iod"].get<std::string>().c_str());
     }
 }
 
@@ -465,12 +567,20 @@ bool check(const nlohmann::ordered_json& out, const std::string& path) {
         throw fap::InputError("--check '" + path + "': " + e.what());
     }
     const std::string half = out["half"], init = out["init"];
-    if (!t.contains("guard") || !t["guard"].contains(half) || !t["guard"][half].contains(init)) {
+    if (!out.contains("families") &&
+        (!t.contains("guard") || !t["guard"].contains(half) || !t["guard"][half].contains(init))) {
         throw fap::InputError("--check '" + path + "' has no \"guard\" thresholds for \"" + half +
                               "\" / \"" + init + "\"");
     }
-    const LimitCount guard = compare(out["conditions"], t["guard"][half][init], path, "FAIL");
-    if (t.contains("targets")) {
+    const bool by_family = out.contains("families");
+    const char* key = by_family ? "family_guard" : "guard";
+    if (by_family && (!t.contains(key) || !t[key].contains(half) || !t[key][half].contains(init))) {
+        throw fap::InputError("--check '" + path + "' has no \"family_guard\" thresholds for \"" +
+                              half + "\" / \"" + init + "\"");
+    }
+    const LimitCount guard = compare(by_family ? out["families"] : out["conditions"],
+                                     t[key][half][init], path, "FAIL");
+    if (!by_family && t.contains("targets")) {
         const LimitCount target = compare(out["conditions"], t["targets"], path, "target missed:");
         std::printf("robustness targets: %d of %d met\n", target.checked - target.failed,
                     target.checked);
@@ -514,7 +624,29 @@ int evaluate(int argc, char** argv) {
     app.add_option("--video", other_video,
                    "Any other video instead of franck (no GT: auto_init, every frame counted, "
                    "states and snapshots only; absence before frame 250)");
-    app.add_option("--conditions", only, "Run only these conditions (default: all)");
+    app.add_option("--conditions", only,
+                   "Run only these conditions (default: all; with --families: none unless named)");
+    std::string help_families;
+    std::string family_names;
+    for (const auto& f : tracker::test::condition_families()) {
+        help_families += "\n  " + f.name + ": " + f.what;
+        family_names += (family_names.empty() ? "" : ", ") + f.name;
+    }
+    std::vector<std::string> families;
+    int draws = 8;
+    std::uint64_t seed = 1;
+    app.add_option("--families", families,
+                   "Condition families to draw from (or 'all'): each gives --draws conditions "
+                   "drawn with --seed, and the table gives each family's worst case and 90th "
+                   "percentile over its draws. Families:" +
+                           help_families);
+    app.add_option("--draws", draws,
+                   "Draws per family (a family with fewer distinct settings "
+                   "gives those)")
+            ->check(CLI::Range(1, 100))
+            ->capture_default_str();
+    app.add_option("--seed", seed, "Seed of the draws (the same seed, the same settings)")
+            ->capture_default_str();
     app.add_option("--max-frames", max_frames,
                    "Stop after this many source frames (0: the whole half)")
             ->check(CLI::NonNegativeNumber);
@@ -544,11 +676,35 @@ int evaluate(int argc, char** argv) {
     } catch (const CLI::CallForHelp&) {
         throw fap::program::HelpRequested(app.help());
     }
+    if (families.size() == 1 && families[0] == "all") {
+        families.clear();
+        for (const auto& f : tracker::test::condition_families()) {
+            families.push_back(f.name);
+        }
+    }
     std::vector<const Degradation*> selected;
     for (const Degradation& c : tracker::test::degradations()) {
-        if (only.empty() || std::find(only.begin(), only.end(), c.name) != only.end()) {
+        if ((only.empty() && families.empty()) ||
+            std::find(only.begin(), only.end(), c.name) != only.end()) {
             selected.push_back(&c);
         }
+    }
+    std::vector<Degradation> drawn;  // stays put: the runs keep references
+    for (const std::string& f : families) {
+        const auto& all = tracker::test::condition_families();
+        const auto it =
+                std::find_if(all.begin(), all.end(), [&](const auto& x) { return x.name == f; });
+        if (it == all.end()) {
+            throw fap::UsageError("--families: unknown family '" + f + "' (expected 'all' or " +
+                                  family_names + ")");
+        }
+        const int n = it->distinct > 0 ? std::min(draws, it->distinct) : draws;
+        for (int i = 0; i < n; ++i) {
+            drawn.push_back(tracker::test::draw_condition(f, seed, i));
+        }
+    }
+    for (const Degradation& d : drawn) {
+        selected.push_back(&d);
     }
     for (const std::string& name : only) {
         if (std::none_of(tracker::test::degradations().begin(), tracker::test::degradations().end(),
@@ -621,7 +777,7 @@ int evaluate(int argc, char** argv) {
     }
     cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
         for (int i = r.start; i < r.end; ++i) {
-            runs[static_cast<std::size_t>(i)].init(gray, init == "auto" ? nullptr : &gt[0]);
+            runs[static_cast<std::size_t>(i)].init(bgr, init == "auto" ? nullptr : &gt[0]);
         }
     });
     int frame = 0;
@@ -637,7 +793,7 @@ int evaluate(int argc, char** argv) {
         const bool scored = frame >= first_scored;
         cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
             for (int i = r.start; i < r.end; ++i) {
-                runs[static_cast<std::size_t>(i)].step(gray, frame, g, scored);
+                runs[static_cast<std::size_t>(i)].step(bgr, frame, g, scored);
             }
         });
     }
@@ -656,7 +812,14 @@ int evaluate(int argc, char** argv) {
     for (const ConditionRun& r : runs) {
         out["conditions"][r.condition().name] = r.figures();
     }
+    if (!families.empty()) {
+        out["seed"] = seed;
+        out["families"] = summarise_families(out["conditions"], runs);
+    }
     print_markdown(out);
+    if (!families.empty()) {
+        print_families(out);
+    }
     std::printf("\n%zu conditions x %d frames in %.1f s (%d threads)\n", runs.size(), frame,
                 seconds, cv::getNumThreads());
     if (!json_path.empty()) {

@@ -89,7 +89,7 @@ if(NOT LIBAV_FOUND)
 endif()
 # The degradations map points as they move pixels; deterministic.
 fap_add_gtest(test_degraded_video LABEL unit SOURCES test_degraded_video.cpp ${eval_dir}/degraded_video.cpp
-  LIBS PkgConfig::LIBAV opencv_imgproc)
+  ${eval_dir}/condition_families.cpp LIBS PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs)
 target_include_directories(test_degraded_video PRIVATE ${eval_dir})
 
 add_test(NAME degrade_video.writes_the_frames
