@@ -4,12 +4,32 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/core.hpp>
+#include <random>
 #include <stdexcept>
 
 namespace tracker::test {
 
 namespace {
+
+/// std::mt19937_64's output is the same on every standard library; the uniform draws are made
+/// from it here (the distributions of <random> are not), so a seed gives the same settings on
+/// every machine.
+class Rng {
+public:
+    explicit Rng(std::uint64_t seed) : engine_(seed) {}
+    /// lo <= x < hi.
+    double uniform(double lo, double hi) {
+        const double u = static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+        return lo + u * (hi - lo);
+    }
+    /// lo <= n < hi.
+    int uniform(int lo, int hi) {
+        return std::min(hi - 1, lo + static_cast<int>(uniform(0.0, 1.0) * (hi - lo)));
+    }
+
+private:
+    std::mt19937_64 engine_;
+};
 
 // What each family changes; "pair" combines two families of different groups.
 enum class Group { Tone, Colour, Optics, Sensor, Coding, Rate };
@@ -17,16 +37,16 @@ enum class Group { Tone, Colour, Optics, Sensor, Coding, Rate };
 struct FamilySpec {
     ConditionFamily family;
     Group group;
-    void (*draw)(cv::RNG&, DrawnSettings&);
+    void (*draw)(Rng&, DrawnSettings&);
 };
 
-double uniform(cv::RNG& rng, double lo, double hi) { return rng.uniform(lo, hi); }
+double uniform(Rng& rng, double lo, double hi) { return rng.uniform(lo, hi); }
 /// Log-uniform between lo and hi (both > 0): as many draws under the geometric middle as above.
-double log_uniform(cv::RNG& rng, double lo, double hi) {
+double log_uniform(Rng& rng, double lo, double hi) {
     return std::exp(rng.uniform(std::log(lo), std::log(hi)));
 }
 
-void draw_exposure(cv::RNG& rng, DrawnSettings& s) {
+void draw_exposure(Rng& rng, DrawnSettings& s) {
     // A third crushed shadows (a negative offset), a third blown highlights (gain > 1.4), a third
     // anywhere in the range; the face's middle gray (about 140) stays between 30 and 225.
     for (;;) {
@@ -47,19 +67,19 @@ void draw_exposure(cv::RNG& rng, DrawnSettings& s) {
         }
     }
 }
-void draw_gamma(cv::RNG& rng, DrawnSettings& s) { s.gamma = log_uniform(rng, 0.5, 2.2); }
-void draw_contrast(cv::RNG& rng, DrawnSettings& s) {
+void draw_gamma(Rng& rng, DrawnSettings& s) { s.gamma = log_uniform(rng, 0.5, 2.2); }
+void draw_contrast(Rng& rng, DrawnSettings& s) {
     s.contrast = log_uniform(rng, 0.35, 1.8);
     s.exposure_offset = uniform(rng, -15, 15);
 }
-void draw_white_balance(cv::RNG& rng, DrawnSettings& s) {
+void draw_white_balance(Rng& rng, DrawnSettings& s) {
     s.gain_r = log_uniform(rng, 0.55, 1.6);
     s.gain_b = log_uniform(rng, 0.55, 1.6);
     s.gain_g = log_uniform(rng, 0.85, 1.15);
 }
-void draw_defocus(cv::RNG& rng, DrawnSettings& s) { s.defocus_px = uniform(rng, 1.0, 3.5); }
-void draw_noise(cv::RNG& rng, DrawnSettings& s) { s.noise_sigma = uniform(rng, 3, 16); }
-void draw_h264(cv::RNG& rng, DrawnSettings& s) {
+void draw_defocus(Rng& rng, DrawnSettings& s) { s.defocus_px = uniform(rng, 1.0, 3.5); }
+void draw_noise(Rng& rng, DrawnSettings& s) { s.noise_sigma = uniform(rng, 3, 16); }
+void draw_h264(Rng& rng, DrawnSettings& s) {
     s.codec = "h264";
     if (rng.uniform(0, 2) == 0) {
         s.bit_rate = static_cast<int>(std::lround(log_uniform(rng, 32'000, 200'000) / 1000)) * 1000;
@@ -67,7 +87,7 @@ void draw_h264(cv::RNG& rng, DrawnSettings& s) {
         s.quantiser = rng.uniform(30, 47);  // qp 30..46
     }
 }
-void draw_vp8(cv::RNG& rng, DrawnSettings& s) {
+void draw_vp8(Rng& rng, DrawnSettings& s) {
     s.codec = "vp8";
     if (rng.uniform(0, 2) == 0) {
         s.bit_rate = static_cast<int>(std::lround(log_uniform(rng, 48'000, 300'000) / 1000)) * 1000;
@@ -75,15 +95,15 @@ void draw_vp8(cv::RNG& rng, DrawnSettings& s) {
         s.quantiser = rng.uniform(40, 64);  // q 40..63
     }
 }
-void draw_jpeg(cv::RNG& rng, DrawnSettings& s) {
+void draw_jpeg(Rng& rng, DrawnSettings& s) {
     s.codec = "jpeg";
     s.quantiser = rng.uniform(5, 36);  // quality 5..35
 }
-void draw_half_rate(cv::RNG& rng, DrawnSettings& s) {
+void draw_half_rate(Rng& rng, DrawnSettings& s) {
     s.frame_step = 2;
-    s.frame_phase = rng.uniform(0, 2);
+    s.frame_phase = rng.uniform(0, 2);  // in a pair; alone, each draw takes its own phase
 }
-void draw_dark(cv::RNG& rng, DrawnSettings& s) {
+void draw_dark(Rng& rng, DrawnSettings& s) {
     // A darker room of another kind than a gain: an offset pushes the shadows to black, then a
     // camera gamma darkens the rest; the face stays plainly visible (middle gray >= 30).
     for (;;) {
@@ -231,7 +251,7 @@ Degradation draw_condition(const std::string& family, std::uint64_t seed, int dr
     if (index == all.size() && !pair) {
         throw std::invalid_argument("unknown condition family '" + family + "'");
     }
-    cv::RNG rng(mix(mix(seed, pair ? 1000 : index), static_cast<std::uint64_t>(draw)));
+    Rng rng(mix(mix(seed, pair ? 1000 : index), static_cast<std::uint64_t>(draw)));
     if (pair) {
         const int n = static_cast<int>(all.size());
         const int a = rng.uniform(0, n);
@@ -246,6 +266,9 @@ Degradation draw_condition(const std::string& family, std::uint64_t seed, int dr
                  all[static_cast<std::size_t>(b)].family.name + ": " + describe(d.drawn);
     } else {
         all[index].draw(rng, d.drawn);
+        if (d.drawn.frame_step > 1) {
+            d.drawn.frame_phase = draw % d.drawn.frame_step;  // its distinct draws: each phase
+        }
         d.what = describe(d.drawn);
     }
     return d;

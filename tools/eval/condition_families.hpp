@@ -23,7 +23,7 @@ const std::vector<ConditionFamily>& condition_families();
 
 /// Draw `draw` (0-based) of family `family` under `seed`: a Drawn Degradation named
 /// "<family>.<draw>" whose `what` gives the settings drawn. The same arguments give the same
-/// settings on every machine (cv::RNG). Throws std::invalid_argument for an unknown family.
+/// settings on every machine (std::mt19937_64). Throws std::invalid_argument for an unknown family.
 [[nodiscard]] Degradation draw_condition(const std::string& family, std::uint64_t seed, int draw);
 
 /// The settings in words ("exposure x1.30 -45, gamma 1.80, H.264 qp 41").
