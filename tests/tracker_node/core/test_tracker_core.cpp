@@ -3,6 +3,8 @@
 // frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -690,6 +692,41 @@ TEST(RealFranck, auto_init_finds_the_face) {
     // lies 6 px (0.1 IOD) beside franck's mouth and put a corner's search out on the crease.
     const float mouth_mid_x = 0.5f * (gt[0][48].x + gt[0][54].x);
     EXPECT_LT(std::abs(c(b->mouth).x - mouth_mid_x), 0.04f * iod);
+}
+
+// A darker room of another kind than a gain (an offset that crushes the shadows, then a gamma;
+// the face plainly visible): the eye pair is searched on the exposure-normalised face, so it is
+// the same pair as on the clean frame. Before, the pupil boxes went onto the eye corners (12-16
+// px off) under the first two of these.
+TEST(RealFranck, auto_init_finds_the_face_in_a_dark_room) {
+    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
+    std::vector<cv::Mat> frames;
+    if (gt.empty() || !read_franck(1, frames)) {
+        GTEST_SKIP() << "franck data not found under " << data_dir();
+    }
+    const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
+    const auto c = [](const cv::Rect& r) {
+        return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
+                           static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
+    };
+    // {gain, offset, gamma}: v' = 255 ((gain v + offset) / 255)^gamma.
+    for (const auto& [gain, offset, gamma] :
+         {std::array<double, 3>{1.11, -54, 1.94}, std::array<double, 3>{0.97, -40, 2.16},
+          std::array<double, 3>{1.08, -66, 1.66}, std::array<double, 3>{1.0, -75, 1.3}}) {
+        cv::Mat lut(1, 256, CV_8U);
+        for (int v = 0; v < 256; ++v) {
+            const double x = std::clamp(gain * v + offset, 0.0, 255.0);
+            lut.at<uchar>(v) = cv::saturate_cast<uchar>(255.0 * std::pow(x / 255.0, gamma));
+        }
+        cv::Mat dark;
+        cv::LUT(frames[0], lut, dark);
+        const auto b = auto_init(dark);
+        ASSERT_TRUE(b.has_value()) << offset << " " << gamma;
+        EXPECT_LT(cv::norm(c(b->left_pupil) - gt[0][36]), 0.1 * iod) << offset << " " << gamma;
+        EXPECT_LT(cv::norm(c(b->right_pupil) - gt[0][31]), 0.1 * iod) << offset << " " << gamma;
+        EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][51]))) << offset << " " << gamma;
+        EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][57]))) << offset << " " << gamma;
+    }
 }
 
 TEST(RealFranck, init_frame_gives_neutral_faps) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "intensity_normalizer.hpp"
 #include "tracker/init_boxes.hpp"
 #include "tracker/stages.hpp"
 
@@ -168,6 +169,21 @@ float mouth_axis_offset(const cv::Mat& gray, cv::Point2f mid, cv::Point2f u, cv:
     return static_cast<float>(best) / kScale;
 }
 
+// The frame with its gray levels mapped as the tracker maps them (IntensityNormalizer: the
+// face's quantiles onto a canonical face's), measured on the part of the cascade's box the
+// tracker normalises (brows to below the mouth). A dark room, a camera's gamma or an offset that
+// crushes the shadows then gives the pupil energies about the contrast of a well-lit face, so
+// the eye sockets' shadow does not outweigh the irises; a well-lit face is left as it is.
+cv::Mat exposure_normalised(const cv::Mat& gray, const cv::Rect& face) {
+    const cv::Rect region(face.x + face.width * 3 / 20, face.y + face.height / 4,
+                          face.width * 7 / 10, face.height * 13 / 20);
+    detail::IntensityNormalizer n;
+    n.update(gray, region, 1.0f);
+    cv::Mat out;
+    n.apply(gray, out);
+    return out;
+}
+
 }  // namespace
 
 std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::path& cascade_dir) {
@@ -195,7 +211,8 @@ std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::p
                       static_cast<float>(face.y) + 0.38f * fh);
     cv::Point2f eye_l(static_cast<float>(face.x) + 0.69f * fw,
                       static_cast<float>(face.y) + 0.38f * fh);
-    const std::array<cv::Point2f, 2> eyes = find_eye_pair(gray, face, eye_l, eye_r);
+    const std::array<cv::Point2f, 2> eyes =
+            find_eye_pair(exposure_normalised(gray, face), face, eye_l, eye_r);
     eye_l = eyes[0];
     eye_r = eyes[1];
     const float d = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y);
