@@ -13,6 +13,7 @@
 
 #include "fap/error.hpp"
 #include "franck_gt.hpp"
+#include "intensity_normalizer.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/fap_smoother.hpp"
 #include "tracker/init_boxes.hpp"
@@ -651,6 +652,53 @@ TEST(InitBoxes, clear_errors_for_bad_json) {
     EXPECT_NE(message(R"({"nose":[1e999,0,1,1]})").find("boxes.json': malformed JSON"),
               std::string::npos);
     EXPECT_THROW((void)load_init_boxes("/nonexistent/boxes.json"), fap::InputError);
+}
+
+// The face's gray levels are mapped onto the canonical face's whatever monotonic exposure made
+// them, and an offset that crushes the shadows is no exception: the level the shadows were
+// merged into stands for their share, and the quantiles above it still land on the canonical
+// ones. (Before, the slope bound from the crushed 2 % knot dragged the 25 % quantile down to 85.)
+TEST(IntensityNormalizer, undoes_an_exposure_that_crushes_the_shadows) {
+    // A face region whose quantiles are the canonical face's (2/25/50/75/98 %: 53/111/138/164/199).
+    constexpr std::array<float, 7> shares = {0.0f, 0.02f, 0.25f, 0.5f, 0.75f, 0.98f, 1.0f};
+    constexpr std::array<float, 7> levels = {23, 53, 111, 138, 164, 199, 216};
+    cv::Mat face(100, 100, CV_8UC1);
+    for (int i = 0; i < face.rows * face.cols; ++i) {
+        const float share = (static_cast<float>(i) + 0.5f) / static_cast<float>(face.total());
+        std::size_t k = 1;
+        while (shares[k] < share) {
+            ++k;
+        }
+        const float t = (share - shares[k - 1]) / (shares[k] - shares[k - 1]);
+        face.at<std::uint8_t>(i / face.cols, i % face.cols) =
+                cv::saturate_cast<std::uint8_t>(levels[k - 1] + t * (levels[k] - levels[k - 1]));
+    }
+    const auto quantile = [](const cv::Mat& m, float q) {
+        std::vector<std::uint8_t> v(m.begin<std::uint8_t>(), m.end<std::uint8_t>());
+        std::sort(v.begin(), v.end());
+        return static_cast<float>(
+                v[static_cast<std::size_t>(q * static_cast<float>(v.size() - 1))]);
+    };
+    // {gain, offset, gamma}: v' = 255 ((gain v + offset) / 255)^gamma; the first crushes 8 % of
+    // the face to black, the second 15 %, the last blows the top 6 % to white.
+    for (const auto& [gain, offset, gamma] :
+         {std::array<double, 3>{0.89, -67, 1.36}, std::array<double, 3>{1.0, -90, 1.6},
+          std::array<double, 3>{1.45, 0, 0.9}}) {
+        cv::Mat lut(1, 256, CV_8U);
+        for (int v = 0; v < 256; ++v) {
+            const double x = std::clamp(gain * v + offset, 0.0, 255.0);
+            lut.at<uchar>(v) = cv::saturate_cast<uchar>(255.0 * std::pow(x / 255.0, gamma));
+        }
+        cv::Mat exposed;
+        cv::LUT(face, lut, exposed);
+        detail::IntensityNormalizer n;
+        n.update(exposed, cv::Rect(0, 0, face.cols, face.rows), 1.0f);
+        cv::Mat mapped;
+        n.apply(exposed, mapped);
+        EXPECT_NEAR(quantile(mapped, 0.25f), 111, 8) << offset << " " << gamma;
+        EXPECT_NEAR(quantile(mapped, 0.5f), 138, 8) << offset << " " << gamma;
+        EXPECT_NEAR(quantile(mapped, 0.75f), 164, 8) << offset << " " << gamma;
+    }
 }
 
 // ---- Real data (skipped when /work/shared/data is absent) ---------------------------------

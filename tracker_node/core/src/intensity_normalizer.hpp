@@ -29,7 +29,8 @@ public:
 
 private:
     std::array<float, kQuantiles> q_{};
-    cv::Mat lut_;  // 1x256 CV_8UC1
+    float low_share_ = 0, high_share_ = 0;  // smoothed shares of the darkest / brightest level
+    cv::Mat lut_;                           // 1x256 CV_8UC1
     bool ready_ = false;
     bool identity_ = false;  // the face is exposed like the canonical one: copied as it is
 };
