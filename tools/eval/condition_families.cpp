@@ -147,7 +147,8 @@ const std::vector<FamilySpec>& specs() {
              Group::Coding,
              draw_h264},
             {{"vp8",
-              "libvpx VP8 round trip, realtime: constant rate 48-300 kbit/s or constant q 40-63"},
+              "libvpx VP8 round trip (no lag, one thread): constant rate 48-300 kbit/s or constant "
+              "q 40-63"},
              Group::Coding,
              draw_vp8},
             {{"jpeg", "every frame a JPEG of quality 5-35"}, Group::Coding, draw_jpeg},

@@ -51,7 +51,7 @@ const std::vector<Degradation>& degradations() {
 }
 
 /// An encoder and decoder in a loop (libx264 or libvpx's VP8): each frame comes back as a
-/// video-call receiver sees it. zerolatency / realtime, no B frames or lag: one packet per frame,
+/// video-call receiver sees it. zerolatency, no B frames or lag: one packet per frame,
 /// decoded at once. A frame the encoder drops (VP8 at a starved rate) repeats the last one.
 class FrameDegrader::Codec {
 public:
@@ -84,8 +84,10 @@ public:
                 enc_->qmin = quantiser;
                 enc_->qmax = quantiser;
             }
-            av_opt_set(enc_->priv_data, "deadline", "realtime", 0);
-            av_opt_set(enc_->priv_data, "cpu-used", "8", 0);
+            // "good" at a fast speed, not "realtime": realtime adapts its speed to the wall
+            // clock, and two runs then give different frames.
+            av_opt_set(enc_->priv_data, "deadline", "good", 0);
+            av_opt_set(enc_->priv_data, "cpu-used", "5", 0);
             av_opt_set(enc_->priv_data, "lag-in-frames", "0", 0);
             av_opt_set(enc_->priv_data, "auto-alt-ref", "0", 0);
         } else {
