@@ -110,6 +110,15 @@ foreach(init gt auto)
   set_tests_properties(eval_robustness.tune_${init} PROPERTIES
                        LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 900)
 endforeach()
+# Two condition families (8 draws each, seed 1, the tune half's first 400 frames) against
+# robustness_families.json: their worst case over the draws (about 10 s each on 2 cores).
+foreach(init gt auto)
+  add_test(NAME eval_robustness.families_${init}
+           COMMAND eval_robustness --families dark exposure --draws 8 --seed 1 --half tune
+                   --init ${init} --max-frames 400 --check ${eval_dir}/robustness_families.json)
+  set_tests_properties(eval_robustness.families_${init} PROPERTIES
+                       LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()
 # --check itself: a limit nobody meets is named and fails the run with exit 3.
 add_test(NAME eval_robustness.check_reports_a_missed_threshold
          COMMAND sh -c [[out=$("$0" --conditions clean --max-frames 25 --check "$1"); rc=$?
