@@ -101,6 +101,25 @@ $<TARGET_FILE:degrade_video> \"$v\" \"$d/f\" --condition absence --max-frames 3 
 set_tests_properties(degrade_video.writes_the_frames PROPERTIES LABELS integration
                      SKIP_RETURN_CODE 77)
 
+# A drawn condition as frames: half_rate's draw 1 (phase 1) keeps frames 0, 1 and 3 of 4; an
+# unknown family, or neither --condition nor --family, is a usage error (exit 2).
+add_test(NAME degrade_video.writes_a_drawn_condition
+         COMMAND bash -c "v='${FAP_SHARED_DATA}/video/franck.webm'; [ -f \"$v\" ] || exit 77; \
+d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \
+$<TARGET_FILE:degrade_video> \"$v\" \"$d/f\" --family half_rate --draw 1 --max-frames 4 && \
+[ $(ls \"$d/f\" | wc -l) -eq 3 ] && \
+{ $<TARGET_FILE:degrade_video> \"$v\" \"$d/g\" --family fog; [ $? -eq 2 ]; } && \
+{ $<TARGET_FILE:degrade_video> \"$v\" \"$d/h\"; [ $? -eq 2 ]; } && [ ! -e \"$d/g\" ]")
+set_tests_properties(degrade_video.writes_a_drawn_condition PROPERTIES LABELS integration
+                     SKIP_RETURN_CODE 77)
+add_test(NAME eval_robustness.rejects_an_unknown_family
+         COMMAND sh -c [[out=$("$0" --families dark fog --max-frames 1 2>&1); rc=$?; echo "$out"
+                         [ $rc -eq 77 ] && exit 77
+                         [ $rc -eq 2 ] && echo "$out" | grep -q "unknown family 'fog'"]]
+                 $<TARGET_FILE:eval_robustness>)
+set_tests_properties(eval_robustness.rejects_an_unknown_family PROPERTIES LABELS integration
+                     SKIP_RETURN_CODE 77)
+
 # The figures of every condition on the tune half, against robustness_thresholds.json
 # (about 10-25 s each on 2 cores; skipped without the shared data).
 foreach(init gt auto)
