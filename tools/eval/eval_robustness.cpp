@@ -658,7 +658,9 @@ int evaluate(int argc, char** argv) {
             ->check(CLI::PositiveNumber)
             ->capture_default_str();
     app.add_option("--check", check_path,
-                   "Thresholds JSON: exit 3 when a figure is beyond its threshold");
+                   "Thresholds JSON: exit 3 when a figure is beyond its threshold (its \"guard\" "
+                   "for the conditions, its \"family_guard\" with --families: a family's "
+                   "\"worst.<figure>\" or \"p90.<figure>\")");
     try {
         app.parse(argc, argv);
         if (!check_path.empty() && subject != "fapcast") {
