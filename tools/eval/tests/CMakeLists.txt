@@ -89,7 +89,7 @@ if(NOT LIBAV_FOUND)
 endif()
 # The degradations map points as they move pixels; deterministic.
 fap_add_gtest(test_degraded_video LABEL unit SOURCES test_degraded_video.cpp ${eval_dir}/degraded_video.cpp
-  LIBS PkgConfig::LIBAV opencv_imgproc)
+  ${eval_dir}/condition_families.cpp LIBS PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs)
 target_include_directories(test_degraded_video PRIVATE ${eval_dir})
 
 add_test(NAME degrade_video.writes_the_frames
@@ -101,6 +101,25 @@ $<TARGET_FILE:degrade_video> \"$v\" \"$d/f\" --condition absence --max-frames 3 
 set_tests_properties(degrade_video.writes_the_frames PROPERTIES LABELS integration
                      SKIP_RETURN_CODE 77)
 
+# A drawn condition as frames: half_rate's draw 1 (phase 1) keeps frames 0, 1 and 3 of 4; an
+# unknown family, or neither --condition nor --family, is a usage error (exit 2).
+add_test(NAME degrade_video.writes_a_drawn_condition
+         COMMAND bash -c "v='${FAP_SHARED_DATA}/video/franck.webm'; [ -f \"$v\" ] || exit 77; \
+d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \
+$<TARGET_FILE:degrade_video> \"$v\" \"$d/f\" --family half_rate --draw 1 --max-frames 4 && \
+[ $(ls \"$d/f\" | wc -l) -eq 3 ] && \
+{ $<TARGET_FILE:degrade_video> \"$v\" \"$d/g\" --family fog; [ $? -eq 2 ]; } && \
+{ $<TARGET_FILE:degrade_video> \"$v\" \"$d/h\"; [ $? -eq 2 ]; } && [ ! -e \"$d/g\" ]")
+set_tests_properties(degrade_video.writes_a_drawn_condition PROPERTIES LABELS integration
+                     SKIP_RETURN_CODE 77)
+add_test(NAME eval_robustness.rejects_an_unknown_family
+         COMMAND sh -c [[out=$("$0" --families dark fog --max-frames 1 2>&1); rc=$?; echo "$out"
+                         [ $rc -eq 77 ] && exit 77
+                         [ $rc -eq 2 ] && echo "$out" | grep -q "unknown family 'fog'"]]
+                 $<TARGET_FILE:eval_robustness>)
+set_tests_properties(eval_robustness.rejects_an_unknown_family PROPERTIES LABELS integration
+                     SKIP_RETURN_CODE 77)
+
 # The figures of every condition on the tune half, against robustness_thresholds.json
 # (about 10-25 s each on 2 cores; skipped without the shared data).
 foreach(init gt auto)
@@ -109,6 +128,15 @@ foreach(init gt auto)
                    --check ${eval_dir}/robustness_thresholds.json)
   set_tests_properties(eval_robustness.tune_${init} PROPERTIES
                        LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 900)
+endforeach()
+# Two condition families (8 draws each, seed 1, the tune half's first 400 frames) against
+# robustness_families.json: their worst case over the draws (about 10 s each on 2 cores).
+foreach(init gt auto)
+  add_test(NAME eval_robustness.families_${init}
+           COMMAND eval_robustness --families dark exposure --draws 8 --seed 1 --half tune
+                   --init ${init} --max-frames 400 --check ${eval_dir}/robustness_families.json)
+  set_tests_properties(eval_robustness.families_${init} PROPERTIES
+                       LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
 # --check itself: a limit nobody meets is named and fails the run with exit 3.
 add_test(NAME eval_robustness.check_reports_a_missed_threshold
