@@ -366,8 +366,10 @@ FapFrame from_blend(const std::map<std::string, float, std::less<>>& values) {
             put(left ? 8 : 9, press - get("MouthUpperUp" + s) * full(8));
             put(left ? 10 : 11, press - get("MouthLowerDown" + s) * full(10));
             put(left ? 41 : 42, get("CheekSquint" + s) * full(41));
+            // BrowDown lowers the brow's inner two thirds (ARKit's corrugator): the outer end
+            // comes back from BrowOuterUp alone, as carried_part says it travels.
             const double down = get("BrowDown" + s) * full(33);
-            put(left ? 35 : 36, get("BrowOuterUp" + s) * full(35) - down);
+            put(left ? 35 : 36, get("BrowOuterUp" + s) * full(35));
             put(left ? 33 : 34, -down);
             put(left ? 31 : 32, get("BrowInnerUp") * full(31) - down);
             put(left ? 39 : 40, get("CheekPuff") * full(39));

@@ -232,6 +232,11 @@ inline std::vector<std::pair<int, double>> round_trip(const fs::path& dir, const
     for (const auto& c : carried) {
         std::vector<double> x, y;
         for (std::size_t i = 0; i < std::min(got.frames.size(), anim.frames.size()); ++i) {
+            // A FAP the file does not send in a frame (a closed eye's gaze) carries nothing there:
+            // the receiver holds its last value.
+            if (!anim.frames[i].has(c.fap)) {
+                continue;
+            }
             x.push_back(fap::avatar::carried_part(c, anim.frames[i]));
             y.push_back(got.frames[i].value(c.fap));
         }

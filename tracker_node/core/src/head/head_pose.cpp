@@ -49,6 +49,10 @@ constexpr double kMaxRmsEs = 0.08;
 constexpr double kOutlierRmsEs = 0.02;
 constexpr double kOutlierGain = 0.6;
 constexpr double kOutlierRatio = 4.0;
+// An eye corner whose displacement under the pose exceeds this (ES0) is not used for the gaze;
+// a gaze beyond this many degrees is no measurement.
+constexpr double kCornerAgreeEs = 0.04;
+constexpr double kMaxGazeDeg = 30.0;
 // Yaw (degrees) beyond which the far eye's gaze is the near eye's.
 constexpr double kFarEyeYawDeg = 15.0;
 // Angles beyond this are not a head this tracker follows: held.
@@ -405,23 +409,39 @@ std::array<std::optional<cv::Point2f>, 2> HeadPoseEstimator::gaze(const TrackRes
     for (std::size_t e = 0; e < eyes.size(); ++e) {
         const Eye& eye = eyes[e];
         const auto& pupil = r.point(eye.pupil);
-        const auto& ia = r.eye_corners[static_cast<std::size_t>(eye.a)];
-        const auto& ib = r.eye_corners[static_cast<std::size_t>(eye.b)];
-        const auto& ma = model_.point(eye.a);
-        const auto& mb = model_.point(eye.b);
         const bool hidden = e == 0 ? pose.left_hidden : pose.right_hidden;
-        if (eye.held || hidden || !pupil || !ia || !ib || !ma || !mb) {
+        if (eye.held || hidden || !pupil) {
             continue;
         }
         const auto dp = model_.face_displacement(pose, eye.pupil, *pupil);
-        const auto da = model_.face_displacement(pose, *ma, *ia);
-        const auto db = model_.face_displacement(pose, *mb, *ib);
-        if (!dp || !da || !db) {
+        if (!dp) {
             continue;
         }
-        const cv::Point2d d = *dp - 0.5 * (*da + *db);
-        out[e] = cv::Point2f(static_cast<float>(std::atan2(d.x, eyeball_r)),
-                             static_cast<float>(std::atan2(-d.y, eyeball_r)));
+        // The eye's corners that the pose explains (a corner the fit left far off is not where
+        // the eye is); without either, the pupil against the pose alone.
+        cv::Point2d ref(0, 0);
+        int n = 0;
+        for (const EyeCorner c : {eye.a, eye.b}) {
+            const auto& img = r.eye_corners[static_cast<std::size_t>(c)];
+            const auto& m = model_.point(c);
+            if (!img || !m) {
+                continue;
+            }
+            const auto d = model_.face_displacement(pose, *m, *img);
+            if (d && std::hypot(d->x, d->y) <= kCornerAgreeEs * model_.es0()) {
+                ref += *d;
+                ++n;
+            }
+        }
+        const cv::Point2d d = *dp - (n > 0 ? ref / n : ref);
+        const double yaw = std::atan2(d.x, eyeball_r);
+        const double pitch = std::atan2(-d.y, eyeball_r);
+        // Further than an eye turns in conversation (beyond it the head turns; an avatar's look
+        // shapes end there too): the pupil is not where the tracker put it.
+        if (std::abs(yaw) > kMaxGazeDeg * kDeg || std::abs(pitch) > kMaxGazeDeg * kDeg) {
+            continue;
+        }
+        out[e] = cv::Point2f(static_cast<float>(yaw), static_cast<float>(pitch));
     }
     // Turned away beyond 15 degrees, the far eye is foreshortened against the nose and its pupil
     // slides towards the corner the tracker sees best: it looks where the near eye looks (the
