@@ -180,9 +180,11 @@ TEST(HeadPose, AGlanceOrABlinkNeitherMovesNorHoldsTheHead) {
     r.point(P::RightPupil).reset();  // and the other eye blinks
     const HeadPose p = e.update(r);
     EXPECT_EQ(p.state, HeadPoseState::Measured);
-    EXPECT_NEAR(p.yaw_rad / kDeg, 12, 0.1);
-    EXPECT_NEAR(p.pitch_rad / kDeg, -6, 0.1);
-    EXPECT_NEAR(p.roll_rad / kDeg, 3, 0.1);
+    // The pupils weigh a tenth of a rigid point (they steady the roll): a 20 degree glance moves
+    // the head by a tenth of a degree, not by the glance.
+    EXPECT_NEAR(p.yaw_rad / kDeg, 12, 0.3);
+    EXPECT_NEAR(p.pitch_rad / kDeg, -6, 0.3);
+    EXPECT_NEAR(p.roll_rad / kDeg, 3, 0.3);
 }
 
 TEST(HeadPose, HoldsWithoutTheNoseOrTwoCornersAndForgetsWhenLost) {

@@ -360,6 +360,27 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
                               neutral_result.nose_tip, fapu.es0, focal, centre));
 }
 
+void FaceTracker::Impl::follow_pose(const HeadPose& pose) {
+    if (pose.state != HeadPoseState::Measured) {
+        return;
+    }
+    const detail::HeadModel& m = head_pose.model();
+    std::array<std::optional<cv::Point2f>, kNumEyeCorners + 1> posed{};
+    const auto to_work_px = [&](cv::Point2d img) {
+        return cv::Point2f(static_cast<float>((img.x + 0.5) / k - 0.5),
+                           static_cast<float>((img.y + 0.5) / k - 0.5));
+    };
+    for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
+        if (const auto& mp = m.point(static_cast<EyeCorner>(i))) {
+            posed[i] = to_work_px(m.project(pose, *mp));
+        }
+    }
+    if (m.nose_tip()) {
+        posed[kNumEyeCorners] = to_work_px(m.project(pose, *m.nose_tip()));
+    }
+    rigid.follow(posed);
+}
+
 TrackResult FaceTracker::Impl::to_output(const PointArray& pts, TrackResult r) const {
     for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
         r.points[i] = pts[i] ? std::optional<cv::Point2f>(out(*pts[i])) : std::nullopt;
@@ -452,7 +473,7 @@ TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
     }
     const int corner_radius = std::max(3, static_cast<int>(std::lround(0.15f * iod0)));
     const detail::RigidPoints rigid_now =
-            rigid.track(g, nose_shift, nose_tl - nose_tl0, corner_radius);
+            rigid.track(g, nose_shift, nose_tl - nose_tl0, corner_radius, scale);
     // The nose alone is a small patch that also matches a cheek or a hand; the whole face
     // region must still look like the person's face.
     const bool face_there = signature.similarity(g, face_placement()) >= kPresentSimilarity;
@@ -548,6 +569,7 @@ TrackResult FaceTracker::track(const cv::Mat& gray) {
         const detail::HeadModel& m = impl_->head_pose.model();
         r.head_pose = impl_->head_pose.update(r);
         r.gaze_rad = impl_->head_pose.gaze(r, r.head_pose);
+        impl_->follow_pose(r.head_pose);
         r.head_pose.focal_px = static_cast<float>(m.focal());
         r.head_pose.centre = cv::Point2f(m.centre());
     }

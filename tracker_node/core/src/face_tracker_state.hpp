@@ -186,6 +186,8 @@ struct FaceTracker::Impl {
     float measure_mouth(float iod, PointArray& pts, TrackResult& r);  // the corners' score 0..1
     TrackResult lost_result();
     TrackResult to_output(const PointArray& pts, TrackResult r) const;
+    /// The rigid patches' next searches start where this frame's pose puts them.
+    void follow_pose(const HeadPose& pose);
 };
 
 }  // namespace tracker

@@ -28,6 +28,8 @@ constexpr float kTipHalfWidth = 0.14f;
 constexpr float kTipHalfHeight = 0.1f;
 // Normalised correlation below which a match is not the point.
 constexpr float kMinScore = 0.5f;
+// The patches are matched resized to the face's scale once it moved by over this share.
+constexpr float kRescale = 0.03f;
 // Share of the prediction taken from the last frame's place (the rest from the neutral place
 // moved with the nose): follows the head's turn, and cannot drift away for good.
 constexpr float kFollowLast = 0.9f;
@@ -92,23 +94,47 @@ RigidPatches::RigidPatches(const cv::Mat& work, cv::Point2f left_pupil, cv::Poin
     neutral_[kTip] = cv::Point2f(static_cast<float>(t.x), static_cast<float>(t.y));
     off_[kTip] = cv::Point2f(static_cast<float>(hw), static_cast<float>(hh));
     last_ = neutral_;
+    scaled_ = templ_;
+    scaled_off_ = off_;
     valid_ = true;
 }
 
 RigidPoints RigidPatches::track(const cv::Mat& work, cv::Point2f shift, cv::Point2f from_neutral,
-                                int radius) {
+                                int radius, float scale) {
     RigidPoints out;
     if (!valid_) {
         return out;
+    }
+    if (std::abs(scale - scaled_at_) > kRescale * scaled_at_ && scale > 0.3f && scale < 3.0f) {
+        // A face that came nearer or went further: the neutral patches at its size now (a
+        // template match is not scale-invariant; 20 % smaller and the corners slid onto the lids).
+        for (std::size_t i = 0; i < kCount; ++i) {
+            if (std::abs(scale - 1.0f) <= kRescale) {
+                scaled_[i] = templ_[i];
+                scaled_off_[i] = off_[i];
+                continue;
+            }
+            const cv::Size size(std::max(3, static_cast<int>(std::lround(
+                                                    static_cast<float>(templ_[i].cols) * scale))),
+                                std::max(3, static_cast<int>(std::lround(
+                                                    static_cast<float>(templ_[i].rows) * scale))));
+            cv::resize(templ_[i], scaled_[i], size, 0, 0,
+                       scale < 1.0f ? cv::INTER_AREA : cv::INTER_LINEAR);
+            scaled_off_[i] = cv::Point2f(
+                    off_[i].x * static_cast<float>(size.width) / static_cast<float>(templ_[i].cols),
+                    off_[i].y * static_cast<float>(size.height) /
+                            static_cast<float>(templ_[i].rows));
+        }
+        scaled_at_ = std::abs(scale - 1.0f) <= kRescale ? 1.0f : scale;
     }
     for (std::size_t i = 0; i < kCount; ++i) {
         const cv::Point2f predicted =
                 kFollowLast * (last_[i] + shift) + (1 - kFollowLast) * (neutral_[i] + from_neutral);
         const TemplateMatch m =
-                match_template_near(work, templ_[i], predicted - off_[i], radius, score_);
+                match_template_near(work, scaled_[i], predicted - scaled_off_[i], radius, score_);
         std::optional<cv::Point2f> found;
         if (m.score >= kMinScore) {
-            found = m.top_left + off_[i];
+            found = m.top_left + scaled_off_[i];
         }
         last_[i] = found.value_or(predicted);
         if (i == kTip) {
@@ -118,6 +144,14 @@ RigidPoints RigidPatches::track(const cv::Mat& work, cv::Point2f shift, cv::Poin
         }
     }
     return out;
+}
+
+void RigidPatches::follow(const std::array<std::optional<cv::Point2f>, kNumEyeCorners + 1>& posed) {
+    for (std::size_t i = 0; i < kCount; ++i) {
+        if (posed[i]) {
+            last_[i] = *posed[i];
+        }
+    }
 }
 
 void RigidPatches::reset(cv::Point2f shift) {

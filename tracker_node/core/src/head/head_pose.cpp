@@ -49,6 +49,8 @@ constexpr double kMaxRmsEs = 0.08;
 constexpr double kOutlierRmsEs = 0.02;
 constexpr double kOutlierGain = 0.6;
 constexpr double kOutlierRatio = 4.0;
+// The pupils' weight in the pose fit against a rigid point's 1.
+constexpr double kPupilWeight = 0.1;
 // An eye corner whose displacement under the pose exceeds this (ES0) is not used for the gaze;
 // a gaze beyond this many degrees is no measurement.
 constexpr double kCornerAgreeEs = 0.04;
@@ -240,6 +242,7 @@ namespace {
 struct RigidObservation {
     cv::Point3d m;
     cv::Point2d img;
+    double w = 1;  // weight
 };
 
 // Gauss-Newton (Huber-weighted, Levenberg-damped) on the reprojection error of n points.
@@ -271,9 +274,9 @@ std::optional<HeadPose> fit_points(const HeadModel& model, const RigidObservatio
         double sw = 0, se = 0;
         for (std::size_t i = 0; i < n; ++i) {
             const double e = std::hypot(res[i].x, res[i].y);
-            hw[i] = e <= huber ? 1.0 : huber / e;
-            sw += 2;
-            se += res[i].x * res[i].x + res[i].y * res[i].y;
+            hw[i] = obs[i].w * (e <= huber ? 1.0 : huber / e);
+            sw += 2 * obs[i].w;
+            se += obs[i].w * (res[i].x * res[i].x + res[i].y * res[i].y);
         }
         rms = std::sqrt(se / std::max(sw, 1e-9));
         for (std::size_t k = 0; k < 6; ++k) {
@@ -332,7 +335,7 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
     }
     // The rigid points: the nose base and at least three eye corners (eight numbers or more for
     // six unknowns; the nose in front of the corners is what shows pitch and yaw).
-    std::array<RigidObservation, kNumEyeCorners + 2> all{};
+    std::array<RigidObservation, kNumEyeCorners + 4> all{};
     std::size_t n_all = 0;
     const auto& nose_img = r.point(P::NoseBase);
     const auto& nose_m = model_.point(P::NoseBase);
@@ -353,16 +356,28 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
     if (n_all < 4) {
         return std::nullopt;
     }
+    // The pupils too, weakly: a glance moves both alike, so their line is a steady measure of
+    // roll where the corners slide (a face leaning back, a low-resolution eye), and at a tenth of
+    // a corner's weight a glance barely moves the head (closed loop with glancing eyes: head yaw
+    // r 0.97, the eyeballs 0.81-0.94; cap13's transfer roll r 0.62 without them, 0.97 with).
+    const std::size_t n_rigid = n_all;
+    if (!r.held_left_eye && !r.held_right_eye) {
+        for (const P p : {P::LeftPupil, P::RightPupil}) {
+            if (r.point(p) && model_.point(p)) {
+                all[n_all++] = {*model_.point(p), cv::Point2d(*r.point(p)), kPupilWeight};
+            }
+        }
+    }
     std::optional<HeadPose> best = fit_points(model_, all.data(), n_all, start);
     // All of them not explained: one point may be off (a hand, a squint's fold taken for a
     // corner). A fit without it is taken only when it explains the rest far better and the point
     // left out lies far from where that fit puts it: fewer points always fit with less error, and
     // a lower error alone would pick the other pose of a near-flat set of points.
-    if (best && n_all >= 5 && best->residual_px > kOutlierRmsEs * model_.es0()) {
+    if (best && n_rigid >= 5 && best->residual_px > kOutlierRmsEs * model_.es0()) {
         double best_ratio = kOutlierRatio;
         std::optional<HeadPose> without;
-        for (std::size_t skip = 1; skip < n_all; ++skip) {
-            std::array<RigidObservation, kNumEyeCorners + 1> rest{};
+        for (std::size_t skip = 1; skip < n_rigid; ++skip) {
+            std::array<RigidObservation, kNumEyeCorners + 3> rest{};
             std::size_t n = 0;
             for (std::size_t i = 0; i < n_all; ++i) {
                 if (i != skip) {
