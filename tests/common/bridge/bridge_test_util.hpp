@@ -19,8 +19,10 @@
 #include <fstream>
 #include <future>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -44,17 +46,25 @@ inline bool have(const char* tool) {
     return fap::testing::run_command(std::string("command -v ") + tool + " >/dev/null").status == 0;
 }
 
-// A UDP port on loopback nobody holds now.
+// A UDP port on loopback nobody holds now, above the kernel's ephemeral range (32768-60999) and
+// the DDS domains' ports (below 33000): an ephemeral port the kernel gave here and released could
+// go to another test's sender (oscsendfile, a DDS participant) before the bridge binds it.
 inline int free_udp_port() {
-    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in sa{};
-    sa.sin_family = AF_INET;
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t n = sizeof sa;
-    (void)::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
-    (void)::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &n);
-    ::close(fd);
-    return ntohs(sa.sin_port);
+    static std::mt19937 rng(static_cast<unsigned>(::getpid()) * 2654435761u);
+    for (int attempt = 0; attempt < 200; ++attempt) {
+        const int port = std::uniform_int_distribution<int>(61000, 65500)(rng);
+        const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+        sockaddr_in sa{};
+        sa.sin_family = AF_INET;
+        sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        sa.sin_port = htons(static_cast<std::uint16_t>(port));
+        const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) == 0;
+        ::close(fd);
+        if (ok) {
+            return port;
+        }
+    }
+    throw std::runtime_error("no free UDP port in 61000-65500");
 }
 
 // One line of `oscdump -L`: "%08x.%08x <path> <types> <args...>".
