@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -20,7 +21,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -90,10 +90,22 @@ protected:
         player_ = spawn(argv, player_log());
         const auto up = wait_for_text(player_log(), "live on", 20s);
         EXPECT_TRUE(up) << slurp(player_log());
-        std::smatch m;
+        // The port in "serving on http://127.0.0.1:PORT/" (no std::regex: GCC 12 warns inside it
+        // under the sanitizers' -O3).
         const std::string log = slurp(player_log());
-        if (!up ||
-            !std::regex_search(log, m, std::regex("serving on http://127\\.0\\.0\\.1:(\\d+)/"))) {
+        const std::string prefix = "serving on http://127.0.0.1:";
+        const std::size_t at = log.find(prefix);
+        int port = 0;
+        if (at != std::string::npos) {
+            std::size_t end = at + prefix.size();
+            while (end < log.size() && std::isdigit(static_cast<unsigned char>(log[end])) != 0) {
+                ++end;
+            }
+            if (end > at + prefix.size() && end < log.size() && log[end] == '/') {
+                port = std::stoi(log.substr(at + prefix.size(), end - at - prefix.size()));
+            }
+        }
+        if (!up || port == 0) {
             ADD_FAILURE() << "no URL in the player's log: " << log;
             return 0;
         }
@@ -101,7 +113,7 @@ protected:
                           "--face-id", face(), "--domain", domain(), "--wait-readers", "1"},
                          dir_ / "tracker.log");
         EXPECT_TRUE(wait_for_text(player_log(), "' is live", 15s)) << slurp(player_log());
-        return std::stoi(m[1]);
+        return port;
     }
     // Stops the replay and the player (SIGINT: it commits its stats); the player's stats.
     nlohmann::json stop() {
