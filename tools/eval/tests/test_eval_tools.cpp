@@ -80,7 +80,7 @@ TEST(EvalTracking, known_errors_are_reported) {
                 csv << ",,";
             }
         }
-        csv << ",,,,none,,"              // no head pose
+        csv << ",,,,none,,"                   // no head pose
             << std::string(14, ',') << '\n';  // nor eye corners, nose tip, gaze
     }
     csv.close();
