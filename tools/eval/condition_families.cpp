@@ -79,21 +79,23 @@ void draw_white_balance(Rng& rng, DrawnSettings& s) {
 }
 void draw_defocus(Rng& rng, DrawnSettings& s) { s.defocus_px = uniform(rng, 1.0, 3.5); }
 void draw_noise(Rng& rng, DrawnSettings& s) { s.noise_sigma = uniform(rng, 3, 16); }
-void draw_h264(Rng& rng, DrawnSettings& s) {
-    s.codec = "h264";
+// A video codec at a bit rate (log-uniform in [rate_lo, rate_hi], whole kbit/s) or, as often, at
+// a constant quantiser in [q_lo, q_end).
+void draw_codec(Rng& rng, DrawnSettings& s, const char* codec, double rate_lo, double rate_hi,
+                int q_lo, int q_end) {
+    s.codec = codec;
     if (rng.uniform(0, 2) == 0) {
-        s.bit_rate = static_cast<int>(std::lround(log_uniform(rng, 32'000, 200'000) / 1000)) * 1000;
+        s.bit_rate =
+                static_cast<int>(std::lround(log_uniform(rng, rate_lo, rate_hi) / 1000)) * 1000;
     } else {
-        s.quantiser = rng.uniform(30, 47);  // qp 30..46
+        s.quantiser = rng.uniform(q_lo, q_end);
     }
 }
+void draw_h264(Rng& rng, DrawnSettings& s) {
+    draw_codec(rng, s, "h264", 32'000, 200'000, 30, 47);  // qp 30..46
+}
 void draw_vp8(Rng& rng, DrawnSettings& s) {
-    s.codec = "vp8";
-    if (rng.uniform(0, 2) == 0) {
-        s.bit_rate = static_cast<int>(std::lround(log_uniform(rng, 48'000, 300'000) / 1000)) * 1000;
-    } else {
-        s.quantiser = rng.uniform(40, 64);  // q 40..63
-    }
+    draw_codec(rng, s, "vp8", 48'000, 300'000, 40, 64);  // q 40..63
 }
 void draw_jpeg(Rng& rng, DrawnSettings& s) {
     s.codec = "jpeg";

@@ -366,17 +366,16 @@ void FaceTracker::Impl::follow_pose(const HeadPose& pose) {
     }
     const detail::HeadModel& m = head_pose.model();
     std::array<std::optional<cv::Point2f>, kNumEyeCorners + 1> posed{};
-    const auto to_work_px = [&](cv::Point2d img) {
-        return cv::Point2f(static_cast<float>((img.x + 0.5) / k - 0.5),
-                           static_cast<float>((img.y + 0.5) / k - 0.5));
+    const auto posed_work = [&](const cv::Point3d& mp) {
+        return in(cv::Point2f(m.project(pose, mp)));
     };
     for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
         if (const auto& mp = m.point(static_cast<EyeCorner>(i))) {
-            posed[i] = to_work_px(m.project(pose, *mp));
+            posed[i] = posed_work(*mp);
         }
     }
     if (m.nose_tip()) {
-        posed[kNumEyeCorners] = to_work_px(m.project(pose, *m.nose_tip()));
+        posed[kNumEyeCorners] = posed_work(*m.nose_tip());
     }
     rigid.follow(posed);
 }

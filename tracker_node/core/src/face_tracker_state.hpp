@@ -155,6 +155,9 @@ struct FaceTracker::Impl {
     cv::Point2f out(cv::Point2f w) const {  // work -> image pixel (pixel-centre convention)
         return {(w.x + 0.5f) * k - 0.5f, (w.y + 0.5f) * k - 0.5f};
     }
+    cv::Point2f in(cv::Point2f img) const {  // image -> work pixel, out()'s inverse
+        return {(img.x + 0.5f) / k - 0.5f, (img.y + 0.5f) / k - 0.5f};
+    }
     cv::Rect to_work(const cv::Rect& r) const;
     /// The face region in the head frame as it is now (work pixels).
     detail::FaceSignature::Placement face_placement() const;

@@ -108,8 +108,9 @@ RigidPoints RigidPatches::track(const cv::Mat& work, cv::Point2f shift, cv::Poin
     if (std::abs(scale - scaled_at_) > kRescale * scaled_at_ && scale > 0.3f && scale < 3.0f) {
         // A face that came nearer or went further: the neutral patches at its size now (a
         // template match is not scale-invariant; 20 % smaller and the corners slid onto the lids).
+        const bool neutral_size = std::abs(scale - 1.0f) <= kRescale;
         for (std::size_t i = 0; i < kCount; ++i) {
-            if (std::abs(scale - 1.0f) <= kRescale) {
+            if (neutral_size) {
                 scaled_[i] = templ_[i];
                 scaled_off_[i] = off_[i];
                 continue;
@@ -125,7 +126,7 @@ RigidPoints RigidPatches::track(const cv::Mat& work, cv::Point2f shift, cv::Poin
                     off_[i].y * static_cast<float>(size.height) /
                             static_cast<float>(templ_[i].rows));
         }
-        scaled_at_ = std::abs(scale - 1.0f) <= kRescale ? 1.0f : scale;
+        scaled_at_ = neutral_size ? 1.0f : scale;
     }
     for (std::size_t i = 0; i < kCount; ++i) {
         const cv::Point2f predicted =

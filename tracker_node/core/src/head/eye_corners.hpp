@@ -29,7 +29,6 @@ public:
     RigidPatches(const cv::Mat& work, cv::Point2f left_pupil, cv::Point2f right_pupil,
                  cv::Point2f nose_base);
 
-    [[nodiscard]] bool valid() const { return valid_; }
     /// Matches each patch within `radius` of where it is predicted: its last place moved by
     /// `shift` (the nose's motion since the last frame), pulled towards its neutral place moved
     /// by `from_neutral` (the nose's motion since the neutral frame); a weak match is undefined.
