@@ -5,6 +5,10 @@
 namespace player::deform {
 namespace {
 
+/// A closed lid's skin stands this far outside the eyeball's outermost vertex (a real lid's
+/// thickness is about a tenth of the eyeball's radius).
+constexpr double kLidClearance = 1.06;
+
 /// Boundary vertices (on an edge of one triangle): the lid margins of an eye opening.
 std::vector<std::uint8_t> boundary_vertices(const std::vector<std::uint32_t>& indices,
                                             std::size_t nv) {
@@ -166,6 +170,12 @@ Lids::Lids(const NeutralFace& face, const Eyes& eyes) {
             continue;
         }
         lid.vertices = closing_angles(face, lid, members[l], margin[(l + 2) % 4], boundary);
+        double eyeball_radius = 0;
+        for (const auto v : eyes.eye(l % 2).vertices) {
+            eyeball_radius =
+                    std::max(eyeball_radius, (vertex(neutral, v) - vec(lid.centre)).norm());
+        }
+        lid.clear_radius = kLidClearance * eyeball_radius;
     }
 }
 
@@ -179,14 +189,35 @@ void Lids::apply(const FapInput& in, std::span<float> out) const {
         const Vec3 p = vertex(neutral, static_cast<std::size_t>(lid.feature_vertex));
         const double rho = std::hypot(p.y() - c.y(), p.z() - c.z());
         const double y_target = p.y() - lid.sign * in.value(lid.fap) * in.fapu.irisd0 / 1024.0;
-        const double target = std::asin(std::clamp((y_target - c.y()) / rho, -1.0, 1.0));
-        const double needed = elevation(p, c) - target;
         const double full =
                 elevation(p, c) -
                 elevation(vertex(neutral, static_cast<std::size_t>(lid.opposite_vertex)), c);
-        const double f = std::abs(full) > 1e-9 ? std::clamp(needed / full, -1.5, 1.0) : 0.0;
+        // The share of the full closing turn that brings the feature point to its height, on a
+        // lid `radius_scale` times further out than at rest.
+        const auto closing = [&](double radius_scale) {
+            const double target =
+                    std::asin(std::clamp((y_target - c.y()) / (rho * radius_scale), -1.0, 1.0));
+            const double needed = elevation(p, c) - target;
+            return std::abs(full) > 1e-9 ? std::clamp(needed / full, -1.5, 1.0) : 0.0;
+        };
+        const double r_feature = (p - c).norm();
+        const auto lifted_scale = [&](double r, double f) {
+            return r < lid.clear_radius && r > 1e-12
+                           ? (r + std::clamp(f, 0.0, 1.0) * (lid.clear_radius - r)) / r
+                           : 1.0;
+        };
+        double f = closing(1.0);
+        for (int i = 0; i < 2; ++i) {  // the lift moves the feature point's height: aim again
+            f = closing(lifted_scale(r_feature, f));
+        }
         for (const auto& lv : lid.vertices) {
             rotate_about(out, lv.vertex, rot_x(f * lv.full_angle), c);
+            const std::size_t k = lv.vertex * 3u;
+            const Vec3 q(out[k], out[k + 1], out[k + 2]);
+            const Vec3 lifted = c + (q - c) * lifted_scale((q - c).norm(), f);
+            out[k] = static_cast<float>(lifted.x());
+            out[k + 1] = static_cast<float>(lifted.y());
+            out[k + 2] = static_cast<float>(lifted.z());
         }
     }
 }

@@ -23,6 +23,7 @@ struct Lid {
     int opposite_vertex = -1;  ///< the facing lid's feature vertex (3.3 for 3.1)
     double sign = 1.0;         ///< +1 upper lid (closes downward), -1 lower lid
     std::array<double, 3> centre{};
+    double clear_radius = 0;  ///< a closing lid slides over the eyeball at least this far out
     std::vector<LidVertex> vertices;
 };
 
@@ -33,7 +34,9 @@ class Lids {
 public:
     Lids(const NeutralFace& face, const Eyes& eyes);
 
-    /// Turns every active lid so that its feature point reaches its height exactly.
+    /// Turns every active lid so that its feature point reaches its height exactly; a closing
+    /// lid's vertices are lifted off the eyeball (to its clear radius) as it closes, or a mesh
+    /// whose lid skin starts inside the eyeball's sphere would show the iris through it.
     void apply(const FapInput& in, std::span<float> out) const;
 
 private:

@@ -138,6 +138,47 @@ TEST(Deformer, eyelids_close_fully_at_the_mpeg4_closing_value) {
     EXPECT_GT(fp_of(h, "3.1").z, fp_of(n, "3.5").z - 0.003);
 }
 
+TEST(Deformer, a_closing_lid_slides_over_an_eyeball_it_starts_inside) {
+    // A clone fitted to a photo can leave the lid's skin inside the eyeball's sphere; closed, that
+    // lid must still cover the eye (it once sank into it and the iris showed through).
+    FaceMesh m = head();
+    const double irisd0 = deformer().fapu().irisd0;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        if (m.parts[v] == Part::UpperLeftLid) {
+            m.positions[v * 3 + 2] -= static_cast<float>(0.15 * irisd0);
+        }
+    }
+    const Deformer d(m);
+    std::vector<float> pos(m.positions.size()), nrm(m.positions.size());
+    d.apply(frame_with({{19, 1024}}), pos, nrm);
+    int over_the_eye = 0;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        if (m.parts[v] != Part::UpperLeftLid) {
+            continue;
+        }
+        // The eyeball's front under this lid vertex: its nearest eyeball vertex across the face.
+        double best = 1e9, eye_z = 0;
+        for (std::size_t e = 0; e < m.vertex_count(); ++e) {
+            const Part p = m.parts[e];
+            if (p != Part::LeftEyeWhite && p != Part::LeftIris && p != Part::LeftPupil) {
+                continue;
+            }
+            const double dxy = std::hypot(pos[e * 3] - pos[v * 3], pos[e * 3 + 1] - pos[v * 3 + 1]);
+            if (dxy < best) {
+                best = dxy;
+                eye_z = pos[e * 3 + 2];
+            }
+        }
+        if (best < 0.1 * irisd0) {
+            ++over_the_eye;
+            EXPECT_GT(pos[v * 3 + 2], eye_z) << "lid vertex " << v << " is inside the eyeball";
+        }
+    }
+    EXPECT_GT(over_the_eye, 3);
+    const auto s = d.deformed_feature_points(frame_with({{19, 1024}}));
+    EXPECT_NEAR(fp_of(s, "3.1").y, fp_of(s, "3.3").y, 0.01 * irisd0);  // they meet
+}
+
 TEST(Deformer, a_lid_fap_moves_only_its_lid) {
     const auto pos = deform(frame_with({{19, 600}}));
     for (std::size_t v = 0; v < head().vertex_count(); ++v) {

@@ -27,7 +27,8 @@ namespace {
 struct FaceSpec {
     cv::Point2f offset{0, 0};
     bool eyes_closed = false;
-    float mouth_open = 0;  // cavity height in px
+    float mouth_open = 0;               // cavity height in px
+    bool squint_over_a_crease = false;  // lower lids up to the iris's middle, a dark crease below
 };
 
 // A synthetic frontal face on 320x240: skin texture, eyes with dark irises, brows, a textured
@@ -58,6 +59,12 @@ cv::Mat draw_face(const FaceSpec& f) {
             cv::circle(img, P2(ex, 100), 5 * 16, cv::Scalar(45), -1, cv::LINE_AA, kShift);
             cv::ellipse(img, P2(ex, 100), axes(13, 7), 0, 0, 360, cv::Scalar(110), 1, cv::LINE_AA,
                         kShift);
+            if (f.squint_over_a_crease) {
+                cv::rectangle(img, P2(ex - 14, 102), P2(ex + 14, 108), cv::Scalar(170), -1,
+                              cv::LINE_AA, kShift);
+                cv::rectangle(img, P2(ex - 14, 106), P2(ex + 14, 108.5f), cv::Scalar(15), -1,
+                              cv::LINE_AA, kShift);
+            }
         }
         cv::ellipse(img, P2(ex, 84), axes(16, 3), 0, 0, 360, cv::Scalar(65), -1, cv::LINE_AA,
                     kShift);
@@ -323,6 +330,25 @@ TEST(FaceTracker, closed_eyes_leave_pupils_undefined) {
     const TrackResult r2 = t.track(draw_face({}));
     EXPECT_EQ(r2.left_eye, EyeState::Open);
     EXPECT_TRUE(r2.point(P::LeftPupil));
+}
+
+TEST(FaceTracker, a_crease_under_a_squinting_eye_is_not_its_lower_lid) {
+    // The lower lid rose over the iris: the strongest dark-over-bright edge under the pupil is now
+    // a crease below the eye. Taken for the lid, it "dropped" over an iris (the avatar's eye opened
+    // in a blink); a lower lid rises, it hardly drops.
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    const TrackResult neutral = t.track(draw_face({}));
+    FaceSpec squint;
+    squint.squint_over_a_crease = true;
+    const TrackResult r = t.track(draw_face(squint));
+    for (const P lid : {P::LeftLowerLid, P::RightLowerLid}) {
+        ASSERT_TRUE(neutral.point(lid) && r.point(lid));
+        EXPECT_LT(r.point(lid)->y - neutral.point(lid)->y, 3.0f) << "the lid went down";
+    }
+    const fap::FapFrame f = to_faps(r, t.neutral_points(), t.fapu());
+    ASSERT_TRUE(f.has(21) && f.has(22));
+    EXPECT_GT(f.value(21), -400);  // -521 when the crease was taken
+    EXPECT_GT(f.value(22), -400);
 }
 
 TEST(FaceTracker, open_mouth_gives_open_jaw) {
