@@ -30,6 +30,12 @@ Vec3 joint_axis_point(const NeutralFace& face) {
     return j;
 }
 
+// Around each lip corner the jaw's weight is 0 within this share of the mouth width and full
+// beyond the second: a tracker's corner FAPs carry the corner's real drop with the jaw, and a
+// corner also dragged by the jaw fell twice as far (the avatar's mouth narrowed as it opened).
+constexpr double kCornerHeld = 0.04;
+constexpr double kCornerFade = 0.5;
+
 }  // namespace
 
 Jaw::Jaw(const NeutralFace& face) {
@@ -40,6 +46,12 @@ Jaw::Jaw(const NeutralFace& face) {
     const Vec3 j = joint_axis_point(face);
     axis_ = arr(j);
     const Vec3 corners = 0.5 * (face.feature_position("8.3") + face.feature_position("8.4"));
+    std::vector<Vec3> lip_corners;  // outer and, where mapped, inner
+    for (const char* id : {"8.3", "8.4", "2.4", "2.5"}) {
+        if (face.feature_vertex(id) >= 0) {
+            lip_corners.push_back(face.feature_position(id));
+        }
+    }
     const Vec3 mouth = 0.5 * (face.feature_position("2.2") +
                               (face.feature_vertex("2.3") >= 0 ? face.feature_position("2.3")
                                                                : face.feature_position("2.2")));
@@ -93,6 +105,13 @@ Jaw::Jaw(const NeutralFace& face) {
             if (p == Part::MouthInside) {
                 w = wl;
             }
+            // The lip corners' height is their own FAPs' (12, 13, 59, 60: absolute
+            // displacements, 0 when unsent): the jaw leaves them and fades in around them.
+            double to_corner = kInf;
+            for (const Vec3& c : lip_corners) {
+                to_corner = std::min(to_corner, (q - c).norm());
+            }
+            w *= smoothstep(kCornerHeld * fapu.mw0, kCornerFade * fapu.mw0, to_corner);
         }
         if (static_cast<int>(v) == chin_vertex_) {
             w = 1;  // the jaw FAP is defined by 2.1

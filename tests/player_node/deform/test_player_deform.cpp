@@ -122,6 +122,23 @@ TEST(Deformer, each_feature_point_moves_by_its_fap_times_its_fapu) {
     }
 }
 
+TEST(Deformer, a_lip_corner_fap_is_its_points_height_whatever_the_jaw_does) {
+    // Lip FAPs are absolute displacements of their own point (an unsent one is 0): a tracker
+    // measures the corner where it is, jaw and all, so the jaw must not drag the corner too (the
+    // avatar's corners fell as the mouth opened and its mouth narrowed while the person's widened).
+    const double mns = deformer().fapu().mns0;
+    const auto n = head().feature_points();
+    for (const int fap : {12, 13, 59, 60}) {
+        const auto id = fap::parse_feature_point(fap::fap_info(fap).feature_point);
+        ASSERT_TRUE(id);
+        for (const int raise : {0, 150, -150}) {
+            const auto s = deformer().deformed_feature_points(frame_with({{3, 700}, {fap, raise}}));
+            EXPECT_NEAR(s.at(*id).y - n.at(*id).y, raise * mns / 1024.0, 0.03 * mns)
+                    << "FAP " << fap << " = " << raise << " with the jaw open";
+        }
+    }
+}
+
 TEST(Deformer, eyelids_close_fully_at_the_mpeg4_closing_value) {
     const auto n = head().feature_points();
     // close_t + close_b = 1024 IRISD: the lids meet wherever the split is.

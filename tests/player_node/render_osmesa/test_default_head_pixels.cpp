@@ -119,7 +119,9 @@ TEST_F(RenderHead, a_turned_head_shows_no_background_through_the_eye_corners) {
 TEST_F(RenderHead, opening_the_jaw_darkens_the_mouth) {
     player::OffscreenRenderer r(160, 120);
     r.set_mesh(*head_);
-    const cv::Rect mouth = box_around(r, {"2.2", "2.3", "2.4", "2.5"}, 2);
+    // Between the inner lips' mid-points (2.6-2.9): the corners keep their height while the jaw
+    // drops, so the mouth opens in its middle.
+    const cv::Rect mouth = box_around(r, {"2.2", "2.3", "2.6", "2.7", "2.8", "2.9"}, 2);
     ASSERT_GT(mouth.area(), 10);
     const double closed = render_test::mean_luma(render(r, fap::FapFrame{})(mouth));
     fap::FapFrame open;

@@ -277,6 +277,55 @@ TEST(HeadPose, FaceDisplacementTakesThePoseOut) {
     EXPECT_NEAR(d->y, 2, 0.05);
 }
 
+TEST(HeadPose, ToFapsMeasuresTheBrowsAgainstTheirEyeCorners) {
+    const TrackResult n = neutral_face();
+    fap::FeaturePointSet neutral;
+    for (const P q : tracker::tracked_points()) {
+        neutral.set(tracker::feature_point_of(q), fap::Vec3{n.point(q)->x, n.point(q)->y, 0});
+    }
+    const fap::Fapu fapu = fap::Fapu::from_neutral(neutral);
+    const auto measured = [&](TrackResult r) {
+        r.head_pose = pose(0, 0, 0);
+        r.head_pose.focal_px = static_cast<float>(kFocal);
+        r.head_pose.centre = cv::Point2f(kCentre);
+        return r;
+    };
+    const std::vector<P> eye_points = {P::LeftPupil,       P::RightPupil,     P::LeftUpperLid,
+                                       P::RightUpperLid,   P::LeftLowerLid,   P::RightLowerLid,
+                                       P::LeftBrowInner,   P::RightBrowInner, P::LeftBrowMiddle,
+                                       P::RightBrowMiddle, P::LeftBrowOuter,  P::RightBrowOuter};
+    // The eyes, brows and all, 4 px lower than the pose says (a nod it read short): no brow moved
+    // on the skull. Against the whole-face pose the brows read 4 px down.
+    TrackResult shifted = n;
+    for (const P q : eye_points) {
+        shifted.point(q)->y += 4;
+    }
+    for (auto& c : shifted.eye_corners) {
+        c->y += 4;
+    }
+    const fap::FapFrame f = tracker::to_faps(measured(shifted), neutral, fapu, n.eye_corners);
+    for (const int k : {31, 32, 33, 34, 35, 36}) {
+        ASSERT_TRUE(f.has(k)) << k;
+        EXPECT_LE(std::abs(f.value(k)), 3) << "FAP " << k;
+    }
+    const fap::FapFrame against_pose = tracker::to_faps(measured(shifted), neutral, fapu);
+    EXPECT_LT(against_pose.value(33), -60);  // what it was before the eyes' own frame
+    // Raised 3 px over still eyes, the brows move by 3 px in ENS; the upper lid closing 2 px, in
+    // IRISD.
+    TrackResult raised = n;
+    for (const P q : {P::LeftBrowInner, P::RightBrowInner, P::LeftBrowMiddle, P::RightBrowMiddle,
+                      P::LeftBrowOuter, P::RightBrowOuter}) {
+        raised.point(q)->y -= 3;
+    }
+    raised.point(P::LeftUpperLid)->y += 2;
+    const fap::FapFrame g = tracker::to_faps(measured(raised), neutral, fapu, n.eye_corners);
+    for (const int k : {31, 32, 33, 34, 35, 36}) {
+        EXPECT_NEAR(g.value(k), 3 / fapu.ens0 * 1024, 3) << "FAP " << k;
+    }
+    EXPECT_NEAR(g.value(19), 2 / fapu.irisd0 * 1024, 3);
+    EXPECT_LE(std::abs(g.value(20)), 3);
+}
+
 TEST(HeadPose, ToFapsGivesPoseFapsAndAStillMouthUnderYaw) {
     const TrackResult n = neutral_face();
     fap::FeaturePointSet neutral;

@@ -306,7 +306,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
         }
         const Clock::time_point t0 = Clock::now();
         const TrackResult r = tracker.track(gray);
-        fap::FapFrame faps = to_faps(r, neutral, fapu);
+        fap::FapFrame faps = to_faps(r, neutral, fapu, tracker.neutral().eye_corners);
         if (o.smooth) {
             if (r.state == TrackState::Lost) {
                 smoother.reset();  // the neutral face comes back at once

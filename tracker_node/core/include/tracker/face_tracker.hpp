@@ -227,7 +227,10 @@ private:
 /// leave their FAPs unmasked, and so do the far side's eye, brow and lip corner beyond 30 degrees
 /// of yaw (and the eyeballs beyond 25 of pitch); a Lost frame gives all the above FAPs masked with
 /// value 0 (neutral). `neutral` is in image pixels as returned by FaceTracker::neutral_points().
+/// With the neutral's eye corners (FaceTracker::neutral().eye_corners), the brows are measured
+/// against their eye's corners instead, where both frames have them.
 [[nodiscard]] fap::FapFrame to_faps(const TrackResult& result, const fap::FeaturePointSet& neutral,
-                                    const fap::Fapu& fapu);
+                                    const fap::Fapu& fapu,
+                                    const EyeCornerArray& neutral_corners = {});
 
 }  // namespace tracker

@@ -67,6 +67,63 @@ constexpr std::array<FapSource, 40> kSources = {{
         {50, P::NoseBase, {}},
 }};
 
+// The eye a brow point is measured against: 0 the subject's left, 1 the right, -1 none.
+int eye_of(P p) {
+    switch (p) {
+        case P::LeftBrowInner:
+        case P::LeftBrowMiddle:
+        case P::LeftBrowOuter:
+            return 0;
+        case P::RightBrowInner:
+        case P::RightBrowMiddle:
+        case P::RightBrowOuter:
+            return 1;
+        default:
+            return -1;
+    }
+}
+
+// Each eye's corners, image-left first: the left eye (image right) inner then outer.
+constexpr std::array<std::array<EyeCorner, 2>, 2> kEyeCornerPairs = {
+        {{EyeCorner::LeftInner, EyeCorner::LeftOuter},
+         {EyeCorner::RightOuter, EyeCorner::RightInner}}};
+
+// An eye's frame in the image: its corners' midpoint, the unit vector along the eyes (image right)
+// and the face's size there against the neutral's.
+struct EyeFrame {
+    cv::Point2d origin;
+    cv::Point2d along;
+    double span = 0;  // the length the size is measured on
+};
+
+std::optional<EyeFrame> eye_frame(const EyeCornerArray& corners, int eye) {
+    const auto mid = [&](int e) -> std::optional<cv::Point2d> {
+        const auto& a = corners[static_cast<std::size_t>(kEyeCornerPairs[e][0])];
+        const auto& b = corners[static_cast<std::size_t>(kEyeCornerPairs[e][1])];
+        if (!a || !b) {
+            return std::nullopt;
+        }
+        return 0.5 * (cv::Point2d(*a) + cv::Point2d(*b));
+    };
+    const auto own = mid(eye);
+    if (!own) {
+        return std::nullopt;
+    }
+    // The line through both eyes is the longer, steadier baseline; one eye's own corners else.
+    cv::Point2d line;
+    if (const auto other = mid(1 - eye)) {
+        line = eye == 0 ? *own - *other : *other - *own;
+    } else {
+        line = cv::Point2d(*corners[static_cast<std::size_t>(kEyeCornerPairs[eye][1])]) -
+               cv::Point2d(*corners[static_cast<std::size_t>(kEyeCornerPairs[eye][0])]);
+    }
+    const double span = std::hypot(line.x, line.y);
+    if (!(span > 1e-6)) {
+        return std::nullopt;
+    }
+    return EyeFrame{*own, line / span, span};
+}
+
 // The subject's side a point is on: -1 right, +1 left, 0 the midline.
 int side_of(P p) {
     switch (p) {
@@ -101,7 +158,7 @@ std::int32_t clamp_value(int fap, double v) {
 }  // namespace
 
 fap::FapFrame to_faps(const TrackResult& r, const fap::FeaturePointSet& neutral,
-                      const fap::Fapu& fapu) {
+                      const fap::Fapu& fapu, const EyeCornerArray& neutral_corners) {
     fap::FapFrame f;
     f.frame_number = r.frame_index;
     if (r.state == TrackState::Lost) {
@@ -172,9 +229,42 @@ fap::FapFrame to_faps(const TrackResult& r, const fap::FeaturePointSet& neutral,
         }
         return Disp{d->x, d->y};
     };
+    // A brow against its eye's corners, which are rigid on the skull: a pose fitted to the whole
+    // face leaves errors of several pixels there (a nod it read short stretched the face, and
+    // the brows' FAPs followed the nod instead of the brows). The lids stay with the pose: against
+    // the corners they matched the annotation better but the person's eye openness worse.
+    const auto disp_eye = [&](P p) -> std::optional<Disp> {
+        const int e = eye_of(p);
+        const auto& cur = r.point(p);
+        const auto n0 = neutral_of(p);
+        if (e < 0 || !cur || !n0) {
+            return std::nullopt;
+        }
+        const auto now = eye_frame(r.eye_corners, e);
+        const auto then = eye_frame(neutral_corners, e);
+        if (!now || !then) {
+            return std::nullopt;
+        }
+        const double size = now->span / then->span;
+        // Turned, the eyes' line is foreshortened; the face's height is not.
+        const double turn = have_pose ? std::max(0.5, std::cos(double(pose.yaw_rad))) : 1.0;
+        const auto local = [](const EyeFrame& fr, cv::Point2d q) {
+            const cv::Point2d d = q - fr.origin;
+            // Image y is down: "up" is the along vector turned a quarter clockwise on screen.
+            return cv::Point2d(d.dot(fr.along), d.x * fr.along.y - d.y * fr.along.x);
+        };
+        const cv::Point2d q = local(*now, cv::Point2d(*cur));
+        const cv::Point2d q0 = local(*then, *n0);
+        return Disp{q.x / size - q0.x, q.y * turn / size - q0.y};
+    };
     const auto disp = [&](P p) -> std::optional<Disp> {
         if (hidden(p)) {
             return std::nullopt;
+        }
+        if (eye_of(p) >= 0) {
+            if (const auto d = disp_eye(p)) {
+                return d;
+            }
         }
         if (!have_pose) {
             return disp_2d(p);
