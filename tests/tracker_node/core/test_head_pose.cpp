@@ -65,6 +65,15 @@ TrackResult neutral_face() {
     return r;
 }
 
+// The tracked points of `n` as to_faps's neutral.
+fap::FeaturePointSet points_of(const TrackResult& n) {
+    fap::FeaturePointSet s;
+    for (const P q : tracker::tracked_points()) {
+        s.set(tracker::feature_point_of(q), fap::Vec3{n.point(q)->x, n.point(q)->y, 0});
+    }
+    return s;
+}
+
 HeadModel model_of(const TrackResult& n) {
     return HeadModel(n.points, n.eye_corners, n.nose_tip, kEs, kFocal, kCentre);
 }
@@ -279,10 +288,7 @@ TEST(HeadPose, FaceDisplacementTakesThePoseOut) {
 
 TEST(HeadPose, ToFapsMeasuresTheBrowsAgainstTheirEyeCorners) {
     const TrackResult n = neutral_face();
-    fap::FeaturePointSet neutral;
-    for (const P q : tracker::tracked_points()) {
-        neutral.set(tracker::feature_point_of(q), fap::Vec3{n.point(q)->x, n.point(q)->y, 0});
-    }
+    const fap::FeaturePointSet neutral = points_of(n);
     const fap::Fapu fapu = fap::Fapu::from_neutral(neutral);
     const auto measured = [&](TrackResult r) {
         r.head_pose = pose(0, 0, 0);
@@ -328,10 +334,7 @@ TEST(HeadPose, ToFapsMeasuresTheBrowsAgainstTheirEyeCorners) {
 
 TEST(HeadPose, ToFapsGivesPoseFapsAndAStillMouthUnderYaw) {
     const TrackResult n = neutral_face();
-    fap::FeaturePointSet neutral;
-    for (const P q : tracker::tracked_points()) {
-        neutral.set(tracker::feature_point_of(q), fap::Vec3{n.point(q)->x, n.point(q)->y, 0});
-    }
+    const fap::FeaturePointSet neutral = points_of(n);
     const fap::Fapu fapu = fap::Fapu::from_neutral(neutral);
     const HeadModel m(n.points, n.eye_corners, n.nose_tip, fapu.es0, kFocal, kCentre);
     TrackResult r = seen(m, pose(20, -10, 5));
