@@ -30,6 +30,7 @@ groups = [("open_jaw", [3]), ("lip corners", [6, 7, 53, 54]), ("brows", list(ran
 print("| file | frames | " + " | ".join(g for g, _ in groups) + " | negative r |")
 print("|---|---|" + "---|" * len(groups) + "---|")
 missed = 0
+short = 0
 for f in files:
     rel = os.path.relpath(f, root)
     name = rel.replace("/", "_").replace(" ", "_")[:-4]
@@ -39,7 +40,11 @@ for f in files:
         print(f"| {rel} | loop failed |" + " |" * len(groups) + " |")
         missed += 1
         continue
-    faps = d["faps"]
+    faps = d.get("faps", {})  # absent when fewer than two frames pair up
+    if not faps:
+        print(f"| {rel} | {d['frames_paired']} |" + " - |" * len(groups) + " (too short to move) |")
+        short += 1
+        continue
     cells = []
     ok = True
     for _, members in groups:
@@ -56,6 +61,7 @@ for f in files:
     missed += not ok
     print(f"| {rel} | {d['frames_paired']} | " + " | ".join(cells) + " | " +
           (", ".join(negative) or "none") + " |")
-print(f"\n{len(files) - missed} of {len(files)} files meet the targets (no negative r, each moved group >= 0.8)")
+print(f"\n{len(files) - missed - short} of {len(files) - short} files meet the targets (no negative r, each moved "
+      f"group >= 0.8); {short} of one frame left out")
 sys.exit(3 if missed else 0)
 EOF

@@ -47,6 +47,15 @@ RegionSpec region_spec(int fap, const fap::Fapu& u) {
     return {};
 }
 
+// A brow FAP leaves the eye corners (canthi, tied to the skull) where they are: its weight is 0
+// within the first share of ES0 of a corner and full beyond the second. A clone's corner pulled
+// along with the brow read, to a tracker measuring the brow against it, as a brow that had not
+// moved (or moved the other way).
+constexpr double kCanthusHeld = 0.03;
+constexpr double kCanthusFade = 0.15;
+
+bool moves_a_brow(int fap) { return fap >= 31 && fap <= 38; }
+
 int dominant_axis(const fap::Vec3& d) {
     const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
     return ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
@@ -83,6 +92,19 @@ TranslationRegions::TranslationRegions(const NeutralFace& face) {
                         geodesic(face.graph, face.parts, {static_cast<std::uint32_t>(v)},
                                  spec.reach, spec.parts)});
     }
+    std::vector<Vec3> canthi;
+    for (const char* id : {"3.7", "3.8", "3.11", "3.12"}) {
+        if (face.feature_vertex(id) >= 0) {
+            canthi.push_back(face.feature_position(id));
+        }
+    }
+    const auto canthus_hold = [&](std::size_t v) {
+        double d = kInf;
+        for (const Vec3& c : canthi) {
+            d = std::min(d, (face.position(v) - c).norm());
+        }
+        return smoothstep(kCanthusHeld * face.fapu.es0, kCanthusFade * face.fapu.es0, d);
+    };
     for (int axis = 0; axis < 3; ++axis) {
         for (std::size_t v = 0; v < nv; ++v) {
             double envelope = 0.0, inv_sum = 0.0;
@@ -104,7 +126,10 @@ TranslationRegions::TranslationRegions(const NeutralFace& face) {
                     continue;
                 }
                 const double d = r.dist[v] + 1e-6;
-                const double w = envelope * (1.0 / (d * d)) / inv_sum;
+                double w = envelope * (1.0 / (d * d)) / inv_sum;
+                if (moves_a_brow(r.fap)) {
+                    w *= canthus_hold(v);
+                }
                 if (w > 1e-4) {
                     regions_[static_cast<std::size_t>(r.fap)].push_back(
                             {static_cast<std::uint32_t>(v), static_cast<float>(w)});

@@ -9,8 +9,10 @@
 #include <vector>
 
 #include "fap/error.hpp"
+#include "fap/fap_table.hpp"
 #include "fap/texture_points.hpp"
 #include "player/clone.hpp"
+#include "player/deformer.hpp"
 #include "player/head_model.hpp"
 #include "player/offscreen_renderer.hpp"
 
@@ -216,3 +218,33 @@ TEST(Clone, rejects_too_few_points_and_a_wrong_photo_size) {
 }
 
 }  // namespace
+
+TEST(Clone, a_brow_fap_leaves_the_eye_corners_where_they_are) {
+    // The canthi are tied to the skull: a raised or squeezed brow does not carry them. On a clone
+    // the brows' regions reached the corners, and a tracker measuring the brows against the eye
+    // corners read a dragged corner as a brow that had not moved.
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    }
+    const player::Clone clone =
+            player::make_clone(player::make_default_head(), photo,
+                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    const player::Deformer d(clone.head);
+    const fap::FeaturePointSet n = d.deformed_feature_points(fap::FapFrame{});
+    for (const int fap : {31, 32, 33, 34, 35, 36, 37, 38}) {
+        fap::FapFrame f;
+        f.set(fap, 400);
+        const fap::FeaturePointSet s = d.deformed_feature_points(f);
+        for (const char* corner : {"3.7", "3.8", "3.11", "3.12"}) {
+            const fap::Vec3 a = s.at(fap::fp(corner)), b = n.at(fap::fp(corner));
+            EXPECT_LT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 1e-7)
+                    << "FAP " << fap << " moved " << corner;
+        }
+        const auto id = fap::parse_feature_point(fap::fap_info(fap).feature_point);
+        ASSERT_TRUE(id);
+        const fap::Vec3 a = s.at(*id), b = n.at(*id);
+        EXPECT_GT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 0.3 * 400 * d.fapu().ens0 / 1024)
+                << "FAP " << fap << " must still move its brow";
+    }
+}
