@@ -29,6 +29,7 @@ struct FaceSpec {
     bool eyes_closed = false;
     float mouth_open = 0;               // cavity height in px
     bool squint_over_a_crease = false;  // lower lids up to the iris's middle, a dark crease below
+    bool shadow_over_the_eyes = false;  // a lit band over a dark one between the brows and eyes
 };
 
 // A synthetic frontal face on 320x240: skin texture, eyes with dark irises, brows, a textured
@@ -59,6 +60,12 @@ cv::Mat draw_face(const FaceSpec& f) {
             cv::circle(img, P2(ex, 100), 5 * 16, cv::Scalar(45), -1, cv::LINE_AA, kShift);
             cv::ellipse(img, P2(ex, 100), axes(13, 7), 0, 0, 360, cv::Scalar(110), 1, cv::LINE_AA,
                         kShift);
+            if (f.shadow_over_the_eyes) {  // lit skin over a deep shadow, under the brow
+                cv::rectangle(img, P2(ex - 14, 89.5f), P2(ex + 14, 91.5f), cv::Scalar(250), -1,
+                              cv::LINE_AA, kShift);
+                cv::rectangle(img, P2(ex - 14, 91.5f), P2(ex + 14, 93.0f), cv::Scalar(0), -1,
+                              cv::LINE_AA, kShift);
+            }
             if (f.squint_over_a_crease) {
                 cv::rectangle(img, P2(ex - 14, 102), P2(ex + 14, 108), cv::Scalar(170), -1,
                               cv::LINE_AA, kShift);
@@ -349,6 +356,20 @@ TEST(FaceTracker, a_crease_under_a_squinting_eye_is_not_its_lower_lid) {
     ASSERT_TRUE(f.has(21) && f.has(22));
     EXPECT_GT(f.value(21), -400);  // -521 when the crease was taken
     EXPECT_GT(f.value(22), -400);
+}
+
+TEST(FaceTracker, a_shadow_over_the_eye_is_not_its_upper_lid) {
+    // An upper lid opens a little, not half an iris: a dark band under the brow is not the lid
+    // (read as one it gave FAP 19 of -900, the avatar's eyes wide open).
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    const TrackResult neutral = t.track(draw_face({}));
+    FaceSpec shadow;
+    shadow.shadow_over_the_eyes = true;
+    const TrackResult r = t.track(draw_face(shadow));
+    for (const P lid : {P::LeftUpperLid, P::RightUpperLid}) {
+        ASSERT_TRUE(neutral.point(lid) && r.point(lid));
+        EXPECT_LT(neutral.point(lid)->y - r.point(lid)->y, 3.5f) << "the lid went up";
+    }
 }
 
 TEST(FaceTracker, open_mouth_gives_open_jaw) {

@@ -22,10 +22,13 @@ constexpr float kBrowMidFromEnds = 0.5f;  // share of the brow centre's x taken 
 constexpr float kBrowReach = 1.2f;        // search reach against the neutral brow half-lengths
 // A pupil energy below this share of its open value is a closed eye.
 constexpr float kOpenRatio = 0.35f;
-// How far a lower lid moves from its neutral place in the head, in pupil radii: it rises in a
-// squint or a smile and hardly drops. Beyond that the edge found is a crease below the eye or
-// the closing upper lid (a blink's lower lid "dropping" half an iris opened the avatar's eye).
-constexpr float kLowerLidRise = 1.2f;
+// How far the lids move from their neutral place in the head, in pupil radii (about half the
+// neutral lid gap): a lower lid rises in a squint or a smile and hardly drops; an
+// upper lid opens a little (wide eyes) and closes all the way. Beyond that the edge found is a
+// crease under a squinting eye, the brow's shadow or the closing upper lid (a blink's lower lid
+// "dropped" half an iris and opened the avatar's eye; a lower lid read 0.6 IRISD up closed it).
+constexpr float kLowerLidRise = 0.8f;
+constexpr float kUpperLidRaise = 0.6f;
 constexpr float kLowerLidDrop = 0.5f;
 
 }  // namespace
@@ -185,10 +188,11 @@ void FaceTracker::Impl::measure_brow_and_lids(Side s, const EyeReading& eye, flo
                 g, eye_at.x, std::max(brow_y + 0.08f * iod, eye_at.y - 2.2f * pr),
                 eye_at.y + low_reach * pr - 0.4f * pr, eye_at.y + 0.3f * pr, eye_at.y + 2.0f * pr);
         const float lower0 = from_rel(rel0[idx(id.lower_lid)]).y;
-        const float lower_y = std::max(
-                lf.upper_y,
-                std::clamp(lf.lower_y, lower0 - kLowerLidRise * pr, lower0 + kLowerLidDrop * pr));
-        pts[idx(id.upper_lid)] = cv::Point2f(eye_at.x, lf.upper_y);
+        const float upper0 = from_rel(rel0[idx(id.upper_lid)]).y;
+        const float upper_y = std::max(lf.upper_y, upper0 - kUpperLidRaise * pr);
+        const float lower_y = std::max(upper_y, std::clamp(lf.lower_y, lower0 - kLowerLidRise * pr,
+                                                           lower0 + kLowerLidDrop * pr));
+        pts[idx(id.upper_lid)] = cv::Point2f(eye_at.x, upper_y);
         pts[idx(id.lower_lid)] = cv::Point2f(eye_at.x, lower_y);
     } else {
         const float y = find_lash_line(g, eye_at.x, eye_at.y - pr, eye_at.y + pr);
