@@ -91,6 +91,11 @@ endif()
 fap_add_gtest(test_degraded_video LABEL unit SOURCES test_degraded_video.cpp ${eval_dir}/degraded_video.cpp
   ${eval_dir}/condition_families.cpp LIBS PkgConfig::LIBAV opencv_imgproc opencv_imgcodecs)
 target_include_directories(test_degraded_video PRIVATE ${eval_dir})
+# AutoInitPicker on franck through the H.264 family (real data; skips without it).
+fap_add_gtest(test_auto_init_picker LABEL slow SOURCES test_auto_init_picker.cpp
+  ${eval_dir}/degraded_video.cpp ${eval_dir}/condition_families.cpp
+  LIBS tracker::core PkgConfig::LIBAV opencv_imgproc opencv_videoio)
+target_include_directories(test_auto_init_picker PRIVATE ${eval_dir})
 
 add_test(NAME degrade_video.writes_the_frames
          COMMAND bash -c "v='${FAP_SHARED_DATA}/video/franck.webm'; [ -f \"$v\" ] || exit 77; \
@@ -112,6 +117,11 @@ $<TARGET_FILE:degrade_video> \"$v\" \"$d/f\" --family half_rate --draw 1 --max-f
 { $<TARGET_FILE:degrade_video> \"$v\" \"$d/h\"; [ $? -eq 2 ]; } && [ ! -e \"$d/g\" ]")
 set_tests_properties(degrade_video.writes_a_drawn_condition PROPERTIES LABELS integration
                      SKIP_RETURN_CODE 77)
+add_test(NAME tracker_node.auto_init_passes_over_a_smeared_start
+         COMMAND ${eval_dir}/auto_init_smeared_start.sh ${CMAKE_CURRENT_BINARY_DIR}/auto_init_smeared_start)
+set_tests_properties(tracker_node.auto_init_passes_over_a_smeared_start PROPERTIES
+                     LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120
+                     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR};SHARED_DATA=${FAP_SHARED_DATA}")
 add_test(NAME eval_robustness.rejects_an_unknown_family
          COMMAND sh -c [[out=$("$0" --families dark fog --max-frames 1 2>&1); rc=$?; echo "$out"
                          [ $rc -eq 77 ] && exit 77

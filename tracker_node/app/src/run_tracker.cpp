@@ -107,26 +107,47 @@ void require_pupils(const InitBoxes& b, const cv::Mat& gray, const TrackerNodeOp
     }
 }
 
-InitBoxes obtain_boxes(const TrackerNodeOptions& o, const cv::Mat& gray, std::int64_t frame) {
-    if (!o.auto_init) {
-        InitBoxes b = load_init_boxes(o.init_path);
-        try {
-            validate_init_boxes(b, gray.size());
-        } catch (const fap::InputError& e) {
-            throw fap::InputError("--init '" + o.init_path.string() + "' on '" + o.input +
-                                  "': " + e.what());
+// --init: the boxes file, checked against the start frame.
+InitBoxes boxes_from_file(const TrackerNodeOptions& o, const cv::Mat& gray, std::int64_t frame) {
+    InitBoxes b = load_init_boxes(o.init_path);
+    try {
+        validate_init_boxes(b, gray.size());
+    } catch (const fap::InputError& e) {
+        throw fap::InputError("--init '" + o.init_path.string() + "' on '" + o.input +
+                              "': " + e.what());
+    }
+    require_contrast(b, gray, o, frame);
+    require_pupils(b, gray, o, frame);
+    return b;
+}
+
+// --auto-init: reads on from the start frame (in `bgr`) until AutoInitPicker has chosen the
+// frame to start on; returns the frames read (BGR, the start frame first) and sets `at` to the
+// chosen one's index among them and `boxes` to its boxes.
+std::vector<cv::Mat> auto_init_frames(const TrackerNodeOptions& o, VideoSource& source,
+                                      const cv::Mat& bgr, std::size_t& at, InitBoxes& boxes) {
+    AutoInitPicker picker;
+    std::vector<cv::Mat> read{bgr.clone()};
+    cv::Mat gray, next;
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    while (!picker.offer(gray)) {
+        if (!source.read(next)) {
+            picker.finish();
+            break;
         }
-        require_contrast(b, gray, o, frame);
-        require_pupils(b, gray, o, frame);
-        return b;
+        read.push_back(next.clone());
+        cv::cvtColor(next, gray, cv::COLOR_BGR2GRAY);
     }
-    std::optional<InitBoxes> b = auto_init(gray);
-    if (!b) {
-        throw fap::InputError("--auto-init found no frontal face with two eyes on frame " +
-                              std::to_string(frame) + " of '" + o.input +
-                              "' (try --start-frame or --init boxes.json)");
+    if (!picker.boxes()) {
+        throw fap::InputError(
+                "--auto-init found no frontal face with two eyes on frames " +
+                std::to_string(o.start_frame) + "-" +
+                std::to_string(o.start_frame + static_cast<std::int64_t>(read.size()) - 1) +
+                " of '" + o.input + "' (try --start-frame or --init boxes.json)");
     }
-    return *b;
+    at = static_cast<std::size_t>(picker.frame());
+    boxes = *picker.boxes();
+    return read;
 }
 
 }  // namespace
@@ -219,11 +240,33 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
     stats.height = bgr.rows;
     stats.fps = o.fps > 0 ? o.fps : (source->fps() > 0 ? source->fps() : 25.0);
 
-    const InitBoxes boxes = obtain_boxes(o, gray, o.start_frame);
+    // --auto-init starts on the frame AutoInitPicker chooses (a smeared first frame is passed
+    // over); the frames before it are reported lost, so the outputs still begin at the start
+    // frame. The frames read ahead for the choice are tracked before any new one is read.
+    InitBoxes boxes;
+    std::vector<cv::Mat> read_ahead;
+    std::size_t init_at = 0;
+    if (o.auto_init) {
+        read_ahead = auto_init_frames(o, *source, bgr, init_at, boxes);
+        if (init_at > 0) {
+            FAP_LOG(log, Info,
+                    "--auto-init: frames " << o.start_frame << "-"
+                                           << o.start_frame + static_cast<std::int64_t>(init_at) - 1
+                                           << " gave no steady face (a smeared or changing "
+                                              "picture); tracking starts on frame "
+                                           << o.start_frame + static_cast<std::int64_t>(init_at));
+        }
+    } else {
+        boxes = boxes_from_file(o, gray, o.start_frame);
+    }
     TrackerOptions topt;
     topt.head_pose = o.head_pose;
     topt.focal_px = static_cast<float>(o.focal_px);
-    FaceTracker tracker(boxes, gray, topt);
+    cv::Mat init_gray = gray;
+    if (init_at > 0) {
+        cv::cvtColor(read_ahead[init_at], init_gray, cv::COLOR_BGR2GRAY);
+    }
+    FaceTracker tracker(boxes, init_gray, topt);
     // Every streamed output is opened first, so a bad name fails before anything is written.
     std::optional<fap::FapRecorder> recorder;
     if (!o.fap_out.empty()) {
@@ -264,7 +307,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
                                          << tracker.neutral_rebase_px() << " px");
     std::optional<PointsOutWriter> points;
     if (!o.points_out.empty()) {
-        points.emplace(o.points_out, neutral, bgr);
+        points.emplace(o.points_out, neutral, init_at > 0 ? read_ahead[init_at] : bgr);
     }
 
     std::unique_ptr<FapPublisher> publisher;
@@ -280,7 +323,13 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
     const std::int64_t source_t0 = fap::source_time_now_ns();
     std::int64_t read_at = source_t0;
     bool input_ended = false;  // the loop ended at the input's last frame (not --max-frames etc.)
+    std::size_t ahead = 1;     // the next frame of read_ahead to track
     const auto read_next = [&] {
+        if (ahead < read_ahead.size()) {
+            bgr = read_ahead[ahead++];
+            read_at = fap::source_time_now_ns();
+            return true;
+        }
         const bool more = source->read(bgr);
         read_at = fap::source_time_now_ns();
         input_ended = !more;
@@ -305,7 +354,7 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
                                      std::chrono::duration<double>(frame / stats.fps)));
         }
         const Clock::time_point t0 = Clock::now();
-        const TrackResult r = tracker.track(gray);
+        const TrackResult r = frame < init_at ? TrackResult{} : tracker.track(gray);  // Lost
         fap::FapFrame faps = to_faps(r, neutral, fapu);
         if (o.smooth) {
             if (r.state == TrackState::Lost) {

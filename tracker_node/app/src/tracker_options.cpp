@@ -76,8 +76,11 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
                "a .fap file to replay onto DDS (with --publish, paced at its frame rate)")
             ->required();
     auto* init = app.add_option("--init", init_path, "Init boxes JSON (see docs/tracker-node.md)");
-    auto* autoi = app.add_flag("--auto-init", o.auto_init,
-                               "Find the init boxes on the first frame (Haar face + eye search)");
+    auto* autoi =
+            app.add_flag("--auto-init", o.auto_init,
+                         "Find the init boxes (Haar face + eye search) on the first frame the next "
+                         "frames confirm (a smeared or changing start is passed over, its "
+                         "frames reported lost)");
     init->excludes(autoi);
     app.add_option("--init-out", init_out, "Write the init boxes used to this JSON file");
     app.add_option("--face-id", o.face_id,

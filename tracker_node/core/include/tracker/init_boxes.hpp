@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -73,5 +74,48 @@ void save_init_boxes(const std::filesystem::path& path, const InitBoxes& boxes,
 /// not a non-empty CV_8UC1 image.
 [[nodiscard]] std::optional<InitBoxes> auto_init(const cv::Mat& gray,
                                                  const std::filesystem::path& cascade_dir = {});
+
+/// Chooses the frame auto-init starts the tracker on, from the first frames of a video. A
+/// frame's boxes (auto_init) are trusted when the frames after it agree: auto_init on every
+/// second frame gives a constellation (both pupils and the mouth), and the first frame that
+/// starts a run of kChainSteps such steps, each point moving at most kMaxStep of the eye distance
+/// a step, is chosen. A smeared first frame (a constant-rate encoder starves its first I-frame,
+/// a camera still adjusting its exposure) gives a constellation beside the face (a brow or eye
+/// corner for a pupil) that the sharper frames after it do not repeat, so the tracker starts a
+/// few frames later on a frame whose eyes are its eyes. A sharp frame 0 whose face holds still
+/// is chosen after kChainSteps * 2 + 1 frames. When no run is long enough within kWindow frames
+/// (the head moving all the time), the start of the longest run is chosen (the earliest of
+/// equals); when no frame shows a face, none is.
+class AutoInitPicker {
+public:
+    static constexpr int kChainSteps = 4;    ///< consistent steps a chosen frame starts
+    static constexpr int kSampleEvery = 2;   ///< auto_init on every second frame
+    static constexpr int kWindow = 50;       ///< frames offered at most (2 s at 25 fps)
+    static constexpr float kMaxStep = 0.1f;  ///< a point's largest move a step, eye distances
+
+    /// `cascade_dir` as auto_init's. Throws InputError if the cascade cannot be loaded.
+    explicit AutoInitPicker(const std::filesystem::path& cascade_dir = {});
+    ~AutoInitPicker();
+    AutoInitPicker(AutoInitPicker&&) noexcept;
+    AutoInitPicker& operator=(AutoInitPicker&&) noexcept;
+    AutoInitPicker(const AutoInitPicker&) = delete;
+    AutoInitPicker& operator=(const AutoInitPicker&) = delete;
+
+    /// Offers the next frame (CV_8UC1, the frames in order). Returns true once the choice is
+    /// made (then or before); later offers change nothing. Throws InputError like auto_init.
+    bool offer(const cv::Mat& gray);
+    /// No more frames come (the input ended): the choice is made from those offered.
+    void finish();
+    [[nodiscard]] bool decided() const;
+    /// Index (0-based, among the offered frames) of the chosen frame; -1 when no frame showed a
+    /// face, or before the choice.
+    [[nodiscard]] int frame() const;
+    /// auto_init's boxes on the chosen frame (nullopt as frame() is -1).
+    [[nodiscard]] const std::optional<InitBoxes>& boxes() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace tracker

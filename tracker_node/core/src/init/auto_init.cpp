@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#include <utility>
 #include <vector>
 
 #include "fap/error.hpp"
@@ -184,15 +186,14 @@ cv::Mat exposure_normalised(const cv::Mat& gray, const cv::Rect& face) {
     return out;
 }
 
-}  // namespace
+cv::CascadeClassifier load_face_cascade(const std::filesystem::path& cascade_dir) {
+    return load_cascade(cascade_root(cascade_dir) / "haarcascade_frontalface_alt2.xml");
+}
 
-std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::path& cascade_dir) {
+std::optional<InitBoxes> auto_init_with(const cv::Mat& gray, cv::CascadeClassifier& face_c) {
     if (gray.empty() || gray.type() != CV_8UC1) {
         throw fap::InputError("auto_init: expected a non-empty CV_8UC1 image");
     }
-    const auto root = cascade_root(cascade_dir);
-    cv::CascadeClassifier face_c = load_cascade(root / "haarcascade_frontalface_alt2.xml");
-
     cv::Mat eq;
     cv::equalizeHist(gray, eq);
     std::vector<cv::Rect> faces;
@@ -240,5 +241,124 @@ std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::p
     }
     return b;
 }
+
+// The points of a frame's boxes the picker compares: both pupils and the mouth.
+struct Constellation {
+    std::optional<InitBoxes> boxes;
+    cv::Point2f left, right, mouth;
+    float eye_distance = 0;
+};
+
+Constellation constellation_of(std::optional<InitBoxes> b) {
+    Constellation c;
+    if (!b) {
+        return c;
+    }
+    const auto centre = [](const cv::Rect& r) {
+        return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
+                           static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
+    };
+    c.left = centre(b->left_pupil);
+    c.right = centre(b->right_pupil);
+    c.mouth = centre(b->mouth);
+    c.eye_distance = std::hypot(c.left.x - c.right.x, c.left.y - c.right.y);
+    c.boxes = std::move(b);
+    return c;
+}
+
+}  // namespace
+
+std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::path& cascade_dir) {
+    if (gray.empty() || gray.type() != CV_8UC1) {
+        throw fap::InputError("auto_init: expected a non-empty CV_8UC1 image");
+    }
+    cv::CascadeClassifier face_c = load_face_cascade(cascade_dir);
+    return auto_init_with(gray, face_c);
+}
+
+struct AutoInitPicker::Impl {
+    cv::CascadeClassifier cascade;
+    std::vector<Constellation> samples;  // frames 0, kSampleEvery, 2 kSampleEvery, ...
+    int offered = 0;
+    bool decided = false;
+    int frame = -1;
+    std::optional<InitBoxes> boxes;
+
+    [[nodiscard]] bool steady(const Constellation& a, const Constellation& b) const {
+        if (!a.boxes || !b.boxes) {
+            return false;
+        }
+        const float reach = kMaxStep * 0.5f * (a.eye_distance + b.eye_distance);
+        const auto near = [&](cv::Point2f p, cv::Point2f q) {
+            return std::hypot(p.x - q.x, p.y - q.y) <= reach;
+        };
+        return near(a.left, b.left) && near(a.right, b.right) && near(a.mouth, b.mouth);
+    }
+    // Consecutive steady steps from sample `s` (at most kChainSteps).
+    [[nodiscard]] int run_from(std::size_t s) const {
+        int n = 0;
+        for (std::size_t i = s; i + 1 < samples.size() && n < kChainSteps; ++i, ++n) {
+            if (!steady(samples[i], samples[i + 1])) {
+                break;
+            }
+        }
+        return n;
+    }
+    void choose(std::size_t s) {
+        decided = true;
+        frame = static_cast<int>(s) * kSampleEvery;
+        boxes = samples[s].boxes;
+    }
+};
+
+AutoInitPicker::AutoInitPicker(const std::filesystem::path& cascade_dir)
+    : impl_(std::make_unique<Impl>()) {
+    impl_->cascade = load_face_cascade(cascade_dir);
+}
+
+AutoInitPicker::~AutoInitPicker() = default;
+AutoInitPicker::AutoInitPicker(AutoInitPicker&&) noexcept = default;
+AutoInitPicker& AutoInitPicker::operator=(AutoInitPicker&&) noexcept = default;
+
+bool AutoInitPicker::offer(const cv::Mat& gray) {
+    Impl& m = *impl_;
+    if (m.decided) {
+        return true;
+    }
+    if (m.offered++ % kSampleEvery == 0) {
+        m.samples.push_back(constellation_of(auto_init_with(gray, m.cascade)));
+        for (std::size_t s = 0; s < m.samples.size(); ++s) {
+            if (m.run_from(s) >= kChainSteps) {
+                m.choose(s);
+                return true;
+            }
+        }
+    }
+    if (m.offered >= kWindow) {
+        finish();
+    }
+    return m.decided;
+}
+
+void AutoInitPicker::finish() {
+    Impl& m = *impl_;
+    if (m.decided) {
+        return;
+    }
+    m.decided = true;
+    int best = -1;
+    for (std::size_t s = 0; s < m.samples.size(); ++s) {
+        if (m.samples[s].boxes && m.run_from(s) > best) {
+            best = m.run_from(s);
+            m.choose(s);
+        }
+    }
+}
+
+bool AutoInitPicker::decided() const { return impl_->decided; }
+
+int AutoInitPicker::frame() const { return impl_->decided ? impl_->frame : -1; }
+
+const std::optional<InitBoxes>& AutoInitPicker::boxes() const { return impl_->boxes; }
 
 }  // namespace tracker
