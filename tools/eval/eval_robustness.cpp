@@ -29,6 +29,7 @@
 #include "fap/program/run_main.hpp"
 #include "franck_gt.hpp"
 #include "tool_json.hpp"
+#include "tracker/init_boxes.hpp"
 #include "tracker_under_test.hpp"
 #include "tracking_score.hpp"
 
@@ -149,27 +150,38 @@ public:
     ConditionRun(const Degradation& c, cv::Size in_size, cv::Point2f face_centre,
                  const std::vector<int>& gap_starts)
         : condition_(c),
+          in_size_(in_size),
+          face_centre_(face_centre),
           degrader_(c, in_size, face_centre),
           gap_starts_(gap_starts),
           score_(kFps) {}
 
     [[nodiscard]] const Degradation& condition() const { return condition_; }
 
-    /// Starts the tracker on (degraded) frame 0 with boxes from its GT `gt0`, or from auto_init
-    /// when `gt0` is null; records the error instead of throwing.
-    void init(const cv::Mat& bgr0, const std::vector<cv::Point2f>* gt0) {
-        degrader_.apply_bgr(bgr0, degraded_);
-        const auto boxes = [&] {
-            if (gt0 != nullptr) {
-                return tracker::test::boxes_from_gt(degrader_.map(*gt0));
-            }
-            const auto b = tracker::auto_init(degraded_);
-            if (!b) {
-                throw std::runtime_error("auto_init found no face on the degraded frame 0");
-            }
-            return *b;
-        };
+    /// Starts the tracker on (degraded) frame 0 with boxes from its GT `gt0`. When `gt0` is
+    /// null, fapcast starts as tracker_node --auto-init does (tracker::AutoInitPicker on the
+    /// degraded first frames `head`): on frame 0, or on the later frame the picker chooses, the
+    /// frames before it counting as lost. Records the error instead of throwing.
+    void init(const std::vector<cv::Mat>& head, const std::vector<cv::Point2f>* gt0) {
+        degrader_.apply_bgr(head.front(), degraded_);
+        const bool pick = gt0 == nullptr && tracker::test::tracker_under_test_name() == "fapcast";
         try {
+            if (pick) {
+                pick_init_frame(head);
+            }
+            if (init_frame_ > 0) {
+                return;  // step() starts the tracker on that frame
+            }
+            const auto boxes = [&] {
+                if (gt0 != nullptr) {
+                    return tracker::test::boxes_from_gt(degrader_.map(*gt0));
+                }
+                const auto b = tracker::auto_init(degraded_);
+                if (!b) {
+                    throw std::runtime_error("auto_init found no face on the degraded frame 0");
+                }
+                return *b;
+            };
             tracker_ = tracker::test::make_tracker_under_test(degraded_, boxes);
         } catch (const std::exception& e) {
             error_ = std::string("tracker init failed: ") + e.what();
@@ -185,8 +197,34 @@ public:
     /// Tracks source frame `frame` (after the inserted black frames, for `absence`); counts it
     /// when `scored`, and scores it against `gt` when there is one.
     void step(const cv::Mat& bgr, int frame, const std::vector<cv::Point2f>* gt, bool scored) {
-        if (!tracker_ || !degrader_.feeds(frame)) {
+        if (!degrader_.feeds(frame)) {
             return;  // a halved frame rate: this frame never reaches the tracker
+        }
+        if (!tracker_ && frame < init_frame_) {
+            degrader_.apply_bgr(bgr, degraded_);
+            if (scored && frame != kExcludedFrame) {  // no face yet: lost
+                ++frames_;
+                ++states_[std::string(tracker::to_string(TrackState::Lost))];
+                if (gt != nullptr) {
+                    score_.add(to_gt_frame(degrader_.map(*gt)), nullptr, true);
+                }
+            }
+            return;
+        }
+        if (!tracker_ && frame == init_frame_ && init_boxes_ && error_.empty()) {
+            degrader_.apply_bgr(bgr, degraded_);
+            try {
+                tracker_ = tracker::test::make_tracker_under_test(degraded_,
+                                                                  [&] { return *init_boxes_; });
+            } catch (const std::exception& e) {
+                error_ = std::string("tracker init failed: ") + e.what();
+                return;
+            }
+            track_degraded(frame, gt, scored);
+            return;
+        }
+        if (!tracker_) {
+            return;
         }
         if (condition_.kind == DegradationKind::Absence &&
             std::find(gap_starts_.begin(), gap_starts_.end(), frame) != gap_starts_.end()) {
@@ -203,6 +241,11 @@ public:
             }
         }
         degrader_.apply_bgr(bgr, degraded_);
+        track_degraded(frame, gt, scored);
+    }
+
+    /// Tracks `degraded_`, source frame `frame`, and scores it as step() says.
+    void track_degraded(int frame, const std::vector<cv::Point2f>* gt, bool scored) {
         const TrackResult r = tracker_->track(degraded_);
         if (!scored || frame == kExcludedFrame) {
             return;
@@ -244,6 +287,7 @@ public:
         const auto fraction = [&](const std::string& group) {
             return number_or_null(score_.group(group).median_iod / 100);
         };
+        j["init_frame"] = init_frame_;  // the frame the tracker started on (--init auto)
         j["frames_scored"] = frames_;
         j["pupils_median_iod"] = fraction("pupils");
         j["pupils_p90_iod"] = number_or_null(score_.group("pupils").p90_iod / 100);
@@ -314,7 +358,35 @@ private:
         }
     }
 
+    // The picker sees the frames as the run will: frame 0 degraded once for the init, then every
+    // frame (frame 0 again) as step() degrades them, on a degrader of its own (the same draws).
+    void pick_init_frame(const std::vector<cv::Mat>& head) {
+        tracker::test::FrameDegrader pre(condition_, in_size_, face_centre_);
+        cv::Mat d;
+        pre.apply_bgr(head.front(), d);
+        tracker::AutoInitPicker picker;
+        std::vector<int> offered;  // source frame of each offered frame
+        for (int i = 0; i < static_cast<int>(head.size()) && !picker.decided(); ++i) {
+            if (pre.feeds(i)) {
+                pre.apply_bgr(head[static_cast<std::size_t>(i)], d);
+                offered.push_back(i);
+                picker.offer(d);
+            }
+        }
+        picker.finish();
+        if (!picker.boxes()) {
+            throw std::runtime_error("auto_init found no face on the first " +
+                                     std::to_string(head.size()) + " degraded frames");
+        }
+        init_frame_ = offered[static_cast<std::size_t>(picker.frame())];
+        init_boxes_ = picker.boxes();
+    }
+
     const Degradation& condition_;
+    cv::Size in_size_;
+    cv::Point2f face_centre_;
+    int init_frame_ = 0;                            // the source frame the tracker starts on
+    std::optional<tracker::InitBoxes> init_boxes_;  // auto-init's boxes on it (when > 0)
     tracker::test::FrameDegrader degrader_;
     std::vector<int> gap_starts_;
     std::unique_ptr<tracker::test::TrackerUnderTest> tracker_;
@@ -777,9 +849,21 @@ int evaluate(int argc, char** argv) {
             runs.back().snapshots(snap_dir, snap_every);
         }
     }
+    // --init auto starts on the frame tracker_node --auto-init would (tracker::AutoInitPicker):
+    // the first frames, for the picker.
+    std::vector<cv::Mat> head{bgr.clone()};
+    if (init == "auto") {
+        cv::VideoCapture again(video.string());
+        cv::Mat f;
+        for (int i = 0; i < tracker::AutoInitPicker::kWindow && again.read(f); ++i) {
+            if (i > 0) {
+                head.push_back(f.clone());
+            }
+        }
+    }
     cv::parallel_for_(cv::Range(0, static_cast<int>(runs.size())), [&](const cv::Range& r) {
         for (int i = r.start; i < r.end; ++i) {
-            runs[static_cast<std::size_t>(i)].init(bgr, init == "auto" ? nullptr : &gt[0]);
+            runs[static_cast<std::size_t>(i)].init(head, init == "auto" ? nullptr : &gt[0]);
         }
     });
     int frame = 0;
