@@ -117,3 +117,35 @@ TEST_F(AutoInitPickerFranck, keeps_a_sharp_frame_0_and_its_boxes) {
 }
 
 }  // namespace
+
+namespace {
+
+// cap13 through a constant qp of 45 (h264.0 of seed 7): the encoder sends frames 8-49 as one
+// repeated picture, whose constellation is 8 px (0.19 of the eye distance) off; repeated, it
+// confirmed itself and the picker chose it. A repeat now neither confirms nor breaks a run, and
+// the start stays on frame 0, whose boxes are the clean clip's.
+TEST(AutoInitPickerCap13, a_repeated_picture_does_not_confirm_itself) {
+    cv::VideoCapture cap(std::string(FAP_SHARED_DATA) + "/video/cap13_edit2.mp4");
+    std::vector<cv::Mat> bgr;
+    cv::Mat f;
+    while (cap.isOpened() && static_cast<int>(bgr.size()) < tracker::AutoInitPicker::kWindow &&
+           cap.read(f)) {
+        bgr.push_back(f.clone());
+    }
+    if (static_cast<int>(bgr.size()) < tracker::AutoInitPicker::kWindow) {
+        GTEST_SKIP() << "cap13_edit2.mp4 not found under " << FAP_SHARED_DATA;
+    }
+    cv::Mat gray0;
+    cv::cvtColor(bgr.front(), gray0, cv::COLOR_BGR2GRAY);
+    const auto clean = tracker::auto_init(gray0);
+    ASSERT_TRUE(clean.has_value());
+    const Start s = pick(tracker::test::draw_condition("h264", 7, 0), bgr);
+    ASSERT_TRUE(s.boxes.has_value());
+    const double d = cv::norm(centre(clean->left_pupil) - centre(clean->right_pupil));
+    EXPECT_LT(cv::norm(centre(s.boxes->left_pupil) - centre(clean->left_pupil)), 0.1 * d)
+            << "frame " << s.frame;
+    EXPECT_LT(cv::norm(centre(s.boxes->right_pupil) - centre(clean->right_pupil)), 0.1 * d)
+            << "frame " << s.frame;
+}
+
+}  // namespace

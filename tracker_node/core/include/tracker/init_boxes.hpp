@@ -82,16 +82,20 @@ void save_init_boxes(const std::filesystem::path& path, const InitBoxes& boxes,
 /// a step, is chosen. A smeared first frame (a constant-rate encoder starves its first I-frame,
 /// a camera still adjusting its exposure) gives a constellation beside the face (a brow or eye
 /// corner for a pupil) that the sharper frames after it do not repeat, so the tracker starts a
-/// few frames later on a frame whose eyes are its eyes. A sharp frame 0 whose face holds still
-/// is chosen after kChainSteps * 2 + 1 frames. When no run is long enough within kWindow frames
-/// (the head moving all the time), the start of the longest run is chosen (the earliest of
-/// equals); when no frame shows a face, none is.
+/// few frames later on a frame whose eyes are its eyes. A sampled frame that repeats the last
+/// sample (an encoder sending no update) is passed over: a repeated picture cannot confirm
+/// itself. A sharp frame 0 whose face holds still is chosen after kChainSteps * 2 + 1 frames. When
+/// no run is long enough within kWindow frames (the head moving all the time), the start of the
+/// longest run is chosen (the earliest of equals); when no frame shows a face, none is.
 class AutoInitPicker {
 public:
     static constexpr int kChainSteps = 4;    ///< consistent steps a chosen frame starts
     static constexpr int kSampleEvery = 2;   ///< auto_init on every second frame
     static constexpr int kWindow = 50;       ///< frames offered at most (2 s at 25 fps)
     static constexpr float kMaxStep = 0.1f;  ///< a point's largest move a step, eye distances
+    /// A sampled frame within this mean absolute difference (gray levels) of the last sample
+    /// repeats it and is passed over: it neither confirms nor breaks a run.
+    static constexpr double kSameFrame = 0.5;
 
     /// `cascade_dir` as auto_init's. Throws InputError if the cascade cannot be loaded.
     explicit AutoInitPicker(const std::filesystem::path& cascade_dir = {});

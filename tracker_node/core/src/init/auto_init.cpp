@@ -247,6 +247,7 @@ struct Constellation {
     std::optional<InitBoxes> boxes;
     cv::Point2f left, right, mouth;
     float eye_distance = 0;
+    int frame = 0;  // index of the offered frame
 };
 
 Constellation constellation_of(std::optional<InitBoxes> b) {
@@ -278,7 +279,8 @@ std::optional<InitBoxes> auto_init(const cv::Mat& gray, const std::filesystem::p
 
 struct AutoInitPicker::Impl {
     cv::CascadeClassifier cascade;
-    std::vector<Constellation> samples;  // frames 0, kSampleEvery, 2 kSampleEvery, ...
+    std::vector<Constellation> samples;  // every kSampleEvery-th frame unless it repeats
+    cv::Mat last;                        // the frame of the last sample
     int offered = 0;
     bool decided = false;
     int frame = -1;
@@ -306,7 +308,7 @@ struct AutoInitPicker::Impl {
     }
     void choose(std::size_t s) {
         decided = true;
-        frame = static_cast<int>(s) * kSampleEvery;
+        frame = samples[s].frame;
         boxes = samples[s].boxes;
     }
 };
@@ -325,8 +327,16 @@ bool AutoInitPicker::offer(const cv::Mat& gray) {
     if (m.decided) {
         return true;
     }
-    if (m.offered++ % kSampleEvery == 0) {
+    const int index = m.offered++;
+    // A frame that repeats the last sample's (an encoder that sends no update, a still
+    // picture) is no second look at the face: it neither confirms nor breaks a run.
+    const bool repeats =
+            !m.last.empty() && m.last.size() == gray.size() &&
+            cv::norm(gray, m.last, cv::NORM_L1) < kSameFrame * static_cast<double>(gray.total());
+    if (index % kSampleEvery == 0 && !repeats) {
         m.samples.push_back(constellation_of(auto_init_with(gray, m.cascade)));
+        m.samples.back().frame = index;
+        gray.copyTo(m.last);
         for (std::size_t s = 0; s < m.samples.size(); ++s) {
             if (m.run_from(s) >= kChainSteps) {
                 m.choose(s);
