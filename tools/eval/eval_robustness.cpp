@@ -685,12 +685,16 @@ int evaluate(int argc, char** argv) {
     int max_frames = 0, snap_every = 250;
     app.add_option("--data", data, "Shared data folder (video/franck.webm, talking_face_gt/)")
             ->capture_default_str();
-    app.add_option("--init", init, "Init boxes: gt (from the GT of frame 0) or auto (auto_init)")
+    app.add_option("--init", init,
+                   "Init boxes: gt (from the GT of frame 0) or auto (as tracker_node --auto-init: "
+                   "auto_init on the first frame the next frames confirm, the frames before it "
+                   "lost)")
             ->check(CLI::IsMember({"gt", "auto"}))
             ->capture_default_str();
     app.add_option("--half", half,
                    "Scored frames: tune (0-2499) or report (2500-4997, held out); tracking "
-                   "always starts at frame 0")
+                   "starts at frame 0 (--init auto: on the frame it chooses, the frames before "
+                   "it scored lost)")
             ->check(CLI::IsMember({"tune", "report"}))
             ->capture_default_str();
     app.add_option("--video", other_video,
