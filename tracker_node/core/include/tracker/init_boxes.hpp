@@ -79,7 +79,8 @@ void save_init_boxes(const std::filesystem::path& path, const InitBoxes& boxes,
 /// frame's boxes (auto_init) are trusted when the frames after it agree: auto_init on every
 /// second frame gives a constellation (both pupils and the mouth), and the first frame that
 /// starts a run of kChainSteps such steps, each point moving at most kMaxStep of the eye distance
-/// a step, is chosen. A smeared first frame (a constant-rate encoder starves its first I-frame,
+/// a step (or all three together by up to kMaxShift, each within kMaxStep of their common move),
+/// is chosen. A smeared first frame (a constant-rate encoder starves its first I-frame,
 /// a camera still adjusting its exposure) gives a constellation beside the face (a brow or eye
 /// corner for a pupil) that the sharper frames after it do not repeat, so the tracker starts a
 /// few frames later on a frame whose eyes are its eyes. A sampled frame that repeats the last
@@ -93,6 +94,9 @@ public:
     static constexpr int kSampleEvery = 2;   ///< auto_init on every second frame
     static constexpr int kWindow = 50;       ///< frames offered at most (2 s at 25 fps)
     static constexpr float kMaxStep = 0.1f;  ///< a point's largest move a step, eye distances
+    /// Or, a head moving fast: the three points' common move a step at most this, and each
+    /// point within kMaxStep of it.
+    static constexpr float kMaxShift = 0.2f;
     /// A sampled frame within this mean absolute difference (gray levels) of the last sample
     /// repeats it and is passed over: it neither confirms nor breaks a run.
     static constexpr double kSameFrame = 0.5;

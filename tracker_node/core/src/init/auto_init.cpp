@@ -290,11 +290,19 @@ struct AutoInitPicker::Impl {
         if (!a.boxes || !b.boxes) {
             return false;
         }
-        const float reach = kMaxStep * 0.5f * (a.eye_distance + b.eye_distance);
+        const float d = 0.5f * (a.eye_distance + b.eye_distance);
+        const float reach = kMaxStep * d;
         const auto near = [&](cv::Point2f p, cv::Point2f q) {
             return std::hypot(p.x - q.x, p.y - q.y) <= reach;
         };
-        return near(a.left, b.left) && near(a.right, b.right) && near(a.mouth, b.mouth);
+        if (near(a.left, b.left) && near(a.right, b.right) && near(a.mouth, b.mouth)) {
+            return true;
+        }
+        // A head moving fast keeps its constellation's shape: the three points moved together
+        // (up to kMaxShift) and each within kMaxStep of that common move.
+        const cv::Point2f shift = (b.left - a.left + b.right - a.right + b.mouth - a.mouth) / 3.0f;
+        return std::hypot(shift.x, shift.y) <= kMaxShift * d && near(a.left + shift, b.left) &&
+               near(a.right + shift, b.right) && near(a.mouth + shift, b.mouth);
     }
     // Consecutive steady steps from sample `s` (at most kChainSteps).
     [[nodiscard]] int run_from(std::size_t s) const {
