@@ -40,8 +40,8 @@ for f in files:
         print(f"| {rel} | loop failed |" + " |" * len(groups) + " |")
         missed += 1
         continue
-    faps = d.get("faps", {})  # absent when fewer than two frames pair up
-    if not faps:
+    faps = d.get("faps", {})  # absent (or all undefined) when fewer than two frames pair up
+    if not faps or d["frames_paired"] < 2:
         print(f"| {rel} | {d['frames_paired']} |" + " - |" * len(groups) + " (too short to move) |")
         short += 1
         continue
