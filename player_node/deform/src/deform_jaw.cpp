@@ -46,12 +46,9 @@ Jaw::Jaw(const NeutralFace& face) {
     const Vec3 j = joint_axis_point(face);
     axis_ = arr(j);
     const Vec3 corners = 0.5 * (face.feature_position("8.3") + face.feature_position("8.4"));
-    std::vector<Vec3> lip_corners;  // outer and, where mapped, inner
-    for (const char* id : {"8.3", "8.4", "2.4", "2.5"}) {
-        if (face.feature_vertex(id) >= 0) {
-            lip_corners.push_back(face.feature_position(id));
-        }
-    }
+    // Outer and, where mapped, inner corners.
+    const FadeNear corner_hold(face, {"8.3", "8.4", "2.4", "2.5"}, kCornerHeld * fapu.mw0,
+                               kCornerFade * fapu.mw0);
     const Vec3 mouth = 0.5 * (face.feature_position("2.2") +
                               (face.feature_vertex("2.3") >= 0 ? face.feature_position("2.3")
                                                                : face.feature_position("2.2")));
@@ -107,11 +104,7 @@ Jaw::Jaw(const NeutralFace& face) {
             }
             // The lip corners' height is their own FAPs' (12, 13, 59, 60: absolute
             // displacements, 0 when unsent): the jaw leaves them and fades in around them.
-            double to_corner = kInf;
-            for (const Vec3& c : lip_corners) {
-                to_corner = std::min(to_corner, (q - c).norm());
-            }
-            w *= smoothstep(kCornerHeld * fapu.mw0, kCornerFade * fapu.mw0, to_corner);
+            w *= corner_hold(q);
         }
         if (static_cast<int>(v) == chin_vertex_) {
             w = 1;  // the jaw FAP is defined by 2.1

@@ -92,19 +92,8 @@ TranslationRegions::TranslationRegions(const NeutralFace& face) {
                         geodesic(face.graph, face.parts, {static_cast<std::uint32_t>(v)},
                                  spec.reach, spec.parts)});
     }
-    std::vector<Vec3> canthi;
-    for (const char* id : {"3.7", "3.8", "3.11", "3.12"}) {
-        if (face.feature_vertex(id) >= 0) {
-            canthi.push_back(face.feature_position(id));
-        }
-    }
-    const auto canthus_hold = [&](std::size_t v) {
-        double d = kInf;
-        for (const Vec3& c : canthi) {
-            d = std::min(d, (face.position(v) - c).norm());
-        }
-        return smoothstep(kCanthusHeld * face.fapu.es0, kCanthusFade * face.fapu.es0, d);
-    };
+    const FadeNear canthus_hold(face, {"3.7", "3.8", "3.11", "3.12"}, kCanthusHeld * face.fapu.es0,
+                                kCanthusFade * face.fapu.es0);
     for (int axis = 0; axis < 3; ++axis) {
         for (std::size_t v = 0; v < nv; ++v) {
             double envelope = 0.0, inv_sum = 0.0;
@@ -128,7 +117,7 @@ TranslationRegions::TranslationRegions(const NeutralFace& face) {
                 const double d = r.dist[v] + 1e-6;
                 double w = envelope * (1.0 / (d * d)) / inv_sum;
                 if (moves_a_brow(r.fap)) {
-                    w *= canthus_hold(v);
+                    w *= canthus_hold(face.position(v));
                 }
                 if (w > 1e-4) {
                     regions_[static_cast<std::size_t>(r.fap)].push_back(

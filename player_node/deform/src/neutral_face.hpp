@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <numbers>
 #include <span>
@@ -97,6 +98,34 @@ struct NeutralFace {
     /// Neutral position of feature point `id`; only for a point feature_vertex() finds.
     [[nodiscard]] Vec3 feature_position(const char* id) const;
     [[nodiscard]] Vec3 position(std::size_t v) const { return vertex(positions, v); }
+};
+
+/// A weight that leaves the neighbourhood of some feature points still: 0 within `held` of the
+/// nearest of them (those the mesh maps), 1 beyond `fade`, smooth between; 1 everywhere when the
+/// mesh maps none.
+class FadeNear {
+public:
+    FadeNear(const NeutralFace& face, std::initializer_list<const char*> ids, double held,
+             double fade)
+        : held_(held), fade_(fade) {
+        for (const char* id : ids) {
+            if (face.feature_vertex(id) >= 0) {
+                points_.push_back(face.feature_position(id));
+            }
+        }
+    }
+    [[nodiscard]] double operator()(const Vec3& q) const {
+        double d = kInf;
+        for (const Vec3& c : points_) {
+            d = std::min(d, (q - c).norm());
+        }
+        return smoothstep(held_, fade_, d);
+    }
+
+private:
+    std::vector<Vec3> points_;
+    double held_;
+    double fade_;
 };
 
 /// A frame's values as the mechanisms read them: a non-finite value counts as 0, and a FAP that

@@ -339,36 +339,53 @@ TEST(FaceTracker, closed_eyes_leave_pupils_undefined) {
     EXPECT_TRUE(r2.point(P::LeftPupil));
 }
 
+// A frame of `spec` after the neutral face: how far (px, + down) the two lids `left` and `right`
+// moved against the neutral (NaN, and a failure, for a lid not found), and the frame's FAPs.
+struct LidMoves {
+    std::array<float, 2> down{};
+    fap::FapFrame faps;
+};
+LidMoves lids_on(const FaceSpec& spec, P left, P right) {
+    FaceTracker t(synthetic_boxes(), draw_face({}));
+    const TrackResult neutral = t.track(draw_face({}));
+    const TrackResult r = t.track(draw_face(spec));
+    LidMoves m;
+    for (std::size_t i = 0; i < 2; ++i) {
+        const P lid = i == 0 ? left : right;
+        if (!neutral.point(lid) || !r.point(lid)) {
+            ADD_FAILURE() << "lid " << i << " not found";
+            m.down[i] = NAN;
+            continue;
+        }
+        m.down[i] = r.point(lid)->y - neutral.point(lid)->y;
+    }
+    m.faps = to_faps(r, t.neutral_points(), t.fapu());
+    return m;
+}
+
 TEST(FaceTracker, a_crease_under_a_squinting_eye_is_not_its_lower_lid) {
     // The lower lid rose over the iris: the strongest dark-over-bright edge under the pupil is now
     // a crease below the eye. Taken for the lid, it "dropped" over an iris (the avatar's eye opened
     // in a blink); a lower lid rises, it hardly drops.
-    FaceTracker t(synthetic_boxes(), draw_face({}));
-    const TrackResult neutral = t.track(draw_face({}));
     FaceSpec squint;
     squint.squint_over_a_crease = true;
-    const TrackResult r = t.track(draw_face(squint));
-    for (const P lid : {P::LeftLowerLid, P::RightLowerLid}) {
-        ASSERT_TRUE(neutral.point(lid) && r.point(lid));
-        EXPECT_LT(r.point(lid)->y - neutral.point(lid)->y, 3.0f) << "the lid went down";
+    const LidMoves m = lids_on(squint, P::LeftLowerLid, P::RightLowerLid);
+    for (const float down : m.down) {
+        EXPECT_LT(down, 3.0f) << "the lid went down";
     }
-    const fap::FapFrame f = to_faps(r, t.neutral_points(), t.fapu());
-    ASSERT_TRUE(f.has(21) && f.has(22));
-    EXPECT_GT(f.value(21), -400);  // -521 when the crease was taken
-    EXPECT_GT(f.value(22), -400);
+    ASSERT_TRUE(m.faps.has(21) && m.faps.has(22));
+    EXPECT_GT(m.faps.value(21), -400);  // -521 when the crease was taken
+    EXPECT_GT(m.faps.value(22), -400);
 }
 
 TEST(FaceTracker, a_shadow_over_the_eye_is_not_its_upper_lid) {
     // An upper lid opens a little, not half an iris: a dark band under the brow is not the lid
     // (read as one it gave FAP 19 of -900, the avatar's eyes wide open).
-    FaceTracker t(synthetic_boxes(), draw_face({}));
-    const TrackResult neutral = t.track(draw_face({}));
     FaceSpec shadow;
     shadow.shadow_over_the_eyes = true;
-    const TrackResult r = t.track(draw_face(shadow));
-    for (const P lid : {P::LeftUpperLid, P::RightUpperLid}) {
-        ASSERT_TRUE(neutral.point(lid) && r.point(lid));
-        EXPECT_LT(neutral.point(lid)->y - r.point(lid)->y, 3.5f) << "the lid went up";
+    const LidMoves m = lids_on(shadow, P::LeftUpperLid, P::RightUpperLid);
+    for (const float down : m.down) {
+        EXPECT_LT(-down, 3.5f) << "the lid went up";
     }
 }
 

@@ -67,22 +67,6 @@ constexpr std::array<FapSource, 40> kSources = {{
         {50, P::NoseBase, {}},
 }};
 
-// The eye a brow point is measured against: 0 the subject's left, 1 the right, -1 none.
-int eye_of(P p) {
-    switch (p) {
-        case P::LeftBrowInner:
-        case P::LeftBrowMiddle:
-        case P::LeftBrowOuter:
-            return 0;
-        case P::RightBrowInner:
-        case P::RightBrowMiddle:
-        case P::RightBrowOuter:
-            return 1;
-        default:
-            return -1;
-    }
-}
-
 // Each eye's corners, image-left first: the left eye (image right) inner then outer.
 constexpr std::array<std::array<EyeCorner, 2>, 2> kEyeCornerPairs = {
         {{EyeCorner::LeftInner, EyeCorner::LeftOuter},
@@ -146,6 +130,28 @@ int side_of(P p) {
         default:
             return 0;
     }
+}
+
+bool is_brow(P p) {
+    switch (p) {
+        case P::LeftBrowInner:
+        case P::LeftBrowMiddle:
+        case P::LeftBrowOuter:
+        case P::RightBrowInner:
+        case P::RightBrowMiddle:
+        case P::RightBrowOuter:
+            return true;
+        default:
+            return false;
+    }
+}
+
+// The eye a brow point is measured against: 0 the subject's left, 1 the right, -1 none.
+int eye_of(P p) {
+    if (!is_brow(p)) {
+        return -1;
+    }
+    return side_of(p) > 0 ? 0 : 1;
 }
 
 std::int32_t clamp_value(int fap, double v) {

@@ -345,7 +345,10 @@ bool AutoInitPicker::offer(const cv::Mat& gray) {
         m.samples.push_back(constellation_of(auto_init_with(gray, m.cascade)));
         m.samples.back().frame = index;
         gray.copyTo(m.last);
-        for (std::size_t s = 0; s < m.samples.size(); ++s) {
+        // Only the run ending on the new sample can have become long enough: every earlier
+        // start was tried on all the samples its run needs.
+        if (m.samples.size() > static_cast<std::size_t>(kChainSteps)) {
+            const std::size_t s = m.samples.size() - 1 - static_cast<std::size_t>(kChainSteps);
             if (m.run_from(s) >= kChainSteps) {
                 m.choose(s);
                 return true;
@@ -366,8 +369,9 @@ void AutoInitPicker::finish() {
     m.decided = true;
     int best = -1;
     for (std::size_t s = 0; s < m.samples.size(); ++s) {
-        if (m.samples[s].boxes && m.run_from(s) > best) {
-            best = m.run_from(s);
+        const int run = m.run_from(s);
+        if (m.samples[s].boxes && run > best) {
+            best = run;
             m.choose(s);
         }
     }
