@@ -84,6 +84,10 @@ if(have_dlib)
   target_link_libraries(eval_transfer PRIVATE dlib_landmarks fap::core fap::program opencv_imgproc
                         opencv_imgcodecs opencv_videoio CLI11::CLI11 nlohmann_json::nlohmann_json
                         fap_warnings)
+  # dlib_points: dlib's 68 points on every frame, a second pose reference beside the annotation.
+  add_executable(dlib_points dlib_points.cpp)
+  target_link_libraries(dlib_points PRIVATE dlib_landmarks fap::core fap::program opencv_imgproc
+                        opencv_imgcodecs opencv_videoio CLI11::CLI11 fap_warnings)
 endif()
 
 if(NOT FAP_BUILD_TESTS)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,10 +62,20 @@ int main(int argc, char** argv) {
     std::vector<int> leave_out;
     double focal_px = 0, max_rms_px = 6.0, max_angle = 45.0, max_jitter = 0.5;
     bool check = false;
+    fap::eval::Numbering numbering = fap::eval::Numbering::fgnet;
     app.add_option("annotation", gt_path,
                    "The annotation, one line a frame: frame x0 y0 ... x67 y67 (e.g. "
-                   "talking_face_gt/franck_gt68_webm360.txt)")
+                   "talking_face_gt/franck_gt68_webm360.txt, or dlib_points' output)")
             ->required();
+    app.add_option("--numbering", numbering,
+                   "How the 68 points are numbered: fgnet (the Talking Face annotation) or ibug "
+                   "(dlib's 68-point model, as dlib_points writes them)")
+            ->transform(CLI::CheckedTransformer(
+                    std::map<std::string, fap::eval::Numbering>{
+                            {"fgnet", fap::eval::Numbering::fgnet},
+                            {"ibug", fap::eval::Numbering::ibug}},
+                    CLI::ignore_case))
+            ->default_str("fgnet");
     app.add_option("--width", width, "Width of the annotated frames, pixels (the focal length)")
             ->capture_default_str()
             ->check(CLI::Range(1, 100000));
@@ -128,6 +139,7 @@ int main(int argc, char** argv) {
             }
         }
         fap::eval::ReferenceOptions opt;
+        opt.numbering = numbering;
         opt.zero_frame = zero_frame;
         opt.max_rms_px = max_rms_px;
         opt.exclude = exclude;

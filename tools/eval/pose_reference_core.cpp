@@ -62,10 +62,11 @@ std::vector<cv::Point3d> model_points(const PointSet& set) {
     return m;
 }
 
-std::vector<cv::Point2d> image_points(const PointSet& set, const Landmarks& l) {
+std::vector<cv::Point2d> image_points(const PointSet& set, const Landmarks& l,
+                                      Numbering numbering) {
     std::vector<cv::Point2d> p;
     for (const RigidPoint& r : set) {
-        p.push_back(l[static_cast<std::size_t>(r.fgnet)]);
+        p.push_back(l[static_cast<std::size_t>(numbering == Numbering::ibug ? r.ibug : r.fgnet)]);
     }
     return p;
 }
@@ -86,10 +87,10 @@ double rms_error(const std::vector<cv::Point3d>& model, const std::vector<cv::Po
 
 // Iterative PnP (Levenberg-Marquardt) from `guess`, or from EPnP when there is none. The head
 // must lie in front of the camera.
-std::optional<Fit> fit(const PointSet& set, const Landmarks& frame, const Camera& camera,
-                       const Fit* guess) {
+std::optional<Fit> fit(const PointSet& set, const Landmarks& frame, Numbering numbering,
+                       const Camera& camera, const Fit* guess) {
     const auto model = model_points(set);
-    const auto image = image_points(set, frame);
+    const auto image = image_points(set, frame, numbering);
     for (const cv::Point2d& p : image) {
         if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
             return std::nullopt;
@@ -128,7 +129,7 @@ std::vector<Landmarks> read_fgnet_68(const std::filesystem::path& path) {
     std::ifstream in(path);
     if (!in) {
         throw InputError("cannot read the annotation '" + path.string() +
-                         "' (expected FG-NET 68-point rows: frame x0 y0 ... x67 y67)");
+                         "' (expected rows of 68 points: frame x0 y0 ... x67 y67)");
     }
     std::vector<Landmarks> frames;
     std::string line;
@@ -220,7 +221,7 @@ std::vector<ReferencePose> reference_poses(const std::vector<Landmarks>& frames,
         throw UsageError("--leave-out leaves " + std::to_string(set.size()) +
                          " rigid points, the fit needs 6");
     }
-    const std::optional<Fit> zero = fit(set, frames[z], camera, nullptr);
+    const std::optional<Fit> zero = fit(set, frames[z], options.numbering, camera, nullptr);
     if (!zero || zero->rms_px > options.max_rms_px) {
         throw InputError("the zero frame " + std::to_string(z) +
                          " does not fit the mean face (reprojection error " +
@@ -234,9 +235,9 @@ std::vector<ReferencePose> reference_poses(const std::vector<Landmarks>& frames,
         if (excluded(k)) {
             continue;
         }
-        std::optional<Fit> f = fit(set, frames[k], camera, &*zero);
+        std::optional<Fit> f = fit(set, frames[k], options.numbering, camera, &*zero);
         if (!f || f->rms_px > options.max_rms_px) {
-            std::optional<Fit> again = fit(set, frames[k], camera, nullptr);
+            std::optional<Fit> again = fit(set, frames[k], options.numbering, camera, nullptr);
             if (again && (!f || again->rms_px < f->rms_px)) {
                 f = again;
             }

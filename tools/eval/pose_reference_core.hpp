@@ -29,8 +29,8 @@ struct Angles {
 /// One annotated frame: 68 points in image pixels (pixel-index convention).
 using Landmarks = std::vector<cv::Point2d>;
 
-/// Reads franck_gt68_webm360.txt: '#' comment lines, then one line per frame,
-/// `frame x0 y0 ... x67 y67`, frames numbered 0, 1, 2, ... in order. Throws fap::InputError
+/// Reads franck_gt68_webm360.txt (or dlib_points' output): '#' comment lines, then one line per
+/// frame, `frame x0 y0 ... x67 y67`, frames numbered 0, 1, 2, ... in order. Throws fap::InputError
 /// naming the file (and line) when it cannot be read, a line is short, has a non-number or an
 /// out-of-order frame number, or there is no frame.
 [[nodiscard]] std::vector<Landmarks> read_fgnet_68(const std::filesystem::path& path);
@@ -69,7 +69,12 @@ struct ReferencePose {
     double rms_px = 0;  ///< reprojection error of the rigid points
 };
 
+/// How a frame's 68 points are numbered: FG-NET's Talking Face annotation, or iBUG-300W's (dlib's
+/// 68-point model, written by dlib_points).
+enum class Numbering { fgnet, ibug };
+
 struct ReferenceOptions {
+    Numbering numbering = Numbering::fgnet;
     std::size_t zero_frame = 0;        ///< the frame whose pose is zero
     double max_rms_px = 6.0;           ///< a fit with a larger reprojection error is not valid
     std::vector<std::size_t> exclude;  ///< frames known to be mis-annotated

@@ -7,6 +7,7 @@ add_library(tracker_core STATIC
   src/head/nose_motion.cpp
   src/head/head_pose.cpp
   src/head/eye_corners.cpp
+  src/head/neutral_patch.cpp
   src/eyes/pupil_stage.cpp
   src/eyes/lid_stage.cpp
   src/eyes/track_eyes.cpp

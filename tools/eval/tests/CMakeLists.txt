@@ -62,6 +62,23 @@ if(TARGET eval_transfer)
                    $<TARGET_FILE:eval_transfer>)
   set_tests_properties(eval_transfer.rejects_bad_input PROPERTIES LABELS integration)
 endif()
+if(TARGET dlib_points AND TARGET pose_reference)
+  # dlib's points as a second pose reference: a missing input named (exit 1, nothing written);
+  # franck's first 20 frames written as rows pose_reference reads in dlib's numbering (every
+  # frame fitted), and that do not fit read as FG-NET's. Skipped without the clip.
+  add_test(NAME dlib_points.a_second_pose_reference
+           COMMAND sh -c [[d=$(mktemp -d); trap 'rm -rf "$d"' EXIT
+                           out=$("$0" /nonexistent/v.mp4 "$d/p.txt" 2>&1); rc=$?; echo "$out"
+                           [ $rc -eq 1 ] && echo "$out" | grep -q "cannot open '/nonexistent/v.mp4'" && [ ! -e "$d/p.txt" ] || exit 1
+                           [ -f "$2" ] || exit 77
+                           "$0" "$2" "$d/p.txt" --max-frames 20 || exit 1
+                           [ "$(grep -vc '^#' "$d/p.txt")" -eq 20 ] || exit 1
+                           out=$("$1" "$d/p.txt" --numbering ibug 2>&1); rc=$?; echo "$out"
+                           [ $rc -eq 0 ] && echo "$out" | grep -q "20 frames, 20 fitted" || exit 1
+                           "$1" "$d/p.txt" && exit 1 || exit 0]]
+                   $<TARGET_FILE:dlib_points> $<TARGET_FILE:pose_reference> ${FAP_SHARED_DATA}/video/franck.webm)
+  set_tests_properties(dlib_points.a_second_pose_reference PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
 
 if(TARGET pose_reference)
   # The head-pose reference on synthetic views of its mean face: known angles, the FAPs' signs,

@@ -36,6 +36,15 @@ Landmarks view(const Angles& pose, const cv::Matx33d& base, cv::Point3d shift = 
     return l;
 }
 
+// The same view with its points in iBUG-300W's slots (dlib's numbering), the others left at 0.
+Landmarks as_ibug(const Landmarks& fgnet) {
+    Landmarks l(68, cv::Point2d(0, 0));
+    for (const auto& p : fap::eval::rigid_points()) {
+        l[static_cast<std::size_t>(p.ibug)] = fgnet[static_cast<std::size_t>(p.fgnet)];
+    }
+    return l;
+}
+
 // franck's frame 0 is rolled about 9 degrees and turned a little: a base that is not identity.
 cv::Matx33d base_rotation() {
     const cv::Matx33d s(1, 0, 0, 0, -1, 0, 0, 0, -1);
@@ -68,6 +77,26 @@ TEST(PoseReference, recovers_known_angles_relative_to_frame_0) {
         EXPECT_NEAR(poses[k].angles.pitch, truth[k].pitch, 1e-3) << k;
         EXPECT_NEAR(poses[k].angles.roll, truth[k].roll, 1e-3) << k;
     }
+}
+
+TEST(PoseReference, reads_the_rigid_points_in_dlibs_numbering_too) {
+    const cv::Matx33d base = base_rotation();
+    const std::vector<Angles> truth = {{0, 0, 0}, {12, -7, 5}, {-20, 10, -3}};
+    std::vector<Landmarks> frames;
+    for (const Angles& a : truth) {
+        frames.push_back(as_ibug(view(a, base)));
+    }
+    fap::eval::ReferenceOptions ibug;
+    ibug.numbering = fap::eval::Numbering::ibug;
+    const auto poses = fap::eval::reference_poses(frames, kCamera, ibug);
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+        ASSERT_TRUE(poses[k].valid) << k;
+        EXPECT_NEAR(poses[k].angles.yaw, truth[k].yaw, 1e-3) << k;
+        EXPECT_NEAR(poses[k].angles.pitch, truth[k].pitch, 1e-3) << k;
+        EXPECT_NEAR(poses[k].angles.roll, truth[k].roll, 1e-3) << k;
+    }
+    // Read as FG-NET, the same rows put the nose and the eye corners elsewhere: no pose.
+    EXPECT_THROW((void)fap::eval::reference_poses(frames, kCamera), fap::InputError);
 }
 
 // The signs as the picture shows them (FAP 49 + the nose to image right, FAP 48 + the head

@@ -472,7 +472,7 @@ TrackResult FaceTracker::Impl::step(const cv::Mat& gray) {
     }
     const int corner_radius = std::max(3, static_cast<int>(std::lround(0.15f * iod0)));
     const detail::RigidPoints rigid_now =
-            rigid.track(g, nose_shift, nose_tl - nose_tl0, corner_radius, scale);
+            rigid.track(g, nose_shift, nose_tl - nose_tl0, corner_radius, scale, theta);
     // The nose alone is a small patch that also matches a cheek or a hand; the whole face
     // region must still look like the person's face.
     const bool face_there = signature.similarity(g, face_placement()) >= kPresentSimilarity;

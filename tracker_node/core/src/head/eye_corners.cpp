@@ -28,8 +28,6 @@ constexpr float kTipHalfWidth = 0.14f;
 constexpr float kTipHalfHeight = 0.1f;
 // Normalised correlation below which a match is not the point.
 constexpr float kMinScore = 0.5f;
-// The patches are matched resized to the face's scale once it moved by over this share.
-constexpr float kRescale = 0.03f;
 // Share of the prediction taken from the last frame's place (the rest from the neutral place
 // moved with the nose): follows the head's turn, and cannot drift away for good.
 constexpr float kFollowLast = 0.9f;
@@ -54,6 +52,7 @@ RigidPatches::RigidPatches(const cv::Mat& work, cv::Point2f left_pupil, cv::Poin
             left_pupil + kCornerFromPupil * es * u, left_pupil - kCornerFromPupil * es * u,
             right_pupil + kCornerFromPupil * es * u, right_pupil - kCornerFromPupil * es * u};
     const cv::Rect frame(0, 0, work.cols, work.rows);
+    const cv::Mat neutral = work.clone();  // the patches resample it as the face turns
     cv::Mat eig;
     for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
         const cv::Point g(static_cast<int>(std::lround(guess[i].x)),
@@ -78,9 +77,8 @@ RigidPatches::RigidPatches(const cv::Mat& work, cv::Point2f left_pupil, cv::Poin
         if ((patch & frame) != patch) {
             return;
         }
-        templ_[i] = work(patch).clone();
         neutral_[i] = cv::Point2f(static_cast<float>(c.x), static_cast<float>(c.y));
-        off_[i] = cv::Point2f(static_cast<float>(left), static_cast<float>(half_h));
+        patch_[i] = NeutralPatch(neutral, patch, neutral_[i]);
     }
     const int hw = std::max(3, static_cast<int>(std::lround(kTipHalfWidth * es)));
     const int hh = std::max(3, static_cast<int>(std::lround(kTipHalfHeight * es)));
@@ -90,52 +88,27 @@ RigidPatches::RigidPatches(const cv::Mat& work, cv::Point2f left_pupil, cv::Poin
     if ((tip & frame) != tip) {
         return;
     }
-    templ_[kTip] = work(tip).clone();
     neutral_[kTip] = cv::Point2f(static_cast<float>(t.x), static_cast<float>(t.y));
-    off_[kTip] = cv::Point2f(static_cast<float>(hw), static_cast<float>(hh));
+    patch_[kTip] = NeutralPatch(neutral, tip, neutral_[kTip]);
     last_ = neutral_;
-    scaled_ = templ_;
-    scaled_off_ = off_;
     valid_ = true;
 }
 
 RigidPoints RigidPatches::track(const cv::Mat& work, cv::Point2f shift, cv::Point2f from_neutral,
-                                int radius, float scale) {
+                                int radius, float scale, float roll) {
     RigidPoints out;
     if (!valid_) {
         return out;
     }
-    if (std::abs(scale - scaled_at_) > kRescale * scaled_at_ && scale > 0.3f && scale < 3.0f) {
-        // A face that came nearer or went further: the neutral patches at its size now (a
-        // template match is not scale-invariant; 20 % smaller and the corners slid onto the lids).
-        const bool neutral_size = std::abs(scale - 1.0f) <= kRescale;
-        for (std::size_t i = 0; i < kCount; ++i) {
-            if (neutral_size) {
-                scaled_[i] = templ_[i];
-                scaled_off_[i] = off_[i];
-                continue;
-            }
-            const cv::Size size(std::max(3, static_cast<int>(std::lround(
-                                                    static_cast<float>(templ_[i].cols) * scale))),
-                                std::max(3, static_cast<int>(std::lround(
-                                                    static_cast<float>(templ_[i].rows) * scale))));
-            cv::resize(templ_[i], scaled_[i], size, 0, 0,
-                       scale < 1.0f ? cv::INTER_AREA : cv::INTER_LINEAR);
-            scaled_off_[i] = cv::Point2f(
-                    off_[i].x * static_cast<float>(size.width) / static_cast<float>(templ_[i].cols),
-                    off_[i].y * static_cast<float>(size.height) /
-                            static_cast<float>(templ_[i].rows));
-        }
-        scaled_at_ = neutral_size ? 1.0f : scale;
-    }
     for (std::size_t i = 0; i < kCount; ++i) {
         const cv::Point2f predicted =
                 kFollowLast * (last_[i] + shift) + (1 - kFollowLast) * (neutral_[i] + from_neutral);
-        const TemplateMatch m =
-                match_template_near(work, scaled_[i], predicted - scaled_off_[i], radius, score_);
+        const cv::Mat& templ = patch_[i].at(scale, roll);
+        const cv::Point2f off = patch_[i].offset();
+        const TemplateMatch m = match_template_near(work, templ, predicted - off, radius, score_);
         std::optional<cv::Point2f> found;
         if (m.score >= kMinScore) {
-            found = m.top_left + scaled_off_[i];
+            found = m.top_left + off;
         }
         last_[i] = found.value_or(predicted);
         if (i == kTip) {

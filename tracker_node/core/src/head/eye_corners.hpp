@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 
+#include "head/neutral_patch.hpp"
 #include "tracker/face_tracker.hpp"
 
 namespace tracker::detail {
@@ -32,10 +33,11 @@ public:
     /// Matches each patch within `radius` of where it is predicted: its last place moved by
     /// `shift` (the nose's motion since the last frame), pulled towards its neutral place moved
     /// by `from_neutral` (the nose's motion since the neutral frame); a weak match is undefined.
-    /// `scale` is the face's size against the neutral (a person leaning back): the patches are
-    /// matched at that size.
+    /// `scale` is the face's size against the neutral (a person leaning back) and `roll` its
+    /// image rotation (radians, clockwise on screen positive): the patches are matched at that
+    /// size and angle.
     RigidPoints track(const cv::Mat& work, cv::Point2f shift, cv::Point2f from_neutral, int radius,
-                      float scale = 1.0f);
+                      float scale = 1.0f, float roll = 0.0f);
     /// Where the head's pose puts each point this frame (work pixels; nullopt: no say): the next
     /// frame's search starts there, so a patch that slid off its corner cannot wander on.
     void follow(const std::array<std::optional<cv::Point2f>, kNumEyeCorners + 1>& posed);
@@ -46,14 +48,9 @@ private:
     static constexpr std::size_t kTip = kNumEyeCorners;  // the nose tip's index
     static constexpr std::size_t kCount = kNumEyeCorners + 1;
     bool valid_ = false;
-    std::array<cv::Mat, kCount> templ_;
+    std::array<NeutralPatch, kCount> patch_;
     std::array<cv::Point2f, kCount> neutral_{};  // the points, work px
     std::array<cv::Point2f, kCount> last_{};
-    std::array<cv::Point2f, kCount> off_{};  // a point relative to its patch's top-left
-    // The patches at the scale last asked for (resized only when it moved by over 3 %).
-    float scaled_at_ = 1.0f;
-    std::array<cv::Mat, kCount> scaled_;
-    std::array<cv::Point2f, kCount> scaled_off_{};
     cv::Mat score_;
 };
 
