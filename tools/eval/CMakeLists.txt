@@ -23,8 +23,8 @@ if(TARGET opencv_calib3d)
   target_link_libraries(pose_reference_core PUBLIC fap::core opencv_core opencv_calib3d
                         PRIVATE fap_warnings fap_sanitize)
   add_executable(pose_reference pose_reference.cpp)
-  target_link_libraries(pose_reference PRIVATE pose_reference_core fap::core CLI11::CLI11
-                        fap_warnings fap_sanitize)
+  target_link_libraries(pose_reference PRIVATE pose_reference_core fap::core fap::program
+                        CLI11::CLI11 fap_warnings fap_sanitize)
 else()
   message(STATUS "OpenCV calib3d not found: pose_reference is not built")
 endif()

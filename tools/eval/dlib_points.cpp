@@ -26,7 +26,7 @@ int dlib_points(int argc, char** argv) {
     app.add_option("input", input, "A video or a folder of images")->required();
     app.add_option("out", out_path, "The points file to write")->required();
     app.add_option("--max-frames", max_frames, "Stop after this many frames (0: all)")
-            ->check(CLI::NonNegativeNumber)
+            ->check(CLI::Range(0LL, 100000000LL))
             ->capture_default_str();
     fap::program::parse_command_line(app, argc, argv);
     fap::eval::FrameSource source(input);

@@ -8,14 +8,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "fap/atomic_output.hpp"
 #include "fap/error.hpp"
 #include "fap/fap_file.hpp"
+#include "fap/program/run_main.hpp"
 #include "pose_reference_core.hpp"
 
 namespace {
@@ -48,9 +47,7 @@ std::string csv_of(const std::vector<fap::eval::ReferencePose>& poses) {
     return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int reference(int argc, char** argv) {
     CLI::App app{
             "pose_reference: a head-pose reference from the FG-NET 68-point annotation (PnP of "
             "the rigid points against a mean 3-D face), and a tracker's FAPs 48-50 against it"};
@@ -62,20 +59,16 @@ int main(int argc, char** argv) {
     std::vector<int> leave_out;
     double focal_px = 0, max_rms_px = 6.0, max_angle = 45.0, max_jitter = 0.5;
     bool check = false;
-    fap::eval::Numbering numbering = fap::eval::Numbering::fgnet;
+    std::string numbering_name = "fgnet";
     app.add_option("annotation", gt_path,
                    "The annotation, one line a frame: frame x0 y0 ... x67 y67 (e.g. "
                    "talking_face_gt/franck_gt68_webm360.txt, or dlib_points' output)")
             ->required();
-    app.add_option("--numbering", numbering,
+    app.add_option("--numbering", numbering_name,
                    "How the 68 points are numbered: fgnet (the Talking Face annotation) or ibug "
                    "(dlib's 68-point model, as dlib_points writes them)")
-            ->transform(CLI::CheckedTransformer(
-                    std::map<std::string, fap::eval::Numbering>{
-                            {"fgnet", fap::eval::Numbering::fgnet},
-                            {"ibug", fap::eval::Numbering::ibug}},
-                    CLI::ignore_case))
-            ->default_str("fgnet");
+            ->check(CLI::IsMember({"fgnet", "ibug"}))
+            ->capture_default_str();
     app.add_option("--width", width, "Width of the annotated frames, pixels (the focal length)")
             ->capture_default_str()
             ->check(CLI::Range(1, 100000));
@@ -110,21 +103,12 @@ int main(int argc, char** argv) {
     app.add_option("--max-jitter", max_jitter, "--check: largest frame noise per axis, degrees")
             ->capture_default_str()
             ->check(CLI::PositiveNumber);
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e);
-    }
+    fap::program::parse_command_line(app, argc, argv);
     std::vector<FrameRange> ranges;
-    try {
-        for (const std::string& s : range_specs) {
-            ranges.push_back(fap::eval::parse_frame_range(s));
-        }
-    } catch (const fap::UsageError& e) {
-        std::cerr << "pose_reference: usage error: " << e.what() << '\n';
-        return 2;
+    for (const std::string& s : range_specs) {
+        ranges.push_back(fap::eval::parse_frame_range(s));
     }
-    try {
+    {
         const auto frames = fap::eval::read_fgnet_68(gt_path);
         const std::size_t n = frames.size();
         if (ranges.empty()) {
@@ -139,7 +123,8 @@ int main(int argc, char** argv) {
             }
         }
         fap::eval::ReferenceOptions opt;
-        opt.numbering = numbering;
+        opt.numbering =
+                numbering_name == "ibug" ? fap::eval::Numbering::ibug : fap::eval::Numbering::fgnet;
         opt.zero_frame = zero_frame;
         opt.max_rms_px = max_rms_px;
         opt.exclude = exclude;
@@ -245,11 +230,11 @@ int main(int argc, char** argv) {
             }
         }
         return missed > 0 ? 3 : 0;
-    } catch (const fap::UsageError& e) {
-        std::cerr << "pose_reference: usage error: " << e.what() << '\n';
-        return 2;
-    } catch (const std::exception& e) {
-        std::cerr << "pose_reference: error: " << e.what() << '\n';
-        return 1;
     }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return fap::program::run_main("pose_reference", argc, argv, reference);
 }
