@@ -90,7 +90,9 @@ if(TARGET pose_reference)
            COMMAND sh -c [[out=$("$0" /nonexistent/gt.txt 2>&1); rc=$?; echo "$out"
                            [ $rc -eq 1 ] && echo "$out" | grep -q "cannot read the annotation '/nonexistent/gt.txt'" || exit 1
                            out=$("$0" /nonexistent/gt.txt --frames 10-5 2>&1); rc=$?; echo "$out"
-                           [ $rc -eq 2 ] && echo "$out" | grep -q "frames '10-5': expected FIRST-LAST"]]
+                           [ $rc -eq 2 ] && echo "$out" | grep -q "frames '10-5': expected FIRST-LAST" || exit 1
+                           out=$("$0" /nonexistent/gt.txt --numbering foo 2>&1); rc=$?; echo "$out"
+                           [ $rc -eq 2 ] && echo "$out" | grep -q "numbering: foo not in {fgnet,ibug}"]]
                    $<TARGET_FILE:pose_reference>)
   set_tests_properties(pose_reference.rejects_bad_input PROPERTIES LABELS integration)
   # On franck: the reference's own checks, and the tracker's FAPs 48-50 against it, printed
