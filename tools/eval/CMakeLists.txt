@@ -25,6 +25,10 @@ if(TARGET opencv_calib3d)
   add_executable(pose_reference pose_reference.cpp)
   target_link_libraries(pose_reference PRIVATE pose_reference_core fap::core fap::program
                         CLI11::CLI11 fap_warnings fap_sanitize)
+  # compare_dlib: a tracker's points against dlib_points' per frame (clips without ground truth).
+  add_executable(compare_dlib compare_dlib.cpp)
+  target_link_libraries(compare_dlib PRIVATE pose_reference_core fap::core fap::program
+                        CLI11::CLI11 nlohmann_json::nlohmann_json fap_warnings fap_sanitize)
 else()
   message(STATUS "OpenCV calib3d not found: pose_reference is not built")
 endif()

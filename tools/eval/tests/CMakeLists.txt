@@ -95,6 +95,25 @@ if(TARGET pose_reference)
                            [ $rc -eq 2 ] && echo "$out" | grep -q "numbering: foo not in {fgnet,ibug}"]]
                    $<TARGET_FILE:pose_reference>)
   set_tests_properties(pose_reference.rejects_bad_input PROPERTIES LABELS integration)
+  # compare_dlib on a made-up frame: dlib's eyes 20 px apart, both tracked pupils 1 px off
+  # (0.050 IOD), the lip corners on dlib's, the inner lips 5 px apart against 4 (0.050); a missing
+  # CSV named, exit 1.
+  add_test(NAME compare_dlib.figures_and_bad_input
+           COMMAND sh -c [[d=$(mktemp -d); trap 'rm -rf "$d"' EXIT
+                           row="0"; i=0
+                           while [ $i -lt 68 ]; do
+                             case $i in 36|37|38|39|40|41) p="10 10";; 42|43|44|45|46|47) p="30 10";;
+                               48) p="12 30";; 54) p="28 30";; 62) p="20 28";; 66) p="20 32";; *) p="0 0";; esac
+                             row="$row $p"; i=$((i + 1)); done
+                           echo "$row" > "$d/dlib.txt"
+                           printf 'frame,state,fp3_5_x,fp3_5_y,fp3_6_x,fp3_6_y,fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y\n0,tracking,31,10,9,10,28,30,12,30,20,27,20,32\n' > "$d/t.csv"
+                           out=$("$0" "$d/t.csv" "$d/dlib.txt" 2>&1); echo "$out"
+                           echo "$out" | grep -q "pupils defined 100.0 %" && echo "$out" | grep -q "| pupils | 0.050 | 0.050 |" &&
+                             echo "$out" | grep -q "| lip corners | 0.000 | 0.000 |" && echo "$out" | grep -q "| inner-lip gap | 0.050 | 0.050 |" || exit 1
+                           out=$("$0" "$d/none.csv" "$d/dlib.txt" 2>&1); rc=$?; echo "$out"
+                           [ $rc -eq 1 ] && echo "$out" | grep -q "cannot read the track CSV '$d/none.csv'"]]
+                   $<TARGET_FILE:compare_dlib>)
+  set_tests_properties(compare_dlib.figures_and_bad_input PROPERTIES LABELS integration)
   # On franck: the reference's own checks, and the tracker's FAPs 48-50 against it, printed
   # (about 10 s; skipped without the shared data).
   add_test(NAME pose_reference.franck
