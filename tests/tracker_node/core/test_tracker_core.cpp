@@ -209,6 +209,28 @@ TEST(Stages, lip_corner_is_the_end_of_the_dark_line) {
     EXPECT_FALSE(h.valid && h.line_depth > 15);
 }
 
+// A defocused lens (a 2.5 px disc) spreads the lip line's end (x = 110) into a ramp that runs on
+// into the fainter crease beyond the corner (to x = 118), and the prior points into the crease, as
+// auto_init's proportional corner box does: the corner stays within 3 px (the allowance past the
+// line's half-depth crossing) of the line's end instead of the crease's (118.5 before).
+TEST(Stages, blurred_lip_corner_does_not_run_into_the_crease) {
+    cv::Mat sharp = noisy_canvas({160, 80}, 160, 2, 11);
+    const auto pt = px16;
+    cv::line(sharp, pt(40, 40), pt(110, 40), cv::Scalar(70), 2, cv::LINE_AA, 4);
+    cv::line(sharp, pt(110, 40), pt(118, 40), cv::Scalar(130), 3, cv::LINE_AA, 4);  // crease
+    cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5});
+    disc.convertTo(disc, CV_32F, 1.0 / cv::sum(disc)[0]);
+    cv::Mat img;
+    cv::filter2D(sharp, img, -1, disc, {-1, -1}, 0, cv::BORDER_REPLICATE);
+    // The line's depth learned from the path, as init does.
+    const LipCornerFit f = find_lip_corner(img, {70, 40}, +1, 75, 0, 116, 8, -1);
+    ASSERT_TRUE(f.valid);
+    EXPECT_GT(f.corner.x, 109.0f);
+    EXPECT_LT(f.corner.x, 114.5f);
+    EXPECT_NEAR(f.corner.y, 40, 1.0);
+    EXPECT_GT(f.line_depth, 30);  // the line's, not the crease's (18)
+}
+
 // A brow that hooks down at its outer end: the traced ridge follows the hook to its end, and the
 // inner end is where the band fades, even with a faint fold running on towards the nose.
 TEST(Stages, brow_ends_follow_the_ridge) {

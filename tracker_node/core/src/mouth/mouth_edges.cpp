@@ -97,6 +97,72 @@ float best_offset(const float* scores, int n, int& best) {
     return detail::parabola_peak(scores[best - 1], scores[best], scores[best + 1]);
 }
 
+// The lip line's end at a scale blur cannot erase: where the deep line's depth falls to
+// kCornerHalfDepth of its deepest (3-column mean) within the 2 windows inside the end found. A
+// symmetric blur spreads the end into a ramp but keeps that crossing in place, while the sharpest
+// drop, its inside capped at the line's mean depth, moved out along the ramp into the crease
+// beyond the corner (a 2.5 px defocus: 6-9 px out, and the corner's learned line depth was then
+// the crease's).
+constexpr float kCornerHalfDepth = 0.5f;
+// An end whose inside window is shallower than that level lies in the crease: it is moved back to
+// this many columns (px of the work image, IOD about 55) past the crossing, as a sharp line thins
+// out past it before it ends (tuned on franck 0-599, seeds 3 and 11: 0 put the compressed clip's
+// gap from 0.016 to 0.027 IOD, 2-2.5 the GT-boxes corners of the clean clip out by 0.006, 3.5
+// let defocus run on again).
+constexpr float kCornerPastHalf = 3.0f;
+
+// The end `e` moved back to kCornerPastHalf columns past the half-depth crossing when its inside
+// is shallower than the crossing's level and it lies further out; the row and the inside depth
+// are then the crossing's.
+struct HalfDepthEnd {
+    float k = 0;
+    int last = 0;
+    float in_depth = 0;
+};
+
+HalfDepthEnd half_depth_end(const detail::DarkPath& p, const detail::LineEnd& e, int window) {
+    HalfDepthEnd h{e.k, e.last, e.in_depth};
+    const auto d3 = [&](int k) {
+        const auto at_k = [&](int j) {
+            return p.depth[static_cast<std::size_t>(std::clamp(j, 0, p.cols - 1))];
+        };
+        return (at_k(k - 1) + at_k(k) + at_k(k + 1)) / 3.0f;
+    };
+    int kd = e.last;
+    float deepest = d3(kd);
+    for (int k = std::max(1, e.last - 2 * window); k < e.last; ++k) {
+        if (d3(k) > deepest) {
+            deepest = d3(k);
+            kd = k;
+        }
+    }
+    const float level = kCornerHalfDepth * deepest;
+    // An end whose inside still holds half the line's depth is on the line (a sharp line that
+    // thins out): kept.
+    if (deepest <= 0 || e.in_depth >= level) {
+        return h;
+    }
+    for (int k = kd; k < e.last; ++k) {
+        const float a = d3(k);
+        const float b = d3(k + 1);
+        if (b < level) {
+            const float t = a > b ? (a - level) / (a - b) : 0.5f;
+            h.k = static_cast<float>(k) + std::clamp(t, 0.0f, 1.0f) + kCornerPastHalf;
+            if (h.k >= e.k) {
+                return HalfDepthEnd{e.k, e.last, e.in_depth};
+            }
+            h.last = k;
+            float in = 0;
+            for (int j = 0; j < window; ++j) {
+                in += p.depth[static_cast<std::size_t>(std::max(0, k - j))];
+            }
+            h.in_depth = in / static_cast<float>(window);
+            return h;
+        }
+    }
+    return h;
+}
+
 }  // namespace
 
 std::string_view to_string(MouthShape s) {
@@ -454,9 +520,13 @@ LipCornerFit find_lip_corner(const cv::Mat& gray, cv::Point2f start, int dir, in
     if (e.step == 0 && !e.valid) {
         return fit;
     }
-    fit.corner = {start.x + static_cast<float>(dir) * e.k,
-                  path.y[static_cast<std::size_t>(e.last)]};
-    fit.line_depth = e.in_depth;
+    // Only where the line's depth is learned (init): tracking's reference is then the line's own
+    // depth, not the crease's, and pulling back there too cost the clean clip's GT-boxes corners.
+    const HalfDepthEnd h =
+            ref_depth > 0 ? HalfDepthEnd{e.k, e.last, e.in_depth} : half_depth_end(path, e, window);
+    fit.corner = {start.x + static_cast<float>(dir) * h.k,
+                  path.y[static_cast<std::size_t>(h.last)]};
+    fit.line_depth = h.in_depth;
     fit.step = e.step;
     fit.valid = e.valid;
     return fit;
