@@ -166,6 +166,17 @@ std::vector<float> mouth_profile(float open, float offset) {
     return p;
 }
 
+// The init's lip-line hint comes from a 2-D trace; on a smeared first frame (VP8 at 109 kbit/s) it
+// fell on a row of the profile with no valley (the upper lip's top edge), the model learned its
+// line there and every frame's inner lips then read open by 0.14 IOD. A hint without a valley
+// gives way to the search over the range; a hint on the line is kept.
+TEST(Stages, learn_mouth_refuses_a_hint_without_a_valley) {
+    const std::vector<float> closed = mouth_profile(0, 0);
+    EXPECT_NEAR(learn_mouth(closed, 3, 30, 11, 10.0f).lip_line, 15, 0.5);
+    EXPECT_NEAR(learn_mouth(closed, 3, 30, 11, 15.4f).lip_line, 15, 0.5);
+    EXPECT_NEAR(learn_mouth(closed, 3, 30, 11).lip_line, 15, 0.5);
+}
+
 TEST(Stages, lip_profiles_measure_the_opening) {
     const std::vector<float> closed = mouth_profile(0, 0);
     const LipProfiles m = learn_lip_profiles(closed, 15, 9, 14);

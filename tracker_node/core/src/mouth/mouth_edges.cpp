@@ -215,6 +215,8 @@ void extract_edges(const std::vector<float>& p, float min_strength, std::vector<
 MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, int max_lip,
                        float line_hint) {
     MouthModel m;
+    const int range_min = line_min;
+    const int range_max = line_max;
     if (line_hint >= 0) {
         // The hint replaces the range (it may come from a wider search than the range allows).
         const int n = static_cast<int>(p.size());
@@ -230,6 +232,18 @@ MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, 
         if (v > best) {
             best = v;
             bi = i;
+        }
+    }
+    // No valley at the hint (a smeared first frame whose long dark row is not the lip line's row
+    // on this profile): the line is searched over the range instead.
+    if (line_hint >= 0 && best <= 0) {
+        best = -1e9f;
+        for (int i = range_min; i <= range_max; ++i) {
+            const float v = valley(p, i);
+            if (v > best) {
+                best = v;
+                bi = i;
+            }
         }
     }
     m.lip_line = static_cast<float>(bi) +
