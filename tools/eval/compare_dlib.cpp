@@ -7,15 +7,11 @@
 // without ground truth (another person, another room), comparison only.
 // Usage: compare_dlib TRACK.csv DLIB_POINTS.txt [--frames A-B] [--json OUT.json]
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,67 +19,13 @@
 #include "fap/error.hpp"
 #include "fap/program/run_main.hpp"
 #include "pose_reference_core.hpp"
+#include "track_csv.hpp"
 
 namespace {
 
-using Row = std::map<std::string, std::string>;
+using fap::tools::quantile;
 
-// tracker_node's CSV: a header, then a row a frame; every column by name.
-std::map<long long, Row> read_track_csv(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) {
-        throw fap::InputError("cannot read the track CSV '" + path + "'");
-    }
-    std::string line;
-    if (!std::getline(in, line) || line.rfind("frame,", 0) != 0) {
-        throw fap::InputError("'" + path +
-                              "' is not a tracker_node --track-out CSV (no 'frame,...' header)");
-    }
-    std::vector<std::string> names;
-    for (std::stringstream ss(line); std::getline(ss, line, ',');) {
-        names.push_back(line);
-    }
-    std::map<long long, Row> rows;
-    std::string text;
-    while (std::getline(in, text)) {
-        Row r;
-        std::size_t i = 0;
-        for (std::stringstream ss(text); std::getline(ss, line, ',') && i < names.size(); ++i) {
-            r[names[i]] = line;
-        }
-        try {
-            rows[std::stoll(r["frame"])] = std::move(r);
-        } catch (const std::exception&) {
-            throw fap::InputError("'" + path +
-                                  "': a row without a frame number: " + text.substr(0, 40));
-        }
-    }
-    return rows;
-}
-
-std::optional<cv::Point2d> point_of(const Row& r, const std::string& fp) {
-    const auto x = r.find(fp + "_x");
-    const auto y = r.find(fp + "_y");
-    if (x == r.end() || y == r.end() || x->second.empty() || y->second.empty()) {
-        return std::nullopt;
-    }
-    try {
-        const cv::Point2d p(std::stod(x->second), std::stod(y->second));
-        if (std::isfinite(p.x) && std::isfinite(p.y)) {
-            return p;
-        }
-    } catch (const std::exception&) {
-    }
-    return std::nullopt;
-}
-
-double quantile(std::vector<double> v, double q) {
-    if (v.empty()) {
-        return NAN;
-    }
-    std::sort(v.begin(), v.end());
-    return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
-}
+cv::Point2d as_point(const fap::tools::Pt& p) { return {p.x, p.y}; }
 
 int compare(int argc, char** argv) {
     CLI::App app{
@@ -99,7 +41,7 @@ int compare(int argc, char** argv) {
     if (!range_text.empty()) {
         range = fap::eval::parse_frame_range(range_text);
     }
-    const auto track = read_track_csv(track_path);
+    const auto track = fap::tools::read_track(track_path);
     const auto dlib = fap::eval::read_fgnet_68(dlib_path);  // the same row format
     std::vector<double> pupils, corners, gap;
     std::size_t frames = 0, defined = 0;
@@ -114,7 +56,7 @@ int compare(int argc, char** argv) {
         if (range && (k < range->first || k > range->last)) {
             continue;
         }
-        const auto it = track.find(static_cast<long long>(k));
+        const auto it = track.find(static_cast<int>(k));
         if (it == track.end()) {
             continue;
         }
@@ -125,19 +67,23 @@ int compare(int argc, char** argv) {
             continue;
         }
         ++frames;
-        const Row& r = it->second;
-        const auto lp = point_of(r, "fp3_5"), rp = point_of(r, "fp3_6");
+        const fap::tools::TrackedPoints& r = it->second.pts;
+        const auto point = [&](const char* fp) -> std::optional<cv::Point2d> {
+            const auto p = r.find(fp);
+            return p != r.end() && p->second ? std::optional(as_point(*p->second)) : std::nullopt;
+        };
+        const auto lp = point("3.5"), rp = point("3.6");
         if (lp && rp) {
             ++defined;
             pupils.push_back(cv::norm(*lp - left_eye) / iod);
             pupils.push_back(cv::norm(*rp - right_eye) / iod);
         }
-        const auto lc = point_of(r, "fp8_3"), rc = point_of(r, "fp8_4");
+        const auto lc = point("8.3"), rc = point("8.4");
         if (lc && rc) {
             corners.push_back(cv::norm(*lc - d[54]) / iod);
             corners.push_back(cv::norm(*rc - d[48]) / iod);
         }
-        const auto up = point_of(r, "fp2_2"), lo = point_of(r, "fp2_3");
+        const auto up = point("2.2"), lo = point("2.3");
         if (up && lo) {
             gap.push_back(std::abs(cv::norm(*lo - *up) - cv::norm(d[66] - d[62])) / iod);
         }

@@ -19,6 +19,7 @@
 
 #include "fap/program/run_main.hpp"
 #include "tool_json.hpp"
+#include "track_csv.hpp"
 #include "tracking_score.hpp"
 
 namespace {
@@ -59,80 +60,6 @@ std::map<int, GtFrame> read_gt(const std::string& path) {
     return gt;
 }
 
-struct Row {
-    std::string state;
-    TrackedPoints pts;
-};
-
-std::vector<std::string> split_csv(const std::string& line) {
-    std::vector<std::string> out;
-    std::string cell;
-    std::istringstream is(line);
-    while (std::getline(is, cell, ',')) {
-        out.push_back(cell);
-    }
-    if (!line.empty() && line.back() == ',') {
-        out.emplace_back();
-    }
-    return out;
-}
-
-std::map<int, Row> read_track(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) {
-        fail("cannot read track '" + path + "'");
-    }
-    std::string line;
-    if (!std::getline(in, line)) {
-        fail("track '" + path + "' is empty, expected a header row");
-    }
-    const std::vector<std::string> header = split_csv(line);
-    std::map<std::string, std::size_t> col;
-    for (std::size_t i = 0; i < header.size(); ++i) {
-        col[header[i]] = i;
-    }
-    for (const char* need : {"frame", "state"}) {
-        if (!col.count(need)) {
-            fail("track '" + path + "': header has no '" + need + "' column");
-        }
-    }
-    auto column = [&](const std::string& fp, char axis) {
-        std::string name = "fp" + fp + "_" + axis;
-        std::replace(name.begin(), name.end(), '.', '_');
-        const auto it = col.find(name);
-        if (it == col.end()) {
-            fail("track '" + path + "': header has no '" + name + "' column");
-        }
-        return it->second;
-    };
-    std::map<int, Row> rows;
-    int line_no = 1;
-    while (std::getline(in, line)) {
-        ++line_no;
-        if (line.empty()) {
-            continue;
-        }
-        const std::vector<std::string> cells = split_csv(line);
-        if (cells.size() != header.size()) {
-            fail(path + ":" + std::to_string(line_no) + ": expected " +
-                 std::to_string(header.size()) + " cells, found " + std::to_string(cells.size()));
-        }
-        Row r;
-        r.state = cells[col["state"]];
-        for (const ScoredFeature& f : fap::tools::scored_features()) {
-            const std::string& xs = cells[column(f.fp, 'x')];
-            const std::string& ys = cells[column(f.fp, 'y')];
-            if (xs.empty() || ys.empty()) {
-                r.pts[f.fp] = std::nullopt;
-            } else {
-                r.pts[f.fp] = Pt{std::stod(xs), std::stod(ys)};
-            }
-        }
-        rows[std::stoi(cells[col["frame"]])] = r;
-    }
-    return rows;
-}
-
 std::pair<int, int> parse_range(const std::string& text) {
     const auto dash = text.find('-');
     try {
@@ -168,7 +95,7 @@ int evaluate(int argc, char** argv) {
         fail("--fps must be > 0");
     }
     const std::map<int, GtFrame> gt = read_gt(gt_path);
-    const std::map<int, Row> track = read_track(track_path);
+    const std::map<int, fap::tools::TrackRow> track = fap::tools::read_track(track_path);
     if (gt.empty()) {
         fail("GT '" + gt_path + "' has no frames");
     }

@@ -96,8 +96,8 @@ if(TARGET pose_reference)
                    $<TARGET_FILE:pose_reference>)
   set_tests_properties(pose_reference.rejects_bad_input PROPERTIES LABELS integration)
   # compare_dlib on a made-up frame: dlib's eyes 20 px apart, both tracked pupils 1 px off
-  # (0.050 IOD), the lip corners on dlib's, the inner lips 5 px apart against 4 (0.050); a missing
-  # CSV named, exit 1.
+  # (0.050 IOD), the lip corners on dlib's, the inner lips 5 px apart against 4 (0.050), the other
+  # points undefined; a missing CSV named, exit 1.
   add_test(NAME compare_dlib.figures_and_bad_input
            COMMAND sh -c [[d=$(mktemp -d); trap 'rm -rf "$d"' EXIT
                            row="0"; i=0
@@ -106,12 +106,14 @@ if(TARGET pose_reference)
                                48) p="12 30";; 54) p="28 30";; 62) p="20 28";; 66) p="20 32";; *) p="0 0";; esac
                              row="$row $p"; i=$((i + 1)); done
                            echo "$row" > "$d/dlib.txt"
-                           printf 'frame,state,fp3_5_x,fp3_5_y,fp3_6_x,fp3_6_y,fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y\n0,tracking,31,10,9,10,28,30,12,30,20,27,20,32\n' > "$d/t.csv"
+                           printf 'frame,state,fp3_5_x,fp3_5_y,fp3_6_x,fp3_6_y,fp8_3_x,fp8_3_y,fp8_4_x,fp8_4_y,fp2_2_x,fp2_2_y,fp2_3_x,fp2_3_y' > "$d/t.csv"
+                           for fp in 3_1 3_2 3_3 3_4 4_1 4_2 4_3 4_4 4_5 4_6 8_1 8_2 9_15; do printf ',fp%s_x,fp%s_y' $fp $fp >> "$d/t.csv"; done
+                           printf '\n0,tracking,31,10,9,10,28,30,12,30,20,27,20,32,,,,,,,,,,,,,,,,,,,,,,,,,,\n' >> "$d/t.csv"
                            out=$("$0" "$d/t.csv" "$d/dlib.txt" 2>&1); echo "$out"
                            echo "$out" | grep -q "pupils defined 100.0 %" && echo "$out" | grep -q "| pupils | 0.050 | 0.050 |" &&
                              echo "$out" | grep -q "| lip corners | 0.000 | 0.000 |" && echo "$out" | grep -q "| inner-lip gap | 0.050 | 0.050 |" || exit 1
                            out=$("$0" "$d/none.csv" "$d/dlib.txt" 2>&1); rc=$?; echo "$out"
-                           [ $rc -eq 1 ] && echo "$out" | grep -q "cannot read the track CSV '$d/none.csv'"]]
+                           [ $rc -eq 1 ] && echo "$out" | grep -q "cannot read track '$d/none.csv'"]]
                    $<TARGET_FILE:compare_dlib>)
   set_tests_properties(compare_dlib.figures_and_bad_input PROPERTIES LABELS integration)
   # On franck: the reference's own checks, and the tracker's FAPs 48-50 against it, printed
