@@ -108,129 +108,122 @@ int reference(int argc, char** argv) {
     for (const std::string& s : range_specs) {
         ranges.push_back(fap::eval::parse_frame_range(s));
     }
-    {
-        const auto frames = fap::eval::read_fgnet_68(gt_path);
-        const std::size_t n = frames.size();
-        if (ranges.empty()) {
-            ranges.push_back({0, n - 1});
-        }
-        for (const FrameRange& r : ranges) {
-            if (r.last >= n) {
-                throw fap::UsageError("--frames " + std::to_string(r.first) + "-" +
-                                      std::to_string(r.last) + " goes beyond the " +
-                                      std::to_string(n) + " annotated frames (0-" +
-                                      std::to_string(n - 1) + ")");
-            }
-        }
-        fap::eval::ReferenceOptions opt;
-        opt.numbering =
-                numbering_name == "ibug" ? fap::eval::Numbering::ibug : fap::eval::Numbering::fgnet;
-        opt.zero_frame = zero_frame;
-        opt.max_rms_px = max_rms_px;
-        opt.exclude = exclude;
-        opt.leave_out = leave_out;
-        auto camera = fap::eval::Camera::for_image(width, height);
-        if (focal_px > 0) {
-            camera.f = focal_px;
-        }
-        const auto poses = fap::eval::reference_poses(frames, camera, opt);
-        if (csv_path == "-") {
-            std::fputs(csv_of(poses).c_str(), stdout);
-        } else if (!csv_path.empty()) {
-            fap::write_file_atomically(csv_path, csv_of(poses));
-        }
-        Series ref(n);
-        std::vector<double> rms;
-        for (std::size_t k = 0; k < n; ++k) {
-            if (poses[k].valid) {
-                ref.yaw[k] = poses[k].angles.yaw;
-                ref.pitch[k] = poses[k].angles.pitch;
-                ref.roll[k] = poses[k].angles.roll;
-                rms.push_back(poses[k].rms_px);
-            }
-        }
-        const std::size_t valid = rms.size();
-        std::sort(rms.begin(), rms.end());
-        std::FILE* out = csv_path == "-" ? stderr : stdout;
-        std::fprintf(out,
-                     "reference: %zu frames, %zu fitted (%zu excluded), zero frame %zu, f %.0f px; "
-                     "reprojection error median %.2f px, max %.2f px\n",
-                     n, valid, exclude.size(), zero_frame, camera.f,
-                     valid > 0 ? rms[valid / 2] : NAN, valid > 0 ? rms.back() : NAN);
-        int missed = 0;
-        const auto verdict = [&](bool ok, const std::string& what) {
-            if (check) {
-                std::fprintf(out, "%s %s\n", ok ? "ok  " : "FAIL", what.c_str());
-                missed += ok ? 0 : 1;
-            } else {
-                std::fprintf(out, "  %s\n", what.c_str());
-            }
-        };
-        char text[256];
-        for (int a = 0; a < 3; ++a) {
-            const auto& s = ref.axis(a);
-            double lo = INFINITY, hi = -INFINITY;
-            for (const double v : s) {
-                if (std::isfinite(v)) {
-                    lo = std::min(lo, v);
-                    hi = std::max(hi, v);
-                }
-            }
-            std::snprintf(text, sizeof text, "%s range %.2f .. %.2f deg (|angle| <= %.1f)",
-                          kAxisName[a], lo, hi, max_angle);
-            verdict(std::max(std::abs(lo), std::abs(hi)) <= max_angle, text);
-            for (const FrameRange& r : ranges) {
-                const double noise = fap::eval::frame_noise(s, r);
-                std::snprintf(text, sizeof text, "%s frame noise %zu-%zu: %.3f deg (<= %.2f)",
-                              kAxisName[a], r.first, r.last, noise, max_jitter);
-                verdict(std::isfinite(noise) && noise <= max_jitter, text);
-            }
-        }
-        const auto& z = poses[zero_frame];
-        std::snprintf(text, sizeof text, "the zero frame %zu is 0 (%.2g %.2g %.2g deg)", zero_frame,
-                      z.angles.yaw, z.angles.pitch, z.angles.roll);
-        verdict(z.valid && z.angles.yaw == 0 && z.angles.pitch == 0 && z.angles.roll == 0, text);
-        std::snprintf(text, sizeof text, "%zu of %zu frames fitted (>= 99 %%)", valid,
-                      n - std::min(n, exclude.size()));
-        verdict(static_cast<double>(valid) >=
-                        0.99 * static_cast<double>(n - std::min(n, exclude.size())),
-                text);
-
-        if (!fap_path.empty()) {
-            const fap::FapAnimation anim = fap::read_fap_file(fap_path);
-            Series cand(n);
-            for (std::size_t k = 0; k < std::min(n, anim.frames.size()); ++k) {
-                const fap::FapFrame& f = anim.frames[k];
-                cand.yaw[k] = f.has(49) ? f.value(49) * kAuToDeg : NAN;
-                cand.pitch[k] = f.has(48) ? f.value(48) * kAuToDeg : NAN;
-                cand.roll[k] = f.has(50) ? f.value(50) * kAuToDeg : NAN;
-            }
-            std::fprintf(out,
-                         "\n%s (%zu frames) against the reference; error = tracker - reference\n",
-                         fap_path.c_str(), anim.frames.size());
-            if (zero_frame < anim.frames.size()) {
-                std::fprintf(out,
-                             "the tracker at the zero frame: yaw %.2f pitch %.2f roll %.2f deg\n",
-                             cand.yaw[zero_frame], cand.pitch[zero_frame], cand.roll[zero_frame]);
-            }
-            std::fprintf(out,
-                         "| frames | axis | n | r | mean abs error (deg) | bias (deg) | "
-                         "longest hold (frames, from) | reference noise (deg) |\n"
-                         "|---|---|---|---|---|---|---|---|\n");
-            for (const FrameRange& r : ranges) {
-                for (int a = 0; a < 3; ++a) {
-                    const auto f = fap::eval::compare_axis(ref.axis(a), cand.axis(a), r);
-                    std::fprintf(
-                            out,
-                            "| %zu-%zu | %s | %zu | %.3f | %.2f | %+.2f | %zu (%zu) | %.3f |\n",
-                            r.first, r.last, kAxisName[a], f.n, f.r, f.mean_abs, f.bias,
-                            f.longest_hold, f.longest_hold_from,
-                            fap::eval::frame_noise(ref.axis(a), r));
-                }
-            }
-        }
-        return missed > 0 ? 3 : 0;
+    const auto frames = fap::eval::read_fgnet_68(gt_path);
+    const std::size_t n = frames.size();
+    if (ranges.empty()) {
+        ranges.push_back({0, n - 1});
     }
+    for (const FrameRange& r : ranges) {
+        if (r.last >= n) {
+            throw fap::UsageError("--frames " + std::to_string(r.first) + "-" +
+                                  std::to_string(r.last) + " goes beyond the " + std::to_string(n) +
+                                  " annotated frames (0-" + std::to_string(n - 1) + ")");
+        }
+    }
+    fap::eval::ReferenceOptions opt;
+    opt.numbering =
+            numbering_name == "ibug" ? fap::eval::Numbering::ibug : fap::eval::Numbering::fgnet;
+    opt.zero_frame = zero_frame;
+    opt.max_rms_px = max_rms_px;
+    opt.exclude = exclude;
+    opt.leave_out = leave_out;
+    auto camera = fap::eval::Camera::for_image(width, height);
+    if (focal_px > 0) {
+        camera.f = focal_px;
+    }
+    const auto poses = fap::eval::reference_poses(frames, camera, opt);
+    if (csv_path == "-") {
+        std::fputs(csv_of(poses).c_str(), stdout);
+    } else if (!csv_path.empty()) {
+        fap::write_file_atomically(csv_path, csv_of(poses));
+    }
+    Series ref(n);
+    std::vector<double> rms;
+    for (std::size_t k = 0; k < n; ++k) {
+        if (poses[k].valid) {
+            ref.yaw[k] = poses[k].angles.yaw;
+            ref.pitch[k] = poses[k].angles.pitch;
+            ref.roll[k] = poses[k].angles.roll;
+            rms.push_back(poses[k].rms_px);
+        }
+    }
+    const std::size_t valid = rms.size();
+    std::sort(rms.begin(), rms.end());
+    std::FILE* out = csv_path == "-" ? stderr : stdout;
+    std::fprintf(out,
+                 "reference: %zu frames, %zu fitted (%zu excluded), zero frame %zu, f %.0f px; "
+                 "reprojection error median %.2f px, max %.2f px\n",
+                 n, valid, exclude.size(), zero_frame, camera.f, valid > 0 ? rms[valid / 2] : NAN,
+                 valid > 0 ? rms.back() : NAN);
+    int missed = 0;
+    const auto verdict = [&](bool ok, const std::string& what) {
+        if (check) {
+            std::fprintf(out, "%s %s\n", ok ? "ok  " : "FAIL", what.c_str());
+            missed += ok ? 0 : 1;
+        } else {
+            std::fprintf(out, "  %s\n", what.c_str());
+        }
+    };
+    char text[256];
+    for (int a = 0; a < 3; ++a) {
+        const auto& s = ref.axis(a);
+        double lo = INFINITY, hi = -INFINITY;
+        for (const double v : s) {
+            if (std::isfinite(v)) {
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+        }
+        std::snprintf(text, sizeof text, "%s range %.2f .. %.2f deg (|angle| <= %.1f)",
+                      kAxisName[a], lo, hi, max_angle);
+        verdict(std::max(std::abs(lo), std::abs(hi)) <= max_angle, text);
+        for (const FrameRange& r : ranges) {
+            const double noise = fap::eval::frame_noise(s, r);
+            std::snprintf(text, sizeof text, "%s frame noise %zu-%zu: %.3f deg (<= %.2f)",
+                          kAxisName[a], r.first, r.last, noise, max_jitter);
+            verdict(std::isfinite(noise) && noise <= max_jitter, text);
+        }
+    }
+    const auto& z = poses[zero_frame];
+    std::snprintf(text, sizeof text, "the zero frame %zu is 0 (%.2g %.2g %.2g deg)", zero_frame,
+                  z.angles.yaw, z.angles.pitch, z.angles.roll);
+    verdict(z.valid && z.angles.yaw == 0 && z.angles.pitch == 0 && z.angles.roll == 0, text);
+    std::snprintf(text, sizeof text, "%zu of %zu frames fitted (>= 99 %%)", valid,
+                  n - std::min(n, exclude.size()));
+    verdict(static_cast<double>(valid) >=
+                    0.99 * static_cast<double>(n - std::min(n, exclude.size())),
+            text);
+
+    if (!fap_path.empty()) {
+        const fap::FapAnimation anim = fap::read_fap_file(fap_path);
+        Series cand(n);
+        for (std::size_t k = 0; k < std::min(n, anim.frames.size()); ++k) {
+            const fap::FapFrame& f = anim.frames[k];
+            cand.yaw[k] = f.has(49) ? f.value(49) * kAuToDeg : NAN;
+            cand.pitch[k] = f.has(48) ? f.value(48) * kAuToDeg : NAN;
+            cand.roll[k] = f.has(50) ? f.value(50) * kAuToDeg : NAN;
+        }
+        std::fprintf(out, "\n%s (%zu frames) against the reference; error = tracker - reference\n",
+                     fap_path.c_str(), anim.frames.size());
+        if (zero_frame < anim.frames.size()) {
+            std::fprintf(out, "the tracker at the zero frame: yaw %.2f pitch %.2f roll %.2f deg\n",
+                         cand.yaw[zero_frame], cand.pitch[zero_frame], cand.roll[zero_frame]);
+        }
+        std::fprintf(out,
+                     "| frames | axis | n | r | mean abs error (deg) | bias (deg) | "
+                     "longest hold (frames, from) | reference noise (deg) |\n"
+                     "|---|---|---|---|---|---|---|---|\n");
+        for (const FrameRange& r : ranges) {
+            for (int a = 0; a < 3; ++a) {
+                const auto f = fap::eval::compare_axis(ref.axis(a), cand.axis(a), r);
+                std::fprintf(
+                        out, "| %zu-%zu | %s | %zu | %.3f | %.2f | %+.2f | %zu (%zu) | %.3f |\n",
+                        r.first, r.last, kAxisName[a], f.n, f.r, f.mean_abs, f.bias, f.longest_hold,
+                        f.longest_hold_from, fap::eval::frame_noise(ref.axis(a), r));
+            }
+        }
+    }
+    return missed > 0 ? 3 : 0;
 }
 
 }  // namespace

@@ -132,23 +132,10 @@ int side_of(P p) {
     }
 }
 
-bool is_brow(P p) {
-    switch (p) {
-        case P::LeftBrowInner:
-        case P::LeftBrowMiddle:
-        case P::LeftBrowOuter:
-        case P::RightBrowInner:
-        case P::RightBrowMiddle:
-        case P::RightBrowOuter:
-            return true;
-        default:
-            return false;
-    }
-}
-
-// The eye a brow point is measured against: 0 the subject's left, 1 the right, -1 none.
+// The eye a brow point (MPEG-4 group 4) is measured against: 0 the subject's left, 1 the right,
+// -1 none.
 int eye_of(P p) {
-    if (!is_brow(p)) {
+    if (feature_point_of(p).group != 4) {
         return -1;
     }
     return side_of(p) > 0 ? 0 : 1;

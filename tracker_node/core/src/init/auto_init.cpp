@@ -338,10 +338,11 @@ bool AutoInitPicker::offer(const cv::Mat& gray) {
     const int index = m.offered++;
     // A frame that repeats the last sample's (an encoder that sends no update, a still
     // picture) is no second look at the face: it neither confirms nor breaks a run.
-    const bool repeats =
-            !m.last.empty() && m.last.size() == gray.size() &&
-            cv::norm(gray, m.last, cv::NORM_L1) < kSameFrame * static_cast<double>(gray.total());
-    if (index % kSampleEvery == 0 && !repeats) {
+    const auto repeats = [&] {
+        return !m.last.empty() && m.last.size() == gray.size() &&
+               cv::norm(gray, m.last, cv::NORM_L1) < kSameFrame * static_cast<double>(gray.total());
+    };
+    if (index % kSampleEvery == 0 && !repeats()) {
         m.samples.push_back(constellation_of(auto_init_with(gray, m.cascade)));
         m.samples.back().frame = index;
         gray.copyTo(m.last);

@@ -215,36 +215,33 @@ void extract_edges(const std::vector<float>& p, float min_strength, std::vector<
 MouthModel learn_mouth(const std::vector<float>& p, int line_min, int line_max, int max_lip,
                        float line_hint) {
     MouthModel m;
-    const int range_min = line_min;
-    const int range_max = line_max;
-    if (line_hint >= 0) {
-        // The hint replaces the range (it may come from a wider search than the range allows).
-        const int n = static_cast<int>(p.size());
-        line_min =
-                std::clamp(static_cast<int>(std::floor(line_hint - 1.5f)), 1, std::max(1, n - 2));
-        line_max = std::clamp(static_cast<int>(std::ceil(line_hint + 1.5f)), line_min,
-                              std::max(line_min, n - 2));
-    }
+    // The deepest valley of rows lo..hi.
     float best = -1e9f;
     int bi = line_min;
-    for (int i = line_min; i <= line_max; ++i) {
-        const float v = valley(p, i);
-        if (v > best) {
-            best = v;
-            bi = i;
-        }
-    }
-    // No valley at the hint (a smeared first frame whose long dark row is not the lip line's row
-    // on this profile): the line is searched over the range instead.
-    if (line_hint >= 0 && best <= 0) {
+    const auto deepest = [&](int lo, int hi) {
         best = -1e9f;
-        for (int i = range_min; i <= range_max; ++i) {
+        bi = lo;
+        for (int i = lo; i <= hi; ++i) {
             const float v = valley(p, i);
             if (v > best) {
                 best = v;
                 bi = i;
             }
         }
+    };
+    if (line_hint >= 0) {
+        // The hint replaces the range (it may come from a wider search than the range allows).
+        const int n = static_cast<int>(p.size());
+        const int lo =
+                std::clamp(static_cast<int>(std::floor(line_hint - 1.5f)), 1, std::max(1, n - 2));
+        const int hi =
+                std::clamp(static_cast<int>(std::ceil(line_hint + 1.5f)), lo, std::max(lo, n - 2));
+        deepest(lo, hi);
+    }
+    // No valley at the hint (a smeared first frame whose long dark row is not the lip line's row
+    // on this profile): the line is searched over the range instead.
+    if (line_hint < 0 || best <= 0) {
+        deepest(line_min, line_max);
     }
     m.lip_line = static_cast<float>(bi) +
                  detail::parabola_peak(valley(p, bi - 1), best, valley(p, bi + 1));
