@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -55,7 +56,7 @@ void move_eyeball(std::vector<float>& pos, const std::vector<Part>& parts, bool 
     Eigen::Vector3d c(0, 0, 0);
     int count = 0;
     for (std::size_t v = 0; v < parts.size(); ++v) {
-        if (is_eye(parts[v], left)) {
+        if (is_eyeball(parts[v], left)) {
             c += Eigen::Vector3d(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
             ++count;
         }
@@ -65,12 +66,82 @@ void move_eyeball(std::vector<float>& pos, const std::vector<Part>& parts, bool 
     }
     const Eigen::Vector3d d = shift(Eigen::Vector3d(c / count));
     for (std::size_t v = 0; v < parts.size(); ++v) {
-        if (is_eye(parts[v], left)) {
+        if (is_eyeball(parts[v], left)) {
             for (int k = 0; k < 3; ++k) {
                 pos[3 * v + static_cast<std::size_t>(k)] += static_cast<float>(d(k));
             }
         }
     }
+}
+
+/// Pushes every vertex in front of an eyeball's centre (but the eyeball's own and the socket's
+/// behind it) forward, along the view axis, to at least the clearance over the eyeball that the
+/// generic head's nearest one has. The warp moves the lids in the photo's plane while the eyeball
+/// moves whole, and lids pulled in over its front cut the iris off as it turned towards a corner
+/// (franck's right eye turned inwards showed 65 % of its motion). From the front nothing moves.
+void keep_eyeball_clearance(const FaceMesh& generic, FaceMesh& head) {
+    const auto in_front = [](const FaceMesh& m, std::size_t v, const Sphere& eye, bool left) {
+        const Part p = m.parts[v];
+        return !is_eyeball(p, left) && p != Part::EyeSockets && m.positions[3 * v + 2] > eye.centre.z;
+    };
+    const auto offset = [](const FaceMesh& m, std::size_t v, const Sphere& eye) {
+        return Eigen::Vector3d(m.positions[3 * v] - eye.centre.x, m.positions[3 * v + 1] - eye.centre.y,
+                               m.positions[3 * v + 2] - eye.centre.z);
+    };
+    for (const bool left : {true, false}) {
+        const auto g = eyeball_sphere(generic, left), e = eyeball_sphere(head, left);
+        if (!g || !e) {
+            continue;
+        }
+        double clearance = std::numeric_limits<double>::infinity();
+        for (std::size_t v = 0; v < generic.vertex_count(); ++v) {
+            if (in_front(generic, v, *g, left)) {
+                clearance = std::min(clearance, offset(generic, v, *g).norm() / g->radius);
+            }
+        }
+        const double r = clearance * e->radius;
+        for (std::size_t v = 0; v < head.vertex_count(); ++v) {
+            const Eigen::Vector3d d = offset(head, v, *e);
+            const double across = d.head<2>().squaredNorm();
+            if (in_front(head, v, *e, left) && across < r * r) {
+                const double z = e->centre.z + std::sqrt(r * r - across);
+                head.positions[3 * v + 2] = static_cast<float>(std::max(double(head.positions[3 * v + 2]), z));
+            }
+        }
+    }
+}
+
+/// Where the fit takes feature point `id` of the photo (`at`, photo pixels): there, but an eye
+/// corner (3.7, 3.8, 3.11, 3.12) nearer its pupil, in eye separations, than the generic head's is
+/// moved out along its direction to the generic's distance. A tracker's corner can lie inside the
+/// canthus on a soft photo (franck's right outer corner at 0.14 eye separations, cap12's left
+/// at 0.17; the generic's 0.19-0.21, the eyes' own about 0.25), and an opening narrower than
+/// the eye cuts off an iris turned towards it, while one a little too wide only shows the eye
+/// white's tone over the photo's canthus.
+fap::Vec3 fitted_photo_point(const FaceMesh& generic, const TexturePoints& points,
+                             fap::FeaturePointId id, fap::Vec3 at) {
+    const std::string s = id.str();
+    const bool left = s == "3.7" || s == "3.11";
+    const auto pl = points.points.get(fap::fp("3.5")), pr = points.points.get(fap::fp("3.6"));
+    if ((!left && s != "3.8" && s != "3.12") || !pl || !pr ||
+        generic.vertex_of(fap::fp("3.5")) < 0 || generic.vertex_of(fap::fp("3.6")) < 0) {
+        return at;
+    }
+    const auto model = [&](fap::FeaturePointId fp) {
+        const auto v = static_cast<std::size_t>(generic.vertex_of(fp));
+        return Eigen::Vector2d(generic.positions[3 * v], generic.positions[3 * v + 1]);
+    };
+    const Eigen::Vector2d mp = model(fap::fp(left ? "3.5" : "3.6"));
+    const double model_share =
+            (model(id) - mp).norm() / (model(fap::fp("3.5")) - model(fap::fp("3.6"))).norm();
+    const fap::Vec3& pupil = left ? *pl : *pr;
+    const Eigen::Vector2d d(at.x - pupil.x, at.y - pupil.y);
+    const double share = d.norm() / std::hypot(pl->x - pr->x, pl->y - pr->y);
+    if (!(share > 0) || share >= model_share) {
+        return at;
+    }
+    const Eigen::Vector2d out = d * (model_share / share);
+    return {pupil.x + out.x(), pupil.y + out.y(), at.z};
 }
 
 /// The photo's field of view on the plane of the fitted head's pupils, cut to head and
@@ -457,8 +528,9 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
         }
         const auto v = static_cast<std::size_t>(vert);
         model_fp.emplace_back(generic.positions[3 * v], generic.positions[3 * v + 1]);
-        photo_fp.emplace_back(photo->x, photo->y);
-        photo_pts.emplace_back(static_cast<float>(photo->x), static_cast<float>(photo->y));
+        const fap::Vec3 at = fitted_photo_point(generic, points, info.id, *photo);
+        photo_fp.emplace_back(at.x, at.y);
+        photo_pts.emplace_back(static_cast<float>(at.x), static_cast<float>(at.y));
     }
     if (model_fp.size() < 6 || !pupils || !corners) {
         throw fap::InputError(
@@ -517,7 +589,7 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
         });
     }
     for (std::size_t v = 0; v < n; ++v) {
-        if (is_eye(generic.parts[v], true) || is_eye(generic.parts[v], false) ||
+        if (is_eyeball(generic.parts[v], true) || is_eyeball(generic.parts[v], false) ||
             generic.parts[v] == Part::Clothes) {
             continue;
         }
@@ -542,10 +614,11 @@ Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr, const Textur
         });
     }
     for (std::size_t v = 0; v < n; ++v) {
-        if (!is_eye(generic.parts[v], true) && !is_eye(generic.parts[v], false)) {
+        if (!is_eyeball(generic.parts[v], true) && !is_eyeball(generic.parts[v], false)) {
             pos[3 * v + 2] = static_cast<float>(deeper(pos[3 * v + 2]));
         }
     }
+    keep_eyeball_clearance(generic, out.head);
     // The shoulders follow the neck's base, then the photo's own shoulders.
     const Eigen::Vector2d neck_base(0, -0.15);
     const Eigen::Vector2d neck_shift = warped(neck_base.x(), neck_base.y()) - neck_base;

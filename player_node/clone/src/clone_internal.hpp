@@ -10,12 +10,6 @@
 
 namespace player::clone_detail {
 
-/// A vertex of one eyeball (sclera, iris or pupil): the parts that turn as one sphere.
-inline bool is_eye(Part p, bool left) {
-    return left ? (p == Part::LeftEyeWhite || p == Part::LeftIris || p == Part::LeftPupil)
-                : (p == Part::RightEyeWhite || p == Part::RightIris || p == Part::RightPupil);
-}
-
 /// Where the person is in the photo: `mask` CV_8U (255 = head, hair, neck or shoulders), and
 /// `inside_px` CV_32F, each pixel's distance to the nearest background pixel (0 outside).
 struct PhotoSilhouette {

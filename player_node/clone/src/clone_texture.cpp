@@ -64,6 +64,90 @@ std::array<float, 3> median_rgb(std::vector<cv::Vec3b> samples,
     return out;
 }
 
+/// One eye's opening on the fitted head's front plane: from the inner corner to the outer one,
+/// each lid a parabola through both corners and its feature point over the pupil (3.1 / 3.3).
+/// A clone's eyeball shows the photo only inside it: the photo's lids and corners painted on the
+/// eyeball came into view as the eye turned, under and beside the real lids.
+class EyeOpening {
+public:
+    EyeOpening(const FaceMesh& head, bool left) {
+        const auto mapped = [&](int index) {
+            return head.vertex_of(fap::FeaturePointId{3, static_cast<std::uint8_t>(index)}) >= 0;
+        };
+        const int inner = left ? 11 : 8, outer = left ? 7 : 12, top = left ? 1 : 2,
+                  bottom = left ? 3 : 4;
+        if (!mapped(inner) || !mapped(outer) || !mapped(top) || !mapped(bottom)) {
+            return;
+        }
+        inner_ = feature_xy(head, 3, inner);
+        const Vec2 o = feature_xy(head, 3, outer);
+        length_ = std::hypot(o.x - inner_.x, o.y - inner_.y);
+        if (!(length_ > 0)) {
+            return;
+        }
+        valid_ = true;
+        along_ = {(o.x - inner_.x) / length_, (o.y - inner_.y) / length_};
+        up_ = along_.x >= 0 ? Vec2{-along_.y, along_.x} : Vec2{along_.y, -along_.x};
+        top_ = local(feature_xy(head, 3, top));
+        bottom_ = local(feature_xy(head, 3, bottom));
+    }
+    [[nodiscard]] bool valid() const { return valid_; }
+    /// How far `p` lies inside the opening (model units; negative outside): the least of its
+    /// distances to either corner's end and to either lid, across the corner line.
+    [[nodiscard]] double depth(Vec2 p) const {
+        const Vec2 q = local(p);
+        const double u = q.x / length_;
+        return std::min({q.x, length_ - q.x, lid(top_, u) - q.y, q.y - lid(bottom_, u)});
+    }
+
+private:
+    [[nodiscard]] Vec2 local(Vec2 p) const {
+        const double dx = p.x - inner_.x, dy = p.y - inner_.y;
+        return {dx * along_.x + dy * along_.y, dx * up_.x + dy * up_.y};
+    }
+    /// The lid through the corners and `at`, over the fraction `u` of the corner line.
+    [[nodiscard]] double lid(Vec2 at, double u) const {
+        const double ua = std::clamp(at.x / length_, 0.1, 0.9);
+        return at.y * u * (1 - u) / (ua * (1 - ua));
+    }
+
+    bool valid_ = false;
+    Vec2 inner_, along_, up_, top_, bottom_;
+    double length_ = 0;
+};
+
+/// The photo's sclera: the brightest third of its pixels inside both eye openings (the rest is
+/// iris, pupil and lashes), their median; the default's white when no opening is known.
+std::array<float, 3> sclera_tone(const cv::Mat& photo_bgr, const PhotoFrame& frame,
+                                 const std::array<EyeOpening, 2>& openings, Vec2 eye_l, Vec2 eye_r) {
+    std::vector<cv::Vec3b> inside;
+    const double iod_px = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y) / frame.scale();
+    for (std::size_t e = 0; e < 2; ++e) {
+        if (!openings[e].valid()) {
+            continue;
+        }
+        const Vec2 pupil = e == 0 ? eye_l : eye_r;
+        const auto c = frame.to_photo(pupil.x, pupil.y);
+        const int r = static_cast<int>(std::ceil(0.45 * iod_px));
+        for (int py = std::max(0, static_cast<int>(c[1]) - r);
+             py <= std::min(photo_bgr.rows - 1, static_cast<int>(c[1]) + r); ++py) {
+            for (int px = std::max(0, static_cast<int>(c[0]) - r);
+                 px <= std::min(photo_bgr.cols - 1, static_cast<int>(c[0]) + r); ++px) {
+                const auto m = frame.to_model(px, py);
+                if (openings[e].depth({m[0], m[1]}) > 0) {
+                    inside.push_back(photo_bgr.at<cv::Vec3b>(py, px));
+                }
+            }
+        }
+    }
+    const auto luma = [](const cv::Vec3b& p) { return 0.114 * p[0] + 0.587 * p[1] + 0.299 * p[2]; };
+    std::sort(inside.begin(), inside.end(),
+              [&](const cv::Vec3b& a, const cv::Vec3b& b) { return luma(a) > luma(b); });
+    inside.resize(inside.size() / 3);
+    return median_rgb(std::move(inside),
+                      default_look().parts[static_cast<std::size_t>(Part::LeftEyeWhite)].color);
+}
+
 }  // namespace
 
 TextureBinding CloneTexture::binding() const {
@@ -82,6 +166,15 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
     const Vec2 eye_l = feature_xy(fitted, 3, 5), eye_r = feature_xy(fitted, 3, 6);
     const Vec2 mouth = feature_xy(fitted, 8, 3);
     const double eye_y = 0.5 * (eye_l.y + eye_r.y);
+    const std::array<EyeOpening, 2> openings{EyeOpening(fitted, true), EyeOpening(fitted, false)};
+    // The eyeball's photo fades out over this much (model units) inside the opening's edge.
+    const double es = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y);
+    const double eye_fade = 0.03 * es;
+    // The iris's radius: half the lids' opening over the pupil (MPEG-4's IRISD0), at least a
+    // generic eye's.
+    const Vec2 top_l = feature_xy(fitted, 3, 1), bottom_l = feature_xy(fitted, 3, 3);
+    const double iris_radius =
+            std::max(0.07 * es, 0.5 * std::hypot(top_l.x - bottom_l.x, top_l.y - bottom_l.y));
     std::vector<cv::Vec3b> skin;
     const double w_px = photo_bgr.cols, h_px = photo_bgr.rows;
     for (std::size_t v = 0; v < n; ++v) {
@@ -102,10 +195,24 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
             // Inside the person, fading in over 0.04-0.14 IOD so no background rims the head.
             w = facing *
                 smoothstep(0.04 * iod_px, 0.14 * iod_px, person.inside_px.at<float>(py, px));
-        } else if (clone_detail::is_eye(part, true) || clone_detail::is_eye(part, false)) {
-            // The photo's eye on the eyeball's front: the neutral eye is the photo's, and it
-            // turns with the eyeball (the photo shows no eye corners to cut it out by).
-            w = facing;
+        } else if (is_eyeball(part, true) || is_eyeball(part, false)) {
+            // The photo's iris inside the opening, turning with the eyeball; elsewhere the
+            // sclera's tone. The photo past the iris is the sclera with the lids' shadows and,
+            // near the corners, the canthi: turned with the eyeball they slid with it, and so
+            // did a tracker's eye corners.
+            // The mesh's own iris and pupil always take the photo (their material is a generic
+            // brown).
+            const bool left_eye = is_eyeball(part, true);
+            const EyeOpening& opening = openings[left_eye ? 0 : 1];
+            const Vec2 pupil = left_eye ? eye_l : eye_r;
+            const double from_pupil = std::hypot(x - pupil.x, y - pupil.y);
+            const bool sclera = part == Part::LeftEyeWhite || part == Part::RightEyeWhite;
+            w = opening.valid()
+                        ? facing * smoothstep(0, eye_fade, opening.depth({x, y})) *
+                                  (sclera ? 1 - smoothstep(1.1 * iris_radius, 1.5 * iris_radius,
+                                                           from_pupil)
+                                          : 1.0)
+                        : facing;
         }
         out.weights[v] = static_cast<float>(w);
         if (part == Part::Skin && w > 0.95 && y < eye_y && y > mouth.y) {
@@ -114,6 +221,7 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
     }
     out.skin_rgb = median_rgb(std::move(skin),
                               default_look().parts[static_cast<std::size_t>(Part::Skin)].color);
+    out.sclera_rgb = sclera_tone(photo_bgr, frame, openings, eye_l, eye_r);
     // Hair: the person's pixels in a band under the top of the silhouette, above the brows.
     std::vector<cv::Vec3b> hair;
     const auto brow_px = frame.to_photo(0.5 * (eye_l.x + eye_r.x), eye_y);
@@ -153,6 +261,13 @@ void apply_clone_tones(Look& look, const CloneTexture& texture) {
     for (Part p : {Part::Skin, Part::UpperLeftLid, Part::LowerLeftLid, Part::UpperRightLid,
                    Part::LowerRightLid}) {
         look.parts[static_cast<std::size_t>(p)].color = texture.skin_rgb;
+    }
+    // The eye whites: the photo's tone, and no gloss of their own (the photo's iris keeps its
+    // catchlight; the default's specular drew a second one on the bare sclera beside it).
+    for (Part p : {Part::LeftEyeWhite, Part::RightEyeWhite}) {
+        look.parts[static_cast<std::size_t>(p)].color = texture.sclera_rgb;
+        look.parts[static_cast<std::size_t>(p)].specular =
+                look.parts[static_cast<std::size_t>(Part::Skin)].specular;
     }
     look.parts[static_cast<std::size_t>(Part::Hair)].color = texture.hair_rgb;
     look.parts[static_cast<std::size_t>(Part::Clothes)].color = texture.clothes_rgb;

@@ -3,34 +3,10 @@
 #include "deform_eyes.hpp"
 
 #include <Eigen/Dense>
-#include <optional>
 
 #include "fap/fap_table.hpp"
 
 namespace player::deform {
-namespace {
-
-/// Least-squares sphere centre through `pts`; nullopt when too few or degenerate.
-std::optional<Vec3> fit_sphere(const std::vector<Vec3>& pts) {
-    if (pts.size() < 10) {
-        return std::nullopt;
-    }
-    Eigen::MatrixXd a(static_cast<Eigen::Index>(pts.size()), 4);
-    Eigen::VectorXd b(static_cast<Eigen::Index>(pts.size()));
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-        const auto r = static_cast<Eigen::Index>(i);
-        a.row(r) << 2 * pts[i].x(), 2 * pts[i].y(), 2 * pts[i].z(), 1.0;
-        b(r) = pts[i].squaredNorm();
-    }
-    const Eigen::Vector4d s = a.colPivHouseholderQr().solve(b);
-    if (!s.allFinite()) {
-        return std::nullopt;
-    }
-    return Vec3(s(0), s(1), s(2));
-}
-
-}  // namespace
-
 Eyes::Eyes(const NeutralFace& face) {
     const fap::Fapu& fapu = face.fapu;
     const auto& parts = face.parts;
@@ -38,20 +14,15 @@ Eyes::Eyes(const NeutralFace& face) {
     for (int e = 0; e < 2; ++e) {
         const bool left = e == 0;
         Eye& eye = eyes_[static_cast<std::size_t>(e)];
-        std::vector<Vec3> pts;
         for (std::size_t v = 0; v < nv; ++v) {
-            const Part p = parts[v];
-            const bool mine =
-                    left ? (p == Part::LeftEyeWhite || p == Part::LeftIris || p == Part::LeftPupil)
-                         : (p == Part::RightEyeWhite || p == Part::RightIris ||
-                            p == Part::RightPupil);
-            if (mine) {
+            if (is_eyeball(parts[v], left)) {
                 eye.vertices.push_back(static_cast<std::uint32_t>(v));
-                pts.push_back(face.position(v));
             }
         }
         const Vec3 pupil = face.feature_position(left ? "3.5" : "3.6");
-        const Vec3 centre = fit_sphere(pts).value_or(pupil - Vec3(0, 0, 1.15 * fapu.irisd0));
+        const auto sphere = eyeball_sphere(face.mesh, left);
+        const Vec3 centre = sphere ? Vec3(sphere->centre.x, sphere->centre.y, sphere->centre.z)
+                                   : pupil - Vec3(0, 0, 1.15 * fapu.irisd0);
         eye.centre = arr(centre);
         const double radius = (pupil - centre).norm();
         eye.pupil_edge =

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// FaceMesh helpers: feature point lookup, part names and vertex normals.
+// FaceMesh helpers: feature point lookup, eyeball spheres, part names and vertex normals.
 #include "player/face_mesh.hpp"
 
+#include <Eigen/Dense>
 #include <cmath>
 
 namespace player {
@@ -33,6 +34,34 @@ fap::FeaturePointSet FaceMesh::feature_points() const {
 std::int32_t FaceMesh::vertex_of(fap::FeaturePointId id) const {
     const auto idx = fap::feature_point_index(id);
     return idx ? feature_vertex[static_cast<std::size_t>(*idx)] : -1;
+}
+
+std::optional<Sphere> eyeball_sphere(const FaceMesh& mesh, bool left) {
+    // |p|^2 = 2 c.p + (r^2 - |c|^2): linear in c and the last term.
+    std::vector<Eigen::Vector4d> rows;
+    std::vector<double> rhs;
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+        if (is_eyeball(mesh.parts[v], left)) {
+            const Eigen::Vector3d p(mesh.positions[3 * v], mesh.positions[3 * v + 1],
+                                    mesh.positions[3 * v + 2]);
+            rows.emplace_back(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+            rhs.push_back(p.squaredNorm());
+        }
+    }
+    if (rows.size() < 10) {
+        return std::nullopt;
+    }
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(rows.size()), 4);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        a.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+    }
+    const Eigen::Vector4d s = a.colPivHouseholderQr().solve(
+            Eigen::Map<const Eigen::VectorXd>(rhs.data(), static_cast<Eigen::Index>(rhs.size())));
+    const double r2 = s(3) + s.head<3>().squaredNorm();
+    if (!s.allFinite() || !(r2 > 0)) {
+        return std::nullopt;
+    }
+    return Sphere{{s(0), s(1), s(2)}, std::sqrt(r2)};
 }
 
 std::string_view part_name(Part part) {

@@ -2,7 +2,9 @@
 // Clone mode: the head fitted to a photo, on a flat synthetic face.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -219,17 +221,31 @@ TEST(Clone, rejects_too_few_points_and_a_wrong_photo_size) {
 
 }  // namespace
 
+namespace {
+
+constexpr const char* kAstronaut = FAP_SHARED_DATA "/faces/astronaut.png";
+
+/// The astronaut's clone on the built-in head; nullopt without the photo.
+std::optional<player::Clone> astronaut_clone() {
+    const cv::Mat photo = cv::imread(kAstronaut, cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        return std::nullopt;
+    }
+    return player::make_clone(player::make_default_head(), photo,
+                              fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+}
+
+}  // namespace
+
 TEST(Clone, a_brow_fap_leaves_the_eye_corners_where_they_are) {
     // The canthi are tied to the skull: a raised or squeezed brow does not carry them. On a clone
     // the brows' regions reached the corners, and a tracker measuring the brows against the eye
     // corners read a dragged corner as a brow that had not moved.
-    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
-    if (photo.empty()) {
-        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    const auto fitted = astronaut_clone();
+    if (!fitted) {
+        GTEST_SKIP() << "no " << kAstronaut;
     }
-    const player::Clone clone =
-            player::make_clone(player::make_default_head(), photo,
-                               fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json"));
+    const player::Clone& clone = *fitted;
     const player::Deformer d(clone.head);
     const fap::FeaturePointSet n = d.deformed_feature_points(fap::FapFrame{});
     for (const int fap : {31, 32, 33, 34, 35, 36, 37, 38}) {
@@ -247,4 +263,104 @@ TEST(Clone, a_brow_fap_leaves_the_eye_corners_where_they_are) {
         EXPECT_GT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 0.3 * 400 * d.fapu().ens0 / 1024)
                 << "FAP " << fap << " must still move its brow";
     }
+}
+
+// The warp moves the lids in the photo's plane while the eyeball moves whole: on the astronaut
+// 8-9 skin vertices of each eye came to lie inside the eyeball's sphere (up to 1.7 mm, on franck
+// 2 mm), and the iris turning towards a corner went behind them (franck's right eye turned
+// inwards showed 65 % of its motion). No skin in front of an eyeball is nearer to its centre
+// than the generic head's nearest.
+TEST(Clone, a_turning_eyeball_stays_in_front_of_the_skin) {
+    const auto fitted = astronaut_clone();
+    if (!fitted) {
+        GTEST_SKIP() << "no " << kAstronaut;
+    }
+    const player::Clone& clone = *fitted;
+    const player::FaceMesh generic = player::make_default_head();
+    // The nearest vertex in front of the eyeball's centre, over its radius.
+    const auto clearance = [](const player::FaceMesh& m, bool left) {
+        const auto eye = player::eyeball_sphere(m, left);
+        EXPECT_TRUE(eye.has_value());
+        double nearest = 1e9;
+        for (std::size_t v = 0; eye && v < m.vertex_count(); ++v) {
+            const Part p = m.parts[v];
+            const double dx = m.positions[3 * v] - eye->centre.x,
+                         dy = m.positions[3 * v + 1] - eye->centre.y,
+                         dz = m.positions[3 * v + 2] - eye->centre.z;
+            if (!player::is_eyeball(p, left) && p != Part::EyeSockets && dz > 0) {
+                nearest = std::min(nearest, std::sqrt(dx * dx + dy * dy + dz * dz) / eye->radius);
+            }
+        }
+        return nearest;
+    };
+    for (const bool left : {true, false}) {
+        const double generic_clearance = clearance(generic, left);
+        EXPECT_GT(generic_clearance, 1.0) << "the generic head's lids cut into its eyeball";
+        EXPECT_GE(clearance(clone.head, left), generic_clearance - 1e-4) << (left ? "left" : "right");
+    }
+}
+
+// The clone's eyeball shows the photo's iris and, around it, the photo's eye whites' tone: the
+// photo past the iris is the sclera with the lids' shadows and the canthi, which turned with the
+// eyeball (lid and lashes came into view under the real lids, and a tracker's inner eye-corner
+// patch slid 13 px per unit of sin(gaze) with a glance on the clone loop).
+TEST(Clone, the_eyeball_wears_the_photos_iris_and_its_eye_whites_tone) {
+    const auto fitted = astronaut_clone();
+    if (!fitted) {
+        GTEST_SKIP() << "no " << kAstronaut;
+    }
+    const player::Clone& clone = *fitted;
+    const player::FaceMesh& m = clone.head;
+    for (const bool left : {true, false}) {
+        const auto pupil = static_cast<std::size_t>(m.vertex_of(fap::fp(left ? "3.5" : "3.6")));
+        const auto inner = static_cast<std::size_t>(m.vertex_of(fap::fp(left ? "3.11" : "3.8")));
+        const double to_corner = std::hypot(m.positions[3 * inner] - m.positions[3 * pupil],
+                                            m.positions[3 * inner + 1] - m.positions[3 * pupil + 1]);
+        int near = 0, far = 0;
+        for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+            if (!player::is_eyeball(m.parts[v], left)) {
+                continue;
+            }
+            const double d = std::hypot(m.positions[3 * v] - m.positions[3 * pupil],
+                                        m.positions[3 * v + 1] - m.positions[3 * pupil + 1]);
+            if (d < 0.1 * to_corner) {
+                EXPECT_GT(clone.texture.weights[v], 0.9f) << "the iris is the photo's";
+                ++near;
+            } else if (d > 0.7 * to_corner && m.normals[3 * v + 2] > 0) {
+                EXPECT_EQ(clone.texture.weights[v], 0.f) << "the photo's corner on the eyeball";
+                ++far;
+            }
+        }
+        EXPECT_GT(near, 0);
+        EXPECT_GT(far, 0);
+    }
+    // The eye whites' tone is the photo's, brighter than its skin.
+    const auto luma = [](const std::array<float, 3>& c) {
+        return 0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2];
+    };
+    EXPECT_GT(luma(clone.texture.sclera_rgb), luma(clone.texture.skin_rgb));
+}
+
+// A photo's eye corner nearer its pupil than the generic eye's (0.19 eye separations for the
+// outer corner) is moved out to the generic's distance (a tracker's corner can lie inside the
+// canthus on a soft photo, and a narrow opening cuts off an iris turned towards it); one further
+// out widens the opening to the photo's eye.
+TEST(Clone, an_eye_corner_only_widens_the_opening) {
+    const cv::Mat photo = cv::imread(FAP_SHARED_DATA "/faces/astronaut.png", cv::IMREAD_COLOR);
+    if (photo.empty()) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/faces/astronaut.png";
+    }
+    fap::TexturePoints tp = fap::read_texture_points(FAP_TEST_DATA "/astronaut_points.json");
+    const fap::Vec3 pupil = tp.points.at(fap::fp("3.5"));
+    const double es = std::hypot(pupil.x - tp.points.at(fap::fp("3.6")).x,
+                                 pupil.y - tp.points.at(fap::fp("3.6")).y);
+    const auto corner_px = [&](double share) {
+        tp.points.set(fap::fp("3.7"), {pupil.x + share * es, pupil.y, 0});
+        const player::Clone c = player::make_clone(player::make_default_head(), photo, tp);
+        const auto v = static_cast<std::size_t>(c.head.vertex_of(fap::fp("3.7")));
+        const auto p = c.frame.to_photo(c.head.positions[3 * v], c.head.positions[3 * v + 1]);
+        return std::hypot(p[0] - pupil.x, p[1] - pupil.y) / es;
+    };
+    EXPECT_NEAR(corner_px(0.30), 0.30, 0.01) << "the photo's wider eye";
+    EXPECT_NEAR(corner_px(0.12), 0.194, 0.01) << "a corner inside the generic eye narrowed it";
 }

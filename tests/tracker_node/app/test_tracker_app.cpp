@@ -293,6 +293,38 @@ TEST(PointsOut, writes_the_texture_points_schema_and_the_image) {
     EXPECT_EQ(back.size(), img.size());
 }
 
+// A clone's eye openings end at the photo's corners only when --points-out gives them: without
+// them the player's generic slits were narrower than franck's eyes, and an iris turned towards
+// a corner went behind skin painted with the photo's eye.
+TEST(PointsOut, the_photo_points_add_the_eye_corners_and_the_nose_tip) {
+    cv::VideoCapture cap(FAP_SHARED_DATA "/video/franck.webm");
+    cv::Mat bgr, gray;
+    if (!cap.read(bgr)) {
+        GTEST_SKIP() << "no " FAP_SHARED_DATA "/video/franck.webm";
+    }
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto boxes = tracker::auto_init(gray);
+    ASSERT_TRUE(boxes.has_value());
+    const tracker::FaceTracker t(*boxes, gray);
+    const fap::FeaturePointSet pts = tracker::app::photo_points(t);
+    const fap::FeaturePointSet tracked = t.neutral_points();
+    EXPECT_EQ(pts.count(), tracked.count() + 5);
+    for (std::size_t c = 0; c < tracker::kNumEyeCorners; ++c) {
+        const auto corner = t.neutral().eye_corners[c];
+        ASSERT_TRUE(corner.has_value()) << c;
+        const fap::Vec3 p = pts.at(tracker::feature_point_of(static_cast<tracker::EyeCorner>(c)));
+        EXPECT_FLOAT_EQ(static_cast<float>(p.x), corner->x);
+        EXPECT_FLOAT_EQ(static_cast<float>(p.y), corner->y);
+    }
+    ASSERT_TRUE(t.neutral().nose_tip.has_value());
+    EXPECT_FLOAT_EQ(static_cast<float>(pts.at(fap::fp("9.3")).y), t.neutral().nose_tip->y);
+    // The inner corners lie between the pupils, the outer ones outside them.
+    EXPECT_LT(pts.at(fap::fp("3.11")).x, pts.at(fap::fp("3.5")).x);
+    EXPECT_GT(pts.at(fap::fp("3.7")).x, pts.at(fap::fp("3.5")).x);
+    EXPECT_GT(pts.at(fap::fp("3.8")).x, pts.at(fap::fp("3.6")).x);
+    EXPECT_LT(pts.at(fap::fp("3.12")).x, pts.at(fap::fp("3.6")).x);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Video sources
 // ---------------------------------------------------------------------------------------------

@@ -11,6 +11,20 @@
 
 namespace tracker::app {
 
+fap::FeaturePointSet photo_points(const FaceTracker& tracker) {
+    fap::FeaturePointSet s = tracker.neutral_points();
+    const TrackResult& neutral = tracker.neutral();
+    for (std::size_t c = 0; c < neutral.eye_corners.size(); ++c) {
+        if (const auto& p = neutral.eye_corners[c]) {
+            s.set(feature_point_of(static_cast<EyeCorner>(c)), fap::Vec3{p->x, p->y, 0});
+        }
+    }
+    if (neutral.nose_tip) {
+        s.set(fap::FeaturePointId{9, 3}, fap::Vec3{neutral.nose_tip->x, neutral.nose_tip->y, 0});
+    }
+    return s;
+}
+
 std::string format_points_json(const fap::FeaturePointSet& neutral, cv::Size size,
                                const std::string& image_name) {
     fap::TexturePoints tp;

@@ -8,8 +8,14 @@
 
 #include "fap/atomic_output.hpp"
 #include "fap/feature_points.hpp"
+#include "tracker/face_tracker.hpp"
 
 namespace tracker::app {
+
+/// The neutral face as a photo's feature points: the tracked points, and the eye corners
+/// (3.7, 3.8, 3.11, 3.12) and the nose tip (9.3) the head pose rests on, where the init frame
+/// matched them. A clone's eye openings end at the photo's own corners only with them.
+[[nodiscard]] fap::FeaturePointSet photo_points(const FaceTracker& tracker);
 
 /// The texture-points JSON (fap/texture_points.hpp schema: image, width, height,
 /// points {"3.5": [x, y], ...} in image pixels) for `neutral` on an image of `size`.

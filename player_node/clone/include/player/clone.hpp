@@ -32,6 +32,7 @@ struct CloneTexture {
     std::vector<float> uvs;      ///< 2 per vertex; (0,0) = photo top-left, (1,1) = bottom-right
     std::vector<float> weights;  ///< 1 per vertex; 1 = photo, 0 = material colour
     std::array<float, 3> skin_rgb{};     ///< median photo colour of the textured skin, sRGB 0..1
+    std::array<float, 3> sclera_rgb{};   ///< the photo's eye whites (their brightest third's median)
     std::array<float, 3> hair_rgb{};     ///< median photo colour at the top of the head
     std::array<float, 3> clothes_rgb{};  ///< median photo colour under the chin
     int matched_points = 0;              ///< feature points the head was fitted to
@@ -66,8 +67,8 @@ struct Clone {
 [[nodiscard]] Clone make_clone(const FaceMesh& generic, const cv::Mat& photo_bgr,
                                const TexturePoints& points);
 
-/// Skin and lids take the photo's skin tone, hair and clothes theirs (inner mouth and eyes keep
-/// their materials).
+/// Skin and lids take the photo's skin tone, the eye whites, hair and clothes theirs (inner mouth,
+/// irises and pupils keep their materials).
 void apply_clone_tones(Look& look, const CloneTexture& texture);
 
 }  // namespace player

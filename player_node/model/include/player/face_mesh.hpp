@@ -71,6 +71,21 @@ struct FaceMesh {
     [[nodiscard]] std::int32_t vertex_of(fap::FeaturePointId id) const;
 };
 
+/// Whether `p` belongs to the subject's left (or right) eyeball: sclera, iris or pupil, the
+/// parts that turn as one sphere.
+[[nodiscard]] constexpr bool is_eyeball(Part p, bool left) {
+    return left ? (p == Part::LeftEyeWhite || p == Part::LeftIris || p == Part::LeftPupil)
+                : (p == Part::RightEyeWhite || p == Part::RightIris || p == Part::RightPupil);
+}
+
+struct Sphere {
+    fap::Vec3 centre;
+    double radius = 0;
+};
+/// The sphere through the left (or right) eyeball's vertices, by least squares: what the eye
+/// turns about. nullopt when it has fewer than 10 vertices or they fit no sphere.
+[[nodiscard]] std::optional<Sphere> eyeball_sphere(const FaceMesh& mesh, bool left);
+
 /// Name of a part ("Skin", "LeftIris", ...), as used in glTF extras and messages.
 [[nodiscard]] std::string_view part_name(Part part);
 /// Part for a name written by part_name(); nullopt when the name is unknown.
