@@ -16,7 +16,6 @@
 namespace {
 
 using tracker::EyeCorner;
-using tracker::EyeState;
 using tracker::HeadPose;
 using tracker::HeadPoseState;
 using tracker::TrackedPoint;
@@ -153,10 +152,8 @@ TEST(HeadPose, RecoversKnownPoses) {
         auto fit = e.fit(seen(m, truth), HeadPose{});
         ASSERT_TRUE(fit);
         EXPECT_NEAR(fit->yaw_rad / kDeg, y, 2.5);
-        // ... and a head that stays there is fitted exactly within 40 frames (the depth also
-        // pays for leaving the last frame's: it follows a step with a time constant of about 12
-        // frames, and the angles with it).
-        for (int frame = 0; frame < 40; ++frame) {
+        // ... and a head that stays there is fitted exactly within a few frames.
+        for (int frame = 0; frame < 12; ++frame) {
             fit = e.fit(seen(m, truth), *fit);
             ASSERT_TRUE(fit);
         }
@@ -178,37 +175,6 @@ TEST(HeadPose, OneBadCornerCannotPullTheHead) {
     EXPECT_NEAR(fit->yaw_rad / kDeg, 15, 0.5);
     EXPECT_NEAR(fit->pitch_rad / kDeg, 5, 0.5);
     EXPECT_NEAR(fit->roll_rad / kDeg, 0, 0.5);
-}
-
-// With the eyes closed the pupils are gone and the outer corners alone set the face's size; a
-// closed eye's corner patch slides inwards (franck 1244: 10-13 px), and the fit read a face 16 %
-// smaller and the head turned by a third of its yaw, and the lips measured against that face tore
-// the avatar's mouth. The depth pays for leaving the last frame's, as the angles do, and a closed
-// eye's outer corner weighs 0.3. Here, both corners slid by 0.2 ES0 for five frames: without
-// either the face went 110 px further away (a fifth smaller) and pitch read 15 degrees off; with the
-// weight alone 15 px (4 %) and 3.5 degrees.
-TEST(HeadPose, ClosedEyesCornersSlidingInwardsDoNotShrinkTheFace) {
-    HeadPoseEstimator e(model_of(neutral_face()));
-    const HeadModel& m = e.model();
-    const HeadPose truth = pose(14, -5, -20);
-    for (int i = 0; i < 15; ++i) {
-        ASSERT_EQ(e.update(seen(m, truth)).state, HeadPoseState::Measured);
-    }
-    for (int i = 0; i < 5; ++i) {  // a blink's five frames
-        TrackResult r = seen(m, truth);
-        r.point(P::LeftPupil).reset();
-        r.point(P::RightPupil).reset();
-        r.left_eye = r.right_eye = EyeState::Closed;
-        for (const auto& [outer, inner] : {std::pair{0, 1}, std::pair{3, 2}}) {
-            const cv::Point2f in = *r.eye_corners[inner] - *r.eye_corners[outer];
-            *r.eye_corners[outer] += in * (0.2f * static_cast<float>(kEs) / std::hypot(in.x, in.y));
-        }
-        const HeadPose p = e.update(r);
-        ASSERT_EQ(p.state, HeadPoseState::Measured);
-        EXPECT_NEAR(p.yaw_rad / kDeg, 14, 2.0) << "frame " << i;
-        EXPECT_LT(std::abs(p.translation.z), 0.01 * m.neutral_depth())
-                << "frame " << i << ": the face's size changed by over 1 %";
-    }
 }
 
 TEST(HeadPose, AGlanceOrABlinkNeitherMovesNorHoldsTheHead) {

@@ -41,10 +41,6 @@ constexpr double kIrisDepthEs = -0.06;
 constexpr double kHuberEs = 0.03;
 // The angles' pull towards the last frame's pose: 1 rad costs an error of this (ES0) at a point.
 constexpr double kPriorEs = 0.1;
-// The depth's pull towards the last frame's: a change by this share costs what the angles' 1 rad
-// does. The outer eye corners alone set the face's size when the eyes close (the pupils gone), and
-// a closed eye's corner patch slides inwards: franck 1120 and 1245 read a face 16 % smaller.
-constexpr double kDepthPriorShare = 0.03;
 // A fit whose rms error exceeds this (ES0) does not explain the points: held.
 constexpr double kMaxRmsEs = 0.08;
 // All rigid points fitted with an rms error above this (ES0): one of them is tried left out; a
@@ -53,9 +49,6 @@ constexpr double kMaxRmsEs = 0.08;
 constexpr double kOutlierRmsEs = 0.02;
 constexpr double kOutlierGain = 0.6;
 constexpr double kOutlierRatio = 4.0;
-// A closed eye's outer corner's weight: the lids meeting there change its patch, which slides
-// inwards (franck 1120 and 1245: 10-13 px).
-constexpr double kClosedOuterCornerWeight = 0.3;
 // The pupils' weight in the pose fit against a rigid point's 1.
 constexpr double kPupilWeight = 0.1;
 // An eye corner whose displacement under the pose exceeds this (ES0) is not used for the gaze;
@@ -261,9 +254,6 @@ std::optional<HeadPose> fit_points(const HeadModel& model, const RigidObservatio
     // the points leave open (a corner not matched), little else.
     const double prior = kPriorEs * kPriorEs * model.es0() * model.es0();
     const std::array<double, 6> x0 = to_params(start);
-    // translation.z is nearer the camera: the last frame's distance is the neutral's less it.
-    const double depth = std::max(model.neutral_depth() - x0[5], 1e-3 * model.neutral_depth());
-    const double depth_prior = prior / std::pow(kDepthPriorShare * depth, 2);
     std::array<double, 6> x = to_params(start);
     HeadPose pose = start;
     const auto residuals = [&](const std::array<double, 6>& v, std::array<cv::Point2d, 20>& res) {
@@ -315,8 +305,6 @@ std::optional<HeadPose> fit_points(const HeadModel& model, const RigidObservatio
             a(k, k) += prior;
             b(k) += prior * (x0[static_cast<std::size_t>(k)] - x[static_cast<std::size_t>(k)]);
         }
-        a(5, 5) += depth_prior;
-        b(5) += depth_prior * (x0[5] - x[5]);
         for (int k = 0; k < 6; ++k) {
             a(k, k) += 1e-9 + 1e-6 * a(k, k);  // Levenberg damping against a flat direction
         }
@@ -359,14 +347,10 @@ std::optional<HeadPose> HeadPoseEstimator::fit(const TrackResult& r, const HeadP
         all[n_all++] = {*model_.nose_tip(), cv::Point2d(*r.nose_tip)};
     }
     for (std::size_t i = 0; i < kNumEyeCorners; ++i) {
-        const auto c = static_cast<EyeCorner>(i);
         const auto& img = r.eye_corners[i];
-        const auto& m = model_.point(c);
-        const bool closed_outer =
-                (c == EyeCorner::LeftOuter && r.left_eye == EyeState::Closed) ||
-                (c == EyeCorner::RightOuter && r.right_eye == EyeState::Closed);
+        const auto& m = model_.point(static_cast<EyeCorner>(i));
         if (img && m) {
-            all[n_all++] = {*m, cv::Point2d(*img), closed_outer ? kClosedOuterCornerWeight : 1.0};
+            all[n_all++] = {*m, cv::Point2d(*img)};
         }
     }
     if (n_all < 4) {

@@ -47,8 +47,6 @@ public:
     [[nodiscard]] double focal() const { return f_; }
     [[nodiscard]] cv::Point2d centre() const { return c_; }
     [[nodiscard]] double es0() const { return es0_; }
-    /// The pivot's distance from the camera on the neutral frame, pixels (translation.z 0).
-    [[nodiscard]] double neutral_depth() const { return pivot_cam_.z; }
     [[nodiscard]] const std::optional<cv::Point3d>& point(TrackedPoint p) const {
         return m_[static_cast<std::size_t>(p)];
     }
