@@ -170,11 +170,14 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
     // The eyeball's photo fades out over this much (model units) inside the opening's edge.
     const double es = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y);
     const double eye_fade = 0.03 * es;
-    // The iris's radius: half the lids' opening over the pupil (MPEG-4's IRISD0), at least a
+    // Each iris's radius: half its lids' opening over the pupil (MPEG-4's IRISD0), at least a
     // generic eye's.
-    const Vec2 top_l = feature_xy(fitted, 3, 1), bottom_l = feature_xy(fitted, 3, 3);
-    const double iris_radius =
-            std::max(0.07 * es, 0.5 * std::hypot(top_l.x - bottom_l.x, top_l.y - bottom_l.y));
+    std::array<double, 2> iris_radius{};
+    for (std::size_t e = 0; e < 2; ++e) {
+        const Vec2 top = feature_xy(fitted, 3, e == 0 ? 1 : 2);
+        const Vec2 bottom = feature_xy(fitted, 3, e == 0 ? 3 : 4);
+        iris_radius[e] = std::max(0.07 * es, 0.5 * std::hypot(top.x - bottom.x, top.y - bottom.y));
+    }
     std::vector<cv::Vec3b> skin;
     const double w_px = photo_bgr.cols, h_px = photo_bgr.rows;
     for (std::size_t v = 0; v < n; ++v) {
@@ -199,19 +202,16 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
             // The photo's iris inside the opening, turning with the eyeball; elsewhere the
             // sclera's tone. The photo past the iris is the sclera with the lids' shadows and,
             // near the corners, the canthi: turned with the eyeball they slid with it, and so
-            // did a tracker's eye corners.
-            // The mesh's own iris and pupil always take the photo (their material is a generic
-            // brown).
-            const bool left_eye = is_eyeball(part, true);
-            const EyeOpening& opening = openings[left_eye ? 0 : 1];
-            const Vec2 pupil = left_eye ? eye_l : eye_r;
+            // did a tracker's eye corners. The mesh's own iris and pupil take the photo
+            // wherever it is inside the opening (their material is a generic brown).
+            const std::size_t e = is_eyeball(part, true) ? 0 : 1;
+            const Vec2 pupil = e == 0 ? eye_l : eye_r;
             const double from_pupil = std::hypot(x - pupil.x, y - pupil.y);
+            const double r = iris_radius[e];
             const bool sclera = part == Part::LeftEyeWhite || part == Part::RightEyeWhite;
-            w = opening.valid()
-                        ? facing * smoothstep(0, eye_fade, opening.depth({x, y})) *
-                                  (sclera ? 1 - smoothstep(1.1 * iris_radius, 1.5 * iris_radius,
-                                                           from_pupil)
-                                          : 1.0)
+            w = openings[e].valid()
+                        ? facing * smoothstep(0, eye_fade, openings[e].depth({x, y})) *
+                                  (sclera ? 1 - smoothstep(1.1 * r, 1.5 * r, from_pupil) : 1.0)
                         : facing;
         }
         out.weights[v] = static_cast<float>(w);
@@ -262,12 +262,8 @@ void apply_clone_tones(Look& look, const CloneTexture& texture) {
                    Part::LowerRightLid}) {
         look.parts[static_cast<std::size_t>(p)].color = texture.skin_rgb;
     }
-    // The eye whites: the photo's tone, and no gloss of their own (the photo's iris keeps its
-    // catchlight; the default's specular drew a second one on the bare sclera beside it).
     for (Part p : {Part::LeftEyeWhite, Part::RightEyeWhite}) {
         look.parts[static_cast<std::size_t>(p)].color = texture.sclera_rgb;
-        look.parts[static_cast<std::size_t>(p)].specular =
-                look.parts[static_cast<std::size_t>(Part::Skin)].specular;
     }
     look.parts[static_cast<std::size_t>(Part::Hair)].color = texture.hair_rgb;
     look.parts[static_cast<std::size_t>(Part::Clothes)].color = texture.clothes_rgb;
