@@ -9,10 +9,11 @@
 # the frames pitched further down is printed, not required: the tracker's known weakness
 # (docs/tracker.md, head pose). With GLANCES=1 the eyes glance in the head while it moves (eyeball
 # yaw +-15 degrees, pitch +-10, on periods of their own), and the eyeball FAPs 23-26 must meet r >= 0.8
-# and mean error <= 4 degrees instead. Exit 3 when one misses.
+# and mean error <= 4 degrees instead (EYE_PITCH=0: only the yaw, 23 and 24; the pitch is printed).
+# Exit 3 when one misses.
 # Usage: tools/eval/closed_loop_head_pose.sh [OUT_DIR]
 # env: BUILD_DIR=build, CLIP=video (default: scripts/fetch_media.sh's; a CLIP that does not exist
-# exits 77, skipped), SIZE=640x480, FRAMES=200, GLANCES=0
+# exits 77, skipped), SIZE=640x480, FRAMES=200, GLANCES=0, EYE_PITCH=1
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${1:-out/closed_loop_head_pose}
@@ -29,7 +30,9 @@ if [ "${GLANCES:-0}" = 1 ]; then
   "$bin/head_pose_fap" "$out/head_pose.fap" --frames "${FRAMES:-200}" --eye-yaw 15 --eye-pitch 10
   eye_err=$(awk -v d=$deg 'BEGIN { printf "%.0f", 4 * d }')
   eyes=""
-  for f in 23 24 25 26; do eyes="$eyes --require $f:corr>=0.8 --require $f:mae<=$eye_err"; done
+  required=(23 24 25 26)
+  [ "${EYE_PITCH:-1}" = 0 ] && required=(23 24)
+  for f in "${required[@]}"; do eyes="$eyes --require $f:corr>=0.8 --require $f:mae<=$eye_err"; done
 else
   "$bin/head_pose_fap" "$out/head_pose.fap" --frames "${FRAMES:-200}"
   eyes="--require 23:mae<=$max_err --require 24:mae<=$max_err"
