@@ -119,9 +119,9 @@ private:
 /// The photo's sclera: the brightest third of its pixels inside both eye openings (the rest is
 /// iris, pupil and lashes), their median; the default's white when no opening is known.
 std::array<float, 3> sclera_tone(const cv::Mat& photo_bgr, const PhotoFrame& frame,
-                                 const std::array<EyeOpening, 2>& openings, Vec2 eye_l, Vec2 eye_r) {
+                                 const std::array<EyeOpening, 2>& openings, Vec2 eye_l, Vec2 eye_r,
+                                 double iod_px) {
     std::vector<cv::Vec3b> inside;
-    const double iod_px = std::hypot(eye_l.x - eye_r.x, eye_l.y - eye_r.y) / frame.scale();
     for (std::size_t e = 0; e < 2; ++e) {
         if (!openings[e].valid()) {
             continue;
@@ -221,7 +221,7 @@ CloneTexture project_photo(const FaceMesh& fitted, const cv::Mat& photo_bgr,
     }
     out.skin_rgb = median_rgb(std::move(skin),
                               default_look().parts[static_cast<std::size_t>(Part::Skin)].color);
-    out.sclera_rgb = sclera_tone(photo_bgr, frame, openings, eye_l, eye_r);
+    out.sclera_rgb = sclera_tone(photo_bgr, frame, openings, eye_l, eye_r, iod_px);
     // Hair: the person's pixels in a band under the top of the silhouette, above the brows.
     std::vector<cv::Vec3b> hair;
     const auto brow_px = frame.to_photo(0.5 * (eye_l.x + eye_r.x), eye_y);
