@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The test command (README, .ci/run): setup if needed, build with warnings as errors, run ctest,
-# run the unit suites again under AddressSanitizer + UndefinedBehaviorSanitizer, check formatting.
+# The test command (README, .ci/run): setup if needed, build with warnings as errors, check
+# formatting, run ctest, run the unit suites again under AddressSanitizer + UndefinedBehaviorSanitizer.
 # Usage: scripts/test.sh [ctest args...]
 #   env: BUILD_DIR=build; FAP_SANITIZER_PASS=0 skips the sanitizer pass (its build is in
 #   ${BUILD_DIR}-asan-ubsan)
@@ -10,6 +10,8 @@ cd "$(dirname "$0")/.."
 export BUILD_DIR=${BUILD_DIR:-build}
 base_cmake_args="${CMAKE_ARGS:-} -DFAP_WERROR=ON -DFAP_BUILD_TESTS=ON"
 CMAKE_ARGS="$base_cmake_args -DFAP_BUILD_BENCH=ON -DFAP_SANITIZE=" scripts/setup.sh
+# Formatting is part of the contract (.clang-format): list what differs and fail, before the long passes.
+git ls-files -z '*.cpp' '*.hpp' '*.c' '*.h' | xargs -0 clang-format --dry-run --Werror
 # The Khronos glTF validator (npm) for the exported heads' test; without the registry it skips.
 scripts/fetch_gltf_validator.sh || echo "test.sh: no glTF validator (npm failed): ArkitHead.* skip" >&2
 # Hermetic rendering tests: no shader cache in $HOME.
@@ -28,6 +30,3 @@ if [ "${FAP_SANITIZER_PASS:-1}" != 0 ]; then
     ctest --test-dir "$san_dir" --output-on-failure -j2 --timeout 600 -L unit "$@"
   echo "test.sh: sanitizer pass (build + unit suites under ASan+UBSan) took $((SECONDS - start)) s"
 fi
-
-# Formatting is part of the contract (.clang-format): list what differs, fail if anything does.
-git ls-files -z '*.cpp' '*.hpp' '*.c' '*.h' | xargs -0 clang-format --dry-run --Werror

@@ -82,10 +82,12 @@ void move_eyeball(std::vector<float>& pos, const std::vector<Part>& parts, bool 
 void keep_eyeball_clearance(const FaceMesh& generic, FaceMesh& head) {
     const auto in_front = [](const FaceMesh& m, std::size_t v, const Sphere& eye, bool left) {
         const Part p = m.parts[v];
-        return !is_eyeball(p, left) && p != Part::EyeSockets && m.positions[3 * v + 2] > eye.centre.z;
+        return !is_eyeball(p, left) && p != Part::EyeSockets &&
+               m.positions[3 * v + 2] > eye.centre.z;
     };
     const auto offset = [](const FaceMesh& m, std::size_t v, const Sphere& eye) {
-        return Eigen::Vector3d(m.positions[3 * v] - eye.centre.x, m.positions[3 * v + 1] - eye.centre.y,
+        return Eigen::Vector3d(m.positions[3 * v] - eye.centre.x,
+                               m.positions[3 * v + 1] - eye.centre.y,
                                m.positions[3 * v + 2] - eye.centre.z);
     };
     for (const bool left : {true, false}) {
@@ -105,7 +107,8 @@ void keep_eyeball_clearance(const FaceMesh& generic, FaceMesh& head) {
             const double across = d.head<2>().squaredNorm();
             if (in_front(head, v, *e, left) && across < r * r) {
                 const double z = e->centre.z + std::sqrt(r * r - across);
-                head.positions[3 * v + 2] = static_cast<float>(std::max(double(head.positions[3 * v + 2]), z));
+                head.positions[3 * v + 2] =
+                        static_cast<float>(std::max(double(head.positions[3 * v + 2]), z));
             }
         }
     }

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <vector>
 
 #include "fap/error.hpp"
@@ -296,7 +296,8 @@ TEST(Clone, a_turning_eyeball_stays_in_front_of_the_skin) {
     for (const bool left : {true, false}) {
         const double generic_clearance = clearance(generic, left);
         EXPECT_GT(generic_clearance, 1.0) << "the generic head's lids cut into its eyeball";
-        EXPECT_GE(clearance(clone.head, left), generic_clearance - 1e-4) << (left ? "left" : "right");
+        EXPECT_GE(clearance(clone.head, left), generic_clearance - 1e-4)
+                << (left ? "left" : "right");
     }
 }
 
@@ -314,8 +315,9 @@ TEST(Clone, the_eyeball_wears_the_photos_iris_and_its_eye_whites_tone) {
     for (const bool left : {true, false}) {
         const auto pupil = static_cast<std::size_t>(m.vertex_of(fap::fp(left ? "3.5" : "3.6")));
         const auto inner = static_cast<std::size_t>(m.vertex_of(fap::fp(left ? "3.11" : "3.8")));
-        const double to_corner = std::hypot(m.positions[3 * inner] - m.positions[3 * pupil],
-                                            m.positions[3 * inner + 1] - m.positions[3 * pupil + 1]);
+        const double to_corner =
+                std::hypot(m.positions[3 * inner] - m.positions[3 * pupil],
+                           m.positions[3 * inner + 1] - m.positions[3 * pupil + 1]);
         int near = 0, far = 0;
         for (std::size_t v = 0; v < m.vertex_count(); ++v) {
             if (!player::is_eyeball(m.parts[v], left)) {

@@ -307,7 +307,8 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
                                          << tracker.neutral_rebase_px() << " px");
     std::optional<PointsOutWriter> points;
     if (!o.points_out.empty()) {
-        points.emplace(o.points_out, photo_points(tracker), init_at > 0 ? read_ahead[init_at] : bgr);
+        points.emplace(o.points_out, photo_points(tracker),
+                       init_at > 0 ? read_ahead[init_at] : bgr);
     }
 
     std::unique_ptr<FapPublisher> publisher;

@@ -31,9 +31,9 @@ struct CloneTexture {
     cv::Mat image;               ///< BGR photo, CV_8UC3, continuous
     std::vector<float> uvs;      ///< 2 per vertex; (0,0) = photo top-left, (1,1) = bottom-right
     std::vector<float> weights;  ///< 1 per vertex; 1 = photo, 0 = material colour
-    std::array<float, 3> skin_rgb{};     ///< median photo colour of the textured skin, sRGB 0..1
-    std::array<float, 3> sclera_rgb{};   ///< the photo's eye whites (their brightest third's median)
-    std::array<float, 3> hair_rgb{};     ///< median photo colour at the top of the head
+    std::array<float, 3> skin_rgb{};    ///< median photo colour of the textured skin, sRGB 0..1
+    std::array<float, 3> sclera_rgb{};  ///< the photo's eye whites (their brightest third's median)
+    std::array<float, 3> hair_rgb{};    ///< median photo colour at the top of the head
     std::array<float, 3> clothes_rgb{};  ///< median photo colour under the chin
     int matched_points = 0;              ///< feature points the head was fitted to
     FrontWindow view;                    ///< the photo's field of view on the fitted head
