@@ -46,6 +46,10 @@ cv::Rect box_at(cv::Point2f c, float w, float h) {
             std::max(2, static_cast<int>(std::lround(h)))};
 }
 
+// How near its proportional place (in eye distances) an eye's energy maximum must lie for the
+// place itself not to be a candidate too (see find_eye_pair).
+constexpr float kNoMaximumNear = 0.2f;
+
 // The pupils of the face in `face`: the pair of dark round blobs (pupil energy maxima) in the
 // upper face that best combines their energies with a plausible eye layout (distance near the
 // proportions', eye line within 20 degrees of level, its centre near where the proportions put
@@ -91,6 +95,23 @@ std::array<cv::Point2f, 2> find_eye_pair(const cv::Mat& gray, const cv::Rect& fa
         blobs.resize(12);
     }
     const float top = blobs.empty() ? 1.0f : blobs.front().energy;
+    // An eye with no maximum near its proportional place is looked for there too, with whatever
+    // energy the place has: where the shadows are crushed to black one eye socket can read 0 over
+    // the whole eye (cap12 in a dark room), its pupil makes no maximum at all, and the best pair
+    // was the other eye with the top of that black socket, 0.3 of the eye distance above the pupil.
+    const std::size_t n_maxima = blobs.size();
+    for (const cv::Point2f g : {guess_l, guess_r}) {
+        const bool none_near = std::none_of(
+                blobs.begin(), blobs.begin() + static_cast<std::ptrdiff_t>(n_maxima),
+                [&](const Blob& b) {
+                    return std::hypot(b.at.x - g.x, b.at.y - g.y) < kNoMaximumNear * d0;
+                });
+        if (none_near) {
+            const cv::Point at(static_cast<int>(std::lround(g.x)),
+                               static_cast<int>(std::lround(g.y)));
+            blobs.push_back({g, energy(at)});
+        }
+    }
     // A blob with a strong blob just under it is a brow over its eye.
     const auto over_an_eye = [&](const Blob& b) {
         return std::any_of(blobs.begin(), blobs.end(), [&](const Blob& o) {
