@@ -39,6 +39,7 @@ struct Figures {
     double corr = NAN;  // Pearson; NaN when either side is constant
     double mae = NAN;
     double mean_a = NAN, mean_b = NAN;
+    double sd_a = NAN, sd_b = NAN;  // population standard deviations: how much each side moves
 };
 
 Figures figures(const Pairs& p) {
@@ -66,6 +67,8 @@ Figures figures(const Pairs& p) {
     if (va > 0 && vb > 0) {
         f.corr = cov / std::sqrt(va * vb);
     }
+    f.sd_a = std::sqrt(va / n);
+    f.sd_b = std::sqrt(vb / n);
     return f;
 }
 
@@ -75,7 +78,9 @@ nlohmann::ordered_json to_json(const Figures& f) {
             {"corr", num(f.corr)},
             {"mae_fapu", num(f.mae)},
             {"mean_ref", num(f.mean_a)},
-            {"mean_cand", num(f.mean_b)}};
+            {"mean_cand", num(f.mean_b)},
+            {"sd_ref", num(f.sd_a)},
+            {"sd_cand", num(f.sd_b)}};
 }
 
 // The FAP number s[0, end) and the limit after `limit_at` of a --require or --where spec; throws
@@ -281,6 +286,7 @@ int compare(int argc, char** argv) {
         }
         auto j = to_json(f);
         j["name"] = std::string(fap::fap_info(k).name);
+        j["unit"] = std::string(fap::to_string(fap::fap_info(k).unit));
         out["faps"][std::to_string(k)] = j;
         if (per_fap) {
             std::printf("  fap %2d %-22s %6zu %7.3f %9.1f %9.1f %9.1f\n", k,

@@ -128,6 +128,10 @@ TEST(CompareFap, correlation_and_error_of_known_files) {
     EXPECT_EQ(j["frames_paired"], 5);
     EXPECT_NEAR(j["groups"]["2"]["corr"].get<double>(), 1, 1e-9);
     EXPECT_NEAR(j["groups"]["2"]["mae_fapu"].get<double>(), 100, 1e-9);
+    // 100 i and 50 i over i = 0..4: population deviations 100 sqrt(2) and 50 sqrt(2).
+    EXPECT_NEAR(j["groups"]["2"]["sd_ref"].get<double>(), 100 * std::sqrt(2.0), 1e-9);
+    EXPECT_NEAR(j["faps"]["3"]["sd_cand"].get<double>(), 50 * std::sqrt(2.0), 1e-9);
+    EXPECT_EQ(j["faps"]["3"]["unit"], "MNS");
     EXPECT_EQ(j["groups"]["4"]["n"], 0);
 }
 
