@@ -84,8 +84,10 @@ for f in files:
         short += 1
         continue
     units = fapu_px(os.path.join(out, name, "recovered.csv"))
+    # A FAP whose motion cannot be worked out (no neutral row, an unknown unit) is scored.
+    motion = {n: motion_px(int(n), v, units) for n, v in faps.items()}
     under = {n for n, v in faps.items()
-             if v["corr"] is not None and (motion_px(int(n), v, units) or 0) < FLOOR_PX}
+             if v["corr"] is not None and motion[n] is not None and motion[n] < FLOOR_PX}
     cells = []
     ok = ok_strict = True
     for _, members in groups:
