@@ -127,6 +127,19 @@ cv::Point px16(float x, float y) {
 
 std::string data_dir() { return FAP_SHARED_DATA; }
 
+// The frame exposed otherwise: v' = 255 ((gain v + offset) / 255)^gamma, clipped (a darker room
+// of another kind than a gain when the offset crushes the shadows).
+cv::Mat exposed(const cv::Mat& gray, double gain, double offset, double gamma) {
+    cv::Mat lut(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v) {
+        const double x = std::clamp(gain * v + offset, 0.0, 255.0);
+        lut.at<uchar>(v) = cv::saturate_cast<uchar>(255.0 * std::pow(x / 255.0, gamma));
+    }
+    cv::Mat out;
+    cv::LUT(gray, lut, out);
+    return out;
+}
+
 }  // namespace
 
 TEST(Stages, pupil_energy_peaks_on_the_iris) {
@@ -787,17 +800,11 @@ TEST(IntensityNormalizer, undoes_an_exposure_that_crushes_the_shadows) {
     for (const auto& [gain, offset, gamma] :
          {std::array<double, 3>{0.89, -67, 1.36}, std::array<double, 3>{1.0, -90, 1.6},
           std::array<double, 3>{1.45, 0, 0.9}}) {
-        cv::Mat lut(1, 256, CV_8U);
-        for (int v = 0; v < 256; ++v) {
-            const double x = std::clamp(gain * v + offset, 0.0, 255.0);
-            lut.at<uchar>(v) = cv::saturate_cast<uchar>(255.0 * std::pow(x / 255.0, gamma));
-        }
-        cv::Mat exposed;
-        cv::LUT(face, lut, exposed);
+        const cv::Mat lit = exposed(face, gain, offset, gamma);
         detail::IntensityNormalizer n;
-        n.update(exposed, cv::Rect(0, 0, face.cols, face.rows), 1.0f);
+        n.update(lit, cv::Rect(0, 0, face.cols, face.rows), 1.0f);
         cv::Mat mapped;
-        n.apply(exposed, mapped);
+        n.apply(lit, mapped);
         EXPECT_NEAR(quantile(mapped, 0.25f), 111, 8) << offset << " " << gamma;
         EXPECT_NEAR(quantile(mapped, 0.5f), 138, 8) << offset << " " << gamma;
         EXPECT_NEAR(quantile(mapped, 0.75f), 164, 8) << offset << " " << gamma;
@@ -836,18 +843,14 @@ TEST(RealFranck, auto_init_finds_the_face) {
     const auto b = auto_init(frames[0]);
     ASSERT_TRUE(b.has_value());
     const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
-    const auto c = [](const cv::Rect& r) {
-        return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
-                           static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
-    };
-    EXPECT_LT(cv::norm(c(b->left_pupil) - gt[0][36]), 0.1 * iod);
-    EXPECT_LT(cv::norm(c(b->right_pupil) - gt[0][31]), 0.1 * iod);
+    EXPECT_LT(cv::norm(box_centre(b->left_pupil) - gt[0][36]), 0.1 * iod);
+    EXPECT_LT(cv::norm(box_centre(b->right_pupil) - gt[0][31]), 0.1 * iod);
     EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][51])));
     EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][57])));
     // The mouth box is centred on the mouth (its mirror axis), not on the pupils' midpoint, which
     // lies 6 px (0.1 IOD) beside franck's mouth and put a corner's search out on the crease.
     const float mouth_mid_x = 0.5f * (gt[0][48].x + gt[0][54].x);
-    EXPECT_LT(std::abs(c(b->mouth).x - mouth_mid_x), 0.04f * iod);
+    EXPECT_LT(std::abs(box_centre(b->mouth).x - mouth_mid_x), 0.04f * iod);
 }
 
 // A darker room of another kind than a gain (an offset that crushes the shadows, then a gamma;
@@ -861,25 +864,16 @@ TEST(RealFranck, auto_init_finds_the_face_in_a_dark_room) {
         GTEST_SKIP() << "franck data not found under " << data_dir();
     }
     const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
-    const auto c = [](const cv::Rect& r) {
-        return cv::Point2f(static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
-                           static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height));
-    };
     // {gain, offset, gamma}: v' = 255 ((gain v + offset) / 255)^gamma.
     for (const auto& [gain, offset, gamma] :
          {std::array<double, 3>{1.11, -54, 1.94}, std::array<double, 3>{0.97, -40, 2.16},
           std::array<double, 3>{1.08, -66, 1.66}, std::array<double, 3>{1.0, -75, 1.3}}) {
-        cv::Mat lut(1, 256, CV_8U);
-        for (int v = 0; v < 256; ++v) {
-            const double x = std::clamp(gain * v + offset, 0.0, 255.0);
-            lut.at<uchar>(v) = cv::saturate_cast<uchar>(255.0 * std::pow(x / 255.0, gamma));
-        }
-        cv::Mat dark;
-        cv::LUT(frames[0], lut, dark);
-        const auto b = auto_init(dark);
+        const auto b = auto_init(exposed(frames[0], gain, offset, gamma));
         ASSERT_TRUE(b.has_value()) << offset << " " << gamma;
-        EXPECT_LT(cv::norm(c(b->left_pupil) - gt[0][36]), 0.1 * iod) << offset << " " << gamma;
-        EXPECT_LT(cv::norm(c(b->right_pupil) - gt[0][31]), 0.1 * iod) << offset << " " << gamma;
+        EXPECT_LT(cv::norm(box_centre(b->left_pupil) - gt[0][36]), 0.1 * iod)
+                << offset << " " << gamma;
+        EXPECT_LT(cv::norm(box_centre(b->right_pupil) - gt[0][31]), 0.1 * iod)
+                << offset << " " << gamma;
         EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][51]))) << offset << " " << gamma;
         EXPECT_TRUE(b->mouth.contains(cv::Point(gt[0][57]))) << offset << " " << gamma;
     }
@@ -928,15 +922,8 @@ TEST(RealCap12, auto_init_finds_an_eye_whose_socket_is_crushed_to_black) {
     }
     cv::Mat clean;
     cv::cvtColor(bgr, clean, cv::COLOR_BGR2GRAY);
-    cv::Mat lut(1, 256, CV_8U);
-    for (int v = 0; v < 256; ++v) {
-        const double x = std::clamp(0.92 * v - 63, 0.0, 255.0);
-        lut.at<uchar>(v) = cv::saturate_cast<uchar>(255.0 * std::pow(x / 255.0, 1.40));
-    }
-    cv::Mat dark;
-    cv::LUT(clean, lut, dark);
     const auto want = auto_init(clean);
-    const auto b = auto_init(dark);
+    const auto b = auto_init(exposed(clean, 0.92, -63, 1.40));
     ASSERT_TRUE(want.has_value());
     ASSERT_TRUE(b.has_value());
     const double d = cv::norm(box_centre(want->left_pupil) - box_centre(want->right_pupil));
