@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: MIT
 // NeutralPatch (tracker_node/core/src/head/neutral_patch.*): a patch of the neutral frame found on
 // a turned and scaled copy of it at its point with a near-perfect score, where the upright patch
-// matches poorly; level and at the neutral size it is the neutral patch itself, never changed.
+// matches poorly; level and at the neutral size it is the neutral patch itself, never changed. And
+// match_template_near's distance cost: a match near the prediction kept over a slightly stronger
+// one at the search's edge, the far one still found when nothing near matches or when it lies
+// near the second expected place.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "head/neutral_patch.hpp"
 #include "tracker/stages.hpp"
@@ -90,6 +94,40 @@ TEST(NeutralPatch, is_the_neutral_patch_within_a_degree_and_three_percent) {
     EXPECT_EQ(patch.at(1.0f, 0.0f).data, patch.neutral().data);
     // Resampling never wrote into the neutral patch.
     EXPECT_EQ(cv::norm(patch.neutral(), neutral(cv::Rect(40, 30, 21, 17)), cv::NORM_INF), 0.0);
+}
+
+TEST(TemplateMatch, a_distance_cost_keeps_the_match_near_the_prediction_over_a_stronger_far_one) {
+    const cv::Mat texture = textured({60, 40});
+    const cv::Mat templ = texture(cv::Rect(20, 12, 17, 11)).clone();
+    // The template twice on a flat frame: blurred (a weaker match) 1 px from the prediction,
+    // itself 8 px below it, as a squint's crease shows beside an eye corner.
+    cv::Mat frame(120, 120, CV_8U, cv::Scalar(128));
+    const cv::Point2f predicted(50, 40);
+    cv::Mat weak;
+    cv::GaussianBlur(templ, weak, cv::Size(), 1.2);
+    weak.copyTo(frame(cv::Rect(51, 40, templ.cols, templ.rows)));
+    templ.copyTo(frame(cv::Rect(50, 48, templ.cols, templ.rows)));
+    cv::Mat buf;
+    const tracker::TemplateMatch plain =
+            tracker::match_template_near(frame, templ, predicted, 9, buf);
+    const tracker::TemplateMatch costed = tracker::match_template_near(
+            frame, templ, predicted, 9, buf, {predicted, 0.5f, std::nullopt});
+    EXPECT_LT(cv::norm(plain.top_left - cv::Point2f(50, 48)), 0.5);
+    EXPECT_GT(plain.score, 0.99f);
+    ASSERT_LT(cv::norm(costed.top_left - cv::Point2f(51, 40)), 0.5);
+    EXPECT_LT(costed.score, plain.score);  // the correlation itself, not less the cost
+    EXPECT_GT(costed.score, 0.7f);
+    // With nothing near the prediction the far match is still found.
+    cv::Mat only_far(120, 120, CV_8U, cv::Scalar(128));
+    templ.copyTo(only_far(cv::Rect(50, 48, templ.cols, templ.rows)));
+    const tracker::TemplateMatch far = tracker::match_template_near(
+            only_far, templ, predicted, 9, buf, {predicted, 0.5f, std::nullopt});
+    EXPECT_LT(cv::norm(far.top_left - cv::Point2f(50, 48)), 0.5);
+    EXPECT_GT(far.score, 0.99f);
+    // A second expected place (the patch's own last match) makes the far match as cheap.
+    const tracker::TemplateMatch near_second = tracker::match_template_near(
+            frame, templ, predicted, 9, buf, {predicted, 0.5f, cv::Point2f(50, 47)});
+    EXPECT_LT(cv::norm(near_second.top_left - cv::Point2f(50, 48)), 0.5);
 }
 
 }  // namespace

@@ -25,6 +25,21 @@ struct TemplateMatch {
                                                 cv::Point2f predicted_top_left, int radius,
                                                 cv::Mat& score_buf);
 
+/// A preference for matches near where the template is expected (top-left corners, image px): a
+/// match `radius` px from the nearer of `top_left` and `also_top_left` must correlate `cost`
+/// better than one on it (the cost grows with the squared distance).
+struct MatchPrior {
+    cv::Point2f top_left{0, 0};
+    float cost = 0;
+    std::optional<cv::Point2f> also_top_left;
+};
+
+/// match_template_near with the peak picked as the highest score less the prior's cost there
+/// (radius the window's); the score returned is the correlation itself.
+[[nodiscard]] TemplateMatch match_template_near(const cv::Mat& gray, const cv::Mat& templ,
+                                                cv::Point2f predicted_top_left, int radius,
+                                                cv::Mat& score_buf, const MatchPrior& prior);
+
 // ---- Pupils (4.3.1) ---------------------------------------------------------------------------
 
 /// What initialisation learned about one pupil/iris.

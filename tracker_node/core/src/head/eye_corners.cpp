@@ -31,6 +31,12 @@ constexpr float kMinScore = 0.5f;
 // Share of the prediction taken from the last frame's place (the rest from the neutral place
 // moved with the nose): follows the head's turn, and cannot drift away for good.
 constexpr float kFollowLast = 0.9f;
+// A match at the search's edge must correlate this much better than one where the patch is
+// expected. In a laugh or a squint the skin beside an eye corner bunches and a second, stronger
+// match appears 8-12 px below the corner (franck 3973-4000, 4179-4200, 4470-4510); without a
+// cost the patch jumped onto it in one frame and the pose followed (6-12 degrees of pitch). 0.5
+// from franck 0-2499 (0.2-1.0 all help there).
+constexpr float kJumpCost = 0.5f;
 
 }  // namespace
 
@@ -105,12 +111,22 @@ RigidPoints RigidPatches::track(const cv::Mat& work, cv::Point2f shift, cv::Poin
                 kFollowLast * (last_[i] + shift) + (1 - kFollowLast) * (neutral_[i] + from_neutral);
         const cv::Mat& templ = patch_[i].at(scale, roll);
         const cv::Point2f off = patch_[i].offset();
-        const TemplateMatch m = match_template_near(work, templ, predicted - off, radius, score_);
+        // A jump costs unless it stays near the prediction or near the patch's own last match
+        // moved by the nose: the prediction alone kept a corner on a wrong pose's guess (cap13
+        // turning fast with an inner corner unmatched), its own match alone let it creep off a
+        // closing eye's corner frame by frame.
+        MatchPrior prior{predicted - off, kJumpCost, std::nullopt};
+        if (matched_[i]) {
+            prior.also_top_left = *matched_[i] + shift - off;
+        }
+        const TemplateMatch m =
+                match_template_near(work, templ, predicted - off, radius, score_, prior);
         std::optional<cv::Point2f> found;
         if (m.score >= kMinScore) {
             found = m.top_left + off;
         }
         last_[i] = found.value_or(predicted);
+        matched_[i] = found;
         if (i == kTip) {
             out.nose_tip = found;
         } else {
@@ -131,6 +147,7 @@ void RigidPatches::follow(const std::array<std::optional<cv::Point2f>, kNumEyeCo
 void RigidPatches::reset(cv::Point2f shift) {
     for (std::size_t i = 0; i < kCount; ++i) {
         last_[i] = neutral_[i] + shift;
+        matched_[i].reset();
     }
 }
 

@@ -51,6 +51,7 @@ private:
     std::array<NeutralPatch, kCount> patch_;
     std::array<cv::Point2f, kCount> neutral_{};  // the points, work px
     std::array<cv::Point2f, kCount> last_{};
+    std::array<std::optional<cv::Point2f>, kCount> matched_{};  // last frame's matches
     cv::Mat score_;
 };
 
