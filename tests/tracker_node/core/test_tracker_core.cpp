@@ -986,3 +986,44 @@ TEST(RealFranck, short_run_stays_near_ground_truth) {
     EXPECT_LT(median(pupil), 0.05f);
     EXPECT_LT(median(corner), 0.06f);
 }
+
+// Frames 228-280 franck looks down with his eyes almost closed: the right eye's outer corner
+// patch, with the eye's side in it, slid 8-15 px along the lash line and the head read 19-22 deg of
+// yaw or 7-10 deg of pitch; the skin beside the corner stays where the corner is.
+TEST(RealFranck, outer_eye_corners_stay_put_while_the_eyes_close_looking_down) {
+    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
+    std::vector<cv::Mat> frames;
+    if (gt.empty() || !read_franck(281, frames)) {
+        GTEST_SKIP() << "franck data not found under " << data_dir();
+    }
+    const auto b = auto_init(frames[0]);
+    ASSERT_TRUE(b.has_value());
+    FaceTracker t(*b, frames[0]);
+    // The annotation's outer corners (FG-NET 27: the subject's right, 32: left), as motion from
+    // frame 1 (frame 0's annotation stands apart).
+    const std::array<std::pair<EyeCorner, std::size_t>, 2> outer = {
+            {{EyeCorner::RightOuter, 27}, {EyeCorner::LeftOuter, 32}}};
+    std::array<cv::Point2f, 2> at1{};
+    std::array<std::vector<float>, 2> err;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const TrackResult r = t.track(frames[i]);
+        for (std::size_t c = 0; c < outer.size(); ++c) {
+            const auto& p = r.eye_corners[static_cast<std::size_t>(outer[c].first)];
+            if (i == 1) {
+                ASSERT_TRUE(p.has_value());
+                at1[c] = *p;
+            }
+            if (i >= 228 && p) {
+                const cv::Point2f moved = *p - at1[c];
+                const cv::Point2f truth = gt[i][outer[c].second] - gt[1][outer[c].second];
+                err[c].push_back(static_cast<float>(cv::norm(moved - truth)));
+            }
+        }
+    }
+    for (auto& e : err) {
+        ASSERT_GE(e.size(), 45u);  // matched on nearly every frame
+        std::sort(e.begin(), e.end());
+        EXPECT_LT(e[e.size() / 2], 5.0f);  // before: the right eye's 9.6-12.2 px
+        EXPECT_LT(e.back(), 7.5f);
+    }
+}

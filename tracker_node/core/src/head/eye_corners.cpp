@@ -17,7 +17,9 @@ constexpr float kCornerFromPupil = 0.21f;
 // How far (pupil separations) init looks around that guess for the corner's texture.
 constexpr float kCornerSearch = 0.07f;
 // A corner's patch, in pupil separations: little of the eye (the iris moves in it with a glance)
-// and more of the skin beyond the corner; as tall as the lids' ends meeting there.
+// and more of the skin beyond the corner; as tall as the lids' ends meeting there. An outer
+// corner's patch is the skin alone: the lids' long shallow angle there changes as the eye
+// closes or looks down, and its patch slid along the lash line (franck 228-280: 8-15 px).
 constexpr float kPatchEyeSide = 0.05f;
 constexpr float kPatchSkinSide = 0.17f;
 constexpr float kPatchHalfHeight = 0.1f;
@@ -77,8 +79,10 @@ RigidPatches::RigidPatches(const cv::Mat& work, cv::Point2f left_pupil, cv::Poin
         // Image-left of the corner is the skin for the left eye's inner and the right eye's outer
         // corner (guess index 1 and 3: the guess lies on the image left of its pupil).
         const bool skin_left = i == 1 || i == 3;
-        const int left = skin_left ? skin_side : eye_side;
-        const int right = skin_left ? eye_side : skin_side;
+        const bool outer = i == 0 || i == 3;
+        const int eye_part = outer ? 0 : eye_side;
+        const int left = skin_left ? skin_side : eye_part;
+        const int right = skin_left ? eye_part : skin_side;
         const cv::Rect patch(c.x - left, c.y - half_h, left + right + 1, 2 * half_h + 1);
         if ((patch & frame) != patch) {
             return;
