@@ -10,6 +10,7 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "fap/error.hpp"
 #include "franck_gt.hpp"
@@ -828,6 +829,20 @@ bool read_franck(int frames, std::vector<cv::Mat>& out) {
     return static_cast<int>(out.size()) == frames;
 }
 
+// franck's first `frames` frames and their annotation; nullopt without the shared data.
+struct FranckClip {
+    std::vector<std::vector<cv::Point2f>> gt;
+    std::vector<cv::Mat> frames;
+};
+std::optional<FranckClip> read_franck_with_gt(int frames) {
+    FranckClip c;
+    c.gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
+    if (c.gt.empty() || !read_franck(frames, c.frames)) {
+        return std::nullopt;
+    }
+    return c;
+}
+
 cv::Point2f box_centre(const cv::Rect& r) {
     return {static_cast<float>(r.x) + 0.5f * static_cast<float>(r.width),
             static_cast<float>(r.y) + 0.5f * static_cast<float>(r.height)};
@@ -991,11 +1006,11 @@ TEST(RealFranck, short_run_stays_near_ground_truth) {
 // patch, with the eye's side in it, slid 8-15 px along the lash line and the head read 19-22 deg of
 // yaw or 7-10 deg of pitch; the skin beside the corner stays where the corner is.
 TEST(RealFranck, outer_eye_corners_stay_put_while_the_eyes_close_looking_down) {
-    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
-    std::vector<cv::Mat> frames;
-    if (gt.empty() || !read_franck(281, frames)) {
+    const auto clip = read_franck_with_gt(281);
+    if (!clip) {
         GTEST_SKIP() << "franck data not found under " << data_dir();
     }
+    const auto& [gt, frames] = *clip;
     const auto b = auto_init(frames[0]);
     ASSERT_TRUE(b.has_value());
     FaceTracker t(*b, frames[0]);
@@ -1026,4 +1041,31 @@ TEST(RealFranck, outer_eye_corners_stay_put_while_the_eyes_close_looking_down) {
         EXPECT_LT(e[e.size() / 2], 5.0f);  // before: the right eye's 9.6-12.2 px
         EXPECT_LT(e.back(), 7.5f);
     }
+}
+
+// Frames 64-76 franck smiles with his teeth showing: traced from the opening's middle the lip
+// corner followed the teeth and ended 6-12 px short of the corner; the corner is the outermost end
+// of the three lines an open mouth has (the lips' inner edges and the teeth's gap).
+TEST(RealFranck, lip_corners_of_a_smile_with_teeth_reach_the_corners) {
+    const auto clip = read_franck_with_gt(77);
+    if (!clip) {
+        GTEST_SKIP() << "franck data not found under " << data_dir();
+    }
+    const auto& [gt, frames] = *clip;
+    const auto b = auto_init(frames[0]);
+    ASSERT_TRUE(b.has_value());
+    FaceTracker t(*b, frames[0]);
+    float worst = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const TrackResult r = t.track(frames[i]);
+        if (i < 64) {
+            continue;
+        }
+        for (P p : {P::LeftLipCorner, P::RightLipCorner}) {
+            ASSERT_TRUE(r.point(p).has_value());
+            worst = std::max(worst,
+                             static_cast<float>(cv::norm(*r.point(p) - *test::gt_point(gt[i], p))));
+        }
+    }
+    EXPECT_LT(worst, 5.0f);  // before: 9-11 px on frames 70-75
 }

@@ -19,6 +19,11 @@ constexpr float kCornerPriorInit = 0.15f;
 constexpr float kCornerPriorTrack = 0.12f;
 // Share of the corners' vertical motion (head frame) that moves the predicted lip line.
 constexpr float kMouthFromCorners = 0.6f;
+// An opening wider than this (IOD) has three lines running to each corner: the upper lip's inner
+// edge, the lower's, and the teeth's gap between them. The corner is the outermost of their ends:
+// traced from the opening's middle alone the path followed a smile's teeth and ended 6-12 px short
+// of the corner (franck 64-76; held out, the laugh at 4100-4240).
+constexpr float kOpenForThreeLines = 0.08f;
 // The lips' profiles (IOD units): the upper lip above the line, the lower lip with the chin
 // under it (long enough that teeth or the cavity cannot pass for it), the upper lip's search
 // range about the predicted line and how far the lower lip is searched below it.
@@ -192,11 +197,26 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
     for (const Side s : kSides) {
         const detail::CornerModel& model = corners[s];
         const float reach = std::abs(corner_pred[s].x - mx) + 0.3f * iod;
-        const LipCornerFit cf =
-                find_lip_corner(g, line_start, corner_dir(s), static_cast<int>(std::lround(reach)),
-                                slope, corner_pred[s].x - corner_outset(s, iod).x,
-                                kCornerPriorTrack * iod, model.line_depth);
-        if (cf.valid && cf.line_depth > 0.3f * model.line_depth) {
+        const auto corner_from = [&](float y) {
+            return find_lip_corner(g, cv::Point2f(mx, y), corner_dir(s),
+                                   static_cast<int>(std::lround(reach)), slope,
+                                   corner_pred[s].x - corner_outset(s, iod).x,
+                                   kCornerPriorTrack * iod, model.line_depth);
+        };
+        const auto found = [&](const LipCornerFit& f) {
+            return f.valid && f.line_depth > 0.3f * model.line_depth;
+        };
+        LipCornerFit cf = corner_from(line_start.y);
+        if (mf.lower_inner - mf.upper_inner > kOpenForThreeLines * iod) {
+            const auto dir = static_cast<float>(corner_dir(s));
+            for (const float lip : {mf.upper_inner, mf.lower_inner}) {
+                const LipCornerFit edge = corner_from(static_cast<float>(y0) + lip);
+                if (found(edge) && (!found(cf) || (edge.corner.x - cf.corner.x) * dir > 0)) {
+                    cf = edge;
+                }
+            }
+        }
+        if (found(cf)) {
             corner[s] = cf.corner + corner_outset(s, iod, slope);
             corner_score += 0.5f * std::min(1.0f, cf.line_depth / model.line_depth);
             continue;
