@@ -330,6 +330,18 @@ TEST(HeadPose, ToFapsMeasuresTheBrowsAgainstTheirEyeCorners) {
     }
     EXPECT_NEAR(g.value(19), 2 / fapu.irisd0 * 1024, 3);
     EXPECT_LE(std::abs(g.value(20)), 3);
+    // The inner corners' patches slid 3 px down (the nose's side over them as the head turns):
+    // the brows are measured from the outer corners and move by what the eyes' line tilts, under
+    // half the 1.5 px the corners' midpoints moved (from the midpoints, as before: that 1.5 px).
+    TrackResult inner_slid = n;
+    for (const EyeCorner c : {EyeCorner::LeftInner, EyeCorner::RightInner}) {
+        inner_slid.eye_corners[static_cast<std::size_t>(c)]->y += 3;
+    }
+    const fap::FapFrame h = tracker::to_faps(measured(inner_slid), neutral, fapu, n.eye_corners);
+    for (const int k : {31, 32, 33, 34, 35, 36}) {
+        ASSERT_TRUE(h.has(k)) << k;
+        EXPECT_LE(std::abs(h.value(k)), 0.5 * 1.5 / fapu.ens0 * 1024) << "FAP " << k;
+    }
 }
 
 TEST(HeadPose, ToFapsGivesPoseFapsAndAStillMouthUnderYaw) {
