@@ -850,11 +850,11 @@ cv::Point2f box_centre(const cv::Rect& r) {
 }  // namespace
 
 TEST(RealFranck, auto_init_finds_the_face) {
-    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
-    std::vector<cv::Mat> frames;
-    if (gt.empty() || !read_franck(1, frames)) {
+    const auto clip = read_franck_with_gt(1);
+    if (!clip) {
         GTEST_SKIP() << "franck data not found under " << data_dir();
     }
+    const auto& [gt, frames] = *clip;
     const auto b = auto_init(frames[0]);
     ASSERT_TRUE(b.has_value());
     const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
@@ -873,11 +873,11 @@ TEST(RealFranck, auto_init_finds_the_face) {
 // the same pair as on the clean frame. Before, the pupil boxes went onto the eye corners (12-16
 // px off) under the first two of these.
 TEST(RealFranck, auto_init_finds_the_face_in_a_dark_room) {
-    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
-    std::vector<cv::Mat> frames;
-    if (gt.empty() || !read_franck(1, frames)) {
+    const auto clip = read_franck_with_gt(1);
+    if (!clip) {
         GTEST_SKIP() << "franck data not found under " << data_dir();
     }
+    const auto& [gt, frames] = *clip;
     const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
     // {gain, offset, gamma}: v' = 255 ((gain v + offset) / 255)^gamma.
     for (const auto& [gain, offset, gamma] :
@@ -898,11 +898,11 @@ TEST(RealFranck, auto_init_finds_the_face_in_a_dark_room) {
 // (an eye with no maximum there), and must not win over the eyes themselves (franck's frame 0 is 9
 // degrees off level already: these make it -7 to +15).
 TEST(RealFranck, auto_init_finds_the_eyes_of_a_rolled_face) {
-    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
-    std::vector<cv::Mat> frames;
-    if (gt.empty() || !read_franck(1, frames)) {
+    const auto clip = read_franck_with_gt(1);
+    if (!clip) {
         GTEST_SKIP() << "franck data not found under " << data_dir();
     }
+    const auto& [gt, frames] = *clip;
     const float iod = static_cast<float>(cv::norm(gt[0][31] - gt[0][36]));
     const cv::Point2f centre = 0.5f * (gt[0][31] + gt[0][36]);
     for (const double roll : {-16.0, -8.0, 6.0}) {
@@ -969,11 +969,11 @@ TEST(RealFranck, init_frame_gives_neutral_faps) {
 }
 
 TEST(RealFranck, short_run_stays_near_ground_truth) {
-    const auto gt = test::load_franck_gt(data_dir() + "/talking_face_gt/franck_gt68_webm360.txt");
-    std::vector<cv::Mat> frames;
-    if (gt.empty() || !read_franck(300, frames)) {
+    const auto clip = read_franck_with_gt(300);
+    if (!clip) {
         GTEST_SKIP() << "franck data not found under " << data_dir();
     }
+    const auto& [gt, frames] = *clip;
     FaceTracker t(test::boxes_from_gt(gt[0]), frames[0]);
     std::vector<float> pupil, corner;
     int lost = 0;

@@ -191,8 +191,8 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
     const int rc = std::max(3, static_cast<int>(std::lround(0.15f * iod * opt.search_scale)));
     float corner_score = 0;
     std::array<cv::Point2f, 2> corner;
-    const cv::Point2f line_start(mx,
-                                 static_cast<float>(y0) + 0.5f * (mf.upper_inner + mf.lower_inner));
+    // The corners are traced from the opening's middle (and, open, from both inner lips).
+    const float line_mid = static_cast<float>(y0) + 0.5f * (mf.upper_inner + mf.lower_inner);
     const float slope = std::tan(eye_angle0 + theta);
     for (const Side s : kSides) {
         const detail::CornerModel& model = corners[s];
@@ -206,7 +206,7 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
         const auto found = [&](const LipCornerFit& f) {
             return f.valid && f.line_depth > 0.3f * model.line_depth;
         };
-        LipCornerFit cf = corner_from(line_start.y);
+        LipCornerFit cf = corner_from(line_mid);
         if (mf.lower_inner - mf.upper_inner > kOpenForThreeLines * iod) {
             const auto dir = static_cast<float>(corner_dir(s));
             for (const float lip : {mf.upper_inner, mf.lower_inner}) {
