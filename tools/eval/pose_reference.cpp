@@ -155,6 +155,13 @@ int reference(int argc, char** argv) {
                  "reprojection error median %.2f px, max %.2f px\n",
                  n, valid, exclude.size(), zero_frame, camera.f, valid > 0 ? rms[valid / 2] : NAN,
                  valid > 0 ? rms.back() : NAN);
+    // Relative angles hide it, but a tracker that builds its face model from the neutral frame
+    // as if it were square to the camera misreads pitch under yaw when it is not (docs/eval.md).
+    if (const auto a =
+                fap::eval::camera_pose(frames[zero_frame], camera, opt.numbering, max_rms_px)) {
+        std::fprintf(out, "the zero frame against the camera: yaw %.1f pitch %.1f roll %.1f deg\n",
+                     a->yaw, a->pitch, a->roll);
+    }
     int missed = 0;
     const auto verdict = [&](bool ok, const std::string& what) {
         if (check) {

@@ -189,6 +189,19 @@ Angles angles_of(const cv::Matx33d& m) {
     return a;
 }
 
+// Camera axes (x right, y down, z away) to face axes (x right, y up, z towards the camera).
+const cv::Matx33d kCameraToFace(1, 0, 0, 0, -1, 0, 0, 0, -1);
+
+std::optional<Angles> camera_pose(const Landmarks& frame, const Camera& camera, Numbering numbering,
+                                  double max_rms_px) {
+    const PointSet set(kRigid.begin(), kRigid.end());
+    const std::optional<Fit> f = fit(set, frame, numbering, camera, nullptr);
+    if (!f || f->rms_px > max_rms_px) {
+        return std::nullopt;
+    }
+    return angles_of(kCameraToFace * rotation_of(*f) * kCameraToFace);
+}
+
 std::vector<ReferencePose> reference_poses(const std::vector<Landmarks>& frames,
                                            const Camera& camera, const ReferenceOptions& options) {
     const std::size_t z = options.zero_frame;
@@ -227,8 +240,7 @@ std::vector<ReferencePose> reference_poses(const std::vector<Landmarks>& frames,
                          " does not fit the mean face (reprojection error " +
                          (zero ? std::to_string(zero->rms_px) + " px" : "none") + ")");
     }
-    // Camera axes (x right, y down, z away) to face axes (x right, y up, z towards the camera).
-    const cv::Matx33d s(1, 0, 0, 0, -1, 0, 0, 0, -1);
+    const cv::Matx33d& s = kCameraToFace;
     const cv::Matx33d r0t = rotation_of(*zero).t();
     std::vector<ReferencePose> out(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k) {

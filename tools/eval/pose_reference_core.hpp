@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -88,6 +89,13 @@ struct ReferenceOptions {
 [[nodiscard]] std::vector<ReferencePose> reference_poses(const std::vector<Landmarks>& frames,
                                                          const Camera& camera,
                                                          const ReferenceOptions& options = {});
+
+/// The head's rotation against the camera in one frame (face axes; zero faces the camera
+/// squarely), from the same fit; nullopt when the points do not fit the mean face. A neutral frame
+/// that is not square to the camera is what a tracker that takes its neutral as zero must model.
+[[nodiscard]] std::optional<Angles> camera_pose(const Landmarks& frame, const Camera& camera,
+                                                Numbering numbering = Numbering::fgnet,
+                                                double max_rms_px = 6.0);
 
 /// A frame range [first, last], both included.
 struct FrameRange {

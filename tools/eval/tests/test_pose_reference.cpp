@@ -79,6 +79,28 @@ TEST(PoseReference, recovers_known_angles_relative_to_frame_0) {
     }
 }
 
+TEST(PoseReference, camera_pose_is_the_heads_own_turn_against_the_camera) {
+    // A head turned (4, -6, -9) from square to the camera, then by more: the turn against the
+    // camera is the whole rotation, in either numbering; a frame off the mean face has none.
+    const auto square = fap::eval::camera_pose(view({0, 0, 0}, base_rotation()), kCamera);
+    ASSERT_TRUE(square);
+    EXPECT_NEAR(square->yaw, 4, 1e-3);
+    EXPECT_NEAR(square->pitch, -6, 1e-3);
+    EXPECT_NEAR(square->roll, -9, 1e-3);
+    const cv::Matx33d s(1, 0, 0, 0, -1, 0, 0, 0, -1);
+    const cv::Matx33d whole = s * fap::eval::face_rotation({12, -7, 5}) * s * base_rotation();
+    const Angles expected = fap::eval::angles_of(s * whole * s);
+    const auto turned = fap::eval::camera_pose(as_ibug(view({12, -7, 5}, base_rotation())), kCamera,
+                                               fap::eval::Numbering::ibug);
+    ASSERT_TRUE(turned);
+    EXPECT_NEAR(turned->yaw, expected.yaw, 1e-3);
+    EXPECT_NEAR(turned->pitch, expected.pitch, 1e-3);
+    EXPECT_NEAR(turned->roll, expected.roll, 1e-3);
+    Landmarks off = view({0, 0, 0}, base_rotation());
+    off[67].y += 40;  // the nose tip 40 px down: no rigid head explains it
+    EXPECT_FALSE(fap::eval::camera_pose(off, kCamera));
+}
+
 TEST(PoseReference, reads_the_rigid_points_in_dlibs_numbering_too) {
     const cv::Matx33d base = base_rotation();
     const std::vector<Angles> truth = {{0, 0, 0}, {12, -7, 5}, {-20, 10, -3}};
