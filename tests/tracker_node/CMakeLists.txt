@@ -5,6 +5,7 @@
 # (white box: it sees core/src) the head model and the pose fit.
 fap_add_gtest(test_tracker_core LABEL unit
   SOURCES core/test_tracker_core.cpp core/test_head_pose.cpp core/test_neutral_patch.cpp
+          core/test_mirror_axis.cpp
   LIBS tracker::core fap::core opencv_imgproc opencv_videoio)
 target_include_directories(test_tracker_core PRIVATE ${PROJECT_SOURCE_DIR}/tracker_node/core/src
                                                      ${PROJECT_SOURCE_DIR}/tools/eval)

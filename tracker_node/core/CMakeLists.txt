@@ -19,6 +19,7 @@ add_library(tracker_core STATIC
   src/face_tracker.cpp
   src/face_signature.cpp
   src/intensity_normalizer.cpp
+  src/mirror_axis.cpp
 )
 add_library(tracker::core ALIAS tracker_core)
 target_include_directories(tracker_core PUBLIC include PRIVATE src)

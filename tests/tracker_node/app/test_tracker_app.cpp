@@ -60,7 +60,19 @@ TEST(TrackerNodeOptions, minimal_run_gets_defaults) {
     EXPECT_EQ(o.face_id, "face0");
     EXPECT_FALSE(o.publish);
     EXPECT_EQ(o.log_level, fap::program::LogLevel::Info);
+    EXPECT_EQ(o.neutral_yaw_deg, 0.0);  // the paper's frontal neutral
     EXPECT_FALSE(o.help.has_value());
+}
+
+TEST(TrackerNodeOptions, the_neutral_yaw_is_a_number_or_measured) {
+    const std::vector<std::string> base{"--input", "a.webm", "--auto-init", "--fap-out", "o.fap"};
+    auto with = [&](const char* v) {
+        std::vector<std::string> a = base;
+        a.insert(a.end(), {"--neutral-yaw", v});
+        return a;
+    };
+    EXPECT_EQ(parse(with("-10.5")).neutral_yaw_deg, -10.5);
+    EXPECT_FALSE(parse(with("auto")).neutral_yaw_deg.has_value());
 }
 
 TEST(TrackerNodeOptions, all_flags_are_read) {
@@ -98,7 +110,7 @@ TEST(TrackerNodeOptions, help_lists_every_flag) {
           "--fap-out",    "--track-out",    "--overlay",   "--max-frames", "--start-frame",
           "--stats-json", "--points-out",   "--publish",   "--dds-config", "--domain",
           "--secure",     "--log-level",    "--fps",       "--realtime",   "--wait-readers",
-          "--wire",       "--intra-period", "--fap-quant", "--loop"}) {
+          "--wire",       "--intra-period", "--fap-quant", "--loop",       "--neutral-yaw"}) {
         EXPECT_NE(o.help->find(flag), std::string::npos) << flag;
     }
 }
@@ -141,6 +153,9 @@ TEST(TrackerNodeOptions, errors_name_the_flag_and_value) {
             {{"--publish", "--fap-quant", "q"}, {"--fap-quant", "q", "0..31"}},
             {{"--publish", "--wire", "raw", "--fap-quant", "2"}, {"--fap-quant", "--wire coded"}},
             {{"--loop"}, {"--loop", "a.webm"}},
+            {{"--neutral-yaw", "30"}, {"--neutral-yaw", "'30'", "auto", "-25..25"}},
+            {{"--neutral-yaw", "left"}, {"--neutral-yaw", "'left'"}},
+            {{"--neutral-yaw", "5deg"}, {"--neutral-yaw", "'5deg'"}},
     };
     for (const Case& c : cases) {
         const std::string msg = with(c.extra);

@@ -6,6 +6,8 @@
 // mouth is not a wider mouth).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <tuple>
@@ -162,6 +164,54 @@ TEST(HeadPose, RecoversKnownPoses) {
         EXPECT_NEAR(fit->roll_rad / kDeg, r, 0.05) << y << " " << p << " " << r;
         EXPECT_NEAR(fit->translation.z, 10, 0.5);
     }
+}
+
+// The Ry Rx Rz angles (degrees) of a face-axes rotation, as pose_rotation builds it.
+std::array<double, 3> angles_deg(const cv::Matx33d& m) {
+    return {std::atan2(m(0, 2), m(2, 2)) / kDeg, std::asin(-m(1, 2)) / kDeg,
+            std::atan2(m(1, 0), m(1, 1)) / kDeg};
+}
+
+TEST(HeadPose, ATurnedNeutralIsModelledAlongTheFacesNormal) {
+    // A person whose neutral frame is turned -10 degrees and rolled 8 from the camera (franck's
+    // is), then turns about the head's own vertical axis. The pose is the rotation since the
+    // neutral in camera axes; a model that lays the generic depths along the face's normal
+    // recovers it, one that lays them along the camera's axis is sheared and reads pitch.
+    const HeadModel truth = model_of(neutral_face());
+    const cv::Matx33d r0 = tracker::pose_rotation(-10 * kDeg, 0, 8 * kDeg);
+    const auto seen_at = [&](const cv::Matx33d& r) {
+        const auto a = angles_deg(r);
+        return seen(truth, pose(a[0], a[1], a[2]));
+    };
+    const TrackResult neutral = seen_at(r0);
+    const HeadModel square(neutral.points, neutral.eye_corners, neutral.nose_tip, kEs, kFocal,
+                           kCentre);
+    const HeadModel turned(neutral.points, neutral.eye_corners, neutral.nose_tip, kEs, kFocal,
+                           kCentre, -10 * kDeg);
+    EXPECT_NEAR(turned.neutral_yaw_rad(), -10 * kDeg, 1e-12);
+    double worst_square = 0;
+    for (const double turn : {-10.0, 10.0, 20.0}) {
+        const cv::Matx33d rel = r0 * tracker::pose_rotation(turn * kDeg, 0, 0) * r0.t();
+        const auto expected = angles_deg(rel);
+        const TrackResult frame = seen_at(rel * r0);
+        for (const HeadModel* m : {&turned, &square}) {
+            const HeadPoseEstimator e(*m);
+            auto fit = e.fit(frame, HeadPose{});
+            for (int k = 0; fit && k < 12; ++k) {
+                fit = e.fit(frame, *fit);
+            }
+            ASSERT_TRUE(fit);
+            const double pitch_error = fit->pitch_rad / kDeg - expected[1];
+            if (m == &turned) {
+                EXPECT_NEAR(fit->yaw_rad / kDeg, expected[0], 0.05) << turn;
+                EXPECT_NEAR(pitch_error, 0, 0.05) << turn;
+                EXPECT_NEAR(fit->roll_rad / kDeg, expected[2], 0.05) << turn;
+            } else {
+                worst_square = std::max(worst_square, std::abs(pitch_error));
+            }
+        }
+    }
+    EXPECT_GT(worst_square, 0.5);
 }
 
 TEST(HeadPose, OneBadCornerCannotPullTheHead) {

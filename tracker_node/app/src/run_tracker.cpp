@@ -262,6 +262,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
     TrackerOptions topt;
     topt.head_pose = o.head_pose;
     topt.focal_px = static_cast<float>(o.focal_px);
+    topt.neutral_yaw_deg = o.neutral_yaw_deg
+                                   ? std::optional<float>(static_cast<float>(*o.neutral_yaw_deg))
+                                   : std::nullopt;
     cv::Mat init_gray = gray;
     if (init_at > 0) {
         cv::cvtColor(read_ahead[init_at], init_gray, cv::COLOR_BGR2GRAY);
@@ -304,7 +307,9 @@ RunStats run_tracker(const TrackerNodeOptions& o, const fap::program::Log& log) 
             "neutral face: FAPU px ES0 " << fapu.es0 << " IRISD0 " << fapu.irisd0 << " ENS0 "
                                          << fapu.ens0 << " MNS0 " << fapu.mns0 << " MW0 "
                                          << fapu.mw0 << "; init vs tracked neutral up to "
-                                         << tracker.neutral_rebase_px() << " px");
+                                         << tracker.neutral_rebase_px()
+                                         << " px; the head model takes the neutral face as turned "
+                                         << tracker.neutral_yaw_deg() << " deg from the camera");
     std::optional<PointsOutWriter> points;
     if (!o.points_out.empty()) {
         points.emplace(o.points_out, photo_points(tracker),

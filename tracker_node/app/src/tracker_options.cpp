@@ -119,6 +119,13 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
                    "webcam's ~53 degree field of view)")
             ->check(CLI::Range(0.0, 1e6))
             ->capture_default_str();
+    std::string neutral_yaw = "0";
+    app.add_option("--neutral-yaw", neutral_yaw,
+                   "The first frame's turn from the camera in degrees, -25..25 (+ to the "
+                   "subject's left, as FAP 49), which shapes the head model; auto: measured from "
+                   "the face's symmetry (logged at info; docs/eval.md has what it does to the "
+                   "figures)")
+            ->capture_default_str();
     app.add_flag("--publish", o.publish, "Publish the face description and FAP frames over DDS");
     std::string wire = "coded";
     app.add_option("--wire", wire,
@@ -234,12 +241,28 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
     o.points_out = points_out;
     o.dds_config = dds_config;
     o.secure_dir = secure_dir;
+    if (neutral_yaw == "auto") {
+        o.neutral_yaw_deg.reset();
+    } else {
+        double deg = 0;
+        std::size_t used = 0;
+        try {
+            deg = std::stod(neutral_yaw, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != neutral_yaw.size() || !(deg >= -25 && deg <= 25)) {
+            usage("--neutral-yaw '" + neutral_yaw +
+                  "': expected auto or a number of degrees -25..25 (see --help)");
+        }
+        o.neutral_yaw_deg = deg;
+    }
 
     if (replay) {
         // A .fap holds FAPs, no pictures: nothing to find a face in, track, draw or smooth.
         for (const char* flag :
              {"--init", "--auto-init", "--init-out", "--fap-out", "--track-out", "--overlay",
-              "--points-out", "--smooth", "--no-head-pose", "--focal"}) {
+              "--points-out", "--smooth", "--no-head-pose", "--focal", "--neutral-yaw"}) {
             if (app.count(flag) > 0) {
                 usage(std::string(flag) + " needs a video --input; '" + o.input +
                       "' is a .fap file, which tracker_node replays onto DDS");

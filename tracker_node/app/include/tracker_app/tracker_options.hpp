@@ -37,8 +37,9 @@ struct TrackerNodeOptions {
     bool smooth = false;               ///< one-euro filter on the FAPs (--smooth)
     bool head_pose = true;             ///< estimate head yaw/pitch/roll (--no-head-pose: off)
     double focal_px = 0;               ///< camera focal length for the head pose, 0 = frame width
-    bool publish = false;              ///< send over DDS (loopback only)
-    Wire wire = Wire::Coded;           ///< --wire coded|raw
+    std::optional<double> neutral_yaw_deg = 0.0;  ///< the neutral face's turn; nullopt: measured
+    bool publish = false;                         ///< send over DDS (loopback only)
+    Wire wire = Wire::Coded;                      ///< --wire coded|raw
     int intra_period = 25;             ///< --intra-period: coded, an intra packet every N frames
     int fap_quant = 1;                 ///< --fap-quant: coded, MPEG-4 fap_quant 0..31
     bool loop = false;                 ///< --loop: replay the .fap input again and again

@@ -166,6 +166,12 @@ struct TrackerOptions {
     /// Focal length (px) assumed for the head pose; 0: the frame's width (a webcam's ~53 degree
     /// horizontal field of view). The angles depend on it only weakly.
     float focal_px = 0;
+    /// The neutral face's own turn from the camera, degrees (+ to the subject's left, as FAP 49),
+    /// which shapes the 3-D face model the pose is fitted to; nullopt: measured from the first
+    /// frame's symmetry (FaceTracker::neutral_yaw_deg). 0, the paper's frontal neutral, by default:
+    /// on franck the measured turn helps the pose against the annotation's reference and hurts it
+    /// against dlib's and the avatar's transfer (docs/eval.md).
+    std::optional<float> neutral_yaw_deg = 0.0f;
 };
 
 /// Marker-free face feature tracker after Goto et al. (MiraLab): nose template for global motion,
@@ -203,6 +209,10 @@ public:
     /// frame from where the init searches put it; the neutral was moved by that much. A few px is
     /// normal; much more means the init boxes are off.
     [[nodiscard]] float neutral_rebase_px() const;
+    /// The neutral face's own turn against the camera the head model assumes, degrees (+ to the
+    /// subject's left, as FAP 49): TrackerOptions::neutral_yaw_deg, or measured from the face's
+    /// symmetry on the first frame. The head pose is measured from the neutral (0 there).
+    [[nodiscard]] double neutral_yaw_deg() const;
     /// The same neutral positions as a TrackResult (state Tracking), for overlays.
     [[nodiscard]] const TrackResult& neutral() const;
     /// Boxes the tracker was built from (after split_mouth_box when sub-regions were missing).

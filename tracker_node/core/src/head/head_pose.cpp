@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "faps/one_euro.hpp"
+#include "mirror_axis.hpp"
 
 namespace tracker {
 
@@ -57,6 +58,9 @@ constexpr double kCornerAgreeEs = 0.04;
 constexpr double kMaxGazeDeg = 30.0;
 // Yaw (degrees) beyond which the far eye's gaze is the near eye's.
 constexpr double kFarEyeYawDeg = 15.0;
+// A neutral face turned further than this from the camera is not what the paper's init asks
+// for; the measured turn is clamped to it.
+constexpr double kMaxNeutralYawDeg = 25.0;
 // Angles beyond this are not a head this tracker follows: held.
 constexpr double kMaxAngleDeg = 50.0;
 // One-euro smoothing of the FAP angles in frame units: cutoff (cycles per frame) at rest, and
@@ -147,11 +151,51 @@ double model_depth_es(EyeCorner c) {
     return 0.0;
 }
 
+double measure_neutral_yaw(const cv::Mat& gray, cv::Point2f left_pupil, cv::Point2f right_pupil,
+                           cv::Point2f left_outer_corner, cv::Point2f right_outer_corner) {
+    const cv::Point2f eyes_apart = left_pupil - right_pupil;
+    const cv::Point2f corners_apart = left_outer_corner - right_outer_corner;
+    const float d = std::hypot(eyes_apart.x, eyes_apart.y);
+    const float corners = std::hypot(corners_apart.x, corners_apart.y);
+    if (gray.empty() || !(d > 4) || !(corners > d)) {
+        return 0;
+    }
+    // The eye line from the outer corners (a glance moves the pupils, not the corners).
+    const cv::Point2f u = corners_apart / corners;
+    const cv::Point2f v(-u.y, u.x);
+    const cv::Point2f mid = 0.5f * (left_pupil + right_pupil);
+    MirrorBand band;
+    band.max_offset = 0.15f;
+    band.scale = 120;
+    band.blur = 3;
+    band.both_gradients = true;
+    band.subpixel = true;
+    // The eyes, lids and the brows' lower edges; then the nose from its bridge's lower half to
+    // the nostrils.
+    band.top = -0.25f;
+    band.bottom = 0.2f;
+    band.half_width = 0.8f;
+    const MirrorAxis eyes = mirror_axis(gray, mid, u, v, d, band);
+    band.top = 0.3f;
+    band.bottom = 0.75f;
+    band.half_width = 0.35f;
+    const MirrorAxis nose = mirror_axis(gray, mid, u, v, d, band);
+    if (!eyes.inside || !nose.inside) {
+        return 0;
+    }
+    // The nose band's depth in front of the eyes' band: its tip and base against the corners.
+    const double lever =
+            0.5 * (nose_tip_depth_es() + model_depth_es(P::NoseBase)) -
+            0.5 * (model_depth_es(EyeCorner::LeftInner) + model_depth_es(EyeCorner::LeftOuter));
+    const double s = std::clamp((nose.offset - eyes.offset) / lever, -1.0, 1.0);
+    return std::clamp(std::asin(s), -kMaxNeutralYawDeg * kDeg, kMaxNeutralYawDeg * kDeg);
+}
+
 HeadModel::HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& neutral,
                      const EyeCornerArray& neutral_corners,
                      const std::optional<cv::Point2f>& neutral_nose_tip, double es0_px,
-                     double focal_px, cv::Point2d centre)
-    : f_(focal_px), es0_(es0_px), c_(centre) {
+                     double focal_px, cv::Point2d centre, double neutral_yaw_rad)
+    : f_(focal_px), es0_(es0_px), yaw0_(neutral_yaw_rad), c_(centre) {
     const auto& lp = neutral[ix(P::LeftPupil)];
     const auto& rp = neutral[ix(P::RightPupil)];
     if (!lp || !rp || !(es0_px > 0) || !(focal_px > 0)) {
@@ -160,12 +204,20 @@ HeadModel::HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoi
     const cv::Point2d c0 = 0.5 * (cv::Point2d(*lp) + cv::Point2d(*rp));
     // The neutral face is at depth f: one model pixel is one image pixel there.
     pivot_cam_ = cv::Point3d(c0.x - c_.x, c0.y - c_.y, f_);
-    // Back-projected to its generic depth, a point's model position reprojects onto itself.
+    // Back-projected to its generic depth along the face's normal (turned by the neutral's own
+    // yaw), a point's model position reprojects onto itself. Along the camera's axis instead, a
+    // neutral turned 10 degrees shears the model by its width times sin 10: franck's pitch error
+    // then grew with the yaw, -2.4 to -7.6 degrees against the annotation's reference.
+    const cv::Point2d normal(std::sin(yaw0_), std::cos(yaw0_));  // (x, z), face axes
     const auto model_point = [&](cv::Point2f img, double depth_es) {
-        const double z = depth_es * es0_;
-        const double zc = f_ - z;
-        const cv::Point3d pc((img.x - c_.x) * zc / f_, (img.y - c_.y) * zc / f_, zc);
-        return cv::Point3d(pc.x - pivot_cam_.x, -(pc.y - pivot_cam_.y), z);
+        const double depth = depth_es * es0_;
+        // The ray through the pixel, at camera depth zc: (u zc, v zc, zc). In face axes the
+        // point is (u zc - pivot.x, -(v zc - pivot.y), f - zc); its depth along the normal must
+        // be `depth`.
+        const double u = (img.x - c_.x) / f_, v = (img.y - c_.y) / f_;
+        const double zc =
+                (depth - normal.y * f_ + normal.x * pivot_cam_.x) / (normal.x * u - normal.y);
+        return cv::Point3d(u * zc - pivot_cam_.x, -(v * zc - pivot_cam_.y), f_ - zc);
     };
     for (std::size_t i = 0; i < kNumTrackedPoints; ++i) {
         if (neutral[i]) {

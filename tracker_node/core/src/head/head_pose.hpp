@@ -23,6 +23,16 @@ namespace tracker::detail {
 [[nodiscard]] double model_depth_es(EyeCorner c);
 [[nodiscard]] double nose_tip_depth_es();
 
+/// The neutral face's own turn against the camera (rad, + to the subject's left as FAP 49), from
+/// the nose's mirror axis against the eyes': the nose stands in front of the eyes, so a turned
+/// face shows its nose beside the eyes' axis by its depth times the turn's sine. Both axes come
+/// from the picture's symmetry, not from tracked points (placed from boxes, a few pixels off on a
+/// blurred face). 0 when either band shows no symmetry. `gray` is the init frame, the points its
+/// pixels.
+[[nodiscard]] double measure_neutral_yaw(const cv::Mat& gray, cv::Point2f left_pupil,
+                                         cv::Point2f right_pupil, cv::Point2f left_outer_corner,
+                                         cv::Point2f right_outer_corner);
+
 /// Degrees beyond which the far side of the face is foreshortened into the nose's shadow: its
 /// eye, brow and lip corner are not followed (their FAPs unmasked).
 inline constexpr double kMaxFollowYawDeg = 30.0;
@@ -38,15 +48,19 @@ public:
     HeadModel() = default;
     /// `neutral` holds image pixels (as FaceTracker::neutral()); needs both pupils. es0_px is the
     /// pupil separation, focal_px > 0 the assumed focal length, centre the principal point.
+    /// neutral_yaw_rad is the neutral face's own turn against the camera (as FAP 49; see
+    /// measure_neutral_yaw): each point's generic depth is laid along the face's normal, not the
+    /// camera's axis. The neutral pose stays 0.
     HeadModel(const std::array<std::optional<cv::Point2f>, kNumTrackedPoints>& neutral,
               const EyeCornerArray& neutral_corners,
               const std::optional<cv::Point2f>& neutral_nose_tip, double es0_px, double focal_px,
-              cv::Point2d centre);
+              cv::Point2d centre, double neutral_yaw_rad = 0);
 
     [[nodiscard]] bool valid() const { return valid_; }
     [[nodiscard]] double focal() const { return f_; }
     [[nodiscard]] cv::Point2d centre() const { return c_; }
     [[nodiscard]] double es0() const { return es0_; }
+    [[nodiscard]] double neutral_yaw_rad() const { return yaw0_; }
     [[nodiscard]] const std::optional<cv::Point3d>& point(TrackedPoint p) const {
         return m_[static_cast<std::size_t>(p)];
     }
@@ -73,6 +87,7 @@ private:
     bool valid_ = false;
     double f_ = 1;
     double es0_ = 1;
+    double yaw0_ = 0;
     cv::Point2d c_;
     cv::Point3d pivot_cam_;  // the pivot in camera axes (x right, y down, z forward), neutral
     std::array<std::optional<cv::Point3d>, kNumTrackedPoints> m_{};

@@ -14,6 +14,7 @@
 
 #include "fap/error.hpp"
 #include "intensity_normalizer.hpp"
+#include "mirror_axis.hpp"
 #include "tracker/init_boxes.hpp"
 #include "tracker/stages.hpp"
 
@@ -148,48 +149,17 @@ std::array<cv::Point2f, 2> find_eye_pair(const cv::Mat& gray, const cv::Rect& fa
 // How far along the eye line (in units of d) the face's mirror axis through the nose base and
 // mouth lies from the pupils' midpoint. A slightly turned head or an uneven face puts the mouth a
 // few pixels beside that midpoint, and a mouth box centred there starts one corner's search out
-// on the crease beyond it. The band from the nostrils to under the lips, upright and at a
-// canonical size, is compared with its mirror image about each candidate axis; the vertical
-// gradient (the lip line, the lips' edges, the nostrils) is used, so a light from one side
-// matters little, and a blur first keeps sensor noise and 8x8 blocks out of it.
+// on the crease beyond it. The band is from the nostrils to under the lips, its vertical
+// gradient alone (the lip line, the lips' edges, the nostrils).
 float mouth_axis_offset(const cv::Mat& gray, cv::Point2f mid, cv::Point2f u, cv::Point2f v,
                         float d) {
-    constexpr float kScale = 60.0f;  // canonical pixels per eye distance
-    constexpr float kHalfWidth = 0.7f, kTop = 0.45f, kBottom = 1.45f, kMaxOffset = 0.15f;
-    const int w = static_cast<int>(2 * kHalfWidth * kScale);
-    const int h = static_cast<int>((kBottom - kTop) * kScale);
-    // Canonical (x, y) -> image: mid + d * ((x / kScale - kHalfWidth) u + (y / kScale + kTop) v).
-    const float k = d / kScale;
-    const cv::Point2f origin = mid + d * (-kHalfWidth * u + kTop * v);
-    const cv::Matx23f to_image(k * u.x, k * v.x, origin.x, k * u.y, k * v.y, origin.y);
-    cv::Mat band, grad;
-    cv::warpAffine(gray, band, to_image, {w, h}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REPLICATE);
-    band.convertTo(band, CV_32F);
-    cv::GaussianBlur(band, band, {0, 0}, 1.5);
-    cv::Sobel(band, grad, CV_32F, 0, 1);
-    const int reach = static_cast<int>(0.45f * kScale);
-    const int max_off = static_cast<int>(kMaxOffset * kScale);
-    float best_cost = std::numeric_limits<float>::max();
-    int best = 0;
-    for (int off = -max_off; off <= max_off; ++off) {
-        const int axis = w / 2 + off;
-        double diff = 0, energy = 1e-6;
-        for (int y = 0; y < h; ++y) {
-            const float* row = grad.ptr<float>(y);
-            for (int dx = 1; dx <= reach; ++dx) {
-                const float a = row[axis - dx], b = row[axis + dx];
-                diff += (a - b) * (a - b);
-                energy += a * a + b * b;
-            }
-        }
-        const auto cost = static_cast<float>(diff / energy);
-        if (cost < best_cost) {
-            best_cost = cost;
-            best = off;
-        }
-    }
-    return static_cast<float>(best) / kScale;
+    detail::MirrorBand band;
+    band.top = 0.45f;
+    band.bottom = 1.45f;
+    band.half_width = 0.7f;
+    band.max_offset = 0.15f;
+    band.reach = 0.45f;
+    return detail::mirror_axis(gray, mid, u, v, d, band).offset;
 }
 
 // The frame with its gray levels mapped as the tracker maps them (IntensityNormalizer: the
