@@ -1075,6 +1075,44 @@ TEST(RealFranck, outer_eye_corners_stay_put_while_the_eyes_close_looking_down) {
     }
 }
 
+// cap13 opens wide with the tongue showing (frames 395-470; dlib's inner lips 0.34-0.41 IOD
+// apart): the lips' profiles took the tongue's upper edge for the lower lip, 0.38 IOD above the
+// outer contour, and read the mouth 0.10-0.12 open. A lower lip that thick is no lower lip: it
+// sits a lip's thickness above the edge fit's outer contour instead.
+TEST(RealCap13, a_wide_opening_with_the_tongue_showing_is_read_open) {
+    cv::VideoCapture cap(data_dir() + "/video/cap13_edit2.mp4");
+    cv::Mat bgr;
+    if (!cap.read(bgr)) {
+        GTEST_SKIP() << "cap13 not found under " << data_dir();
+    }
+    cv::Mat gray;
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto b = auto_init(gray);
+    ASSERT_TRUE(b.has_value());
+    FaceTracker t(*b, gray);
+    const TrackResult& n = t.neutral();
+    const float iod = static_cast<float>(
+            cv::norm(*n.point(TrackedPoint::LeftPupil) - *n.point(TrackedPoint::RightPupil)));
+    const auto gap = [&](const TrackResult& r) {
+        return (r.point(TrackedPoint::LowerLipInner)->y - r.point(TrackedPoint::UpperLipInner)->y) /
+               iod;
+    };
+    EXPECT_LT(gap(t.track(gray)), 0.05f);
+    for (int frame = 1; frame <= 415 && cap.read(bgr); ++frame) {
+        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        const TrackResult r = t.track(gray);
+        if (frame == 410 || frame == 415) {
+            ASSERT_TRUE(r.point(TrackedPoint::LowerLipInner) &&
+                        r.point(TrackedPoint::UpperLipInner));
+            EXPECT_GT(gap(r), 0.25f) << frame;  // before: 0.12
+            const float lower_lip = (r.point(TrackedPoint::LowerLipOuter)->y -
+                                     r.point(TrackedPoint::LowerLipInner)->y) /
+                                    iod;
+            EXPECT_LT(lower_lip, 0.3f) << frame;  // before: 0.39
+        }
+    }
+}
+
 // Frames 64-76 franck smiles with his teeth showing: traced from the opening's middle the lip
 // corner followed the teeth and ended 6-12 px short of the corner; the corner is the outermost end
 // of the three lines an open mouth has (the lips' inner edges and the teeth's gap).

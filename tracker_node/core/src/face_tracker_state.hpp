@@ -114,6 +114,7 @@ struct FaceTracker::Impl {
     float closed_gap = 0;            // the closed mouth's inner-lip gap, neutral scale (work px)
     float closed_above = 0;          // of which above the lip line
     float closed_open = 0;           // the lips' profiles' own opening on the init frame
+    float lower_lip0 = 0;            // the neutral lower lip's thickness, neutral scale (work px)
     bool measuring_neutral = false;  // rebase(): track() on the init frame
     bool relearn_lips = false;  // the init's lip line was faint: learn the lips again when clear
     float mouth_y0_off = 0;     // profile start relative to the nose base, head frame

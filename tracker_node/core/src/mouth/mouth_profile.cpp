@@ -46,6 +46,11 @@ constexpr float kMaxClosedGap = 0.03f;
 constexpr float kWeakLipLine = 10.0f;
 constexpr float kRelearnDepth = 2.0f;
 constexpr float kRelearnWidth = 0.04f;
+// An open lower lip is about this thick (IOD; franck's annotated one 0.08-0.10 as it opens) or
+// its neutral thickness (a blurred face's lips look thicker: cap13 0.21). Thicker than that by
+// more than kThickLipSlack, the lips' profiles took something else for the lower lip's inner edge.
+constexpr float kOpenLowerLip = 0.09f;
+constexpr float kThickLipSlack = 0.12f;
 
 // Image x direction from the mouth centre to a corner (the subject's left corner is on the
 // image right).
@@ -287,6 +292,20 @@ float FaceTracker::Impl::measure_mouth(float iod, PointArray& pts, TrackResult& 
         if (mf.lower_inner > mf.lower_outer + slack || mf.upper_inner < mf.upper_outer - slack) {
             mf.upper_inner = fit.upper_inner;
             mf.lower_inner = fit.lower_inner;
+        }
+        if (measuring_neutral) {
+            lower_lip0 = std::max(0.0f, fit.lower_outer - mf.lower_inner) / scale;
+        }
+        // The data check's other side: an open mouth's lower lip far thicker than a lip. On a wide
+        // opening the profiles can take the tongue's upper edge for its inner edge (cap13 395-415:
+        // 0.38 IOD, the avatar's mouth a third as open). The edge fit's outer contour is the lower
+        // lip's bottom; the inner edge is a lip's thickness above it. Only on a mouth read open: a
+        // closed one's outer contour on a pitched-down face's chin shadow opened the clone's mouth
+        // (closed loop at 360x288, open_jaw r 0.86 -> 0.66).
+        const float lip = std::max(lower_lip0 * scale, kOpenLowerLip * iod);
+        if (mf.lower_inner - mf.upper_inner > kOpenForThreeLines * iod &&
+            fit.lower_outer - mf.lower_inner > lip + kThickLipSlack * iod) {
+            mf.lower_inner = fit.lower_outer - lip;
         }
     }
     // A faint line at init: learn the lips again on a clearly closed frame.
