@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -245,13 +246,9 @@ TrackerNodeOptions parse_tracker_options(int argc, const char* const* argv) {
         o.neutral_yaw_deg.reset();
     } else {
         double deg = 0;
-        std::size_t used = 0;
-        try {
-            deg = std::stod(neutral_yaw, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        if (used == 0 || used != neutral_yaw.size() || !(deg >= -25 && deg <= 25)) {
+        const char* end = neutral_yaw.data() + neutral_yaw.size();
+        const auto [stop, ec] = std::from_chars(neutral_yaw.data(), end, deg);
+        if (ec != std::errc() || stop != end || !(deg >= -25 && deg <= 25)) {
             usage("--neutral-yaw '" + neutral_yaw +
                   "': expected auto or a number of degrees -25..25 (see --help)");
         }

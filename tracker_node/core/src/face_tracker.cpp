@@ -356,16 +356,17 @@ void FaceTracker::Impl::rebase(const cv::Mat& gray) {
     // The head model: this neutral at a generic head's depths, seen by the assumed camera.
     const double focal = opt.focal_px > 0 ? opt.focal_px : static_cast<double>(frame_size.width);
     const cv::Point2d centre(0.5 * (frame_size.width - 1), 0.5 * (frame_size.height - 1));
-    const auto& left_outer =
-            neutral_result.eye_corners[static_cast<std::size_t>(EyeCorner::LeftOuter)];
-    const auto& right_outer =
-            neutral_result.eye_corners[static_cast<std::size_t>(EyeCorner::RightOuter)];
     double yaw0 = 0;
     if (opt.neutral_yaw_deg) {
         yaw0 = *opt.neutral_yaw_deg * std::numbers::pi / 180.0;
-    } else if (left_outer && right_outer) {
-        yaw0 = detail::measure_neutral_yaw(gray, o(P::LeftPupil), o(P::RightPupil), *left_outer,
-                                           *right_outer);
+    } else {
+        const auto& neutral_corners = neutral_result.eye_corners;
+        const auto& left_outer = neutral_corners[static_cast<std::size_t>(EyeCorner::LeftOuter)];
+        const auto& right_outer = neutral_corners[static_cast<std::size_t>(EyeCorner::RightOuter)];
+        if (left_outer && right_outer) {
+            yaw0 = detail::measure_neutral_yaw(gray, o(P::LeftPupil), o(P::RightPupil), *left_outer,
+                                               *right_outer);
+        }
     }
     head_pose = detail::HeadPoseEstimator(
             detail::HeadModel(neutral_result.points, neutral_result.eye_corners,

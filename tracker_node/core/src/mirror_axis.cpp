@@ -24,31 +24,32 @@ MirrorAxis mirror_axis(const cv::Mat& gray, cv::Point2f origin, cv::Point2f u, c
     const float k = d / s;
     const cv::Point2f o = origin + d * (-band.half_width * u + band.top * v);
     const cv::Matx23f to_image(k * u.x, k * v.x, o.x, k * u.y, k * v.y, o.y);
-    cv::Mat img, gy, gx;
+    cv::Mat img;
     cv::warpAffine(gray, img, to_image, {w, h}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                    cv::BORDER_REPLICATE);
     img.convertTo(img, CV_32F);
     cv::GaussianBlur(img, img, {0, 0}, band.blur);
-    cv::Sobel(img, gy, CV_32F, 0, 1);
+    // Each gradient with the sign its mirror image takes: the horizontal one changes sign.
+    struct Gradient {
+        cv::Mat g;
+        float mirrored;
+    };
+    std::vector<Gradient> grads(band.both_gradients ? 2 : 1);
+    cv::Sobel(img, grads[0].g, CV_32F, 0, 1);
+    grads[0].mirrored = 1;
     if (band.both_gradients) {
-        cv::Sobel(img, gx, CV_32F, 1, 0);
+        cv::Sobel(img, grads[1].g, CV_32F, 1, 0);
+        grads[1].mirrored = -1;
     }
     std::vector<float> cost;
     for (int off = -max_off; off <= max_off; ++off) {
         const int axis = w / 2 + off;
         double diff = 0, energy = 1e-6;
         for (int y = 0; y < h; ++y) {
-            const float* row = gy.ptr<float>(y);
-            for (int dx = 1; dx <= reach; ++dx) {
-                const float a = row[axis - dx], b = row[axis + dx];
-                diff += (a - b) * (a - b);
-                energy += a * a + b * b;
-            }
-            if (band.both_gradients) {
-                // A mirror image's horizontal gradient changes sign.
-                const float* col = gx.ptr<float>(y);
+            for (const Gradient& grad : grads) {
+                const float* row = grad.g.ptr<float>(y);
                 for (int dx = 1; dx <= reach; ++dx) {
-                    const float a = col[axis - dx], b = -col[axis + dx];
+                    const float a = row[axis - dx], b = grad.mirrored * row[axis + dx];
                     diff += (a - b) * (a - b);
                     energy += a * a + b * b;
                 }

@@ -164,22 +164,21 @@ double measure_neutral_yaw(const cv::Mat& gray, cv::Point2f left_pupil, cv::Poin
     const cv::Point2f u = corners_apart / corners;
     const cv::Point2f v(-u.y, u.x);
     const cv::Point2f mid = 0.5f * (left_pupil + right_pupil);
-    MirrorBand band;
-    band.max_offset = 0.15f;
-    band.scale = 120;
-    band.blur = 3;
-    band.both_gradients = true;
-    band.subpixel = true;
     // The eyes, lids and the brows' lower edges; then the nose from its bridge's lower half to
     // the nostrils.
-    band.top = -0.25f;
-    band.bottom = 0.2f;
-    band.half_width = 0.8f;
-    const MirrorAxis eyes = mirror_axis(gray, mid, u, v, d, band);
-    band.top = 0.3f;
-    band.bottom = 0.75f;
-    band.half_width = 0.35f;
-    const MirrorAxis nose = mirror_axis(gray, mid, u, v, d, band);
+    const auto axis_of = [&](float top, float bottom, float half_width) {
+        return mirror_axis(gray, mid, u, v, d,
+                           {.top = top,
+                            .bottom = bottom,
+                            .half_width = half_width,
+                            .max_offset = 0.15f,
+                            .scale = 120,
+                            .blur = 3,
+                            .both_gradients = true,
+                            .subpixel = true});
+    };
+    const MirrorAxis eyes = axis_of(-0.25f, 0.2f, 0.8f);
+    const MirrorAxis nose = axis_of(0.3f, 0.75f, 0.35f);
     if (!eyes.inside || !nose.inside) {
         return 0;
     }
